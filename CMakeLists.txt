@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.25)
+project(hitflux VERSION 0.1.0 DESCRIPTION "Impact-aware hitting control for redundant arms"
+        LANGUAGES CXX)
+
+# The controller library and the generated models need Eigen only, so they
+# cross-compile alone (HITFLUX_BUILD_CODEGEN=OFF, HITFLUX_BUILD_TESTS as wanted).
+option(HITFLUX_BUILD_CODEGEN "Build hitflux-codegen and check generated/ for drift (urdfdom)" ON)
+option(HITFLUX_BUILD_TESTS "Build the doctest suite and the benchmarks" ON)
+option(HITFLUX_BUILD_BENCHMARKS "Build the Google Benchmark programs in test/bench" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(HITFLUX_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Warnings as errors on our own code only (never exported to users).
+add_library(hitflux_warnings INTERFACE)
+target_compile_options(hitflux_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror
+  # GCC 12 reports std::string concatenation at -O2 as overlapping memcpy
+  # (false positive, GCC bug 105329, fixed in GCC 13).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+
+# --- core library (include/hitflux, src) ------------------------------------
+add_library(hitflux STATIC src/version.cpp)
+add_library(hitflux::hitflux ALIAS hitflux)
+target_compile_features(hitflux PUBLIC cxx_std_20)
+target_include_directories(hitflux PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hitflux PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
+
+# --- generated robot models (generated/<robot>) -----------------------------
+set(HITFLUX_ROBOTS iiwa7 iiwa14_pybullet testarm6)
+foreach(robot IN LISTS HITFLUX_ROBOTS)
+  add_library(hitflux_${robot} STATIC generated/${robot}/${robot}.cpp)
+  add_library(hitflux::${robot} ALIAS hitflux_${robot})
+  set_target_properties(hitflux_${robot} PROPERTIES EXPORT_NAME ${robot})
+  target_include_directories(hitflux_${robot} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/generated/${robot}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots>)
+  target_link_libraries(hitflux_${robot} PUBLIC hitflux PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
+  install(FILES generated/${robot}/${robot}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots)
+endforeach()
+
+# --- generator and drift check ----------------------------------------------
+if(HITFLUX_BUILD_CODEGEN)
+  add_subdirectory(codegen)
+endif()
+
+# --- main job -----------------------------------------------------------------
+option(HITFLUX_BUILD_SIM "Build hitflux-sim (the main job)" ON)
+if(HITFLUX_BUILD_SIM)
+  add_subdirectory(sim)
+endif()
+
+# --- install / export: find_package(hitflux) --------------------------------
+install(TARGETS hitflux EXPORT hitfluxTargets)
+foreach(robot IN LISTS HITFLUX_ROBOTS)
+  install(TARGETS hitflux_${robot} EXPORT hitfluxTargets)
+endforeach()
+install(DIRECTORY include/hitflux DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT hitfluxTargets NAMESPACE hitflux:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hitflux)
+configure_package_config_file(src/hitfluxConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/hitfluxConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hitflux)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hitfluxConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hitfluxConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/hitfluxConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hitflux)
+
+# --- tests and benchmarks ---------------------------------------------------
+if(HITFLUX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()

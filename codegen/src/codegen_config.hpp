@@ -1,0 +1,31 @@
+// Per-robot generator configuration (codegen/robots/<name>.codegen): which
+// chain of the URDF to generate, the tool offset, and how to name the output.
+//
+// Format: one `key = value` per line; '#' starts a comment; blank lines are
+// ignored. Keys:
+//   name      C++ identifier; names the generated files and namespace (required)
+//   base      URDF base link (required)
+//   tip       URDF tip link (required)
+//   tool_xyz  three numbers, m, tool point in the tip link frame (default 0 0 0)
+//   tool_rpy  three numbers, rad, URDF roll-pitch-yaw of the tool frame (default 0 0 0)
+//   namespace C++ namespace of the generated code (default hitflux::robots::<name>)
+#pragma once
+
+#include <string>
+
+#include "chain_description.hpp"
+
+namespace hitflux::codegen {
+
+struct CodegenConfig {
+  std::string name;
+  std::string cpp_namespace;
+  ChainOptions chain;
+};
+
+/// Reads and validates a config file. Throws ModelError("config '<path>' line
+/// N: ...") on an unknown or duplicate key, a malformed value or a missing
+/// required key.
+CodegenConfig read_codegen_config(const std::string& path);
+
+}  // namespace hitflux::codegen

@@ -1,0 +1,582 @@
+#include "emit.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "hitflux/algorithms/crba.hpp"
+#include "hitflux/algorithms/joint_transforms.hpp"
+#include "hitflux/algorithms/kinematics.hpp"
+#include "hitflux/algorithms/kinetic_energy.hpp"
+#include "hitflux/algorithms/rnea.hpp"
+#include "symbolic.hpp"
+#include "version.hpp"
+
+namespace hitflux::codegen {
+
+namespace {
+
+namespace alg = ::hitflux::algorithms;
+
+/// Shortest text that reads back as exactly v, always with a decimal point or
+/// exponent so it is a double literal.
+std::string literal(double v) {
+  if (std::isinf(v)) {
+    return v > 0 ? "std::numeric_limits<double>::infinity()"
+                 : "-std::numeric_limits<double>::infinity()";
+  }
+  if (std::isnan(v)) throw std::logic_error("hitflux-codegen: NaN constant in a model");
+  char buf[64];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  std::string s(buf);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string operand(const std::string& s) { return s[0] == '-' ? "(" + s + ")" : s; }
+
+struct Output {
+  std::string lhs;
+  std::int32_t node;
+};
+
+/// Prints the statements computing `outputs` from the graph: one temporary per
+/// operation, operands before users, in a deterministic depth-first order.
+std::string emit_statements(const ExpressionGraph& g, const std::vector<Output>& outputs,
+                            std::size_t& operation_count) {
+  std::vector<std::string> text(g.size());
+  std::vector<char> done(g.size(), 0);
+  std::ostringstream out;
+  int temporaries = 0;
+  operation_count = 0;
+  for (const Output& o : outputs) {
+    std::vector<std::pair<std::int32_t, bool>> stack{{o.node, false}};
+    while (!stack.empty()) {
+      auto [cur, expanded] = stack.back();
+      const auto ucur = static_cast<std::size_t>(cur);
+      if (done[ucur] != 0) {
+        stack.pop_back();
+        continue;
+      }
+      const Node& n = g.node(cur);
+      const bool has_a = n.op != Op::kConst && n.op != Op::kInput;
+      const bool has_b = n.op == Op::kAdd || n.op == Op::kSub || n.op == Op::kMul;
+      if (!expanded) {
+        stack.back().second = true;
+        if (has_b) stack.push_back({n.b, false});
+        if (has_a) stack.push_back({n.a, false});
+        continue;
+      }
+      stack.pop_back();
+      done[ucur] = 1;
+      if (n.op == Op::kConst) {
+        text[ucur] = literal(n.value);
+        continue;
+      }
+      if (n.op == Op::kInput) {
+        const InputName& name = g.input_name(cur);
+        text[ucur] = name.group + "(" + std::to_string(name.index) + ")";
+        continue;
+      }
+      const std::string a = text[static_cast<std::size_t>(n.a)];
+      std::string rhs;
+      switch (n.op) {
+        case Op::kSin:
+          rhs = "std::sin(" + a + ")";
+          break;
+        case Op::kCos:
+          rhs = "std::cos(" + a + ")";
+          break;
+        case Op::kNeg:
+          rhs = "-" + operand(a);
+          break;
+        case Op::kAdd:
+          rhs = a + " + " + operand(text[static_cast<std::size_t>(n.b)]);
+          break;
+        case Op::kSub:
+          rhs = a + " - " + operand(text[static_cast<std::size_t>(n.b)]);
+          break;
+        case Op::kMul:
+          rhs = operand(a) + " * " + operand(text[static_cast<std::size_t>(n.b)]);
+          break;
+        default:
+          break;
+      }
+      const std::string name = "v" + std::to_string(temporaries++);
+      out << "  const double " << name << " = " << rhs << ";\n";
+      text[ucur] = name;
+      ++operation_count;
+    }
+    out << "  " << o.lhs << " = " << text[static_cast<std::size_t>(o.node)] << ";\n";
+  }
+  return out.str();
+}
+
+struct FunctionText {
+  std::string declaration;  ///< doc comment + declaration inside struct Robot
+  std::string definition;   ///< out-of-line definition
+};
+
+template <int N>
+using SymVector = Eigen::Matrix<Sym, N, 1>;
+
+template <int N>
+SymVector<N> inputs(const std::string& group) {
+  SymVector<N> v;
+  for (int i = 0; i < N; ++i) v(i) = Sym::input(group, i);
+  return v;
+}
+
+/// URDF rpy angles are usually written with ~11 digits of pi/2, which leaves
+/// entries like 5e-12 where the rotation is meant to be exactly 0 or +-1. They
+/// are snapped (the model changes by < 1e-10 relative) so the symbolic scalar
+/// sees the structural zeros; this removes about a third of the operations of
+/// such robots.
+constexpr double kRotationSnap = 1e-10;
+
+double snap_rotation_entry(double v) {
+  if (std::abs(v) < kRotationSnap) return 0.0;
+  if (std::abs(v - 1.0) < kRotationSnap) return 1.0;
+  if (std::abs(v + 1.0) < kRotationSnap) return -1.0;
+  return v;
+}
+
+template <int N>
+ChainModel<N> to_chain_model(const ChainDescription& d) {
+  ChainModel<N> c;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
+    const ChainJoint& src = d.joints[i];
+    JointData& j = c.joints[i];
+    j.name = src.name;
+    j.child_link = src.child_link;
+    j.type = src.kind == JointKind::kPrismatic ? JointType::kPrismatic : JointType::kRevolute;
+    for (int r = 0; r < 3; ++r) {
+      for (int col = 0; col < 3; ++col) {
+        j.origin.rotation[static_cast<std::size_t>(3 * r + col)] =
+            snap_rotation_entry(src.origin_rotation(r, col));
+      }
+      j.origin.translation[static_cast<std::size_t>(r)] = src.origin_translation(r);
+      j.axis[static_cast<std::size_t>(r)] = src.axis(r);
+      j.com[static_cast<std::size_t>(r)] = src.inertial.com(r);
+    }
+    j.lower = src.lower;
+    j.upper = src.upper;
+    j.velocity = src.velocity;
+    j.effort = src.effort;
+    j.mass = src.inertial.mass;
+    const Eigen::Matrix3d& I = src.inertial.inertia;
+    j.inertia = {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)};
+  }
+  for (int r = 0; r < 3; ++r) {
+    for (int col = 0; col < 3; ++col) {
+      c.tool.rotation[static_cast<std::size_t>(3 * r + col)] =
+          snap_rotation_entry(d.tool_rotation(r, col));
+    }
+    c.tool.translation[static_cast<std::size_t>(r)] = d.tool_translation(r);
+  }
+  return c;
+}
+
+std::string array_literal(const double* v, int n) {
+  std::string s = "{";
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + literal(v[i]);
+  return s + "}";
+}
+
+template <int N>
+std::string chain_literal(const ChainModel<N>& c) {
+  std::ostringstream o;
+  o << "inline constexpr ::hitflux::ChainModel<" << N << "> kChain{\n    .joints = {{\n";
+  for (const JointData& j : c.joints) {
+    o << "        {.name = \"" << j.name << "\",\n"
+      << "         .child_link = \"" << j.child_link << "\",\n"
+      << "         .type = ::hitflux::JointType::"
+      << (j.type == JointType::kRevolute ? "kRevolute" : "kPrismatic") << ",\n"
+      << "         .origin = {.rotation = " << array_literal(j.origin.rotation.data(), 9)
+      << ",\n                    .translation = " << array_literal(j.origin.translation.data(), 3)
+      << "},\n"
+      << "         .axis = " << array_literal(j.axis.data(), 3) << ",\n"
+      << "         .lower = " << literal(j.lower) << ",\n"
+      << "         .upper = " << literal(j.upper) << ",\n"
+      << "         .velocity = " << literal(j.velocity) << ",\n"
+      << "         .effort = " << literal(j.effort) << ",\n"
+      << "         .mass = " << literal(j.mass) << ",\n"
+      << "         .com = " << array_literal(j.com.data(), 3) << ",\n"
+      << "         .inertia = " << array_literal(j.inertia.data(), 6) << "},\n";
+  }
+  o << "    }},\n    .tool = {.rotation = " << array_literal(c.tool.rotation.data(), 9)
+    << ",\n             .translation = " << array_literal(c.tool.translation.data(), 3)
+    << "},\n    .gravity = " << array_literal(c.gravity.data(), 3) << ",\n};\n";
+  return o.str();
+}
+
+/// Builds one generated function: `build` runs in a fresh graph and returns the
+/// outputs to print.
+FunctionText make_function(const std::string& doc, const std::string& name,
+                           const std::string& params,
+                           const std::function<std::vector<Output>()>& build,
+                           std::size_t& total_operations) {
+  ExpressionGraph graph;
+  GraphScope scope(graph);
+  const std::vector<Output> outputs = build();
+  std::size_t operations = 0;
+  const std::string body = emit_statements(graph, outputs, operations);
+  total_operations += operations;
+  FunctionText f;
+  f.declaration = doc + "  static void " + name + "(" + params + ") noexcept;\n";
+  f.definition = "// " + std::to_string(operations) +
+                 " arithmetic operations.\nvoid Robot::" + name + "(" + params + ") noexcept {\n" +
+                 body + "}\n";
+  return f;
+}
+
+template <typename Derived>
+void add_matrix_outputs(std::vector<Output>& out, const std::string& name,
+                        const Eigen::MatrixBase<Derived>& m) {
+  for (int c = 0; c < m.cols(); ++c) {
+    for (int r = 0; r < m.rows(); ++r) {
+      out.push_back(
+          {name + "(" + std::to_string(r) + ", " + std::to_string(c) + ")", m(r, c).id()});
+    }
+  }
+}
+
+template <int N>
+GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) {
+  const ChainModel<N> chain = to_chain_model<N>(d);
+  const std::string n = std::to_string(N);
+  std::vector<FunctionText> functions;
+  std::size_t total_operations = 0;
+  using alg::ChainPoses;
+  using alg::ChainVelocities;
+  using alg::JointTransforms;
+
+  auto kinematics = [&chain](JointTransforms<Sym, N>& X, ChainPoses<Sym, N>& P) {
+    alg::joint_transforms(chain, inputs<N>("q"), X);
+    alg::forward_kinematics(chain, X, P);
+  };
+
+  functions.push_back(make_function(
+      "  /// Tool frame in the base frame at q (N): rotation (3 x 3) and position (3, m).\n",
+      "tool_pose", "const JointVector& q, Eigen::Matrix3d& rotation, Eigen::Vector3d& position",
+      [&] {
+        JointTransforms<Sym, N> X;
+        ChainPoses<Sym, N> P;
+        kinematics(X, P);
+        std::vector<Output> out;
+        add_matrix_outputs(out, "rotation", P.tool_rotation);
+        add_matrix_outputs(out, "position", P.tool_translation);
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Geometric Jacobian (6 x N) of the tool point at q (N), base frame, rows\n"
+      "  /// [linear; angular].\n",
+      "tool_jacobian", "const JointVector& q, Jacobian& jacobian",
+      [&] {
+        JointTransforms<Sym, N> X;
+        ChainPoses<Sym, N> P;
+        kinematics(X, P);
+        Eigen::Matrix<Sym, 6, N> J;
+        alg::tool_jacobian(chain, P, J);
+        std::vector<Output> out;
+        add_matrix_outputs(out, "jacobian", J);
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// tool_pose and tool_jacobian in one pass.\n", "tool_pose_and_jacobian",
+      "const JointVector& q, Eigen::Matrix3d& rotation, Eigen::Vector3d& position, "
+      "Jacobian& jacobian",
+      [&] {
+        JointTransforms<Sym, N> X;
+        ChainPoses<Sym, N> P;
+        kinematics(X, P);
+        Eigen::Matrix<Sym, 6, N> J;
+        alg::tool_jacobian(chain, P, J);
+        std::vector<Output> out;
+        add_matrix_outputs(out, "rotation", P.tool_rotation);
+        add_matrix_outputs(out, "position", P.tool_translation);
+        add_matrix_outputs(out, "jacobian", J);
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Joint-space mass matrix M(q) (N x N, symmetric), composite-rigid-body algorithm.\n",
+      "mass_matrix", "const JointVector& q, MassMatrix& mass",
+      [&] {
+        JointTransforms<Sym, N> X;
+        alg::joint_transforms(chain, inputs<N>("q"), X);
+        Eigen::Matrix<Sym, N, N> M;
+        alg::mass_matrix(chain, X, M);
+        std::vector<Output> out;
+        add_matrix_outputs(out, "mass", M);
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// tool_jacobian and mass_matrix in one pass (what the task-space inertia needs).\n",
+      "jacobian_and_mass_matrix", "const JointVector& q, Jacobian& jacobian, MassMatrix& mass",
+      [&] {
+        JointTransforms<Sym, N> X;
+        ChainPoses<Sym, N> P;
+        kinematics(X, P);
+        Eigen::Matrix<Sym, 6, N> J;
+        alg::tool_jacobian(chain, P, J);
+        Eigen::Matrix<Sym, N, N> M;
+        alg::mass_matrix(chain, X, M);
+        std::vector<Output> out;
+        add_matrix_outputs(out, "jacobian", J);
+        add_matrix_outputs(out, "mass", M);
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Gravity torques g(q) (N, N m or N) for the chain's gravity vector.\n",
+      "gravity_torques", "const JointVector& q, JointVector& torques",
+      [&] {
+        JointTransforms<Sym, N> X;
+        alg::joint_transforms(chain, inputs<N>("q"), X);
+        SymVector<N> tau;
+        const SymVector<N> zero = SymVector<N>::Zero();
+        alg::inverse_dynamics(chain, X, zero, zero, tau);
+        std::vector<Output> out;
+        add_matrix_outputs(out, "torques", tau);
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Inverse dynamics tau = M(q) qdd + C(q, qd) qd + g(q) (N each), recursive\n"
+      "  /// Newton-Euler, no external wrench.\n",
+      "inverse_dynamics",
+      "const JointVector& q, const JointVector& qd, const JointVector& qdd, JointVector& torques",
+      [&] {
+        JointTransforms<Sym, N> X;
+        alg::joint_transforms(chain, inputs<N>("q"), X);
+        SymVector<N> tau;
+        alg::inverse_dynamics(chain, X, inputs<N>("qd"), inputs<N>("qdd"), tau);
+        std::vector<Output> out;
+        add_matrix_outputs(out, "torques", tau);
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Partial derivatives dM/dq_k (N matrices N x N) at q (N), differentiated\n"
+      "  /// symbolically from mass_matrix.\n",
+      "mass_matrix_derivatives", "const JointVector& q, std::array<MassMatrix, " + n + ">& dmass",
+      [&] {
+        JointTransforms<Sym, N> X;
+        const SymVector<N> q = inputs<N>("q");
+        alg::joint_transforms(chain, q, X);
+        Eigen::Matrix<Sym, N, N> M;
+        alg::mass_matrix(chain, X, M);
+        std::vector<Output> out;
+        ExpressionGraph& g = current_graph();
+        for (int k = 0; k < N; ++k) {
+          Eigen::Matrix<Sym, N, N> dM;
+          for (int c = 0; c < N; ++c) {
+            for (int r = 0; r <= c; ++r) {
+              dM(r, c) = Sym::from_id(g.derivative(M(r, c).id(), q(k).id()));
+              dM(c, r) = dM(r, c);
+            }
+          }
+          add_matrix_outputs(out, "dmass[" + std::to_string(k) + "]", dM);
+        }
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Partial derivatives dJ/dq_k (N matrices 6 x N) of tool_jacobian at q (N).\n",
+      "jacobian_derivatives", "const JointVector& q, std::array<Jacobian, " + n + ">& djacobian",
+      [&] {
+        JointTransforms<Sym, N> X;
+        ChainPoses<Sym, N> P;
+        const SymVector<N> q = inputs<N>("q");
+        alg::joint_transforms(chain, q, X);
+        alg::forward_kinematics(chain, X, P);
+        Eigen::Matrix<Sym, 6, N> J;
+        alg::tool_jacobian(chain, P, J);
+        std::vector<Output> out;
+        ExpressionGraph& g = current_graph();
+        for (int k = 0; k < N; ++k) {
+          Eigen::Matrix<Sym, 6, N> dJ;
+          for (int c = 0; c < N; ++c) {
+            for (int r = 0; r < 6; ++r)
+              dJ(r, c) = Sym::from_id(g.derivative(J(r, c).id(), q(k).id()));
+          }
+          add_matrix_outputs(out, "djacobian[" + std::to_string(k) + "]", dJ);
+        }
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Partial derivatives dJ_v/dq_k (N matrices 3 x N) of the linear-velocity rows of\n"
+      "  /// tool_jacobian at q (N): half the work of jacobian_derivatives, all that the\n"
+      "  /// translational task-space inertia gradient needs.\n",
+      "translational_jacobian_derivatives",
+      "const JointVector& q, std::array<TranslationalJacobian, " + n + ">& djacobian",
+      [&] {
+        JointTransforms<Sym, N> X;
+        ChainPoses<Sym, N> P;
+        const SymVector<N> q = inputs<N>("q");
+        alg::joint_transforms(chain, q, X);
+        alg::forward_kinematics(chain, X, P);
+        Eigen::Matrix<Sym, 6, N> J;
+        alg::tool_jacobian(chain, P, J);
+        std::vector<Output> out;
+        ExpressionGraph& g = current_graph();
+        for (int k = 0; k < N; ++k) {
+          Eigen::Matrix<Sym, 3, N> dJ;
+          for (int c = 0; c < N; ++c) {
+            for (int r = 0; r < 3; ++r) {
+              dJ(r, c) = Sym::from_id(g.derivative(J(r, c).id(), q(k).id()));
+            }
+          }
+          add_matrix_outputs(out, "djacobian[" + std::to_string(k) + "]", dJ);
+        }
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Gradient (N) over q of the kinetic energy T = 1/2 qd^T M(q) qd at joint rates\n"
+      "  /// qd (N): gradient(k) = 1/2 qd^T (dM/dq_k) qd. One reverse pass over the\n"
+      "  /// O(N) velocity recursion.\n",
+      "kinetic_energy_gradient",
+      "const JointVector& q, const JointVector& qd, JointVector& gradient",
+      [&] {
+        JointTransforms<Sym, N> X;
+        const SymVector<N> q = inputs<N>("q");
+        alg::joint_transforms(chain, q, X);
+        ChainVelocities<Sym, N> V;
+        alg::link_velocities(chain, X, inputs<N>("qd"), V);
+        const Sym T = alg::kinetic_energy(chain, V);
+        std::vector<std::int32_t> vars;
+        for (int k = 0; k < N; ++k) vars.push_back(q(k).id());
+        const std::vector<std::int32_t> grad = current_graph().gradient(T.id(), vars);
+        std::vector<Output> out;
+        for (int k = 0; k < N; ++k)
+          out.push_back({"gradient(" + std::to_string(k) + ")", grad[static_cast<std::size_t>(k)]});
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Gradient (N) over q of s(q) = 2 u^T J_v(q) w - w^T M(q) w for a fixed\n"
+      "  /// Cartesian vector u (3) and joint vector w (N); J_v is the top three rows of\n"
+      "  /// tool_jacobian. With w = M^-1 J_v^T u this is u^T (dA/dq_k) u for the\n"
+      "  /// translational mobility A = J_v M^-1 J_v^T, the term that the directional\n"
+      "  /// inertia gradient and the Stein-divergence gradient are built from.\n",
+      "mobility_gradient",
+      "const JointVector& q, const Eigen::Vector3d& u, const JointVector& w, JointVector& gradient",
+      [&] {
+        JointTransforms<Sym, N> X;
+        ChainPoses<Sym, N> P;
+        const SymVector<N> q = inputs<N>("q");
+        alg::joint_transforms(chain, q, X);
+        alg::forward_kinematics(chain, X, P);
+        ChainVelocities<Sym, N> V;
+        alg::link_velocities(chain, X, inputs<N>("w"), V);
+        const alg::Vec3<Sym> tool_velocity = alg::tool_linear_velocity(chain, P, V);
+        const Sym T = alg::kinetic_energy(chain, V);
+        const Sym s = Sym(2) * inputs<3>("u").dot(tool_velocity) - Sym(2) * T;
+        std::vector<std::int32_t> vars;
+        for (int k = 0; k < N; ++k) vars.push_back(q(k).id());
+        const std::vector<std::int32_t> grad = current_graph().gradient(s.id(), vars);
+        std::vector<Output> out;
+        for (int k = 0; k < N; ++k)
+          out.push_back({"gradient(" + std::to_string(k) + ")", grad[static_cast<std::size_t>(k)]});
+        return out;
+      },
+      total_operations));
+
+  const std::string& ns = options.cpp_namespace;
+  std::ostringstream banner;
+  banner << "// Generated by hitflux-codegen " << kGeneratorVersion << " from "
+         << options.urdf_file_name << "\n// (SHA-256 " << d.urdf_sha256 << "),\n// chain '"
+         << d.base_link << "' -> '" << d.tip_link << "', tool offset xyz "
+         << literal(options.chain.tool_xyz.x()) << " " << literal(options.chain.tool_xyz.y()) << " "
+         << literal(options.chain.tool_xyz.z()) << " m, rpy " << literal(options.chain.tool_rpy.x())
+         << " " << literal(options.chain.tool_rpy.y()) << " " << literal(options.chain.tool_rpy.z())
+         << " rad.\n// Do not edit: regenerate with hitflux-codegen (see codegen/README.md); the "
+            "build\n"
+         << "// fails when this file differs from the generator's output.\n";
+
+  std::ostringstream h;
+  h << banner.str()
+    << "#pragma once\n\n#include <Eigen/Core>\n#include <array>\n#include <limits>\n"
+    << "#include <string_view>\n\n#include \"hitflux/chain_model.hpp\"\n\nnamespace " << ns
+    << " {\n\ninline constexpr int kDof = " << N << ";\n\n"
+    << "/// Joint frames, axes, limits and lumped inertials of robot '" << d.robot_name
+    << "' (URDF units: m, rad, kg).\n"
+    << chain_literal(chain) << "\n"
+    << "/// The model of '" << options.name
+    << "': straight-line code, no loops over joints, no heap.\n"
+    << "struct Robot {\n"
+    << "  static constexpr int kDof = " << N << ";\n"
+    << "  static constexpr std::string_view kName = \"" << options.name << "\";\n"
+    << "  static constexpr std::string_view kUrdfSha256 = \"" << d.urdf_sha256 << "\";\n"
+    << "  static constexpr std::string_view kGeneratorVersion = \"" << kGeneratorVersion << "\";\n"
+    << "  static constexpr std::size_t kGeneratedOperations = " << total_operations << ";\n"
+    << "  /// The chain and tool offset this model was generated for (URDF names, m, rad).\n"
+    << "  static constexpr std::string_view kUrdfFile = \"" << options.urdf_file_name << "\";\n"
+    << "  static constexpr std::string_view kBaseLink = \"" << d.base_link << "\";\n"
+    << "  static constexpr std::string_view kTipLink = \"" << d.tip_link << "\";\n"
+    << "  static constexpr std::array<double, 3> kToolXyz = "
+    << array_literal(options.chain.tool_xyz.data(), 3) << ";\n"
+    << "  static constexpr std::array<double, 3> kToolRpy = "
+    << array_literal(options.chain.tool_rpy.data(), 3) << ";\n"
+    << "  using JointVector = Eigen::Matrix<double, " << N << ", 1>;\n"
+    << "  using Jacobian = Eigen::Matrix<double, 6, " << N << ">;\n"
+    << "  using TranslationalJacobian = Eigen::Matrix<double, 3, " << N << ">;\n"
+    << "  using MassMatrix = Eigen::Matrix<double, " << N << ", " << N << ">;\n"
+    << "  static constexpr const ::hitflux::ChainModel<" << N
+    << ">& chain() noexcept { return kChain; }\n\n";
+  for (const FunctionText& f : functions) h << f.declaration << "\n";
+  h << "};\n\n}  // namespace " << ns << "\n";
+
+  std::ostringstream s;
+  s << banner.str() << "#include \"" << options.name << ".hpp\"\n\n#include <cmath>\n\nnamespace "
+    << ns << " {\n\n";
+  for (const FunctionText& f : functions) s << f.definition << "\n";
+  s << "}  // namespace " << ns << "\n";
+  return {h.str(), s.str()};
+}
+
+template <int N>
+GeneratedFiles dispatch(const ChainDescription& d, const EmitOptions& o) {
+  if constexpr (N > kMaxDof) {
+    throw ModelError("hitflux-codegen: " + std::to_string(d.joints.size()) +
+                     " degrees of freedom; at most " + std::to_string(kMaxDof) + " are supported");
+  } else {
+    if (static_cast<int>(d.joints.size()) == N) return emit_impl<N>(d, o);
+    return dispatch<N + 1>(d, o);
+  }
+}
+
+}  // namespace
+
+GeneratedFiles emit_robot(const ChainDescription& chain, const EmitOptions& options) {
+  if (chain.joints.empty()) throw ModelError("hitflux-codegen: the chain has no movable joint");
+  return dispatch<1>(chain, options);
+}
+
+}  // namespace hitflux::codegen

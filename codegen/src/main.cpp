@@ -1,0 +1,166 @@
+// hitflux-codegen: URDF -> straight-line C++ model of one serial chain.
+//
+//   hitflux-codegen ROBOT.urdf --output DIR [--config FILE] [--name NAME]
+//                   [--namespace NS] [--base LINK] [--tip LINK]
+//                   [--tool-xyz X Y Z] [--tool-rpy R P Y]
+//
+// Defaults come from the config file next to the URDF (ROBOT.codegen); command
+// line options override it. Writes DIR/NAME.hpp and DIR/NAME.cpp, or nothing
+// at all on any error (exit status 1, message on stderr).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "chain_description.hpp"
+#include "codegen_config.hpp"
+#include "emit.hpp"
+#include "version.hpp"
+
+namespace fs = std::filesystem;
+using hitflux::codegen::ModelError;
+
+namespace {
+
+double parse_number(const std::string& option, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(v)) {
+    throw ModelError("option " + option + ": '" + text + "' is not a finite number");
+  }
+  return v;
+}
+
+bool is_identifier(const std::string& s) {
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  for (const char c : s) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return false;
+  }
+  return true;
+}
+
+void write_atomically(const std::vector<std::pair<fs::path, std::string>>& files) {
+  std::vector<fs::path> temporaries;
+  try {
+    for (const auto& [path, text] : files) {
+      fs::path tmp = path;
+      tmp += ".tmp";
+      temporaries.push_back(tmp);
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      out << text;
+      out.close();
+      if (!out) throw ModelError("cannot write '" + tmp.string() + "'");
+    }
+    for (std::size_t i = 0; i < files.size(); ++i) fs::rename(temporaries[i], files[i].first);
+  } catch (...) {
+    std::error_code ignored;
+    for (const fs::path& tmp : temporaries) fs::remove(tmp, ignored);
+    throw;
+  }
+}
+
+int run(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  std::string urdf;
+  std::string output;
+  std::string config_path;
+  std::string name, cpp_namespace, base, tip;
+  bool have_xyz = false, have_rpy = false;
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](const std::string& option) -> std::string {
+      if (i + 1 >= args.size()) throw ModelError("option " + option + " needs a value");
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::cout << "usage: hitflux-codegen ROBOT.urdf --output DIR [--config FILE] [--name NAME]\n"
+                   "       [--namespace NS] [--base LINK] [--tip LINK] [--tool-xyz X Y Z]\n"
+                   "       [--tool-rpy R P Y]\n";
+      return 0;
+    } else if (a == "--version") {
+      std::cout << "hitflux-codegen " << hitflux::codegen::kGeneratorVersion << "\n";
+      return 0;
+    } else if (a == "--output") {
+      output = value(a);
+    } else if (a == "--config") {
+      config_path = value(a);
+    } else if (a == "--name") {
+      name = value(a);
+    } else if (a == "--namespace") {
+      cpp_namespace = value(a);
+    } else if (a == "--base") {
+      base = value(a);
+    } else if (a == "--tip") {
+      tip = value(a);
+    } else if (a == "--tool-xyz" || a == "--tool-rpy") {
+      Eigen::Vector3d& v = a == "--tool-xyz" ? xyz : rpy;
+      for (int k = 0; k < 3; ++k) v(k) = parse_number(a, value(a));
+      (a == "--tool-xyz" ? have_xyz : have_rpy) = true;
+    } else if (!a.empty() && a[0] == '-') {
+      throw ModelError("unknown option '" + a + "' (see --help)");
+    } else if (urdf.empty()) {
+      urdf = a;
+    } else {
+      throw ModelError("more than one URDF given ('" + urdf + "', '" + a + "')");
+    }
+  }
+  if (urdf.empty()) throw ModelError("no URDF file given (see --help)");
+  if (output.empty()) throw ModelError("no --output directory given");
+
+  hitflux::codegen::CodegenConfig config;
+  if (config_path.empty()) {
+    fs::path next_to_urdf = fs::path(urdf).replace_extension(".codegen");
+    if (fs::exists(next_to_urdf)) config_path = next_to_urdf.string();
+  }
+  if (!config_path.empty()) config = hitflux::codegen::read_codegen_config(config_path);
+  if (!name.empty()) config.name = name;
+  if (!base.empty()) config.chain.base_link = base;
+  if (!tip.empty()) config.chain.tip_link = tip;
+  if (have_xyz) config.chain.tool_xyz = xyz;
+  if (have_rpy) config.chain.tool_rpy = rpy;
+  if (!cpp_namespace.empty()) config.cpp_namespace = cpp_namespace;
+  if (config.name.empty()) config.name = fs::path(urdf).stem().string();
+  if (!is_identifier(config.name)) {
+    throw ModelError("robot name '" + config.name + "' is not a C++ identifier (use --name)");
+  }
+  if (config.cpp_namespace.empty()) config.cpp_namespace = "hitflux::robots::" + config.name;
+  if (config.chain.base_link.empty() || config.chain.tip_link.empty()) {
+    throw ModelError("base and tip links must be given (--base/--tip or a config file)");
+  }
+
+  const hitflux::codegen::ChainDescription chain = hitflux::codegen::load_chain(urdf, config.chain);
+  hitflux::codegen::EmitOptions options;
+  options.name = config.name;
+  options.cpp_namespace = config.cpp_namespace;
+  options.urdf_file_name = fs::path(urdf).filename().string();
+  options.chain = config.chain;
+  const hitflux::codegen::GeneratedFiles files = hitflux::codegen::emit_robot(chain, options);
+
+  const fs::path dir(output);
+  fs::create_directories(dir);
+  write_atomically(
+      {{dir / (config.name + ".hpp"), files.header}, {dir / (config.name + ".cpp"), files.source}});
+  std::cout << "hitflux-codegen: " << chain.joints.size() << "-DoF chain '" << chain.base_link
+            << "' -> '" << chain.tip_link << "' written to "
+            << (dir / (config.name + ".{hpp,cpp}")).string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "hitflux-codegen: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,49 @@
+// Status codes of the real-time path (no exceptions there): three tiers as in
+// orocos KDL's SolverI, each code with a static message.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+namespace hitflux {
+
+enum class StatusTier : std::uint8_t {
+  kOk,        ///< result valid
+  kDegraded,  ///< result valid but less accurate or clipped; keep going with care
+  kFailed,    ///< no result; outputs were left unchanged
+};
+
+enum class [[nodiscard]] Status : std::uint8_t{
+    kOk = 0,
+    kNonFiniteInput,         ///< NaN or Inf in q, a direction or another input
+    kMassMatrixNotPositive,  ///< M(q) lost positive definiteness (corrupt model)
+    kSingularConfiguration,  ///< J M^-1 J^T is singular: the task-space inertia is unbounded
+    kInvalidArgument,        ///< e.g. a zero direction or a non-positive step
+    kCount};
+
+namespace detail {
+struct StatusInfo {
+  StatusTier tier;
+  std::string_view message;
+};
+inline constexpr StatusInfo kStatusTable[] = {
+    {StatusTier::kOk, "ok"},
+    {StatusTier::kFailed, "non-finite (NaN or Inf) input"},
+    {StatusTier::kFailed, "joint-space mass matrix is not positive definite"},
+    {StatusTier::kFailed,
+     "singular configuration: task-space mobility J M^-1 J^T is not invertible"},
+    {StatusTier::kFailed, "invalid argument"},
+};
+static_assert(sizeof(kStatusTable) / sizeof(kStatusTable[0]) ==
+              static_cast<std::size_t>(Status::kCount));
+}  // namespace detail
+
+constexpr StatusTier tier(Status s) noexcept {
+  return detail::kStatusTable[static_cast<std::size_t>(s)].tier;
+}
+constexpr std::string_view message(Status s) noexcept {
+  return detail::kStatusTable[static_cast<std::size_t>(s)].message;
+}
+constexpr bool ok(Status s) noexcept { return tier(s) != StatusTier::kFailed; }
+
+}  // namespace hitflux

@@ -1,0 +1,53 @@
+find_package(doctest REQUIRED)
+include(${PROJECT_SOURCE_DIR}/test/support/kdl.cmake)
+
+set(HITFLUX_TEST_SCRATCH_DIR ${CMAKE_CURRENT_BINARY_DIR}/scratch)
+file(MAKE_DIRECTORY ${HITFLUX_TEST_SCRATCH_DIR})
+
+add_library(hitflux_test_main OBJECT main.cpp)
+target_link_libraries(hitflux_test_main PUBLIC doctest::doctest)
+
+function(hitflux_add_test name)
+  add_executable(${name} ${ARGN} $<TARGET_OBJECTS:hitflux_test_main>)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    HITFLUX_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots"
+    HITFLUX_GENERATED_DIR="${PROJECT_SOURCE_DIR}/generated"
+    HITFLUX_TEST_SCRATCH_DIR="${HITFLUX_TEST_SCRATCH_DIR}")
+  target_link_libraries(${name} PRIVATE doctest::doctest hitflux_warnings)
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+# Model layer: against KDL, finite differences, status handling.
+hitflux_add_test(test_model test_kdl_agreement.cpp test_derivatives.cpp test_model_status.cpp
+                 test_kdl_reference.cpp)
+target_link_libraries(test_model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
+                      hitflux_kdl_reference)
+
+# No heap on the model path (own executable: it replaces the global operator new).
+hitflux_add_test(test_no_alloc test_no_alloc.cpp)
+target_link_libraries(test_no_alloc PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
+                      hitflux_kdl_reference)
+
+if(HITFLUX_BUILD_CODEGEN)
+  hitflux_add_test(test_codegen test_urdf_chain.cpp test_symbolic.cpp test_codegen_cli.cpp)
+  target_link_libraries(test_codegen PRIVATE hitflux_codegen)
+  target_compile_definitions(test_codegen PRIVATE HITFLUX_CODEGEN_EXE="$<TARGET_FILE:hitflux-codegen>")
+  add_dependencies(test_codegen hitflux-codegen)
+
+  add_test(NAME drift_check_detects_hand_edit
+           COMMAND ${CMAKE_COMMAND} -DCODEGEN=$<TARGET_FILE:hitflux-codegen>
+                   -DROBOTS=${PROJECT_SOURCE_DIR}/codegen/robots -DGENERATED=${PROJECT_SOURCE_DIR}/generated
+                   -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/drift -DDRIFT_SCRIPT=${HITFLUX_DRIFT_SCRIPT}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/drift_detects_edit.cmake)
+endif()
+
+add_test(NAME find_package_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+
+if(HITFLUX_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

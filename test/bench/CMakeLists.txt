@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+add_executable(hitflux-bench-model bench_model.cpp)
+target_include_directories(hitflux-bench-model PRIVATE ${PROJECT_SOURCE_DIR}/test)
+target_compile_definitions(hitflux-bench-model PRIVATE
+  HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
+target_link_libraries(hitflux-bench-model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
+                      hitflux_kdl_reference benchmark::benchmark hitflux_warnings)

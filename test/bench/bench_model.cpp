@@ -1,0 +1,218 @@
+// Model-layer benchmarks for the iiwa7: the generated code against orocos-KDL
+// on the same 1,000 random configurations, one call per iteration, median of 5
+// repetitions. Ends with a table of per-call medians and the ratios the
+// foundation issue asks for. Run: build/test/bench/hitflux-bench-model
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "hitflux/model.hpp"
+#include "support/robots.hpp"
+
+namespace {
+
+using Robot = hitflux::test::Iiwa7;
+constexpr int N = Robot::kDof;
+
+const std::vector<Robot::JointVector>& qs() {
+  static const auto configurations = hitflux::test::configurations<Robot>(20261214, 1000);
+  return configurations;
+}
+
+hitflux::test::KdlReference& kdl() {
+  static hitflux::test::KdlReference reference = hitflux::test::kdl_reference<Robot>();
+  return reference;
+}
+
+struct Fixture {
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data{model};
+};
+
+template <class F>
+void loop(benchmark::State& state, F&& f) {
+  std::size_t i = 0;
+  const auto& q = qs();
+  for (auto _ : state) {
+    f(q[i]);
+    i = (i + 1 == q.size()) ? 0 : i + 1;
+  }
+}
+
+void pose_jacobian(benchmark::State& state) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d p;
+  Robot::Jacobian J;
+  loop(state, [&](const Robot::JointVector& q) {
+    Robot::tool_pose_and_jacobian(q, R, p, J);
+    benchmark::DoNotOptimize(J.data());
+  });
+}
+void pose_jacobian_kdl(benchmark::State& state) {
+  Eigen::Isometry3d pose;
+  Eigen::Matrix<double, 6, N> J;
+  Eigen::Map<Eigen::MatrixXd> Jmap(J.data(), 6, N);
+  loop(state, [&](const Robot::JointVector& q) {
+    kdl().tool_pose(q, pose);
+    kdl().jacobian(q, Jmap);
+    benchmark::DoNotOptimize(J.data());
+  });
+}
+void mass_matrix(benchmark::State& state) {
+  Robot::MassMatrix M;
+  loop(state, [&](const Robot::JointVector& q) {
+    Robot::mass_matrix(q, M);
+    benchmark::DoNotOptimize(M.data());
+  });
+}
+void mass_matrix_kdl(benchmark::State& state) {
+  Robot::MassMatrix M;
+  Eigen::Map<Eigen::MatrixXd> Mmap(M.data(), N, N);
+  loop(state, [&](const Robot::JointVector& q) {
+    kdl().mass_matrix(q, Mmap);
+    benchmark::DoNotOptimize(M.data());
+  });
+}
+void translational_inertia(benchmark::State& state) {
+  Fixture f;
+  loop(state, [&](const Robot::JointVector& q) {
+    benchmark::DoNotOptimize(hitflux::compute_translational_task_inertia(f.model, f.data, q));
+    benchmark::DoNotOptimize(f.data.translational_inertia.data());
+  });
+}
+void translational_inertia_kdl(benchmark::State& state) {
+  Eigen::Matrix3d L;
+  loop(state, [&](const Robot::JointVector& q) {
+    L = kdl().translational_task_inertia(q);
+    benchmark::DoNotOptimize(L.data());
+  });
+}
+void task_inertia_6(benchmark::State& state) {
+  Fixture f;
+  loop(state, [&](const Robot::JointVector& q) {
+    benchmark::DoNotOptimize(hitflux::compute_task_inertia(f.model, f.data, q));
+    benchmark::DoNotOptimize(f.data.task_inertia.data());
+  });
+}
+void task_inertia_6_kdl(benchmark::State& state) {
+  Eigen::Matrix<double, 6, 6> L;
+  Eigen::Map<Eigen::MatrixXd> Lmap(L.data(), 6, 6);
+  loop(state, [&](const Robot::JointVector& q) {
+    kdl().task_inertia(q, Lmap);
+    benchmark::DoNotOptimize(L.data());
+  });
+}
+void inertia_gradient_analytic(benchmark::State& state) {
+  Fixture f;
+  loop(state, [&](const Robot::JointVector& q) {
+    benchmark::DoNotOptimize(
+        hitflux::compute_translational_task_inertia_gradient(f.model, f.data, q));
+    benchmark::DoNotOptimize(f.data.translational_inertia_gradient[0].data());
+  });
+}
+void inertia_gradient_analytic_6(benchmark::State& state) {
+  Fixture f;
+  loop(state, [&](const Robot::JointVector& q) {
+    benchmark::DoNotOptimize(hitflux::compute_task_inertia_gradient(f.model, f.data, q));
+    benchmark::DoNotOptimize(f.data.task_inertia_gradient[0].data());
+  });
+}
+void inertia_gradient_fd(benchmark::State& state) {
+  Fixture f;
+  std::array<Eigen::Matrix3d, N> g;
+  loop(state, [&](const Robot::JointVector& q) {
+    benchmark::DoNotOptimize(
+        hitflux::translational_task_inertia_gradient_fd(f.model, f.data, q, 1e-3, g));
+    benchmark::DoNotOptimize(g[0].data());
+  });
+}
+void inertia_gradient_fd_kdl(benchmark::State& state) {
+  std::vector<Eigen::Matrix3d> g(N);
+  loop(state, [&](const Robot::JointVector& q) {
+    kdl().translational_task_inertia_fd_gradient(q, 1e-3, g);
+    benchmark::DoNotOptimize(g[0].data());
+  });
+}
+void directional_gradient(benchmark::State& state) {
+  Fixture f;
+  const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
+  loop(state, [&](const Robot::JointVector& q) {
+    benchmark::DoNotOptimize(hitflux::compute_directional_inertia_gradient(f.model, f.data, q, h));
+    benchmark::DoNotOptimize(f.data.directional_inertia_gradient.data());
+  });
+}
+void mobility_gradient_only(benchmark::State& state) {
+  const Eigen::Vector3d u(2.0, -1.0, 0.5);
+  Robot::JointVector g;
+  loop(state, [&](const Robot::JointVector& q) {
+    Robot::mobility_gradient(q, u, q, g);
+    benchmark::DoNotOptimize(g.data());
+  });
+}
+
+#define HITFLUX_BENCH(fn) BENCHMARK(fn)->Repetitions(5)->ReportAggregatesOnly(true)
+HITFLUX_BENCH(pose_jacobian);
+HITFLUX_BENCH(pose_jacobian_kdl);
+HITFLUX_BENCH(mass_matrix);
+HITFLUX_BENCH(mass_matrix_kdl);
+HITFLUX_BENCH(translational_inertia);
+HITFLUX_BENCH(translational_inertia_kdl);
+HITFLUX_BENCH(task_inertia_6);
+HITFLUX_BENCH(task_inertia_6_kdl);
+HITFLUX_BENCH(inertia_gradient_analytic);
+HITFLUX_BENCH(inertia_gradient_analytic_6);
+HITFLUX_BENCH(inertia_gradient_fd);
+HITFLUX_BENCH(inertia_gradient_fd_kdl);
+HITFLUX_BENCH(directional_gradient);
+HITFLUX_BENCH(mobility_gradient_only);
+
+/// Console output as usual, plus the per-call medians for the summary.
+class MedianCollector : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> median_ns;
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") {
+        median_ns[r.run_name.function_name] = r.GetAdjustedRealTime();
+      }
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  MedianCollector reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  auto& m = reporter.median_ns;
+  auto us = [&](const char* name) { return m.count(name) ? m[name] / 1000.0 : 0.0; };
+  auto ratio = [&](const char* a, const char* b) { return us(b) > 0 ? us(a) / us(b) : 0.0; };
+  std::printf(
+      "\nhitflux model layer, iiwa7, median per call (us) over 1,000 random configurations\n");
+  std::printf("%-38s %10s %10s %8s\n", "quantity", "hitflux", "KDL", "KDL/ours");
+  auto row = [&](const char* label, const char* ours, const char* theirs) {
+    std::printf("%-38s %10.3f %10.3f %8.1f\n", label, us(ours), us(theirs), ratio(theirs, ours));
+  };
+  row("tool pose + Jacobian", "pose_jacobian", "pose_jacobian_kdl");
+  row("M(q)", "mass_matrix", "mass_matrix_kdl");
+  row("Lambda_t(q) 3x3", "translational_inertia", "translational_inertia_kdl");
+  row("Lambda(q) 6x6", "task_inertia_6", "task_inertia_6_kdl");
+  row("dLambda_t/dq analytic vs FD on KDL", "inertia_gradient_analytic", "inertia_gradient_fd_kdl");
+  std::printf("%-38s %10.3f\n", "dLambda/dq 6x6 analytic", us("inertia_gradient_analytic_6"));
+  std::printf("%-38s %10.3f\n", "dLambda_t/dq FD (Alg. 1), generated", us("inertia_gradient_fd"));
+  std::printf("%-38s %10.3f\n", "dlambda_h/dq (from q, incl. Lambda_t)",
+              us("directional_gradient"));
+  std::printf("%-38s %10.3f\n", "  of which mobility_gradient", us("mobility_gradient_only"));
+  std::printf("%-38s %10.3f\n", "  dlambda_h/dq beyond Lambda_t",
+              us("directional_gradient") - us("translational_inertia"));
+  std::printf("\nratios: FD(generated)/analytic %.2f, FD(KDL)/analytic %.2f\n",
+              ratio("inertia_gradient_fd", "inertia_gradient_analytic"),
+              ratio("inertia_gradient_fd_kdl", "inertia_gradient_analytic"));
+  return 0;
+}

@@ -1,0 +1,71 @@
+// The generated robots the tests run on, and what every test needs about them.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "iiwa14_pybullet.hpp"
+#include "iiwa7.hpp"
+#include "support/kdl_reference.hpp"
+#include "support/random_configurations.hpp"
+#include "testarm6.hpp"
+
+namespace hitflux::test {
+
+using Iiwa7 = ::hitflux::robots::iiwa7::Robot;
+using Iiwa14Pybullet = ::hitflux::robots::iiwa14_pybullet::Robot;
+using Testarm6 = ::hitflux::robots::testarm6::Robot;
+
+#define HITFLUX_ALL_ROBOTS \
+  ::hitflux::test::Iiwa7, ::hitflux::test::Iiwa14Pybullet, ::hitflux::test::Testarm6
+
+template <class Robot>
+std::string urdf_path() {
+  return std::string(HITFLUX_ROBOTS_DIR) + "/" + std::string(Robot::kUrdfFile);
+}
+
+/// Joint limits for sampling: the position limits, with [-pi, pi] for
+/// continuous joints.
+template <class Robot>
+std::array<double, Robot::kDof> sampling_lower() {
+  std::array<double, Robot::kDof> out{};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const double l = Robot::chain().joints[i].lower;
+    out[i] = std::isfinite(l) ? l : -std::numbers::pi;
+  }
+  return out;
+}
+template <class Robot>
+std::array<double, Robot::kDof> sampling_upper() {
+  std::array<double, Robot::kDof> out{};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const double u = Robot::chain().joints[i].upper;
+    out[i] = std::isfinite(u) ? u : std::numbers::pi;
+  }
+  return out;
+}
+
+template <class Robot>
+auto configurations(std::uint64_t seed, std::size_t count) {
+  return random_configurations<Robot::kDof>(sampling_lower<Robot>(), sampling_upper<Robot>(), seed,
+                                            count);
+}
+
+/// The KDL reference reading the same URDF, chain and tool offset.
+template <class Robot>
+KdlReference kdl_reference() {
+  return KdlReference(urdf_path<Robot>(), std::string(Robot::kBaseLink),
+                      std::string(Robot::kTipLink),
+                      Eigen::Vector3d(Robot::kToolXyz[0], Robot::kToolXyz[1], Robot::kToolXyz[2]),
+                      Eigen::Vector3d(Robot::kToolRpy[0], Robot::kToolRpy[1], Robot::kToolRpy[2]));
+}
+
+/// ||a - b||_F / max(||b||_F, floor): relative error in the Frobenius norm.
+template <class A, class B>
+double relative_error(const A& a, const B& b, double floor = 1e-12) {
+  return (a - b).norm() / std::fmax(b.norm(), floor);
+}
+
+}  // namespace hitflux::test

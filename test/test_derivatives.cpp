@@ -1,0 +1,248 @@
+// Generated derivatives and the model layer's inertia gradients against
+// central finite differences of the generated functions; structural checks of
+// M and Lambda; the templated double algorithms against the generated code.
+#include <doctest/doctest.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+
+#include "hitflux/algorithms/crba.hpp"
+#include "hitflux/algorithms/kinematics.hpp"
+#include "hitflux/algorithms/rnea.hpp"
+#include "hitflux/model.hpp"
+#include "support/robots.hpp"
+
+namespace {
+
+using namespace hitflux::test;
+
+/// Central-difference step: truncation ~h^2 |f'''| ~ 1e-10, rounding ~eps |f| / h ~ 1e-11.
+constexpr double kStep = 1e-5;
+/// Required agreement, relative to max(||finite difference||_F, 1e-2 ||f||_F); the
+/// floor keeps structurally zero derivatives (dM/dq_0 = 0) from dividing by zero.
+constexpr double kTolerance = 1e-6;
+
+template <class Robot, class F>
+auto central_difference(const typename Robot::JointVector& q, int k, F&& f) {
+  typename Robot::JointVector qp = q, qm = q;
+  qp(k) += kStep;
+  qm(k) -= kStep;
+  return ((f(qp) - f(qm)) / (2 * kStep)).eval();
+}
+
+/// Fourth-order central difference, for the task-space inertia whose large
+/// condition numbers make the rounding term of the second-order formula visible.
+template <class Robot, class F>
+auto fourth_order_difference(const typename Robot::JointVector& q, int k, F&& f) {
+  constexpr double h = 1e-4;
+  typename Robot::JointVector q1 = q, q2 = q, q3 = q, q4 = q;
+  q1(k) += h;
+  q2(k) -= h;
+  q3(k) += 2 * h;
+  q4(k) -= 2 * h;
+  return ((8.0 * (f(q1) - f(q2)) - (f(q3) - f(q4))) / (12 * h)).eval();
+}
+
+template <class Robot>
+typename Robot::MassMatrix mass(const typename Robot::JointVector& q) {
+  typename Robot::MassMatrix M;
+  Robot::mass_matrix(q, M);
+  return M;
+}
+
+template <class Robot>
+typename Robot::Jacobian jacobian(const typename Robot::JointVector& q) {
+  typename Robot::Jacobian J;
+  Robot::tool_jacobian(q, J);
+  return J;
+}
+
+template <class A, class B, class C>
+double derivative_error(const A& analytic, const B& fd, const C& value) {
+  return (analytic - fd).norm() / std::max(fd.norm(), 1e-2 * value.norm());
+}
+
+}  // namespace
+
+TEST_CASE_TEMPLATE("dM/dq and dJ/dq match central differences", Robot, HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  double worst_dm = 0, worst_dj = 0;
+  for (const auto& q : configurations<Robot>(11, 300)) {
+    std::array<typename Robot::MassMatrix, N> dM;
+    std::array<typename Robot::Jacobian, N> dJ;
+    Robot::mass_matrix_derivatives(q, dM);
+    Robot::jacobian_derivatives(q, dJ);
+    const auto M = mass<Robot>(q);
+    const auto J = jacobian<Robot>(q);
+    for (int k = 0; k < N; ++k) {
+      const auto fd_m = central_difference<Robot>(q, k, mass<Robot>);
+      const auto fd_j = central_difference<Robot>(q, k, jacobian<Robot>);
+      worst_dm = std::max(worst_dm, derivative_error(dM[static_cast<std::size_t>(k)], fd_m, M));
+      worst_dj = std::max(worst_dj, derivative_error(dJ[static_cast<std::size_t>(k)], fd_j, J));
+    }
+  }
+  MESSAGE(Robot::kName << ": worst relative error dM/dq " << worst_dm << ", dJ/dq " << worst_dj);
+  CHECK(worst_dm < kTolerance);
+  CHECK(worst_dj < kTolerance);
+}
+
+TEST_CASE_TEMPLATE("M(q) is symmetric positive definite and Lambda is SPD", Robot,
+                   HITFLUX_ALL_ROBOTS) {
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  int singular = 0;
+  for (const auto& q : configurations<Robot>(12, 1000)) {
+    const auto M = mass<Robot>(q);
+    REQUIRE((M - M.transpose()).norm() <= 1e-14 * M.norm());
+    const Eigen::SelfAdjointEigenSolver<typename Robot::MassMatrix> eig(M);
+    REQUIRE(eig.eigenvalues().minCoeff() > 0.0);
+
+    const hitflux::Status s3 = hitflux::compute_translational_task_inertia(model, data, q);
+    const hitflux::Status s6 = hitflux::compute_task_inertia(model, data, q);
+    if (s3 == hitflux::Status::kSingularConfiguration ||
+        s6 == hitflux::Status::kSingularConfiguration) {
+      ++singular;
+      continue;
+    }
+    REQUIRE(s3 == hitflux::Status::kOk);
+    REQUIRE(s6 == hitflux::Status::kOk);
+    const Eigen::Matrix3d& L3 = data.translational_inertia;
+    REQUIRE((L3 - L3.transpose()).norm() <= 1e-9 * L3.norm());
+    REQUIRE(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(L3).eigenvalues().minCoeff() > 0.0);
+    const Eigen::Matrix<double, 6, 6>& L6 = data.task_inertia;
+    REQUIRE((L6 - L6.transpose()).norm() <= 1e-8 * L6.norm());
+    REQUIRE(
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>>(L6).eigenvalues().minCoeff() >
+        0.0);
+    // Cross-check the factorisation path against a plain inverse.
+    const typename Robot::Jacobian J = jacobian<Robot>(q);
+    const Eigen::Matrix3d direct =
+        (J.template topRows<3>() * M.inverse() * J.template topRows<3>().transpose()).inverse();
+    REQUIRE(relative_error(L3, direct) < 1e-8);
+  }
+  MESSAGE(Robot::kName << ": " << singular << " of 1000 random configurations reported singular");
+  CHECK(singular < 10);
+}
+
+TEST_CASE_TEMPLATE("analytic task-inertia gradients match central differences", Robot,
+                   HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  const Eigen::Vector3d direction = Eigen::Vector3d(1.0, -0.5, 0.25).normalized();
+  auto lambda3 = [&](const typename Robot::JointVector& q) {
+    hitflux::Data<Robot> d(model);
+    REQUIRE(hitflux::compute_translational_task_inertia(model, d, q) == hitflux::Status::kOk);
+    return d.translational_inertia;
+  };
+  auto lambda6 = [&](const typename Robot::JointVector& q) {
+    hitflux::Data<Robot> d(model);
+    REQUIRE(hitflux::compute_task_inertia(model, d, q) == hitflux::Status::kOk);
+    return d.task_inertia;
+  };
+  double worst3 = 0, worst6 = 0, worst_h = 0, worst_alg1 = 0;
+  int tested = 0;
+  for (const auto& q : configurations<Robot>(13, 200)) {
+    // Finite differences of an unbounded quantity are meaningless next to a
+    // singularity: keep configurations whose translational mobility is well
+    // conditioned (condition number below 1e4).
+    REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(data.translational_inertia);
+    if (eig.eigenvalues().maxCoeff() > 1e4 * eig.eigenvalues().minCoeff()) continue;
+    if (!hitflux::ok(hitflux::compute_task_inertia(model, data, q))) continue;
+    // The full Lambda mixes kg and kg m^2: its condition number is ~3e4 (median
+    // over random configurations) even far from singularities, so its bound is wider.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig6(data.task_inertia);
+    if (eig6.eigenvalues().maxCoeff() > 1e5 * eig6.eigenvalues().minCoeff()) continue;
+    ++tested;
+    REQUIRE(hitflux::compute_translational_task_inertia_gradient(model, data, q) ==
+            hitflux::Status::kOk);
+    REQUIRE(hitflux::compute_task_inertia_gradient(model, data, q) == hitflux::Status::kOk);
+    REQUIRE(hitflux::compute_directional_inertia_gradient(model, data, q, direction) ==
+            hitflux::Status::kOk);
+    std::array<Eigen::Matrix3d, N> algorithm1;
+    REQUIRE(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-7, algorithm1) ==
+            hitflux::Status::kOk);
+    const Eigen::Matrix3d L3 = lambda3(q);
+    const auto L6 = lambda6(q);
+    for (int k = 0; k < N; ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      const Eigen::Matrix3d fd3 = fourth_order_difference<Robot>(q, k, lambda3);
+      const auto fd6 = fourth_order_difference<Robot>(q, k, lambda6);
+      worst3 = std::max(worst3, derivative_error(data.translational_inertia_gradient[ks], fd3, L3));
+      worst6 = std::max(worst6, derivative_error(data.task_inertia_gradient[ks], fd6, L6));
+      const double fd_h = direction.dot(fd3 * direction);
+      worst_h =
+          std::max(worst_h, std::abs(data.directional_inertia_gradient(k) - fd_h) /
+                                std::max(std::abs(fd_h), 1e-2 * direction.dot(L3 * direction)));
+      worst_alg1 = std::max(worst_alg1, derivative_error(algorithm1[ks], fd3, L3));
+    }
+  }
+  MESSAGE(Robot::kName << ": " << tested << " configurations; worst relative error dLambda_t/dq "
+                       << worst3 << ", dLambda/dq " << worst6 << ", dlambda_h/dq " << worst_h
+                       << ", Algorithm 1 (step 1e-7) " << worst_alg1);
+  CHECK(tested >= 100);
+  CHECK(worst3 < kTolerance);
+  CHECK(worst6 < kTolerance);
+  CHECK(worst_h < kTolerance);
+  // Forward differences are first-order accurate: error ~ step * |f''|.
+  CHECK(worst_alg1 < 1e-4);
+}
+
+TEST_CASE_TEMPLATE("contracted gradients equal contractions of dM/dq and dJ/dq", Robot,
+                   HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  const auto qs = configurations<Robot>(14, 200);
+  const auto ws = configurations<Robot>(15, 200);
+  double worst_energy = 0, worst_mobility = 0;
+  for (std::size_t t = 0; t < qs.size(); ++t) {
+    const auto& q = qs[t];
+    const auto& w = ws[t];
+    const Eigen::Vector3d u(0.3 - 0.001 * static_cast<double>(t), 1.1, -0.7);
+    std::array<typename Robot::MassMatrix, N> dM;
+    std::array<typename Robot::Jacobian, N> dJ;
+    Robot::mass_matrix_derivatives(q, dM);
+    Robot::jacobian_derivatives(q, dJ);
+    typename Robot::JointVector energy, mobility;
+    Robot::kinetic_energy_gradient(q, w, energy);
+    Robot::mobility_gradient(q, u, w, mobility);
+    for (int k = 0; k < N; ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      const double e = 0.5 * w.dot(dM[ks] * w);
+      const double m = 2.0 * u.dot(dJ[ks].template topRows<3>() * w) - w.dot(dM[ks] * w);
+      const double scale = 1.0 + w.squaredNorm() * mass<Robot>(q).norm();
+      worst_energy = std::max(worst_energy, std::abs(energy(k) - e) / scale);
+      worst_mobility = std::max(worst_mobility, std::abs(mobility(k) - m) / scale);
+    }
+  }
+  CHECK(worst_energy < 1e-12);
+  CHECK(worst_mobility < 1e-12);
+}
+
+TEST_CASE_TEMPLATE("generated code equals the templated algorithms run on double", Robot,
+                   HITFLUX_ALL_ROBOTS) {
+  namespace alg = hitflux::algorithms;
+  constexpr int N = Robot::kDof;
+  double worst = 0;
+  const auto qs = configurations<Robot>(16, 200);
+  for (std::size_t t = 0; t < qs.size(); ++t) {
+    const auto& q = qs[t];
+    const auto& qd = qs[(t + 1) % qs.size()];
+    const auto& qdd = qs[(t + 2) % qs.size()];
+    alg::JointTransforms<double, N> X;
+    alg::joint_transforms(Robot::chain(), q, X);
+    alg::ChainPoses<double, N> P;
+    alg::forward_kinematics(Robot::chain(), X, P);
+    Eigen::Matrix<double, 6, N> Jt;
+    alg::tool_jacobian(Robot::chain(), P, Jt);
+    Eigen::Matrix<double, N, N> Mt;
+    alg::mass_matrix(Robot::chain(), X, Mt);
+    Eigen::Matrix<double, N, 1> taut;
+    alg::inverse_dynamics(Robot::chain(), X, qd, qdd, taut);
+    typename Robot::JointVector tau;
+    Robot::inverse_dynamics(q, qd, qdd, tau);
+    worst = std::max({worst, relative_error(jacobian<Robot>(q), Jt),
+                      relative_error(mass<Robot>(q), Mt), relative_error(tau, taut)});
+  }
+  CHECK(worst < 1e-12);
+}

@@ -1,0 +1,74 @@
+// The model layer allocates nothing: Eigen's run-time malloc guard is on
+// (EIGEN_RUNTIME_NO_MALLOC, any Eigen heap use asserts) and the global
+// operator new is counted over 10,000 evaluations of every function.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "hitflux/model.hpp"
+#include "support/robots.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  const auto qs = hitflux::test::configurations<Robot>(21, 100);
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  std::array<Eigen::Matrix3d, N> fd;
+  const Eigen::Vector3d h(1.0, 0.0, 0.0);
+  typename Robot::JointVector g;
+  int failures = 0;
+  double checksum = 0.0;
+
+  Eigen::internal::set_is_malloc_allowed(false);
+  const long before = g_allocations.load();
+  for (int i = 0; i < 10000; ++i) {
+    const auto& q = qs[static_cast<std::size_t>(i) % qs.size()];
+    failures += !hitflux::ok(hitflux::compute_translational_task_inertia(model, data, q));
+    failures += !hitflux::ok(hitflux::compute_task_inertia(model, data, q));
+    failures += !hitflux::ok(hitflux::compute_directional_inertia_gradient(model, data, q, h));
+    failures += !hitflux::ok(hitflux::compute_translational_task_inertia_gradient(model, data, q));
+    failures += !hitflux::ok(hitflux::compute_task_inertia_gradient(model, data, q));
+    failures +=
+        !hitflux::ok(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
+    Robot::gravity_torques(q, g);
+    Robot::inverse_dynamics(q, g, g, g);
+    checksum += data.directional_inertia + g(0) + fd[0](0, 0);
+  }
+  const long after = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(true);
+
+  CHECK(after - before == 0);
+  CHECK(failures < 10000);
+  CHECK(std::isfinite(checksum));
+}
+
+TEST_CASE("the allocation counter itself counts") {
+  const long before = g_allocations.load();
+  // A direct call of the allocation function, which (unlike a new-expression)
+  // the compiler may not elide.
+  void* p = ::operator new(sizeof(int));
+  ::operator delete(p);
+  CHECK(g_allocations.load() - before == 1);
+}
