@@ -219,6 +219,35 @@ TEST_CASE_TEMPLATE("contracted gradients equal contractions of dM/dq and dJ/dq",
   CHECK(worst_mobility < 1e-12);
 }
 
+TEST_CASE_TEMPLATE("O(N) mobility derivative terms equal W^T dM/dq_k W and dJ_v/dq_k W", Robot,
+                   HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  const auto qs = configurations<Robot>(17, 200);
+  double worst_jacobian = 0, worst_mass = 0;
+  for (std::size_t t = 0; t < qs.size(); ++t) {
+    const auto& q = qs[t];
+    Eigen::Matrix<double, N, 3> W;
+    for (int c = 0; c < 3; ++c) W.col(c) = qs[(t + 1 + static_cast<std::size_t>(c)) % qs.size()];
+    std::array<typename Robot::MassMatrix, N> dM;
+    std::array<typename Robot::Jacobian, N> dJ;
+    Robot::mass_matrix_derivatives(q, dM);
+    Robot::jacobian_derivatives(q, dJ);
+    std::array<Eigen::Matrix3d, N> jacobian_term, mass_term;
+    Robot::translational_mobility_derivative_terms(q, W, jacobian_term, mass_term);
+    for (std::size_t k = 0; k < static_cast<std::size_t>(N); ++k) {
+      const Eigen::Matrix3d dj = dJ[k].template topRows<3>() * W;
+      const Eigen::Matrix3d dm = W.transpose() * dM[k] * W;
+      const double scale = 1.0 + W.squaredNorm() * (1.0 + mass<Robot>(q).norm());
+      worst_jacobian = std::max(worst_jacobian, (jacobian_term[k] - dj).norm() / scale);
+      worst_mass = std::max(worst_mass, (mass_term[k] - dm).norm() / scale);
+    }
+  }
+  MESSAGE(Robot::kName << ": closed-form terms vs contracted dJ/dq, dM/dq: " << worst_jacobian
+                       << ", " << worst_mass);
+  CHECK(worst_jacobian < 1e-12);
+  CHECK(worst_mass < 1e-12);
+}
+
 TEST_CASE_TEMPLATE("generated code equals the templated algorithms run on double", Robot,
                    HITFLUX_ALL_ROBOTS) {
   namespace alg = hitflux::algorithms;

@@ -14,6 +14,7 @@
 #include "hitflux/algorithms/joint_transforms.hpp"
 #include "hitflux/algorithms/kinematics.hpp"
 #include "hitflux/algorithms/kinetic_energy.hpp"
+#include "hitflux/algorithms/mobility_derivatives.hpp"
 #include "hitflux/algorithms/rnea.hpp"
 #include "symbolic.hpp"
 #include "version.hpp"
@@ -84,7 +85,8 @@ std::string emit_statements(const ExpressionGraph& g, const std::vector<Output>&
       }
       if (n.op == Op::kInput) {
         const InputName& name = g.input_name(cur);
-        text[ucur] = name.group + "(" + std::to_string(name.index) + ")";
+        text[ucur] = name.group + "(" + std::to_string(name.index) +
+                     (name.column >= 0 ? ", " + std::to_string(name.column) : std::string()) + ")";
         continue;
       }
       const std::string a = text[static_cast<std::size_t>(n.a)];
@@ -504,6 +506,36 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
         std::vector<Output> out;
         for (int k = 0; k < N; ++k)
           out.push_back({"gradient(" + std::to_string(k) + ")", grad[static_cast<std::size_t>(k)]});
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Contracted derivatives of the translational mobility A = J_v M^-1 J_v^T for a\n"
+      "  /// joint-rate matrix W (N x 3), for every joint k: jacobian_term[k] (3 x 3) =\n"
+      "  /// dJ_v/dq_k W and mass_term[k] (3 x 3, symmetric) = W^T dM/dq_k W, in O(N) from\n"
+      "  /// the closed forms of algorithms/mobility_derivatives.hpp (no dM/dq or dJ/dq).\n",
+      "translational_mobility_derivative_terms",
+      "const JointVector& q, const Eigen::Matrix<double, " + n +
+          ", 3>& W, std::array<Eigen::Matrix3d, " + n +
+          ">& jacobian_term, std::array<Eigen::Matrix3d, " + n + ">& mass_term",
+      [&] {
+        JointTransforms<Sym, N> X;
+        ChainPoses<Sym, N> P;
+        kinematics(X, P);
+        Eigen::Matrix<Sym, N, 3> W;
+        for (int r = 0; r < N; ++r) {
+          for (int c = 0; c < 3; ++c) W(r, c) = Sym::input("W", r, c);
+        }
+        std::array<Eigen::Matrix<Sym, 3, 3>, N> jt, mt;
+        alg::mobility_derivative_terms<Sym, N, 3>(chain, P, W, jt, mt);
+        std::vector<Output> out;
+        for (int k = 0; k < N; ++k) {
+          add_matrix_outputs(out, "jacobian_term[" + std::to_string(k) + "]",
+                             jt[static_cast<std::size_t>(k)]);
+          add_matrix_outputs(out, "mass_term[" + std::to_string(k) + "]",
+                             mt[static_cast<std::size_t>(k)]);
+        }
         return out;
       },
       total_operations));

@@ -63,19 +63,16 @@ std::int32_t ExpressionGraph::constant(double v) {
   return intern(n);
 }
 
-std::int32_t ExpressionGraph::input(const std::string& group, int index) {
+std::int32_t ExpressionGraph::input(const std::string& group, int index, int column) {
+  std::size_t slot = input_names_.size();
   for (std::size_t i = 0; i < input_names_.size(); ++i) {
-    if (input_names_[i].group == group && input_names_[i].index == index) {
-      Node n;
-      n.op = Op::kInput;
-      n.a = static_cast<std::int32_t>(i);
-      return intern(n);
-    }
+    const InputName& n = input_names_[i];
+    if (n.group == group && n.index == index && n.column == column) slot = i;
   }
-  input_names_.push_back({group, index});
+  if (slot == input_names_.size()) input_names_.push_back({group, index, column});
   Node n;
   n.op = Op::kInput;
-  n.a = static_cast<std::int32_t>(input_names_.size() - 1);
+  n.a = static_cast<std::int32_t>(slot);
   return intern(n);
 }
 

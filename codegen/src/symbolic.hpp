@@ -27,6 +27,7 @@ struct Node {
 struct InputName {
   std::string group;
   int index = 0;
+  int column = -1;  ///< >= 0 for a matrix input, printed group(index, column)
 };
 
 class ExpressionGraph {
@@ -34,7 +35,7 @@ class ExpressionGraph {
   ExpressionGraph();
 
   std::int32_t constant(double v);
-  std::int32_t input(const std::string& group, int index);
+  std::int32_t input(const std::string& group, int index, int column = -1);
   std::int32_t unary(Op op, std::int32_t a);
   std::int32_t binary(Op op, std::int32_t a, std::int32_t b);
 
@@ -97,8 +98,8 @@ class Sym {
     s.id_ = id;
     return s;
   }
-  static Sym input(const std::string& group, int index) {
-    return from_id(current_graph().input(group, index));
+  static Sym input(const std::string& group, int index, int column = -1) {
+    return from_id(current_graph().input(group, index, column));
   }
   std::int32_t id() const { return id_; }
 

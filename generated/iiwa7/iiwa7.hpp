@@ -122,7 +122,7 @@ struct Robot {
   static constexpr std::string_view kName = "iiwa7";
   static constexpr std::string_view kUrdfSha256 = "a4839328f5aa6a1dd669021b883a9d4a003a758d1606c6e99027e6326e1b8334";
   static constexpr std::string_view kGeneratorVersion = "0.1.0";
-  static constexpr std::size_t kGeneratedOperations = 8484;
+  static constexpr std::size_t kGeneratedOperations = 11938;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "iiwa7.urdf";
   static constexpr std::string_view kBaseLink = "iiwa7_link_0";
@@ -181,6 +181,12 @@ struct Robot {
   /// translational mobility A = J_v M^-1 J_v^T, the term that the directional
   /// inertia gradient and the Stein-divergence gradient are built from.
   static void mobility_gradient(const JointVector& q, const Eigen::Vector3d& u, const JointVector& w, JointVector& gradient) noexcept;
+
+  /// Contracted derivatives of the translational mobility A = J_v M^-1 J_v^T for a
+  /// joint-rate matrix W (N x 3), for every joint k: jacobian_term[k] (3 x 3) =
+  /// dJ_v/dq_k W and mass_term[k] (3 x 3, symmetric) = W^T dM/dq_k W, in O(N) from
+  /// the closed forms of algorithms/mobility_derivatives.hpp (no dM/dq or dJ/dq).
+  static void translational_mobility_derivative_terms(const JointVector& q, const Eigen::Matrix<double, 7, 3>& W, std::array<Eigen::Matrix3d, 7>& jacobian_term, std::array<Eigen::Matrix3d, 7>& mass_term) noexcept;
 
 };
 

@@ -75,7 +75,8 @@ struct Data {
   linalg::LdltFactor<kDof> mass_factor{};  ///< M = L D L^T
   std::array<MassMatrix, kDof> dmass{};
   std::array<Jacobian, kDof> djacobian{};
-  std::array<Eigen::Matrix<double, 3, kDof>, kDof> translational_djacobian{};
+  std::array<Eigen::Matrix3d, kDof> mobility_jacobian_term{};  ///< dJ_v/dq_k W
+  std::array<Eigen::Matrix3d, kDof> mobility_mass_term{};      ///< W^T dM/dq_k W
 };
 
 namespace detail {
@@ -194,7 +195,9 @@ Status compute_directional_inertia_gradient(const Model<Robot>& model, Data<Robo
 
 /// Analytic gradient of Lambda_t (N matrices 3 x 3, kg/rad) at q (N): with
 /// X = M^-1 J_t^T, dA_k = dJ_k X + X^T dJ_k^T - X^T dM_k X and
-/// dLambda_k = -Lambda dA_k Lambda. Result in data.translational_inertia_gradient.
+/// dLambda_k = -Lambda dA_k Lambda, the contractions dJ_k W and W^T dM_k W
+/// (W = X Lambda) evaluated in O(N) without forming dJ/dq or dM/dq. Result in
+/// data.translational_inertia_gradient.
 template <class Robot>
 Status compute_translational_task_inertia_gradient(
     const Model<Robot>& model, Data<Robot>& data,
@@ -202,20 +205,18 @@ Status compute_translational_task_inertia_gradient(
   constexpr int N = Robot::kDof;
   const Status s = compute_translational_task_inertia(model, data, q);
   if (!ok(s)) return s;
-  Robot::translational_jacobian_derivatives(q, data.translational_djacobian);
-  Robot::mass_matrix_derivatives(q, data.dmass);
-  // With W = X Lambda (N x 3): dLambda_k = -(E + E^T - W^T dM_k W), E = Lambda dJ_k W.
+  // With W = X Lambda (N x 3): dLambda_k = -Lambda dA_k Lambda
+  //   = W^T dM_k W - E - E^T, E = Lambda dJ_k W; both contractions come from the
+  // generated O(N) closed form (algorithms/mobility_derivatives.hpp).
   const Eigen::Matrix<double, N, 3> W =
       data.translational_mobility_solve * data.translational_inertia;
+  Robot::translational_mobility_derivative_terms(q, W, data.mobility_jacobian_term,
+                                                 data.mobility_mass_term);
   const Eigen::Matrix3d& Lambda = data.translational_inertia;
   for (std::size_t k = 0; k < static_cast<std::size_t>(N); ++k) {
     Eigen::Matrix3d E;
-    E.noalias() = Lambda * (data.translational_djacobian[k] * W);
-    Eigen::Matrix<double, N, 3> Z;
-    Z.noalias() = data.dmass[k] * W;
-    Eigen::Matrix3d& out = data.translational_inertia_gradient[k];
-    out.noalias() = W.transpose() * Z;
-    out -= E + E.transpose();
+    E.noalias() = Lambda * data.mobility_jacobian_term[k];
+    data.translational_inertia_gradient[k] = data.mobility_mass_term[k] - E - E.transpose();
   }
   return s;
 }
