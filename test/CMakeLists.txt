@@ -1,5 +1,6 @@
 find_package(doctest REQUIRED)
 include(${PROJECT_SOURCE_DIR}/test/support/kdl.cmake)
+target_link_libraries(hitflux_kdl_reference PRIVATE hitflux_warnings)
 
 set(HITFLUX_TEST_SCRATCH_DIR ${CMAKE_CURRENT_BINARY_DIR}/scratch)
 file(MAKE_DIRECTORY ${HITFLUX_TEST_SCRATCH_DIR})

@@ -56,7 +56,10 @@ std::string emit_statements(const ExpressionGraph& g, const std::vector<Output>&
                             std::size_t& operation_count) {
   std::vector<std::string> text(g.size());
   std::vector<char> done(g.size(), 0);
+  // All outputs are stored after every input has been read, so the compiler
+  // need not assume an output store aliases an input it has yet to load.
   std::ostringstream out;
+  std::ostringstream stores;
   int temporaries = 0;
   operation_count = 0;
   for (const Output& o : outputs) {
@@ -118,9 +121,9 @@ std::string emit_statements(const ExpressionGraph& g, const std::vector<Output>&
       text[ucur] = name;
       ++operation_count;
     }
-    out << "  " << o.lhs << " = " << text[static_cast<std::size_t>(o.node)] << ";\n";
+    stores << "  " << o.lhs << " = " << text[static_cast<std::size_t>(o.node)] << ";\n";
   }
-  return out.str();
+  return out.str() + stores.str();
 }
 
 struct FunctionText {
@@ -430,35 +433,6 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
       total_operations));
 
   functions.push_back(make_function(
-      "  /// Partial derivatives dJ_v/dq_k (N matrices 3 x N) of the linear-velocity rows of\n"
-      "  /// tool_jacobian at q (N): half the work of jacobian_derivatives, all that the\n"
-      "  /// translational task-space inertia gradient needs.\n",
-      "translational_jacobian_derivatives",
-      "const JointVector& q, std::array<TranslationalJacobian, " + n + ">& djacobian",
-      [&] {
-        JointTransforms<Sym, N> X;
-        ChainPoses<Sym, N> P;
-        const SymVector<N> q = inputs<N>("q");
-        alg::joint_transforms(chain, q, X);
-        alg::forward_kinematics(chain, X, P);
-        Eigen::Matrix<Sym, 6, N> J;
-        alg::tool_jacobian(chain, P, J);
-        std::vector<Output> out;
-        ExpressionGraph& g = current_graph();
-        for (int k = 0; k < N; ++k) {
-          Eigen::Matrix<Sym, 3, N> dJ;
-          for (int c = 0; c < N; ++c) {
-            for (int r = 0; r < 3; ++r) {
-              dJ(r, c) = Sym::from_id(g.derivative(J(r, c).id(), q(k).id()));
-            }
-          }
-          add_matrix_outputs(out, "djacobian[" + std::to_string(k) + "]", dJ);
-        }
-        return out;
-      },
-      total_operations));
-
-  functions.push_back(make_function(
       "  /// Gradient (N) over q of the kinetic energy T = 1/2 qd^T M(q) qd at joint rates\n"
       "  /// qd (N): gradient(k) = 1/2 qd^T (dM/dq_k) qd. One reverse pass over the\n"
       "  /// O(N) velocity recursion.\n",
@@ -578,7 +552,6 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
     << array_literal(options.chain.tool_rpy.data(), 3) << ";\n"
     << "  using JointVector = Eigen::Matrix<double, " << N << ", 1>;\n"
     << "  using Jacobian = Eigen::Matrix<double, 6, " << N << ">;\n"
-    << "  using TranslationalJacobian = Eigen::Matrix<double, 3, " << N << ">;\n"
     << "  using MassMatrix = Eigen::Matrix<double, " << N << ", " << N << ">;\n"
     << "  static constexpr const ::hitflux::ChainModel<" << N
     << ">& chain() noexcept { return kChain; }\n\n";

@@ -122,7 +122,7 @@ struct Robot {
   static constexpr std::string_view kName = "iiwa7";
   static constexpr std::string_view kUrdfSha256 = "a4839328f5aa6a1dd669021b883a9d4a003a758d1606c6e99027e6326e1b8334";
   static constexpr std::string_view kGeneratorVersion = "0.1.0";
-  static constexpr std::size_t kGeneratedOperations = 11938;
+  static constexpr std::size_t kGeneratedOperations = 10936;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "iiwa7.urdf";
   static constexpr std::string_view kBaseLink = "iiwa7_link_0";
@@ -131,7 +131,6 @@ struct Robot {
   static constexpr std::array<double, 3> kToolRpy = {0.0, 0.0, 0.0};
   using JointVector = Eigen::Matrix<double, 7, 1>;
   using Jacobian = Eigen::Matrix<double, 6, 7>;
-  using TranslationalJacobian = Eigen::Matrix<double, 3, 7>;
   using MassMatrix = Eigen::Matrix<double, 7, 7>;
   static constexpr const ::hitflux::ChainModel<7>& chain() noexcept { return kChain; }
 
@@ -164,11 +163,6 @@ struct Robot {
 
   /// Partial derivatives dJ/dq_k (N matrices 6 x N) of tool_jacobian at q (N).
   static void jacobian_derivatives(const JointVector& q, std::array<Jacobian, 7>& djacobian) noexcept;
-
-  /// Partial derivatives dJ_v/dq_k (N matrices 3 x N) of the linear-velocity rows of
-  /// tool_jacobian at q (N): half the work of jacobian_derivatives, all that the
-  /// translational task-space inertia gradient needs.
-  static void translational_jacobian_derivatives(const JointVector& q, std::array<TranslationalJacobian, 7>& djacobian) noexcept;
 
   /// Gradient (N) over q of the kinetic energy T = 1/2 qd^T M(q) qd at joint rates
   /// qd (N): gradient(k) = 1/2 qd^T (dM/dq_k) qd. One reverse pass over the

@@ -109,7 +109,7 @@ struct Robot {
   static constexpr std::string_view kName = "testarm6";
   static constexpr std::string_view kUrdfSha256 = "2829c58620625b76ec27a3bc3c289adfcb3b196b2e292bf1602c711c06473f34";
   static constexpr std::string_view kGeneratorVersion = "0.1.0";
-  static constexpr std::size_t kGeneratedOperations = 10905;
+  static constexpr std::size_t kGeneratedOperations = 10021;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "testarm6.urdf";
   static constexpr std::string_view kBaseLink = "ta6_base";
@@ -118,7 +118,6 @@ struct Robot {
   static constexpr std::array<double, 3> kToolRpy = {0.0, -0.3, 0.5};
   using JointVector = Eigen::Matrix<double, 6, 1>;
   using Jacobian = Eigen::Matrix<double, 6, 6>;
-  using TranslationalJacobian = Eigen::Matrix<double, 3, 6>;
   using MassMatrix = Eigen::Matrix<double, 6, 6>;
   static constexpr const ::hitflux::ChainModel<6>& chain() noexcept { return kChain; }
 
@@ -151,11 +150,6 @@ struct Robot {
 
   /// Partial derivatives dJ/dq_k (N matrices 6 x N) of tool_jacobian at q (N).
   static void jacobian_derivatives(const JointVector& q, std::array<Jacobian, 6>& djacobian) noexcept;
-
-  /// Partial derivatives dJ_v/dq_k (N matrices 3 x N) of the linear-velocity rows of
-  /// tool_jacobian at q (N): half the work of jacobian_derivatives, all that the
-  /// translational task-space inertia gradient needs.
-  static void translational_jacobian_derivatives(const JointVector& q, std::array<TranslationalJacobian, 6>& djacobian) noexcept;
 
   /// Gradient (N) over q of the kinetic energy T = 1/2 qd^T M(q) qd at joint rates
   /// qd (N): gradient(k) = 1/2 qd^T (dM/dq_k) qd. One reverse pass over the

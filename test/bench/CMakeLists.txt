@@ -5,3 +5,10 @@ target_compile_definitions(hitflux-bench-model PRIVATE
   HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
 target_link_libraries(hitflux-bench-model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
                       hitflux_kdl_reference benchmark::benchmark hitflux_warnings)
+
+add_executable(hitflux-instruction-counts instruction_counts.cpp)
+target_include_directories(hitflux-instruction-counts PRIVATE ${PROJECT_SOURCE_DIR}/test)
+target_compile_definitions(hitflux-instruction-counts PRIVATE
+  HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
+target_link_libraries(hitflux-instruction-counts PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
+                      hitflux_testarm6 hitflux_kdl_reference hitflux_warnings)
