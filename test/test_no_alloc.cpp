@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "hitflux/inertia_metrics.hpp"
 #include "hitflux/model.hpp"
 #include "support/robots.hpp"
 
@@ -15,6 +16,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// GCC 12 flags free() in a replaced operator delete as mismatched with the
+// replaced operator new once both are inlined; they are a matched pair here.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
@@ -29,6 +34,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL_ROBOTS) {
   constexpr int N = Robot::kDof;
@@ -40,6 +46,9 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
   typename Robot::JointVector g;
   int failures = 0;
   double checksum = 0.0;
+  const hitflux::SpdInertia target(Eigen::Vector3d(3.0, 4.0, 2.0).asDiagonal());
+  double divergence = 0.0;
+  typename Robot::JointVector stein_gradient;
 
   Eigen::internal::set_is_malloc_allowed(false);
   const long before = g_allocations.load();
@@ -52,9 +61,11 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
     failures += !hitflux::ok(hitflux::compute_task_inertia_gradient(model, data, q));
     failures +=
         !hitflux::ok(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
+    failures += !hitflux::ok(hitflux::compute_stein_divergence_gradient(
+        model, data, q, target, divergence, stein_gradient));
     Robot::gravity_torques(q, g);
     Robot::inverse_dynamics(q, g, g, g);
-    checksum += data.directional_inertia + g(0) + fd[0](0, 0);
+    checksum += data.directional_inertia + g(0) + fd[0](0, 0) + divergence + stein_gradient(0);
   }
   const long after = g_allocations.load();
   Eigen::internal::set_is_malloc_allowed(true);

@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "hitflux/inertia_metrics.hpp"
 #include "hitflux/model.hpp"
 #include "support/robots.hpp"
 
@@ -152,6 +153,18 @@ void mobility_gradient_only(benchmark::State& state) {
   });
 }
 
+void stein_divergence_gradient(benchmark::State& state) {
+  Fixture f;
+  const hitflux::SpdInertia target(Eigen::Vector3d(3.0, 4.0, 2.0).asDiagonal());
+  double g = 0.0;
+  Robot::JointVector gradient;
+  loop(state, [&](const Robot::JointVector& q) {
+    benchmark::DoNotOptimize(
+        hitflux::compute_stein_divergence_gradient(f.model, f.data, q, target, g, gradient));
+    benchmark::DoNotOptimize(gradient.data());
+  });
+}
+
 #define HITFLUX_BENCH(fn) BENCHMARK(fn)->Repetitions(5)->ReportAggregatesOnly(true)
 HITFLUX_BENCH(pose_jacobian);
 HITFLUX_BENCH(pose_jacobian_kdl);
@@ -167,6 +180,7 @@ HITFLUX_BENCH(inertia_gradient_fd);
 HITFLUX_BENCH(inertia_gradient_fd_kdl);
 HITFLUX_BENCH(directional_gradient);
 HITFLUX_BENCH(mobility_gradient_only);
+HITFLUX_BENCH(stein_divergence_gradient);
 
 /// Console output as usual, plus the per-call medians for the summary.
 class MedianCollector : public benchmark::ConsoleReporter {
@@ -211,6 +225,8 @@ int main(int argc, char** argv) {
   std::printf("%-38s %10.3f\n", "  of which mobility_gradient", us("mobility_gradient_only"));
   std::printf("%-38s %10.3f\n", "  dlambda_h/dq beyond Lambda_t",
               us("directional_gradient") - us("translational_inertia"));
+  std::printf("%-38s %10.3f\n", "Stein divergence + dg/dq (from q)",
+              us("stein_divergence_gradient"));
   std::printf("\nratios: FD(generated)/analytic %.2f, FD(KDL)/analytic %.2f\n",
               ratio("inertia_gradient_fd", "inertia_gradient_analytic"),
               ratio("inertia_gradient_fd_kdl", "inertia_gradient_analytic"));

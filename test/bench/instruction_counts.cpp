@@ -42,13 +42,15 @@ int main(int argc, char** argv) {
       failures += !hitflux::ok(hitflux::compute_task_inertia(model, data, q));
       sink += data.task_inertia(0, 1);
     } else if (quantity == "gradient") {
-      failures += !hitflux::ok(hitflux::compute_translational_task_inertia_gradient(model, data, q));
+      failures +=
+          !hitflux::ok(hitflux::compute_translational_task_inertia_gradient(model, data, q));
       sink += data.translational_inertia_gradient[1](0, 1);
     } else if (quantity == "gradient6") {
       failures += !hitflux::ok(hitflux::compute_task_inertia_gradient(model, data, q));
       sink += data.task_inertia_gradient[1](0, 1);
     } else if (quantity == "gradient_fd") {
-      failures += !hitflux::ok(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
+      failures +=
+          !hitflux::ok(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
       sink += fd[1](0, 1);
     } else if (quantity == "directional") {
       failures += !hitflux::ok(hitflux::compute_directional_inertia_gradient(model, data, q, h));

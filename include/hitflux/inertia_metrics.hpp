@@ -1,0 +1,130 @@
+// Distances between task-space inertias (paper Section VII): the Stein
+// divergence (eq. 23) to a desired symmetric positive definite inertia and its
+// joint-space gradient (eq. 36), plus the SPD validation that a desired inertia
+// must pass and an explicit, opt-in nearest-SPD projection.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "hitflux/model.hpp"
+
+namespace hitflux {
+
+/// Why A (3 x 3) is not a valid desired inertia, or nullopt when it is symmetric
+/// (to 1e-12 relative), finite and positive definite. Setup code only (allocates).
+inline std::optional<std::string> spd_violation(const Eigen::Matrix3d& A) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      if (!std::isfinite(A(r, c))) {
+        return "entry (" + std::to_string(r) + ", " + std::to_string(c) + ") is not finite";
+      }
+    }
+  }
+  const double scale = std::fmax(A.cwiseAbs().maxCoeff(), 1e-300);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = r + 1; c < 3; ++c) {
+      if (std::abs(A(r, c) - A(c, r)) > 1e-12 * scale) {
+        return "not symmetric: entry (" + std::to_string(r) + ", " + std::to_string(c) +
+               ") = " + std::to_string(A(r, c)) + " but (" + std::to_string(c) + ", " +
+               std::to_string(r) + ") = " + std::to_string(A(c, r));
+      }
+    }
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(A);
+  const double smallest = eig.eigenvalues()(0);
+  if (!(smallest > 0.0)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "not positive definite: eigenvalues %.6g, %.6g, %.6g",
+                  eig.eigenvalues()(0), eig.eigenvalues()(1), eig.eigenvalues()(2));
+    return std::string(buf);
+  }
+  return std::nullopt;
+}
+
+/// A validated desired translational inertia (kg), with what the divergence
+/// needs precomputed. Construct in setup code; using it never fails.
+class SpdInertia {
+ public:
+  /// Throws std::invalid_argument naming the violation when A is not SPD.
+  explicit SpdInertia(const Eigen::Matrix3d& A) : value_(A) {
+    if (const auto why = spd_violation(A)) {
+      throw std::invalid_argument("desired inertia rejected: " + *why);
+    }
+    value_ = 0.5 * (A + A.transpose());
+    log_det_ = std::log(value_.determinant());
+  }
+  const Eigen::Matrix3d& value() const noexcept { return value_; }
+  double log_det() const noexcept { return log_det_; }
+
+ private:
+  Eigen::Matrix3d value_;
+  double log_det_ = 0.0;
+};
+
+/// Nearest symmetric positive definite matrix to A in the Frobenius norm with
+/// eigenvalues >= min_eigenvalue (> 0): the symmetric part with its eigenvalues
+/// raised to min_eigenvalue (Higham 1988). Opt-in: callers decide to accept it.
+inline Eigen::Matrix3d nearest_spd(const Eigen::Matrix3d& A, double min_eigenvalue) {
+  if (!(min_eigenvalue > 0.0))
+    throw std::invalid_argument("nearest_spd: min_eigenvalue must be > 0");
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(0.5 * (A + A.transpose()));
+  const Eigen::Vector3d clipped = eig.eigenvalues().cwiseMax(min_eigenvalue);
+  return eig.eigenvectors() * clipped.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+/// Stein divergence S(A, B) = log det((A + B) / 2) - 1/2 log det(A B) (eq. 23;
+/// Sra 2012), >= 0 and 0 only at A = B, for SPD A (validated target) and B.
+/// Returns NaN when B is not positive definite.
+inline double stein_divergence(const SpdInertia& target, const Eigen::Matrix3d& inertia) noexcept {
+  const double det_mean = (0.5 * (target.value() + inertia)).determinant();
+  const double det_b = inertia.determinant();
+  if (!(det_mean > 0.0) || !(det_b > 0.0)) return NAN;
+  return std::log(det_mean) - 0.5 * (target.log_det() + std::log(det_b));
+}
+
+/// Stein divergence g(q) between the target and Lambda_t(q) (eq. 23) and its
+/// gradient dg/dq (N, eq. 36) at q (N). With G = (Lambda* + Lambda)^-1 - 1/2 Lambda^-1
+/// and P = Lambda G Lambda = sum_j mu_j p_j p_j^T, dg/dq_k = tr(G dLambda_k) =
+/// -sum_j mu_j p_j^T dA_k p_j: three passes of the generated mobility_gradient,
+/// never the full dLambda/dq tensor. Results in `divergence` and `gradient`
+/// (and data.translational_inertia).
+template <class Robot>
+Status compute_stein_divergence_gradient(const Model<Robot>& model, Data<Robot>& data,
+                                         const typename Data<Robot>::JointVector& q,
+                                         const SpdInertia& target, double& divergence,
+                                         typename Data<Robot>::JointVector& gradient) noexcept {
+  const Status s = compute_translational_task_inertia(model, data, q);
+  if (!ok(s)) return s;
+  const Eigen::Matrix3d& Lambda = data.translational_inertia;
+  Eigen::Matrix3d sum_inverse = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d lambda_inverse = Eigen::Matrix3d::Zero();
+  if (linalg::spd_inverse_3(target.value() + Lambda, sum_inverse) <= 0.0 ||
+      linalg::spd_inverse_3(Lambda, lambda_inverse) <= 0.0) {
+    return Status::kSingularConfiguration;
+  }
+  const Eigen::Matrix3d G = sum_inverse - 0.5 * lambda_inverse;
+  const Eigen::Matrix3d P = Lambda * G * Lambda;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(0.5 * (P + P.transpose()));
+  typename Data<Robot>::JointVector total = Data<Robot>::JointVector::Zero();
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Vector3d p = eig.eigenvectors().col(j);
+    const typename Data<Robot>::JointVector w = data.translational_mobility_solve * p;
+    typename Data<Robot>::JointVector g;
+    Robot::mobility_gradient(q, p, w, g);
+    total -= eig.eigenvalues()(j) * g;
+  }
+  divergence = stein_divergence(target, Lambda);
+  gradient = total;
+  return s;
+}
+
+}  // namespace hitflux
