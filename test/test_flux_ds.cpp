@@ -1,0 +1,141 @@
+// Impact relations (eqs. 6, 7, 22, 30, 32, 33, 37-39) and the hitting DS
+// (eqs. 8, 9, 34) against hand-derived cases and a simulated flow.
+#include <doctest/doctest.h>
+
+#include <Eigen/Eigenvalues>
+#include <random>
+
+#include "hitflux/flux.hpp"
+#include "hitflux/hitting_ds.hpp"
+
+TEST_CASE("directional flux, the speed that gives it, and the restitution scaling") {
+  // lambda_h = 6 kg, box 2 kg: phi = 6 / 8 |v|.
+  CHECK(hitflux::hitting_flux(6.0, 2.0, 1.2) == doctest::Approx(0.9).epsilon(1e-15));
+  CHECK(hitflux::hitting_speed_for_flux(6.0, 2.0, 0.9) == doctest::Approx(1.2).epsilon(1e-15));
+  CHECK(hitflux::post_impact_object_speed(0.6, 0.5) == doctest::Approx(0.9).epsilon(1e-15));
+  // A massless object leaves at the end-effector speed times (1 + e).
+  CHECK(hitflux::hitting_flux(6.0, 0.0, 0.7) == doctest::Approx(0.7).epsilon(1e-15));
+}
+
+TEST_CASE("flux vector conserves momentum and reduces to eq. 6 along an eigenvector") {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int t = 0; t < 500; ++t) {
+    Eigen::Matrix3d X;
+    for (int i = 0; i < 9; ++i) X(i) = u(rng);
+    const Eigen::Matrix3d Lambda = X * X.transpose() + 0.5 * Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d h = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const double m = 0.1 + 2.0 * (u(rng) + 1.0);
+    const double e = 0.5 * (u(rng) + 1.0);
+    const Eigen::Vector3d v = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d vo = hitflux::hitting_flux_vector(Lambda, m, h, e, v);
+    // Restitution along h (eq. 29) gives the arm's post-impact velocity; then
+    // momentum (eq. 27) must balance.
+    const Eigen::Vector3d ve_after = vo - hitflux::restitution_projection(h, e) * v;
+    CHECK((Lambda * v - Lambda * ve_after - m * vo).norm() <
+          1e-12 * (1.0 + Lambda.norm() * v.norm()));
+
+    // Along an eigenvector of Lambda the vector relation is eq. 6 exactly.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(Lambda);
+    const Eigen::Vector3d hk = eig.eigenvectors().col(t % 3);
+    const double lambda = eig.eigenvalues()(t % 3);
+    const Eigen::Vector3d along = hitflux::hitting_flux_vector(Lambda, m, hk, e, 0.8 * hk);
+    const double expected =
+        hitflux::post_impact_object_speed(hitflux::hitting_flux(lambda, m, 0.8), e);
+    CHECK((along - expected * hk).norm() < 1e-12);
+  }
+}
+
+TEST_CASE("mass-error sensitivity reproduces the paper's theoretical column (Tables VI, VII)") {
+  // Table VI: m_o = 0.4 kg; the theoretical errors -0.016, -0.008, 0.008, 0.016
+  // for m_k = 0.32, 0.36, 0.44, 0.48 correspond to lambda_h + m_o = 5 kg.
+  const double lambda_vi = 4.6;
+  CHECK(hitflux::relative_speed_error_from_mass_error(lambda_vi, 0.4, 0.32) ==
+        doctest::Approx(-0.016));
+  CHECK(hitflux::relative_speed_error_from_mass_error(lambda_vi, 0.4, 0.36) ==
+        doctest::Approx(-0.008));
+  CHECK(hitflux::relative_speed_error_from_mass_error(lambda_vi, 0.4, 0.44) ==
+        doctest::Approx(0.008));
+  CHECK(hitflux::relative_speed_error_from_mass_error(lambda_vi, 0.4, 0.48) ==
+        doctest::Approx(0.016));
+  // Eq. 37 against eq. 38: the speed error over phi is the relative error.
+  const double phi = 0.85;
+  const double v = hitflux::object_speed_with_mass_error(lambda_vi, 0.4, 0.48, phi);
+  CHECK((v - phi) / phi == doctest::Approx(0.016));
+  // Table VII: m_o = 2.0 kg, m_k = 1.6 -> -0.06 (lambda_h + m_o = 6.67 kg).
+  CHECK(hitflux::relative_speed_error_from_mass_error(14.0 / 3.0, 2.0, 1.6) ==
+        doctest::Approx(-0.06));
+}
+
+TEST_CASE("virtual end effector is the projection on the hitting line") {
+  hitflux::HittingDs ds;
+  ds.target = Eigen::Vector3d(0.5, 0.3, 0.3);
+  ds.hitting_velocity = Eigen::Vector3d(0.8, 0.0, 0.0);
+  const Eigen::Vector3d x(0.1, -0.2, 0.6);
+  CHECK((hitflux::virtual_end_effector(ds, x) - Eigen::Vector3d(0.1, 0.3, 0.3)).norm() < 1e-15);
+  // On the line the DS is the constant flow at the hitting velocity.
+  CHECK((hitflux::hitting_ds_velocity(ds, Eigen::Vector3d(0.2, 0.3, 0.3)) - ds.hitting_velocity)
+            .norm() < 1e-12);
+  CHECK(hitflux::hitting_weight(ds, Eigen::Vector3d(0.2, 0.3, 0.3)) ==
+        doctest::Approx(1.0).epsilon(1e-12));
+}
+
+TEST_CASE("eq. 34: from the paper's start region the DS aligns and hits at the desired velocity") {
+  // Box at x* = (0.5, y, z), hitting along +x; end effector starts at x = -0.2
+  // (the paper's Section VIII-B2 regions).
+  const double tolerance = 0.005;
+  const double k = 6.0;
+  int trajectories = 0;
+  for (double ys = -0.4; ys <= 0.41; ys += 0.2) {
+    for (double zs = 0.2; zs <= 0.61; zs += 0.2) {
+      for (const double yt : {-0.3, 0.3}) {
+        hitflux::HittingDs ds;
+        ds.target = Eigen::Vector3d(0.5, yt, 0.4);
+        ds.hitting_velocity = Eigen::Vector3d(0.9, 0.0, 0.0);
+        ds.gain = -k * Eigen::Matrix3d::Identity();
+        const Eigen::Vector3d start(-0.2, ys, zs);
+        const double along = (ds.target - start).x();
+        const double across = (start - hitflux::virtual_end_effector(ds, start)).norm();
+        const double bound = hitflux::max_sigma_for_alignment(along, across, 0.9, k, tolerance);
+        REQUIRE(bound > 0.0);
+        ds.sigma = 0.9 * bound;
+        REQUIRE(hitflux::aligns_before_target(ds, start, tolerance));
+        // Integrate x' = f(x) until the end effector reaches the target plane.
+        Eigen::Vector3d x = start;
+        const double dt = 1e-4;
+        double t = 0.0;
+        while (x.x() < ds.target.x() && t < 20.0) {
+          x += dt * hitflux::hitting_ds_velocity(ds, x);
+          t += dt;
+        }
+        REQUIRE(t < 20.0);
+        CHECK((x - ds.target).norm() < tolerance + 1e-3);
+        // Inside the tube the distance to the line decays only algebraically
+        // (d' ~ -k d^2 / sigma^2 as alpha -> 1), so the DS arrives with alpha a
+        // little below 1: the velocity is the hitting velocity to within 20 %.
+        // (Reaching it exactly is the controller's job, issue 3.)
+        const Eigen::Vector3d v = hitflux::hitting_ds_velocity(ds, x);
+        CHECK(hitflux::hitting_weight(ds, x) > 0.8);
+        CHECK((v - ds.hitting_velocity).norm() < 0.2 * ds.hitting_velocity.norm());
+        ++trajectories;
+      }
+    }
+  }
+  CHECK(trajectories == 30);
+}
+
+TEST_CASE("eq. 34 bound: monotone and edge cases") {
+  const double b1 = hitflux::max_sigma_for_alignment(0.7, 0.3, 0.9, 6.0, 0.005);
+  const double b2 = hitflux::max_sigma_for_alignment(0.7, 0.3, 1.8, 6.0, 0.005);
+  const double b3 = hitflux::max_sigma_for_alignment(1.4, 0.3, 0.9, 6.0, 0.005);
+  CHECK(b2 < b1);  // faster hitting leaves less time to align
+  CHECK(b3 > b1);  // a longer run-up allows a wider sigma
+  CHECK(std::isinf(hitflux::max_sigma_for_alignment(0.7, 0.001, 0.9, 6.0, 0.005)));
+  CHECK(std::isnan(hitflux::max_sigma_for_alignment(-0.1, 0.3, 0.9, 6.0, 0.005)));
+  hitflux::HittingDs ds;
+  ds.target = Eigen::Vector3d(0.5, 0.0, 0.0);
+  ds.sigma = 10.0;  // far too wide
+  CHECK(!hitflux::aligns_before_target(ds, Eigen::Vector3d(-0.2, 0.3, 0.0), 0.005));
+  CHECK(!hitflux::aligns_before_target(ds, Eigen::Vector3d(0.7, 0.3, 0.0),
+                                       0.005));  // past the target
+}
