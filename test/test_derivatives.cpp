@@ -30,19 +30,6 @@ auto central_difference(const typename Robot::JointVector& q, int k, F&& f) {
   return ((f(qp) - f(qm)) / (2 * kStep)).eval();
 }
 
-/// Fourth-order central difference, for the task-space inertia whose large
-/// condition numbers make the rounding term of the second-order formula visible.
-template <class Robot, class F>
-auto fourth_order_difference(const typename Robot::JointVector& q, int k, F&& f) {
-  constexpr double h = 1e-4;
-  typename Robot::JointVector q1 = q, q2 = q, q3 = q, q4 = q;
-  q1(k) += h;
-  q2(k) -= h;
-  q3(k) += 2 * h;
-  q4(k) -= 2 * h;
-  return ((8.0 * (f(q1) - f(q2)) - (f(q3) - f(q4))) / (12 * h)).eval();
-}
-
 template <class Robot>
 typename Robot::MassMatrix mass(const typename Robot::JointVector& q) {
   typename Robot::MassMatrix M;

@@ -124,14 +124,7 @@ TEST_CASE_TEMPLATE("Stein-divergence gradient matches finite differences", Robot
     };
     CHECK(g == doctest::Approx(divergence(q)).epsilon(1e-12));
     for (int k = 0; k < Robot::kDof; ++k) {
-      constexpr double h = 1e-4;
-      typename Robot::JointVector q1 = q, q2 = q, q3 = q, q4 = q;
-      q1(k) += h;
-      q2(k) -= h;
-      q3(k) += 2 * h;
-      q4(k) -= 2 * h;
-      const double fd =
-          (8.0 * (divergence(q1) - divergence(q2)) - (divergence(q3) - divergence(q4))) / (12 * h);
+      const double fd = fourth_order_difference<Robot>(q, k, divergence);
       worst = std::max(worst, std::abs(fd - gradient(k)) / std::max(1.0, std::abs(fd)));
     }
   }

@@ -255,6 +255,19 @@ void add_matrix_outputs(std::vector<Output>& out, const std::string& name,
   }
 }
 
+/// Outputs gradient(k) = d scalar / d q(k) for k = 0..N-1 (one reverse pass).
+template <int N>
+std::vector<Output> gradient_outputs(const Sym& scalar, const SymVector<N>& q) {
+  std::vector<std::int32_t> vars;
+  for (int k = 0; k < N; ++k) vars.push_back(q(k).id());
+  const std::vector<std::int32_t> grad = current_graph().gradient(scalar.id(), vars);
+  std::vector<Output> out;
+  for (int k = 0; k < N; ++k) {
+    out.push_back({"gradient(" + std::to_string(k) + ")", grad[static_cast<std::size_t>(k)]});
+  }
+  return out;
+}
+
 template <int N>
 GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) {
   const ChainModel<N> chain = to_chain_model<N>(d);
@@ -445,13 +458,7 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
         ChainVelocities<Sym, N> V;
         alg::link_velocities(chain, X, inputs<N>("qd"), V);
         const Sym T = alg::kinetic_energy(chain, V);
-        std::vector<std::int32_t> vars;
-        for (int k = 0; k < N; ++k) vars.push_back(q(k).id());
-        const std::vector<std::int32_t> grad = current_graph().gradient(T.id(), vars);
-        std::vector<Output> out;
-        for (int k = 0; k < N; ++k)
-          out.push_back({"gradient(" + std::to_string(k) + ")", grad[static_cast<std::size_t>(k)]});
-        return out;
+        return gradient_outputs<N>(T, q);
       },
       total_operations));
 
@@ -474,13 +481,7 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
         const alg::Vec3<Sym> tool_velocity = alg::tool_linear_velocity(chain, P, V);
         const Sym T = alg::kinetic_energy(chain, V);
         const Sym s = Sym(2) * inputs<3>("u").dot(tool_velocity) - Sym(2) * T;
-        std::vector<std::int32_t> vars;
-        for (int k = 0; k < N; ++k) vars.push_back(q(k).id());
-        const std::vector<std::int32_t> grad = current_graph().gradient(s.id(), vars);
-        std::vector<Output> out;
-        for (int k = 0; k < N; ++k)
-          out.push_back({"gradient(" + std::to_string(k) + ")", grad[static_cast<std::size_t>(k)]});
-        return out;
+        return gradient_outputs<N>(s, q);
       },
       total_operations));
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <type_traits>
 
 #include "iiwa14_pybullet.hpp"
 #include "iiwa7.hpp"
@@ -60,6 +61,21 @@ KdlReference kdl_reference() {
                       std::string(Robot::kTipLink),
                       Eigen::Vector3d(Robot::kToolXyz[0], Robot::kToolXyz[1], Robot::kToolXyz[2]),
                       Eigen::Vector3d(Robot::kToolRpy[0], Robot::kToolRpy[1], Robot::kToolRpy[2]));
+}
+
+/// Fourth-order central difference of f along joint k (step 1e-4), for the
+/// task-space inertia and what is built on it, whose large condition numbers
+/// make the rounding term of the second-order formula visible.
+template <class Robot, class F>
+auto fourth_order_difference(const typename Robot::JointVector& q, int k, F&& f)
+    -> std::decay_t<decltype(f(q))> {
+  constexpr double h = 1e-4;
+  typename Robot::JointVector q1 = q, q2 = q, q3 = q, q4 = q;
+  q1(k) += h;
+  q2(k) -= h;
+  q3(k) += 2 * h;
+  q4(k) -= 2 * h;
+  return (8.0 * (f(q1) - f(q2)) - (f(q3) - f(q4))) / (12 * h);
 }
 
 /// ||a - b||_F / max(||b||_F, floor): relative error in the Frobenius norm.
