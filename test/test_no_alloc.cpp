@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "hitflux/box_qp.hpp"
 #include "hitflux/inertia_metrics.hpp"
 #include "hitflux/model.hpp"
 #include "support/robots.hpp"
@@ -66,6 +67,16 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
     Robot::gravity_torques(q, g);
     Robot::inverse_dynamics(q, g, g, g);
     checksum += data.directional_inertia + g(0) + fd[0](0, 0) + divergence + stein_gradient(0);
+  }
+  // The box QP on a QP built from the model (H = M + I, g = -tau).
+  hitflux::BoxQpResult<N> qp;
+  for (int i = 0; i < 1000; ++i) {
+    const auto& q = qs[static_cast<std::size_t>(i) % qs.size()];
+    Robot::mass_matrix(q, data.mass);
+    const typename Robot::MassMatrix H = data.mass + Robot::MassMatrix::Identity();
+    failures += !hitflux::ok(
+        hitflux::solve_box_qp<N>(H, q, -0.1 * q.cwiseAbs(), 0.1 * q.cwiseAbs(), q, qp));
+    checksum += qp.x(0);
   }
   const long after = g_allocations.load();
   Eigen::internal::set_is_malloc_allowed(true);

@@ -13,13 +13,19 @@ enum class StatusTier : std::uint8_t {
   kFailed,    ///< no result; outputs were left unchanged
 };
 
-enum class [[nodiscard]] Status : std::uint8_t{
-    kOk = 0,
-    kNonFiniteInput,         ///< NaN or Inf in q, a direction or another input
-    kMassMatrixNotPositive,  ///< M(q) lost positive definiteness (corrupt model)
-    kSingularConfiguration,  ///< J M^-1 J^T is singular: the task-space inertia is unbounded
-    kInvalidArgument,        ///< e.g. a zero direction or a non-positive step
-    kCount};
+// clang-format off
+enum class [[nodiscard]] Status : std::uint8_t {
+  kOk = 0,
+  kNonFiniteInput,         ///< NaN or Inf in q, a direction or another input
+  kMassMatrixNotPositive,  ///< M(q) lost positive definiteness (corrupt model)
+  kSingularConfiguration,  ///< J M^-1 J^T is singular: the task-space inertia is unbounded
+  kInvalidArgument,        ///< e.g. a zero direction or a non-positive step
+  kInfeasibleBounds,       ///< a lower bound above its upper bound: no feasible point
+  kNotPositiveDefinite,    ///< a QP Hessian that is not positive definite on the free set
+  kIterationLimit,         ///< an iteration cap was reached (never, for the box QP's proven cap)
+  kCount
+};
+// clang-format on
 
 namespace detail {
 struct StatusInfo {
@@ -33,6 +39,9 @@ inline constexpr StatusInfo kStatusTable[] = {
     {StatusTier::kFailed,
      "singular configuration: task-space mobility J M^-1 J^T is not invertible"},
     {StatusTier::kFailed, "invalid argument"},
+    {StatusTier::kFailed, "infeasible bounds: a lower bound exceeds its upper bound"},
+    {StatusTier::kFailed, "QP Hessian is not positive definite"},
+    {StatusTier::kFailed, "iteration limit reached"},
 };
 static_assert(sizeof(kStatusTable) / sizeof(kStatusTable[0]) ==
               static_cast<std::size_t>(Status::kCount));

@@ -6,8 +6,10 @@
 
 #include <cstdio>
 #include <map>
+#include <random>
 #include <string>
 
+#include "hitflux/box_qp.hpp"
 #include "hitflux/inertia_metrics.hpp"
 #include "hitflux/model.hpp"
 #include "support/robots.hpp"
@@ -165,6 +167,54 @@ void stein_divergence_gradient(benchmark::State& state) {
   });
 }
 
+/// 1,000 random 7-variable box QPs whose solutions have 0 to 3 active bounds.
+struct QpSet {
+  std::vector<Eigen::Matrix<double, 7, 7>> H;
+  std::vector<Eigen::Matrix<double, 7, 1>> g, lower, upper;
+  QpSet() {
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    while (H.size() < 1000) {
+      Eigen::Matrix<double, 7, 7> A;
+      for (int i = 0; i < 49; ++i) A(i) = U(rng);
+      const Eigen::Matrix<double, 7, 7> h =
+          A * A.transpose() + 0.1 * Eigen::Matrix<double, 7, 7>::Identity();
+      Eigen::Matrix<double, 7, 1> gg, l, u;
+      for (int i = 0; i < 7; ++i) {
+        gg(i) = U(rng);
+        l(i) = -0.3 - 0.5 * (U(rng) + 1.0);
+        u(i) = 0.3 + 0.5 * (U(rng) + 1.0);
+      }
+      hitflux::BoxQpResult<7> r;
+      if (hitflux::solve_box_qp<7>(h, gg, l, u, Eigen::Matrix<double, 7, 1>::Zero(), r) !=
+          hitflux::Status::kOk)
+        continue;
+      int active = 0;
+      for (const auto st : r.state) active += st != hitflux::BoundState::kFree;
+      if (active > 3) continue;
+      H.push_back(h);
+      g.push_back(gg);
+      lower.push_back(l);
+      upper.push_back(u);
+    }
+  }
+};
+
+void box_qp_7(benchmark::State& state) {
+  static const QpSet set;
+  hitflux::BoxQpResult<7> r;
+  std::size_t i = 0;
+  long worst = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(hitflux::solve_box_qp<7>(
+        set.H[i], set.g[i], set.lower[i], set.upper[i], Eigen::Matrix<double, 7, 1>::Zero(), r));
+    benchmark::DoNotOptimize(r.x.data());
+    worst = std::max<long>(worst, r.iterations);
+    i = (i + 1 == set.H.size()) ? 0 : i + 1;
+  }
+  state.counters["max_iterations"] = static_cast<double>(worst);
+}
+
 #define HITFLUX_BENCH(fn) BENCHMARK(fn)->Repetitions(5)->ReportAggregatesOnly(true)
 HITFLUX_BENCH(pose_jacobian);
 HITFLUX_BENCH(pose_jacobian_kdl);
@@ -181,6 +231,7 @@ HITFLUX_BENCH(inertia_gradient_fd_kdl);
 HITFLUX_BENCH(directional_gradient);
 HITFLUX_BENCH(mobility_gradient_only);
 HITFLUX_BENCH(stein_divergence_gradient);
+HITFLUX_BENCH(box_qp_7);
 
 /// Console output as usual, plus the per-call medians for the summary.
 class MedianCollector : public benchmark::ConsoleReporter {
@@ -227,6 +278,7 @@ int main(int argc, char** argv) {
               us("directional_gradient") - us("translational_inertia"));
   std::printf("%-38s %10.3f\n", "Stein divergence + dg/dq (from q)",
               us("stein_divergence_gradient"));
+  std::printf("%-38s %10.3f\n", "box QP, 7 variables, <= 3 active", us("box_qp_7"));
   std::printf("\nratios: FD(generated)/analytic %.2f, FD(KDL)/analytic %.2f\n",
               ratio("inertia_gradient_fd", "inertia_gradient_analytic"),
               ratio("inertia_gradient_fd_kdl", "inertia_gradient_analytic"));

@@ -1,0 +1,191 @@
+// Box-constrained strictly convex QP with static memory:
+//
+//   minimise 1/2 x^T H x + g^T x   subject to   lower <= x <= upper,
+//
+// H (N x N) symmetric positive definite, bounds possibly infinite or equal.
+// Primal active-set method (Nocedal and Wright, Numerical Optimization, 2nd ed.,
+// Alg. 16.3) specialised to bounds: a working set of variables held at a bound,
+// the equality-constrained minimiser on the free variables by an LDL^T of H_FF,
+// steps clipped at the first bound hit, and the most violated bound multiplier
+// released at a subspace minimiser.
+//
+// Iteration bound. Every variable sitting on a bound is kept in the working set
+// (ties are added together), so each step from a subspace minimiser has a
+// positive length and strictly decreases the objective. Hence no working set is
+// a subspace minimiser twice, and between two subspace minimisers at most N
+// bounds are added: at most (N + 1) 3^N iterations. That cap is enforced
+// (kIterationLimit); the iteration counts measured in practice are far lower
+// (see the benchmarks).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include "hitflux/status.hpp"
+
+namespace hitflux {
+
+/// Where each variable ended: strictly inside, or held at a bound.
+enum class BoundState : std::uint8_t { kFree, kLower, kUpper, kFixed };
+
+template <int N>
+struct BoxQpResult {
+  Eigen::Matrix<double, N, 1> x = Eigen::Matrix<double, N, 1>::Zero();  ///< minimiser
+  std::array<BoundState, N> state{};                                    ///< active set at x
+  int iterations = 0;
+};
+
+/// The proven iteration cap (N + 1) 3^N.
+template <int N>
+constexpr long box_qp_iteration_cap() noexcept {
+  long p = 1;
+  for (int i = 0; i < N; ++i) p *= 3;
+  return (N + 1) * p;
+}
+
+/// Solves the box QP. `start` (N) is a warm start, clipped into the box. On a
+/// failed status `result` is left unchanged.
+template <int N>
+Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& g,
+                    const Eigen::Matrix<double, N, 1>& lower,
+                    const Eigen::Matrix<double, N, 1>& upper,
+                    const Eigen::Matrix<double, N, 1>& start, BoxQpResult<N>& result) noexcept {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  for (int i = 0; i < N; ++i) {
+    if (!std::isfinite(g(i)) || !std::isfinite(start(i)) || std::isnan(lower(i)) ||
+        std::isnan(upper(i)) || lower(i) == INFINITY || upper(i) == -INFINITY) {
+      return Status::kNonFiniteInput;
+    }
+    for (int j = 0; j < N; ++j) {
+      if (!std::isfinite(H(i, j))) return Status::kNonFiniteInput;
+    }
+  }
+  for (int i = 0; i < N; ++i) {
+    if (lower(i) > upper(i)) return Status::kInfeasibleBounds;
+  }
+
+  double scale = 0.0;
+  for (int i = 0; i < N; ++i) scale = std::fmax(scale, std::fabs(H(i, i)));
+  const double step_tolerance = 1e-14;
+  const double multiplier_tolerance = 1e-12 * (1.0 + scale);
+
+  Vec x;
+  std::array<BoundState, N> state{};
+  for (int i = 0; i < N; ++i) {
+    x(i) = std::fmin(std::fmax(start(i), lower(i)), upper(i));
+    if (lower(i) == upper(i)) {
+      state[static_cast<std::size_t>(i)] = BoundState::kFixed;
+    } else if (x(i) == lower(i)) {
+      state[static_cast<std::size_t>(i)] = BoundState::kLower;
+    } else if (x(i) == upper(i)) {
+      state[static_cast<std::size_t>(i)] = BoundState::kUpper;
+    } else {
+      state[static_cast<std::size_t>(i)] = BoundState::kFree;
+    }
+  }
+
+  std::array<int, N> free_index{};
+  Eigen::Matrix<double, N, N> L;  // unit lower factor of H_FF, leading m x m block
+  Vec pivot, d_inv, rhs, target;
+  const long cap = box_qp_iteration_cap<N>();
+  for (long iteration = 1; iteration <= cap; ++iteration) {
+    int m = 0;
+    for (int i = 0; i < N; ++i) {
+      if (state[static_cast<std::size_t>(i)] == BoundState::kFree)
+        free_index[static_cast<std::size_t>(m++)] = i;
+    }
+    // Subspace minimiser on the free variables: H_FF x_F = -(g_F + H_FW x_W).
+    for (int a = 0; a < m; ++a) {
+      const int i = free_index[static_cast<std::size_t>(a)];
+      double r = -g(i);
+      for (int j = 0; j < N; ++j) {
+        if (state[static_cast<std::size_t>(j)] != BoundState::kFree) r -= H(i, j) * x(j);
+      }
+      rhs(a) = r;
+    }
+    for (int c = 0; c < m; ++c) {
+      const int jc = free_index[static_cast<std::size_t>(c)];
+      double dc = H(jc, jc);
+      for (int k = 0; k < c; ++k) dc -= L(c, k) * L(c, k) * pivot(k);
+      if (!(dc > 1e-14 * scale)) return Status::kNotPositiveDefinite;
+      pivot(c) = dc;
+      d_inv(c) = 1.0 / dc;
+      for (int r = c + 1; r < m; ++r) {
+        double s = H(free_index[static_cast<std::size_t>(r)], jc);
+        for (int k = 0; k < c; ++k) s -= L(r, k) * L(c, k) * pivot(k);
+        L(r, c) = s * d_inv(c);
+      }
+    }
+    for (int a = 0; a < m; ++a) {
+      double s = rhs(a);
+      for (int k = 0; k < a; ++k) s -= L(a, k) * target(k);
+      target(a) = s;
+    }
+    for (int a = 0; a < m; ++a) target(a) *= d_inv(a);
+    for (int a = m - 1; a >= 0; --a) {
+      double s = target(a);
+      for (int k = a + 1; k < m; ++k) s -= L(k, a) * target(k);
+      target(a) = s;
+    }
+
+    double largest_step = 0.0;
+    for (int a = 0; a < m; ++a) {
+      const int i = free_index[static_cast<std::size_t>(a)];
+      largest_step = std::fmax(largest_step, std::fabs(target(a) - x(i)));
+    }
+    if (largest_step <= step_tolerance * (1.0 + x.cwiseAbs().maxCoeff())) {
+      for (int a = 0; a < m; ++a) x(free_index[static_cast<std::size_t>(a)]) = target(a);
+      // Subspace minimiser: release the bound with the most violated multiplier.
+      const Vec gradient = H * x + g;
+      int release = -1;
+      double worst = multiplier_tolerance;
+      for (int i = 0; i < N; ++i) {
+        const BoundState si = state[static_cast<std::size_t>(i)];
+        const double violation = si == BoundState::kLower   ? -gradient(i)
+                                 : si == BoundState::kUpper ? gradient(i)
+                                                            : 0.0;
+        if (violation > worst) {
+          worst = violation;
+          release = i;
+        }
+      }
+      if (release < 0) {
+        result.x = x;
+        result.state = state;
+        result.iterations = static_cast<int>(iteration);
+        return Status::kOk;
+      }
+      state[static_cast<std::size_t>(release)] = BoundState::kFree;
+      continue;
+    }
+    // Step towards the subspace minimiser, stopping at the first bound(s) hit.
+    double alpha = 1.0;
+    for (int a = 0; a < m; ++a) {
+      const int i = free_index[static_cast<std::size_t>(a)];
+      const double p = target(a) - x(i);
+      if (p < 0.0 && lower(i) > -INFINITY) alpha = std::fmin(alpha, (lower(i) - x(i)) / p);
+      if (p > 0.0 && upper(i) < INFINITY) alpha = std::fmin(alpha, (upper(i) - x(i)) / p);
+    }
+    for (int a = 0; a < m; ++a) {
+      const int i = free_index[static_cast<std::size_t>(a)];
+      const double p = target(a) - x(i);
+      const double moved = x(i) + alpha * p;
+      if (p < 0.0 && lower(i) > -INFINITY &&
+          moved <= lower(i) + 1e-15 * (1.0 + std::fabs(lower(i)))) {
+        x(i) = lower(i);
+        state[static_cast<std::size_t>(i)] = BoundState::kLower;
+      } else if (p > 0.0 && upper(i) < INFINITY &&
+                 moved >= upper(i) - 1e-15 * (1.0 + std::fabs(upper(i)))) {
+        x(i) = upper(i);
+        state[static_cast<std::size_t>(i)] = BoundState::kUpper;
+      } else {
+        x(i) = alpha == 1.0 ? target(a) : moved;
+      }
+    }
+  }
+  return Status::kIterationLimit;
+}
+
+}  // namespace hitflux

@@ -1,0 +1,215 @@
+// The box QP solver against brute-force enumeration of all 3^n active sets on
+// random strictly convex QPs (n = 1..7), including ill-conditioned Hessians,
+// equal, tight and infinite bounds, degenerate (zero-multiplier) solutions and
+// infeasible bounds.
+#include <doctest/doctest.h>
+
+#include <Eigen/Cholesky>
+#include <random>
+
+#include "hitflux/box_qp.hpp"
+
+namespace {
+
+template <int N>
+using Vec = Eigen::Matrix<double, N, 1>;
+
+/// KKT residual of x for the box QP: stationarity on free variables, sign of
+/// the multipliers on active bounds, and primal feasibility, scaled by the data.
+template <int N>
+double kkt_residual(const Eigen::Matrix<double, N, N>& H, const Vec<N>& g, const Vec<N>& l,
+                    const Vec<N>& u, const Vec<N>& x) {
+  const Vec<N> grad = H * x + g;
+  const double scale =
+      1.0 + H.cwiseAbs().maxCoeff() * (1.0 + x.cwiseAbs().maxCoeff()) + g.cwiseAbs().maxCoeff();
+  double r = 0.0;
+  for (int i = 0; i < N; ++i) {
+    r = std::max({r, l(i) - x(i), x(i) - u(i)});
+    const double tol = 1e-12 * (1.0 + std::fabs(x(i)));
+    const bool at_lower = x(i) <= l(i) + tol;
+    const bool at_upper = x(i) >= u(i) - tol;
+    if (at_lower && at_upper) continue;  // fixed: any multiplier
+    if (at_lower) {
+      r = std::max(r, -grad(i) / scale);
+    } else if (at_upper) {
+      r = std::max(r, grad(i) / scale);
+    } else {
+      r = std::max(r, std::fabs(grad(i)) / scale);
+    }
+  }
+  return r;
+}
+
+/// The unique KKT point, by trying every assignment of each variable to its
+/// lower bound, its upper bound or free.
+template <int N>
+bool brute_force(const Eigen::Matrix<double, N, N>& H, const Vec<N>& g, const Vec<N>& l,
+                 const Vec<N>& u, Vec<N>& best) {
+  int total = 1;
+  for (int i = 0; i < N; ++i) total *= 3;
+  double best_residual = INFINITY;
+  for (int code = 0; code < total; ++code) {
+    int c = code;
+    std::array<int, N> choice{};
+    bool valid = true;
+    for (int i = 0; i < N; ++i) {
+      choice[static_cast<std::size_t>(i)] = c % 3;
+      c /= 3;
+      if (choice[static_cast<std::size_t>(i)] == 0 && !std::isfinite(l(i))) valid = false;
+      if (choice[static_cast<std::size_t>(i)] == 1 && !std::isfinite(u(i))) valid = false;
+    }
+    if (!valid) continue;
+    Vec<N> x = Vec<N>::Zero();
+    std::vector<int> free;
+    for (int i = 0; i < N; ++i) {
+      const int ch = choice[static_cast<std::size_t>(i)];
+      if (ch == 0) x(i) = l(i);
+      if (ch == 1) x(i) = u(i);
+      if (ch == 2) free.push_back(i);
+    }
+    const int m = static_cast<int>(free.size());
+    if (m > 0) {
+      Eigen::MatrixXd Hff(m, m);
+      Eigen::VectorXd rhs(m);
+      for (int a = 0; a < m; ++a) {
+        rhs(a) = -g(free[a]);
+        for (int j = 0; j < N; ++j) {
+          if (choice[static_cast<std::size_t>(j)] != 2) rhs(a) -= H(free[a], j) * x(j);
+        }
+        for (int b = 0; b < m; ++b) Hff(a, b) = H(free[a], free[b]);
+      }
+      const Eigen::VectorXd xf = Hff.ldlt().solve(rhs);
+      for (int a = 0; a < m; ++a) x(free[a]) = xf(a);
+    }
+    const double r = kkt_residual<N>(H, g, l, u, x);
+    if (r < best_residual) {
+      best_residual = r;
+      best = x;
+    }
+  }
+  return best_residual < 1e-9;
+}
+
+template <int N>
+void random_problem(std::mt19937_64& rng, Eigen::Matrix<double, N, N>& H, Vec<N>& g, Vec<N>& l,
+                    Vec<N>& u) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  Eigen::Matrix<double, N, N> A;
+  for (int i = 0; i < N * N; ++i) A(i) = U(rng);
+  const double shift[] = {1.0, 1e-2, 1e-4, 1e-6};
+  H = A * A.transpose() + shift[rng() % 4] * Eigen::Matrix<double, N, N>::Identity();
+  for (int i = 0; i < N; ++i) g(i) = 3.0 * U(rng);
+  for (int i = 0; i < N; ++i) {
+    const double a = U(rng);
+    const double b = U(rng);
+    switch (rng() % 7) {
+      case 0:  // equal bounds
+        l(i) = u(i) = a;
+        break;
+      case 1:  // tight
+        l(i) = a;
+        u(i) = a + 1e-9;
+        break;
+      case 2:
+        l(i) = -INFINITY;
+        u(i) = a;
+        break;
+      case 3:
+        l(i) = a;
+        u(i) = INFINITY;
+        break;
+      case 4:
+        l(i) = -INFINITY;
+        u(i) = INFINITY;
+        break;
+      default:
+        l(i) = std::min(a, b);
+        u(i) = std::max(a, b);
+        break;
+    }
+  }
+  if (rng() % 5 == 0) {
+    // Degenerate: the solution sits on a bound with a zero multiplier. Put the
+    // unconstrained minimiser exactly on a finite bound of some variable.
+    Vec<N> x_star;
+    for (int i = 0; i < N; ++i) {
+      x_star(i) = std::isfinite(l(i)) ? l(i) : (std::isfinite(u(i)) ? u(i) : 0.3 * U(rng));
+    }
+    g = -H * x_star;
+  }
+}
+
+template <int N>
+void check_size(std::mt19937_64& rng, int problems, int& solved, int& max_iterations,
+                double& worst_kkt, double& worst_difference) {
+  for (int t = 0; t < problems; ++t) {
+    Eigen::Matrix<double, N, N> H;
+    Vec<N> g, l, u;
+    random_problem<N>(rng, H, g, l, u);
+    hitflux::BoxQpResult<N> r;
+    const hitflux::Status s = hitflux::solve_box_qp<N>(H, g, l, u, Vec<N>::Zero(), r);
+    REQUIRE(s == hitflux::Status::kOk);
+    Vec<N> reference = Vec<N>::Zero();
+    REQUIRE(brute_force<N>(H, g, l, u, reference));
+    worst_kkt = std::max(worst_kkt, kkt_residual<N>(H, g, l, u, r.x));
+    worst_difference = std::max(worst_difference, (r.x - reference).cwiseAbs().maxCoeff() /
+                                                      (1.0 + reference.cwiseAbs().maxCoeff()));
+    max_iterations = std::max(max_iterations, r.iterations);
+    CHECK(r.iterations <= hitflux::box_qp_iteration_cap<N>());
+    ++solved;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("box QP equals brute-force KKT enumeration on 10,500 random problems") {
+  std::mt19937_64 rng(2026);
+  int solved = 0, max_iterations = 0;
+  double worst_kkt = 0.0, worst_difference = 0.0;
+  check_size<1>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
+  check_size<2>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
+  check_size<3>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
+  check_size<4>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
+  check_size<5>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
+  check_size<6>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
+  check_size<7>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
+  MESSAGE("box QP: " << solved << " problems, worst KKT residual " << worst_kkt
+                     << ", worst difference to enumeration " << worst_difference
+                     << ", most iterations " << max_iterations);
+  CHECK(solved == 10500);
+  CHECK(worst_kkt < 1e-9);
+  // Ill-conditioned Hessians (shift 1e-6) make the minimiser itself sensitive;
+  // the KKT residual above is the exactness criterion, the distance a sanity check.
+  CHECK(worst_difference < 1e-6);
+}
+
+TEST_CASE("infeasible or non-finite box QPs are reported and change nothing") {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  Vec<3> g(1.0, -2.0, 0.5), l(-1.0, 0.5, -1.0), u(1.0, 0.4, 1.0);
+  hitflux::BoxQpResult<3> r;
+  r.x = Vec<3>(7.0, 7.0, 7.0);
+  CHECK(hitflux::solve_box_qp<3>(H, g, l, u, Vec<3>::Zero(), r) ==
+        hitflux::Status::kInfeasibleBounds);
+  CHECK(r.x == Vec<3>(7.0, 7.0, 7.0));
+  u(1) = 1.0;
+  g(2) = NAN;
+  CHECK(hitflux::solve_box_qp<3>(H, g, l, u, Vec<3>::Zero(), r) ==
+        hitflux::Status::kNonFiniteInput);
+  g(2) = 0.5;
+  H(0, 0) = -1.0;
+  CHECK(hitflux::solve_box_qp<3>(H, g, l, u, Vec<3>::Zero(), r) ==
+        hitflux::Status::kNotPositiveDefinite);
+  CHECK(r.x == Vec<3>(7.0, 7.0, 7.0));
+}
+
+TEST_CASE("box QP hand case: a diagonal Hessian clips the unconstrained minimiser") {
+  const Eigen::Matrix3d H = Eigen::Vector3d(2.0, 1.0, 4.0).asDiagonal();
+  const Vec<3> g(-4.0, 1.0, -2.0);  // unconstrained minimiser (2, -1, 0.5)
+  const Vec<3> l(-1.0, -0.5, -1.0), u(1.0, 0.5, 1.0);
+  hitflux::BoxQpResult<3> r;
+  REQUIRE(hitflux::solve_box_qp<3>(H, g, l, u, Vec<3>::Zero(), r) == hitflux::Status::kOk);
+  CHECK((r.x - Vec<3>(1.0, -0.5, 0.5)).norm() < 1e-15);
+  CHECK(r.state[0] == hitflux::BoundState::kUpper);
+  CHECK(r.state[1] == hitflux::BoundState::kLower);
+  CHECK(r.state[2] == hitflux::BoundState::kFree);
+}
