@@ -1,0 +1,135 @@
+// Damped pseudo-inverse (eq. 13) and the null-space projector, and the
+// increasing- and specific-directional-inertia controllers (eqs. 18, 21) run on
+// the paper's iiwa14_pybullet model in a kinematic simulation.
+#include <doctest/doctest.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include "hitflux/model.hpp"
+#include "hitflux/redundancy.hpp"
+#include "support/robots.hpp"
+
+using namespace hitflux::test;
+
+TEST_CASE_TEMPLATE("undamped pseudo-inverse solves the task exactly; the projector keeps it", Robot,
+                   HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  for (const auto& q : configurations<Robot>(41, 200)) {
+    typename Robot::Jacobian J;
+    Robot::tool_jacobian(q, J);
+    const Eigen::Matrix<double, 3, N> Jv = J.template topRows<3>();
+    if (std::sqrt((Jv * Jv.transpose()).determinant()) < 1e-3) continue;
+    Eigen::Matrix<double, N, 3> pinv;
+    REQUIRE(hitflux::damped_pseudo_inverse<N>(Jv, 1e-6, 0.05, pinv));
+    const Eigen::Vector3d f(0.3, -0.2, 0.5);
+    CHECK((Jv * (pinv * f) - f).norm() < 1e-10);
+    // Moore-Penrose: the minimum-norm solution, equal to J^T (J J^T)^-1 f.
+    const Eigen::Matrix<double, N, 1> reference =
+        Jv.transpose() * (Jv * Jv.transpose()).inverse() * f;
+    CHECK((pinv * f - reference).norm() < 1e-10 * (1.0 + reference.norm()));
+    const Eigen::Matrix<double, N, N> P = hitflux::null_space_projector<N>(Jv, pinv);
+    CHECK((Jv * P).norm() < 1e-10);
+    CHECK((P * P - P).norm() < 1e-10);
+  }
+}
+
+TEST_CASE("damping bounds the joint rates at a singularity") {
+  using Robot = Iiwa7;
+  // Stretched straight up: J_v has rank 1.
+  const Robot::JointVector q = Robot::JointVector::Zero();
+  Robot::Jacobian J;
+  Robot::tool_jacobian(q, J);
+  const Eigen::Matrix<double, 3, 7> Jv = J.topRows<3>();
+  Eigen::Matrix<double, 7, 3> pinv;
+  REQUIRE(hitflux::damped_pseudo_inverse<7>(Jv, 0.05, 0.05, pinv));
+  const Eigen::Vector3d f(0.0, 0.0, 1.0);  // along the arm: not achievable
+  CHECK((pinv * f).norm() < 1.0 / 0.05);
+  CHECK(std::isfinite((pinv * f).norm()));
+}
+
+namespace {
+
+/// Kinematic simulation of eq. 18 / eq. 21 with a stable linear DS
+/// f(x) = -k (x - x*), Euler steps of dt, from q0. Returns the final lambda_h
+/// and the largest relative deviation from `lambda_target` (specific mode)
+/// seen after the first `settle` seconds.
+template <class Robot>
+struct Run {
+  double final_lambda = 0.0;
+  double final_error = 0.0;  // |x - x*|
+  double max_deviation = 0.0;
+};
+
+enum class Mode { kIk, kIncreasing, kSpecific };
+
+template <class Robot>
+Run<Robot> simulate(Mode mode, const typename Robot::JointVector& q0, const Eigen::Vector3d& target,
+                    const Eigen::Vector3d& h, double lambda_target, double beta, double settle) {
+  constexpr int N = Robot::kDof;
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  typename Robot::JointVector q = q0;
+  const double dt = 1e-3;
+  Run<Robot> run;
+  for (int step = 0; step < 8000; ++step) {
+    REQUIRE(hitflux::compute_directional_inertia_gradient(model, data, q, h) ==
+            hitflux::Status::kOk);
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    Robot::tool_pose(q, R, x);
+    const Eigen::Vector3d f = -2.0 * (x - target);
+    const Eigen::Matrix<double, 3, N> Jv = data.jacobian.template topRows<3>();
+    Eigen::Matrix<double, N, 3> pinv;
+    REQUIRE(hitflux::damped_pseudo_inverse<N>(Jv, 0.02, 0.05, pinv));
+    typename Robot::JointVector qd = pinv * f;
+    const auto P = hitflux::null_space_projector<N>(Jv, pinv);
+    const double lambda = data.directional_inertia;
+    if (mode == Mode::kIncreasing)
+      qd += P * (beta * data.directional_inertia_gradient);  // eq. 17, 18
+    if (mode == Mode::kSpecific) {
+      qd +=
+          P * (-beta * (lambda - lambda_target) * data.directional_inertia_gradient);  // eq. 20, 21
+    }
+    for (int i = 0; i < N; ++i) {
+      const double limit = model.velocity_limits()(i);
+      qd(i) = std::fmax(-limit, std::fmin(limit, qd(i)));
+    }
+    q += dt * qd;
+    for (int i = 0; i < N; ++i) {
+      q(i) = std::fmax(model.lower_limits()(i), std::fmin(model.upper_limits()(i), q(i)));
+    }
+    if (mode == Mode::kSpecific && step * dt >= settle) {
+      run.max_deviation =
+          std::max(run.max_deviation, std::abs(lambda - lambda_target) / lambda_target);
+    }
+    run.final_lambda = lambda;
+    run.final_error = (x - target).norm();
+  }
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "Table I setting on iiwa14_pybullet: increasing inertia beats IK, specific inertia holds 6 "
+    "kg") {
+  using Robot = Iiwa14Pybullet;
+  Robot::JointVector q0;
+  q0 << 0.0, 0.6, 0.0, -1.4, 0.0, 0.9, 0.0;
+  const Eigen::Vector3d target(0.5, 0.5, 0.5);
+  const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
+  const auto ik = simulate<Robot>(Mode::kIk, q0, target, h, 0.0, 0.0, 0.0);
+  const auto increasing = simulate<Robot>(Mode::kIncreasing, q0, target, h, 0.0, 2.0, 0.0);
+  const auto specific = simulate<Robot>(Mode::kSpecific, q0, target, h, 6.0, 2.0, 2.0);
+  MESSAGE("lambda_h at x* (kg): IK "
+          << ik.final_lambda << ", increasing " << increasing.final_lambda << ", specific "
+          << specific.final_lambda << " (max deviation after 2 s " << specific.max_deviation
+          << "); position errors " << ik.final_error << ", " << increasing.final_error << ", "
+          << specific.final_error);
+  CHECK(ik.final_error < 1e-3);
+  CHECK(increasing.final_error < 1e-3);
+  CHECK(specific.final_error < 1e-3);
+  CHECK(increasing.final_lambda > ik.final_lambda);
+  CHECK(std::abs(specific.final_lambda - 6.0) < 0.02 * 6.0);
+}
