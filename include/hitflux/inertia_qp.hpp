@@ -1,0 +1,68 @@
+// The inertia QP (paper eq. 24): track a task velocity f while moving the
+// translational task inertia towards a desired SPD inertia under the Stein
+// divergence, within joint velocity limits and with q + qd dt inside the
+// position limits:
+//
+//   min_qd 1/2 |f - J_v qd|^2 + k1 dg/dq . qd + k2 |qd|^2
+//   s.t.   max(-qd_max, (q_min - q)/dt) <= qd <= min(qd_max, (q_max - q)/dt)
+//
+// solved by the static-memory box QP.
+#pragma once
+
+#include "hitflux/box_qp.hpp"
+#include "hitflux/inertia_metrics.hpp"
+#include "hitflux/model.hpp"
+
+namespace hitflux {
+
+struct InertiaQpWeights {
+  double stein = 1.0;      ///< k1 (> 0), weight of the divergence rate
+  double velocity = 1e-3;  ///< k2 (> 0), weight of |qd|^2
+};
+
+template <int N>
+struct InertiaQpStep {
+  Eigen::Matrix<double, N, 1> joint_velocity = Eigen::Matrix<double, N, 1>::Zero();  ///< qd, rad/s
+  double stein_divergence = 0.0;  ///< g(q) before the step
+  int qp_iterations = 0;
+};
+
+/// One step of eq. 24 at q (N) for task velocity f (3, m/s) and control period
+/// dt (s, > 0). `warm_start` (N) seeds the QP (the previous step's qd). On a
+/// failed status `step` is left unchanged; kInfeasibleBounds when q lies so far
+/// outside its limits that no admissible qd brings it back within one step.
+template <class Robot>
+Status compute_inertia_qp_step(const Model<Robot>& model, Data<Robot>& data,
+                               const typename Data<Robot>::JointVector& q, const Eigen::Vector3d& f,
+                               const SpdInertia& target, const InertiaQpWeights& weights, double dt,
+                               const typename Data<Robot>::JointVector& warm_start,
+                               InertiaQpStep<Robot::kDof>& step) noexcept {
+  constexpr int N = Robot::kDof;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  if (!(dt > 0.0) || !std::isfinite(dt) || !(weights.stein >= 0.0) || !(weights.velocity > 0.0)) {
+    return Status::kInvalidArgument;
+  }
+  if (!detail::all_finite(f)) return Status::kNonFiniteInput;
+  double g = 0.0;
+  Vec gradient;
+  const Status s = compute_stein_divergence_gradient(model, data, q, target, g, gradient);
+  if (!ok(s)) return s;
+  const Eigen::Matrix<double, 3, N> Jv = data.jacobian.template topRows<3>();
+  const Eigen::Matrix<double, N, N> H =
+      Jv.transpose() * Jv + 2.0 * weights.velocity * Eigen::Matrix<double, N, N>::Identity();
+  const Vec linear = -(Jv.transpose() * f) + weights.stein * gradient;
+  Vec lower, upper;
+  for (int i = 0; i < N; ++i) {
+    lower(i) = std::fmax(-model.velocity_limits()(i), (model.lower_limits()(i) - q(i)) / dt);
+    upper(i) = std::fmin(model.velocity_limits()(i), (model.upper_limits()(i) - q(i)) / dt);
+  }
+  BoxQpResult<N> qp;
+  const Status qs = solve_box_qp<N>(H, linear, lower, upper, warm_start, qp);
+  if (!ok(qs)) return qs;
+  step.joint_velocity = qp.x;
+  step.stein_divergence = g;
+  step.qp_iterations = qp.iterations;
+  return Status::kOk;
+}
+
+}  // namespace hitflux

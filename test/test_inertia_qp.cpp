@@ -1,0 +1,133 @@
+// The inertia QP (eq. 24) against IK on the same path: it must end closer to
+// the desired inertia (Stein divergence), and every command must respect the
+// joint velocity and position limits.
+#include <doctest/doctest.h>
+
+#include "hitflux/inertia_qp.hpp"
+#include "hitflux/redundancy.hpp"
+#include "support/robots.hpp"
+
+using namespace hitflux::test;
+
+namespace {
+
+template <class Robot>
+struct PathResult {
+  double initial_divergence = 0.0;
+  double final_divergence = 0.0;
+  double final_error = 0.0;
+  bool within_limits = true;
+};
+
+template <class Robot>
+PathResult<Robot> follow(bool use_qp, const typename Robot::JointVector& q0,
+                         const Eigen::Vector3d& goal, const hitflux::SpdInertia& target) {
+  constexpr int N = Robot::kDof;
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  typename Robot::JointVector q = q0;
+  typename Robot::JointVector qd = Robot::JointVector::Zero();
+  const double dt = 1e-3;
+  PathResult<Robot> out;
+  for (int step = 0; step < 6000; ++step) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    Robot::tool_pose(q, R, x);
+    const Eigen::Vector3d f = -2.0 * (x - goal);
+    if (use_qp) {
+      hitflux::InertiaQpStep<N> s;
+      REQUIRE(hitflux::compute_inertia_qp_step(model, data, q, f, target, {0.5, 1e-4}, dt, qd, s) ==
+              hitflux::Status::kOk);
+      qd = s.joint_velocity;
+    } else {
+      REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
+      Eigen::Matrix<double, N, 3> pinv;
+      REQUIRE(
+          hitflux::damped_pseudo_inverse<N>(data.jacobian.template topRows<3>(), 0.02, 0.05, pinv));
+      qd = pinv * f;
+    }
+    REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
+    const double g = hitflux::stein_divergence(target, data.translational_inertia);
+    if (step == 0) out.initial_divergence = g;
+    out.final_divergence = g;
+    for (int i = 0; i < N; ++i) {
+      if (use_qp && std::abs(qd(i)) > model.velocity_limits()(i) * (1 + 1e-12))
+        out.within_limits = false;
+    }
+    q += dt * qd;
+    for (int i = 0; i < N; ++i) {
+      if (use_qp &&
+          (q(i) < model.lower_limits()(i) - 1e-12 || q(i) > model.upper_limits()(i) + 1e-12)) {
+        out.within_limits = false;
+      }
+    }
+    out.final_error = (x - goal).norm();
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("inertia QP ends nearer the desired inertia than IK on the paper's Section IX-C path") {
+  using Robot = Iiwa14Pybullet;
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  // Desired inertia: what the arm has at a different configuration reaching the
+  // goal (so it is feasible there), found by IK from another seed.
+  const Eigen::Vector3d start(0.3, -0.2, 0.5), goal(0.3, 0.3, 0.5);
+  Robot::JointVector seed_a, seed_b;
+  seed_a << -0.5, 0.8, 0.0, -1.2, 0.0, 0.9, 0.0;
+  seed_b << 1.2, 0.5, -1.0, -1.6, 0.8, 1.1, 0.3;
+  // Bring seed_a to the start and seed_b to the goal with plain IK.
+  auto settle = [&](Robot::JointVector q, const Eigen::Vector3d& x_goal) {
+    for (int k = 0; k < 5000; ++k) {
+      REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
+      Eigen::Matrix3d R;
+      Eigen::Vector3d x;
+      Robot::tool_pose(q, R, x);
+      Eigen::Matrix<double, 7, 3> pinv;
+      REQUIRE(hitflux::damped_pseudo_inverse<7>(data.jacobian.topRows<3>(), 0.02, 0.05, pinv));
+      q += 1e-3 * (pinv * (-5.0 * (x - x_goal)));
+    }
+    return q;
+  };
+  const Robot::JointVector q_start = settle(seed_a, start);
+  const Robot::JointVector q_goal_other = settle(seed_b, goal);
+  REQUIRE(hitflux::compute_translational_task_inertia(model, data, q_goal_other) ==
+          hitflux::Status::kOk);
+  const hitflux::SpdInertia target(data.translational_inertia);
+
+  const auto ik = follow<Robot>(false, q_start, goal, target);
+  const auto qp = follow<Robot>(true, q_start, goal, target);
+  MESSAGE("Stein divergence: IK " << ik.initial_divergence << " -> " << ik.final_divergence
+                                  << ", QP " << qp.initial_divergence << " -> "
+                                  << qp.final_divergence << "; final position errors "
+                                  << ik.final_error << ", " << qp.final_error);
+  CHECK(qp.within_limits);
+  CHECK(qp.final_error < 5e-3);
+  CHECK(qp.final_divergence < ik.final_divergence);
+  CHECK(qp.final_divergence < qp.initial_divergence);
+}
+
+TEST_CASE("inertia QP rejects bad arguments and reports unrecoverable positions") {
+  using Robot = Iiwa7;
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  Robot::JointVector q;
+  q << 0.1, 0.6, -0.2, -1.3, 0.3, 0.9, 0.0;
+  const hitflux::SpdInertia target(Eigen::Vector3d(3.0, 3.0, 3.0).asDiagonal());
+  hitflux::InertiaQpStep<7> step;
+  step.joint_velocity.setConstant(9.0);
+  CHECK(hitflux::compute_inertia_qp_step(model, data, q, Eigen::Vector3d::Zero(), target, {}, 0.0,
+                                         Robot::JointVector::Zero(),
+                                         step) == hitflux::Status::kInvalidArgument);
+  CHECK(hitflux::compute_inertia_qp_step(model, data, q, Eigen::Vector3d(NAN, 0, 0), target, {},
+                                         1e-3, Robot::JointVector::Zero(),
+                                         step) == hitflux::Status::kNonFiniteInput);
+  Robot::JointVector outside = q;
+  outside(3) = model.upper_limits()(3) + 0.1;  // 0.1 rad past the limit, 1 ms to fix it
+  CHECK(hitflux::compute_inertia_qp_step(model, data, outside, Eigen::Vector3d::Zero(), target, {},
+                                         1e-3, Robot::JointVector::Zero(),
+                                         step) == hitflux::Status::kInfeasibleBounds);
+  CHECK(step.joint_velocity == Robot::JointVector::Constant(9.0));
+}
