@@ -26,6 +26,14 @@ hitflux_add_test(test_model test_kdl_agreement.cpp test_derivatives.cpp test_mod
 target_link_libraries(test_model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
                       hitflux_kdl_reference)
 
+# NLopt (test-only reference optimiser for q_m).
+find_path(HITFLUX_NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
+find_library(HITFLUX_NLOPT_CXX_LIBRARY nlopt_cxx REQUIRED)
+hitflux_add_test(test_manipulability test_manipulability.cpp)
+target_include_directories(test_manipulability SYSTEM PRIVATE ${HITFLUX_NLOPT_INCLUDE_DIR})
+target_link_libraries(test_manipulability PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
+                      hitflux_kdl_reference ${HITFLUX_NLOPT_CXX_LIBRARY})
+
 # No heap on the model path (own executable: it replaces the global operator new).
 hitflux_add_test(test_no_alloc test_no_alloc.cpp)
 target_link_libraries(test_no_alloc PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6

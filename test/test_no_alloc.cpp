@@ -10,6 +10,8 @@
 
 #include "hitflux/box_qp.hpp"
 #include "hitflux/inertia_metrics.hpp"
+#include "hitflux/inertia_qp.hpp"
+#include "hitflux/manipulability.hpp"
 #include "hitflux/model.hpp"
 #include "support/robots.hpp"
 
@@ -78,6 +80,21 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
         hitflux::solve_box_qp<N>(H, q, -0.1 * q.cwiseAbs(), 0.1 * q.cwiseAbs(), q, qp));
     checksum += qp.x(0);
   }
+  // Inertia QP steps and the q_m solver.
+  hitflux::InertiaQpStep<N> qp_step;
+  for (int i = 0; i < 200; ++i) {
+    const auto& q = qs[static_cast<std::size_t>(i) % qs.size()];
+    failures += !hitflux::ok(
+        hitflux::compute_inertia_qp_step(model, data, q, Eigen::Vector3d(0.1, 0.0, -0.1), target,
+                                         {}, 1e-3, qp_step.joint_velocity, qp_step));
+    checksum += qp_step.joint_velocity(0);
+  }
+  hitflux::ManipulabilityResult<N> qm;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d x;
+  Robot::tool_pose(qs[0], R, x);
+  failures += !hitflux::ok(hitflux::maximise_manipulability(model, qs[1], x, h, {}, qm));
+  checksum += qm.manipulability;
   const long after = g_allocations.load();
   Eigen::internal::set_is_malloc_allowed(true);
 
