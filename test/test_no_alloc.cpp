@@ -9,6 +9,7 @@
 #include <new>
 
 #include "hitflux/box_qp.hpp"
+#include "hitflux/hitting_controller.hpp"
 #include "hitflux/inertia_metrics.hpp"
 #include "hitflux/inertia_qp.hpp"
 #include "hitflux/manipulability.hpp"
@@ -100,6 +101,41 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
 
   CHECK(after - before == 0);
   CHECK(failures < 10000);
+  CHECK(std::isfinite(checksum));
+}
+
+TEST_CASE("10,000 controller steps in every mode allocate nothing") {
+  using Robot = hitflux::test::Iiwa7;
+  hitflux::Model<Robot> model;
+  const auto qs = hitflux::test::configurations<Robot>(22, 100);
+  long allocations = 0;
+  int failures = 0;
+  double checksum = 0.0;
+  for (const auto mode :
+       {hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
+        hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kInertiaQp,
+        hitflux::ControlMode::kHighSpeedBaseline}) {
+    hitflux::HittingControllerConfig<Robot> config;
+    config.mode = mode;
+    config.hit_point = Eigen::Vector3d(0.55, 0.2, 0.35);
+    config.q_m_seed << 0.3, 0.7, 0.0, -1.4, 0.0, 0.9, 0.0;
+    config.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+    hitflux::HittingController<Robot> controller(model);
+    controller.configure(config);  // setup: may allocate
+    hitflux::RobotState<Robot> state;
+    hitflux::JointCommand<Robot> command;
+    Eigen::internal::set_is_malloc_allowed(false);
+    const long before = g_allocations.load();
+    for (int i = 0; i < 10000; ++i) {
+      state.q = qs[static_cast<std::size_t>(i) % qs.size()];
+      failures += !hitflux::ok(controller.step(state, 1e-3, command));
+      checksum += command.velocity(0);
+    }
+    allocations += g_allocations.load() - before;
+    Eigen::internal::set_is_malloc_allowed(true);
+  }
+  CHECK(allocations == 0);
+  CHECK(failures < 50000);
   CHECK(std::isfinite(checksum));
 }
 

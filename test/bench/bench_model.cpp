@@ -10,6 +10,7 @@
 #include <string>
 
 #include "hitflux/box_qp.hpp"
+#include "hitflux/hitting_controller.hpp"
 #include "hitflux/inertia_metrics.hpp"
 #include "hitflux/model.hpp"
 #include "support/robots.hpp"
@@ -215,6 +216,36 @@ void box_qp_7(benchmark::State& state) {
   state.counters["max_iterations"] = static_cast<double>(worst);
 }
 
+/// One full controller step (model, Lambda, gradient, DS, QP where used).
+void controller_step(benchmark::State& state, hitflux::ControlMode mode) {
+  static const hitflux::Model<Robot> model;
+  hitflux::HittingControllerConfig<Robot> config;
+  config.mode = mode;
+  config.hit_point = Eigen::Vector3d(0.55, 0.2, 0.35);
+  config.q_m_seed << 0.3, 0.7, 0.0, -1.4, 0.0, 0.9, 0.0;
+  config.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+  hitflux::HittingController<Robot> controller(model);
+  controller.configure(config);
+  hitflux::RobotState<Robot> robot;
+  hitflux::JointCommand<Robot> command;
+  loop(state, [&](const Robot::JointVector& q) {
+    robot.q = q;
+    benchmark::DoNotOptimize(controller.step(robot, 1e-3, command));
+    benchmark::DoNotOptimize(command.velocity.data());
+  });
+}
+void step_ik(benchmark::State& s) { controller_step(s, hitflux::ControlMode::kInverseKinematics); }
+void step_increasing(benchmark::State& s) {
+  controller_step(s, hitflux::ControlMode::kIncreasingInertia);
+}
+void step_specific(benchmark::State& s) {
+  controller_step(s, hitflux::ControlMode::kSpecificInertia);
+}
+void step_inertia_qp(benchmark::State& s) { controller_step(s, hitflux::ControlMode::kInertiaQp); }
+void step_baseline(benchmark::State& s) {
+  controller_step(s, hitflux::ControlMode::kHighSpeedBaseline);
+}
+
 #define HITFLUX_BENCH(fn) BENCHMARK(fn)->Repetitions(5)->ReportAggregatesOnly(true)
 HITFLUX_BENCH(pose_jacobian);
 HITFLUX_BENCH(pose_jacobian_kdl);
@@ -232,6 +263,11 @@ HITFLUX_BENCH(directional_gradient);
 HITFLUX_BENCH(mobility_gradient_only);
 HITFLUX_BENCH(stein_divergence_gradient);
 HITFLUX_BENCH(box_qp_7);
+HITFLUX_BENCH(step_ik);
+HITFLUX_BENCH(step_increasing);
+HITFLUX_BENCH(step_specific);
+HITFLUX_BENCH(step_inertia_qp);
+HITFLUX_BENCH(step_baseline);
 
 /// Console output as usual, plus the per-call medians for the summary.
 class MedianCollector : public benchmark::ConsoleReporter {
@@ -279,6 +315,9 @@ int main(int argc, char** argv) {
   std::printf("%-38s %10.3f\n", "Stein divergence + dg/dq (from q)",
               us("stein_divergence_gradient"));
   std::printf("%-38s %10.3f\n", "box QP, 7 variables, <= 3 active", us("box_qp_7"));
+  std::printf("controller step (eq. 13 / 18 / 21 / 24 / 25): %.3f / %.3f / %.3f / %.3f / %.3f us\n",
+              us("step_ik"), us("step_increasing"), us("step_specific"), us("step_inertia_qp"),
+              us("step_baseline"));
   std::printf("\nratios: FD(generated)/analytic %.2f, FD(KDL)/analytic %.2f\n",
               ratio("inertia_gradient_fd", "inertia_gradient_analytic"),
               ratio("inertia_gradient_fd_kdl", "inertia_gradient_analytic"));

@@ -1,0 +1,257 @@
+// The hitting controller (paper Sections V, VI, VII and the Section IX
+// baseline): one object per robot type, configured once, then stepped every
+// control period. Lifecycle as in ros2_control: configure (validates and
+// precomputes; throws std::invalid_argument naming the parameter), activate
+// (resets), step (noexcept, allocation-free, returns a Status), deactivate.
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "hitflux/flux.hpp"
+#include "hitflux/hitting_ds.hpp"
+#include "hitflux/inertia_qp.hpp"
+#include "hitflux/manipulability.hpp"
+#include "hitflux/redundancy.hpp"
+
+namespace hitflux {
+
+enum class ControlMode : std::uint8_t {
+  kInverseKinematics,  ///< eq. 13 on the hitting DS
+  kIncreasingInertia,  ///< eq. 18
+  kSpecificInertia,    ///< eq. 21
+  kInertiaQp,          ///< eq. 24
+  kHighSpeedBaseline,  ///< eq. 25: constant hitting speed, q_m in the null space
+};
+
+template <class Robot>
+struct HittingControllerConfig {
+  using JointVector = typename Robot::JointVector;
+  ControlMode mode = ControlMode::kIncreasingInertia;
+  Eigen::Vector3d hit_point = Eigen::Vector3d::Zero();    ///< x*, m, base frame
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();   ///< h (normalised by configure)
+  double object_mass = 0.4;                               ///< m_o, kg (> 0)
+  double desired_flux = 0.6;                              ///< phi*, m/s (> 0; flux modes)
+  double baseline_speed = 1.0;                            ///< gamma, m/s (> 0; baseline mode)
+  double desired_inertia = 6.0;                           ///< lambda*, kg (> 0; specific mode)
+  std::optional<Eigen::Matrix3d> desired_inertia_matrix;  ///< Lambda* (SPD; QP mode)
+  double ds_rate = 6.0;                                   ///< k in A = -k I, 1/s (> 0)
+  double sigma = 0.05;                                    ///< DS weighting width, sqrt(m) (> 0)
+  double beta1 = 1.0;                                     ///< gain towards q_m, 1/s (>= 0)
+  double beta2 = 1.0;                                     ///< inertia-gradient gain (>= 0)
+  InertiaQpWeights qp_weights{};
+  double singular_threshold = 0.02;  ///< manipulability below which the pseudo-inverse is damped
+  double max_damping = 0.05;
+  double post_impact_distance = 0.05;  ///< m travelled along h after contact before stopping
+  /// Seed of the q_m search (eq. 14); q_m is computed at configure.
+  JointVector q_m_seed = JointVector::Zero();
+};
+
+template <class Robot>
+struct RobotState {
+  typename Robot::JointVector q = Robot::JointVector::Zero();   ///< rad
+  typename Robot::JointVector qd = Robot::JointVector::Zero();  ///< rad/s
+};
+
+template <class Robot>
+struct JointCommand {
+  typename Robot::JointVector velocity = Robot::JointVector::Zero();  ///< rad/s, within limits
+  Eigen::Vector3d task_velocity = Eigen::Vector3d::Zero();  ///< f(x) the DS asked for, m/s
+  double directional_inertia = 0.0;                         ///< lambda_h at the state, kg
+  double hitting_speed = 0.0;                               ///< |x*_dot| of the DS, m/s
+};
+
+template <class Robot>
+class HittingController {
+ public:
+  static constexpr int N = Robot::kDof;
+  using JointVector = typename Robot::JointVector;
+
+  explicit HittingController(const Model<Robot>& model) : model_(model), data_(model) {}
+
+  /// Validates `config` and precomputes q_m. Throws std::invalid_argument naming
+  /// the offending parameter and value; the controller is unchanged then.
+  void configure(const HittingControllerConfig<Robot>& config) {
+    auto require = [](bool condition, const std::string& what) {
+      if (!condition) throw std::invalid_argument("HittingController::configure: " + what);
+    };
+    auto finite3 = [](const Eigen::Vector3d& v) { return v.allFinite(); };
+    require(finite3(config.hit_point), "hit_point is not finite");
+    require(finite3(config.direction) && config.direction.norm() > 1e-9,
+            "direction must be a finite non-zero vector");
+    require(std::isfinite(config.object_mass) && config.object_mass > 0.0,
+            "object_mass must be > 0 kg, got " + std::to_string(config.object_mass));
+    require(std::isfinite(config.desired_flux) && config.desired_flux > 0.0,
+            "desired_flux must be > 0 m/s, got " + std::to_string(config.desired_flux));
+    require(std::isfinite(config.baseline_speed) && config.baseline_speed > 0.0,
+            "baseline_speed must be > 0 m/s, got " + std::to_string(config.baseline_speed));
+    require(std::isfinite(config.desired_inertia) && config.desired_inertia > 0.0,
+            "desired_inertia must be > 0 kg, got " + std::to_string(config.desired_inertia));
+    require(std::isfinite(config.ds_rate) && config.ds_rate > 0.0,
+            "ds_rate must be > 0 1/s, got " + std::to_string(config.ds_rate));
+    require(std::isfinite(config.sigma) && config.sigma > 0.0,
+            "sigma must be > 0, got " + std::to_string(config.sigma));
+    require(std::isfinite(config.beta1) && config.beta1 >= 0.0, "beta1 must be >= 0");
+    require(std::isfinite(config.beta2) && config.beta2 >= 0.0, "beta2 must be >= 0");
+    require(std::isfinite(config.post_impact_distance) && config.post_impact_distance >= 0.0,
+            "post_impact_distance must be >= 0 m");
+    const double reach = reach_radius();
+    require(config.hit_point.norm() < reach, "hit_point is outside the reachable sphere (|x*| = " +
+                                                 std::to_string(config.hit_point.norm()) +
+                                                 " m, reach " + std::to_string(reach) + " m)");
+    std::optional<SpdInertia> target;
+    if (config.mode == ControlMode::kInertiaQp) {
+      require(config.desired_inertia_matrix.has_value(),
+              "desired_inertia_matrix is required in inertia-QP mode");
+      if (const auto why = spd_violation(*config.desired_inertia_matrix)) {
+        require(false, "desired_inertia_matrix: " + *why);
+      }
+      target.emplace(*config.desired_inertia_matrix);
+    }
+    ManipulabilityResult<N> qm;
+    const Status s = maximise_manipulability(model_, config.q_m_seed, config.hit_point,
+                                             config.direction.normalized(), {}, qm);
+    require(ok(s) || s == Status::kIterationLimit,
+            "no manipulability-maximising configuration for hit_point: " + std::string(message(s)));
+    require(qm.position_error < 1e-3, "hit_point is not reachable within joint limits (closest " +
+                                          std::to_string(qm.position_error) + " m away)");
+    config_ = config;
+    config_.direction = config.direction.normalized();
+    target_ = target;
+    q_m_ = qm.q;
+    configured_ = true;
+    activate();
+  }
+
+  /// Resets the per-run state (contact latch, QP warm start).
+  void activate() noexcept {
+    contact_ = false;
+    warm_start_.setZero();
+  }
+  void deactivate() noexcept { contact_ = false; }
+
+  /// Switches to the post-impact DS: decelerate along h and stop.
+  void notify_contact(const Eigen::Vector3d& contact_point) noexcept {
+    contact_ = true;
+    stop_point_ = contact_point + config_.post_impact_distance * config_.direction;
+  }
+
+  const JointVector& manipulability_configuration() const noexcept { return q_m_; }
+  bool configured() const noexcept { return configured_; }
+
+  /// One control period. The command is always finite and within the velocity
+  /// limits, and q + qd dt stays within the position limits; on a failed
+  /// status the command is zero (hold).
+  Status step(const RobotState<Robot>& state, double dt, JointCommand<Robot>& command) noexcept {
+    command.velocity.setZero();
+    if (!configured_) return Status::kInvalidArgument;
+    if (!(dt > 0.0) || !std::isfinite(dt)) return Status::kInvalidArgument;
+    if (!state.q.allFinite() || !state.qd.allFinite()) return Status::kNonFiniteInput;
+    const Status s =
+        compute_directional_inertia_gradient(model_, data_, state.q, config_.direction);
+    if (!ok(s)) return s;
+    const double lambda = data_.directional_inertia;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    Robot::tool_pose(state.q, R, x);
+
+    const double speed =
+        config_.mode == ControlMode::kHighSpeedBaseline
+            ? config_.baseline_speed
+            : hitting_speed_for_flux(lambda, config_.object_mass, config_.desired_flux);
+    Eigen::Vector3d f;
+    if (contact_) {
+      f = -config_.ds_rate * (x - stop_point_);
+    } else {
+      HittingDs ds;
+      ds.target = config_.hit_point;
+      ds.hitting_velocity = speed * config_.direction;
+      ds.gain = -config_.ds_rate * Eigen::Matrix3d::Identity();
+      ds.sigma = config_.sigma;
+      f = hitting_ds_velocity(ds, x);
+    }
+
+    JointVector qd;
+    const Eigen::Matrix<double, 3, N> Jv = data_.jacobian.template topRows<3>();
+    if (config_.mode == ControlMode::kInertiaQp) {
+      InertiaQpStep<N> qp;
+      const Status qs = compute_inertia_qp_step(model_, data_, state.q, f, *target_,
+                                                config_.qp_weights, dt, warm_start_, qp);
+      if (!ok(qs)) return qs;
+      qd = qp.joint_velocity;
+      warm_start_ = qd;
+    } else {
+      Eigen::Matrix<double, N, 3> pinv;
+      if (!damped_pseudo_inverse<N>(Jv, config_.singular_threshold, config_.max_damping, pinv)) {
+        return Status::kSingularConfiguration;
+      }
+      qd = pinv * f;
+      JointVector secondary = JointVector::Zero();
+      switch (config_.mode) {
+        case ControlMode::kIncreasingInertia:
+          secondary =
+              config_.beta1 * (q_m_ - state.q) + config_.beta2 * data_.directional_inertia_gradient;
+          break;
+        case ControlMode::kSpecificInertia:
+          secondary = config_.beta1 * (q_m_ - state.q) - config_.beta2 *
+                                                             (lambda - config_.desired_inertia) *
+                                                             data_.directional_inertia_gradient;
+          break;
+        case ControlMode::kHighSpeedBaseline:
+          secondary = config_.beta1 * (q_m_ - state.q);
+          break;
+        default:
+          break;
+      }
+      qd += null_space_projector<N>(Jv, pinv) * secondary;
+    }
+    // Safety: scale the whole command into the velocity limits (keeps its
+    // direction), then clip each joint so that q + qd dt stays inside its limits.
+    double scale = 1.0;
+    for (int i = 0; i < N; ++i) {
+      const double limit = model_.velocity_limits()(i);
+      if (std::fabs(qd(i)) > limit) scale = std::fmin(scale, limit / std::fabs(qd(i)));
+    }
+    qd *= scale;
+    for (int i = 0; i < N; ++i) {
+      const double lo =
+          std::fmax(-model_.velocity_limits()(i), (model_.lower_limits()(i) - state.q(i)) / dt);
+      const double hi =
+          std::fmin(model_.velocity_limits()(i), (model_.upper_limits()(i) - state.q(i)) / dt);
+      qd(i) = lo > hi ? 0.0 : std::fmin(std::fmax(qd(i), lo), hi);
+    }
+    command.velocity = qd;
+    command.task_velocity = f;
+    command.directional_inertia = lambda;
+    command.hitting_speed = speed;
+    return Status::kOk;
+  }
+
+ private:
+  /// Upper bound on the tool's distance from the base origin: the sum of the
+  /// joint offsets, the tool offset and the strokes of prismatic joints.
+  double reach_radius() const noexcept {
+    double r = 0.0;
+    for (const JointData& j : Robot::chain().joints) {
+      r +=
+          Eigen::Vector3d(j.origin.translation[0], j.origin.translation[1], j.origin.translation[2])
+              .norm();
+      if (j.type == JointType::kPrismatic) r += std::fmax(std::fabs(j.lower), std::fabs(j.upper));
+    }
+    const auto& t = Robot::chain().tool.translation;
+    return r + Eigen::Vector3d(t[0], t[1], t[2]).norm();
+  }
+
+  const Model<Robot>& model_;
+  Data<Robot> data_;
+  HittingControllerConfig<Robot> config_{};
+  std::optional<SpdInertia> target_;
+  JointVector q_m_ = JointVector::Zero();
+  JointVector warm_start_ = JointVector::Zero();
+  Eigen::Vector3d stop_point_ = Eigen::Vector3d::Zero();
+  bool contact_ = false;
+  bool configured_ = false;
+};
+
+}  // namespace hitflux
