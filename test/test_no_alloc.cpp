@@ -115,11 +115,7 @@ TEST_CASE("10,000 controller steps in every mode allocate nothing") {
        {hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
         hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kInertiaQp,
         hitflux::ControlMode::kHighSpeedBaseline}) {
-    hitflux::HittingControllerConfig<Robot> config;
-    config.mode = mode;
-    config.hit_point = Eigen::Vector3d(0.55, 0.2, 0.35);
-    config.q_m_seed << 0.3, 0.7, 0.0, -1.4, 0.0, 0.9, 0.0;
-    config.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+    const auto config = hitflux::test::sample_controller_config(mode);
     hitflux::HittingController<Robot> controller(model);
     controller.configure(config);  // setup: may allocate
     hitflux::RobotState<Robot> state;

@@ -80,22 +80,21 @@ class HittingController {
     require(finite3(config.hit_point), "hit_point is not finite");
     require(finite3(config.direction) && config.direction.norm() > 1e-9,
             "direction must be a finite non-zero vector");
-    require(std::isfinite(config.object_mass) && config.object_mass > 0.0,
-            "object_mass must be > 0 kg, got " + std::to_string(config.object_mass));
-    require(std::isfinite(config.desired_flux) && config.desired_flux > 0.0,
-            "desired_flux must be > 0 m/s, got " + std::to_string(config.desired_flux));
-    require(std::isfinite(config.baseline_speed) && config.baseline_speed > 0.0,
-            "baseline_speed must be > 0 m/s, got " + std::to_string(config.baseline_speed));
-    require(std::isfinite(config.desired_inertia) && config.desired_inertia > 0.0,
-            "desired_inertia must be > 0 kg, got " + std::to_string(config.desired_inertia));
-    require(std::isfinite(config.ds_rate) && config.ds_rate > 0.0,
-            "ds_rate must be > 0 1/s, got " + std::to_string(config.ds_rate));
-    require(std::isfinite(config.sigma) && config.sigma > 0.0,
-            "sigma must be > 0, got " + std::to_string(config.sigma));
-    require(std::isfinite(config.beta1) && config.beta1 >= 0.0, "beta1 must be >= 0");
-    require(std::isfinite(config.beta2) && config.beta2 >= 0.0, "beta2 must be >= 0");
-    require(std::isfinite(config.post_impact_distance) && config.post_impact_distance >= 0.0,
-            "post_impact_distance must be >= 0 m");
+    // Scalar parameters: finite and > 0 (or >= 0 where zero is meaningful).
+    auto require_scalar = [&](double value, const char* name, const char* unit, bool zero_allowed) {
+      require(std::isfinite(value) && (value > 0.0 || (zero_allowed && value == 0.0)),
+              std::string(name) + " must be " + (zero_allowed ? ">= 0 " : "> 0 ") + unit +
+                  ", got " + std::to_string(value));
+    };
+    require_scalar(config.object_mass, "object_mass", "kg", false);
+    require_scalar(config.desired_flux, "desired_flux", "m/s", false);
+    require_scalar(config.baseline_speed, "baseline_speed", "m/s", false);
+    require_scalar(config.desired_inertia, "desired_inertia", "kg", false);
+    require_scalar(config.ds_rate, "ds_rate", "1/s", false);
+    require_scalar(config.sigma, "sigma", "sqrt(m)", false);
+    require_scalar(config.beta1, "beta1", "1/s", true);
+    require_scalar(config.beta2, "beta2", "", true);
+    require_scalar(config.post_impact_distance, "post_impact_distance", "m", true);
     const double reach = reach_radius();
     require(config.hit_point.norm() < reach, "hit_point is outside the reachable sphere (|x*| = " +
                                                  std::to_string(config.hit_point.norm()) +

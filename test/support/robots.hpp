@@ -7,6 +7,7 @@
 #include <string>
 #include <type_traits>
 
+#include "hitflux/hitting_controller.hpp"
 #include "iiwa14_pybullet.hpp"
 #include "iiwa7.hpp"
 #include "support/kdl_reference.hpp"
@@ -76,6 +77,17 @@ auto fourth_order_difference(const typename Robot::JointVector& q, int k, F&& f)
   q3(k) += 2 * h;
   q4(k) -= 2 * h;
   return (8.0 * (f(q1) - f(q2)) - (f(q3) - f(q4))) / (12 * h);
+}
+
+/// The iiwa7 controller set-up the benchmarks and the allocation test share:
+/// hit point (0.55, 0.2, 0.35) along +x, a diagonal SPD target for the QP mode.
+inline hitflux::HittingControllerConfig<Iiwa7> sample_controller_config(hitflux::ControlMode mode) {
+  hitflux::HittingControllerConfig<Iiwa7> config;
+  config.mode = mode;
+  config.hit_point = Eigen::Vector3d(0.55, 0.2, 0.35);
+  config.q_m_seed << 0.3, 0.7, 0.0, -1.4, 0.0, 0.9, 0.0;
+  config.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+  return config;
 }
 
 /// ||a - b||_F / max(||b||_F, floor): relative error in the Frobenius norm.
