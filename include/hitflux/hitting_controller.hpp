@@ -147,8 +147,12 @@ class HittingController {
     if (!configured_) return Status::kInvalidArgument;
     if (!(dt > 0.0) || !std::isfinite(dt)) return Status::kInvalidArgument;
     if (!state.q.allFinite() || !state.qd.allFinite()) return Status::kNonFiniteInput;
+    // The inertia QP needs Lambda_t only (its Stein gradient replaces the
+    // directional one); the other modes need d lambda_h / dq too.
     const Status s =
-        compute_directional_inertia_gradient(model_, data_, state.q, config_.direction);
+        config_.mode == ControlMode::kInertiaQp
+            ? compute_directional_inertia(model_, data_, state.q, config_.direction)
+            : compute_directional_inertia_gradient(model_, data_, state.q, config_.direction);
     if (!ok(s)) return s;
     const double lambda = data_.directional_inertia;
     Eigen::Matrix3d R;
@@ -175,8 +179,8 @@ class HittingController {
     const Eigen::Matrix<double, 3, N> Jv = data_.jacobian.template topRows<3>();
     if (config_.mode == ControlMode::kInertiaQp) {
       InertiaQpStep<N> qp;
-      const Status qs = compute_inertia_qp_step(model_, data_, state.q, f, *target_,
-                                                config_.qp_weights, dt, warm_start_, qp);
+      const Status qs = inertia_qp_step_at_current_inertia(model_, data_, state.q, f, *target_,
+                                                           config_.qp_weights, dt, warm_start_, qp);
       if (!ok(qs)) return qs;
       qd = qp.joint_velocity;
       warm_start_ = qd;

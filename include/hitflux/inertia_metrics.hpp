@@ -91,18 +91,15 @@ inline double stein_divergence(const SpdInertia& target, const Eigen::Matrix3d& 
 }
 
 /// Stein divergence g(q) between the target and Lambda_t(q) (eq. 23) and its
-/// gradient dg/dq (N, eq. 36) at q (N). With G = (Lambda* + Lambda)^-1 - 1/2 Lambda^-1
-/// and P = Lambda G Lambda = sum_j mu_j p_j p_j^T, dg/dq_k = tr(G dLambda_k) =
-/// -sum_j mu_j p_j^T dA_k p_j: three passes of the generated mobility_gradient,
-/// never the full dLambda/dq tensor. Results in `divergence` and `gradient`
-/// (and data.translational_inertia).
+/// gradient dg/dq (N, eq. 36), for data that already holds Lambda_t and
+/// X_t = M^-1 J_t^T at q (from compute_translational_task_inertia). With
+/// G = (Lambda* + Lambda)^-1 - 1/2 Lambda^-1 and P = Lambda G Lambda =
+/// sum_j mu_j p_j p_j^T, dg/dq_k = tr(G dLambda_k) = -sum_j mu_j p_j^T dA_k p_j:
+/// three passes of the generated mobility_gradient, never the full dLambda/dq.
 template <class Robot>
-Status compute_stein_divergence_gradient(const Model<Robot>& model, Data<Robot>& data,
-                                         const typename Data<Robot>::JointVector& q,
-                                         const SpdInertia& target, double& divergence,
-                                         typename Data<Robot>::JointVector& gradient) noexcept {
-  const Status s = compute_translational_task_inertia(model, data, q);
-  if (!ok(s)) return s;
+Status stein_divergence_gradient_at_current_inertia(
+    const Data<Robot>& data, const typename Data<Robot>::JointVector& q, const SpdInertia& target,
+    double& divergence, typename Data<Robot>::JointVector& gradient) noexcept {
   const Eigen::Matrix3d& Lambda = data.translational_inertia;
   Eigen::Matrix3d sum_inverse = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d lambda_inverse = Eigen::Matrix3d::Zero();
@@ -124,7 +121,19 @@ Status compute_stein_divergence_gradient(const Model<Robot>& model, Data<Robot>&
   }
   divergence = stein_divergence(target, Lambda);
   gradient = total;
-  return s;
+  return Status::kOk;
+}
+
+/// As stein_divergence_gradient_at_current_inertia, evaluating Lambda_t at q
+/// (N) first (result also in data.translational_inertia).
+template <class Robot>
+Status compute_stein_divergence_gradient(const Model<Robot>& model, Data<Robot>& data,
+                                         const typename Data<Robot>::JointVector& q,
+                                         const SpdInertia& target, double& divergence,
+                                         typename Data<Robot>::JointVector& gradient) noexcept {
+  const Status s = compute_translational_task_inertia(model, data, q);
+  if (!ok(s)) return s;
+  return stein_divergence_gradient_at_current_inertia(data, q, target, divergence, gradient);
 }
 
 }  // namespace hitflux

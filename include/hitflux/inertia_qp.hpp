@@ -28,15 +28,18 @@ struct InertiaQpStep {
 };
 
 /// One step of eq. 24 at q (N) for task velocity f (3, m/s) and control period
-/// dt (s, > 0). `warm_start` (N) seeds the QP (the previous step's qd). On a
-/// failed status `step` is left unchanged; kInfeasibleBounds when q lies so far
-/// outside its limits that no admissible qd brings it back within one step.
+/// dt (s, > 0), for data that already holds J, Lambda_t and X_t at q (from
+/// compute_translational_task_inertia). `warm_start` (N) seeds the QP (the
+/// previous step's qd). On a failed status `step` is left unchanged;
+/// kInfeasibleBounds when q lies so far outside its limits that no admissible
+/// qd brings it back within one step.
 template <class Robot>
-Status compute_inertia_qp_step(const Model<Robot>& model, Data<Robot>& data,
-                               const typename Data<Robot>::JointVector& q, const Eigen::Vector3d& f,
-                               const SpdInertia& target, const InertiaQpWeights& weights, double dt,
-                               const typename Data<Robot>::JointVector& warm_start,
-                               InertiaQpStep<Robot::kDof>& step) noexcept {
+Status inertia_qp_step_at_current_inertia(const Model<Robot>& model, const Data<Robot>& data,
+                                          const typename Data<Robot>::JointVector& q,
+                                          const Eigen::Vector3d& f, const SpdInertia& target,
+                                          const InertiaQpWeights& weights, double dt,
+                                          const typename Data<Robot>::JointVector& warm_start,
+                                          InertiaQpStep<Robot::kDof>& step) noexcept {
   constexpr int N = Robot::kDof;
   using Vec = Eigen::Matrix<double, N, 1>;
   if (!(dt > 0.0) || !std::isfinite(dt) || !(weights.stein >= 0.0) || !(weights.velocity > 0.0)) {
@@ -45,7 +48,7 @@ Status compute_inertia_qp_step(const Model<Robot>& model, Data<Robot>& data,
   if (!detail::all_finite(f)) return Status::kNonFiniteInput;
   double g = 0.0;
   Vec gradient;
-  const Status s = compute_stein_divergence_gradient(model, data, q, target, g, gradient);
+  const Status s = stein_divergence_gradient_at_current_inertia(data, q, target, g, gradient);
   if (!ok(s)) return s;
   const Eigen::Matrix<double, 3, N> Jv = data.jacobian.template topRows<3>();
   const Eigen::Matrix<double, N, N> H =
@@ -63,6 +66,21 @@ Status compute_inertia_qp_step(const Model<Robot>& model, Data<Robot>& data,
   step.stein_divergence = g;
   step.qp_iterations = qp.iterations;
   return Status::kOk;
+}
+
+/// As inertia_qp_step_at_current_inertia, evaluating J and Lambda_t at q first.
+template <class Robot>
+Status compute_inertia_qp_step(const Model<Robot>& model, Data<Robot>& data,
+                               const typename Data<Robot>::JointVector& q, const Eigen::Vector3d& f,
+                               const SpdInertia& target, const InertiaQpWeights& weights, double dt,
+                               const typename Data<Robot>::JointVector& warm_start,
+                               InertiaQpStep<Robot::kDof>& step) noexcept {
+  if (!(dt > 0.0) || !std::isfinite(dt)) return Status::kInvalidArgument;
+  if (!detail::all_finite(f)) return Status::kNonFiniteInput;
+  const Status s = compute_translational_task_inertia(model, data, q);
+  if (!ok(s)) return s;
+  return inertia_qp_step_at_current_inertia(model, data, q, f, target, weights, dt, warm_start,
+                                            step);
 }
 
 }  // namespace hitflux
