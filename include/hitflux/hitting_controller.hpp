@@ -68,6 +68,7 @@ class HittingController {
   static constexpr int N = Robot::kDof;
   using JointVector = typename Robot::JointVector;
 
+  /// Builds the workspace for `model`, which must outlive the controller.
   explicit HittingController(const Model<Robot>& model) : model_(model), data_(model) {}
 
   /// Validates `config` and precomputes q_m. Throws std::invalid_argument naming
