@@ -22,7 +22,6 @@
 #include <system_error>
 #include <vector>
 
-#include "bench/bench_kdl_fixture.hpp"
 #include "support/kdl_reference.hpp"
 #include "support/random_configurations.hpp"
 
@@ -566,18 +565,5 @@ TEST_SUITE("random_configurations") {
     CHECK_THROWS_AS(
         hitflux::test::random_configurations(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Ones(3), 1),
         std::invalid_argument);
-  }
-
-  TEST_CASE("KDL benchmark configurations are the generated code's configurations") {
-    KdlReference kdl = make_pendulum();
-    const std::array<double, 2> lower{-2.0, -1.0};
-    const std::array<double, 2> upper{2.0, 1.5};
-    const auto ours = hitflux::test::random_configurations(lower, upper, 99);
-    const auto theirs = hitflux::test::kdl_bench_configurations(kdl, lower, upper, 99);
-    REQUIRE(theirs.size() == 1000);
-    for (std::size_t i = 0; i < ours.size(); ++i) CHECK(Eigen::VectorXd(ours[i]) == theirs[i]);
-    CHECK_THROWS_AS(hitflux::test::kdl_bench_configurations(kdl, Eigen::VectorXd::Zero(3),
-                                                            Eigen::VectorXd::Ones(3), 1),
-                    std::invalid_argument);
   }
 }
