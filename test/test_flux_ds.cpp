@@ -139,3 +139,89 @@ TEST_CASE("eq. 34 bound: monotone and edge cases") {
   CHECK(!hitflux::aligns_before_target(ds, Eigen::Vector3d(0.7, 0.3, 0.0),
                                        0.005));  // past the target
 }
+
+TEST_CASE("exact-speed DS: from the paper's start region it hits at exactly the hitting speed") {
+  const double k = 6.0;
+  const double tube = 0.001;
+  int aligned = 0, predicted = 0;
+  for (double ys = -0.4; ys <= 0.41; ys += 0.1) {
+    for (double zs = 0.2; zs <= 0.61; zs += 0.1) {
+      for (const double yt : {-0.4, -0.2, 0.2, 0.4}) {
+        hitflux::HittingDs ds;
+        ds.form = hitflux::HittingDsForm::kExactSpeed;
+        ds.tube = tube;
+        ds.sigma = 0.05;
+        ds.target = Eigen::Vector3d(0.5, yt, 0.4);
+        ds.hitting_velocity = Eigen::Vector3d(0.7, 0.0, 0.0);
+        ds.gain = -k * Eigen::Matrix3d::Identity();
+        const Eigen::Vector3d start(-0.2, ys, zs);
+        const bool promise = hitflux::aligns_before_target(ds, start, tube);
+        Eigen::Vector3d x = start;
+        const double dt = 1e-4;
+        for (double t = 0.0; x.x() < ds.target.x() && t < 20.0; t += dt) {
+          x += dt * hitflux::hitting_ds_velocity(ds, x);
+        }
+        const double offset = hitflux::distance_to_hitting_line(ds, x);
+        const Eigen::Vector3d v = hitflux::hitting_ds_velocity(ds, x);
+        if (offset <= tube) {
+          ++aligned;
+          // Inside the tube the speed along the line is exactly |v*|.
+          CHECK(v.x() == doctest::Approx(0.7).epsilon(1e-12));
+          CHECK((x - ds.target).norm() < tube + 0.7 * dt);
+        }
+        if (promise) {
+          ++predicted;
+          CHECK(offset <= tube);
+        }
+      }
+    }
+  }
+  MESSAGE("exact-speed DS: " << aligned << " of 180 starts aligned, " << predicted
+                             << " guaranteed by aligns_before_target");
+  CHECK(predicted > 150);
+  CHECK(aligned >= predicted);
+}
+
+TEST_CASE("exact-speed DS: a start too close to the target is reported as not aligning") {
+  hitflux::HittingDs ds;
+  ds.form = hitflux::HittingDsForm::kExactSpeed;
+  ds.target = Eigen::Vector3d(0.5, 0.0, 0.4);
+  ds.hitting_velocity = Eigen::Vector3d(1.5, 0.0, 0.0);
+  ds.gain = -6.0 * Eigen::Matrix3d::Identity();
+  ds.sigma = 1.0;  // alpha ~ 1 everywhere: the run-up is covered at full speed
+  const Eigen::Vector3d start(0.3, 0.3, 0.4);
+  CHECK(!hitflux::aligns_before_target(ds, start, ds.tube));
+  Eigen::Vector3d x = start;
+  for (double t = 0.0; x.x() < ds.target.x() && t < 20.0; t += 1e-4) {
+    x += 1e-4 * hitflux::hitting_ds_velocity(ds, x);
+  }
+  CHECK(hitflux::distance_to_hitting_line(ds, x) > ds.tube);
+}
+
+TEST_CASE("linear DS follows the closed-form exponential; post-impact DS is speed-capped") {
+  hitflux::LinearDs ds;
+  ds.target = Eigen::Vector3d(0.4, -0.1, 0.3);
+  ds.gain = Eigen::Vector3d(-2.0, -5.0, -9.0).asDiagonal();
+  const Eigen::Vector3d x0(0.1, 0.2, 0.6);
+  Eigen::Vector3d x = x0;
+  const double dt = 1e-5;
+  for (int i = 0; i < 100000; ++i) {  // RK2 to t = 1 s
+    const Eigen::Vector3d k1 = hitflux::linear_ds_velocity(ds, x);
+    x += dt * hitflux::linear_ds_velocity(ds, x + 0.5 * dt * k1);
+  }
+  const Eigen::Vector3d rates(-2.0, -5.0, -9.0);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(x(i) - ds.target(i) ==
+          doctest::Approx(std::exp(rates(i)) * (x0(i) - ds.target(i))).epsilon(1e-8));
+  }
+  const hitflux::PostImpactDs post = hitflux::make_post_impact_ds(
+      Eigen::Vector3d(0.5, 0.0, 0.3), Eigen::Vector3d::UnitX(), 0.2, 6.0, 0.5);
+  CHECK((post.flow.target - Eigen::Vector3d(0.7, 0.0, 0.3)).norm() < 1e-15);
+  // 6 / s x 0.2 m = 1.2 m/s uncapped; capped at the contact speed 0.5 m/s.
+  CHECK(hitflux::post_impact_ds_velocity(post, Eigen::Vector3d(0.5, 0.0, 0.3)).norm() ==
+        doctest::Approx(0.5));
+  // Near the stop point the linear flow is below the cap and unchanged.
+  const Eigen::Vector3d near(0.69, 0.0, 0.3);
+  CHECK((hitflux::post_impact_ds_velocity(post, near) - Eigen::Vector3d(0.06, 0.0, 0.0)).norm() <
+        1e-12);
+}

@@ -6,6 +6,7 @@
 
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "hitflux/hitting_controller.hpp"
 #include "support/robots.hpp"
@@ -121,30 +122,42 @@ TEST_CASE("steps are bit-identical for identical inputs") {
   state.q << 0.2, 0.5, 0.1, -1.2, 0.2, 0.8, 0.1;
   for (int t = 0; t < 100; ++t) {
     hitflux::JointCommand<Robot> ca, cb;
-    REQUIRE(a.step(state, 1e-3, ca) == hitflux::Status::kOk);
-    REQUIRE(b.step(state, 1e-3, cb) == hitflux::Status::kOk);
+    REQUIRE(hitflux::ok(a.step(state, 1e-3, ca)));
+    REQUIRE(hitflux::ok(b.step(state, 1e-3, cb)));
     CHECK(std::memcmp(ca.velocity.data(), cb.velocity.data(), sizeof(double) * 7) == 0);
     state.q += 1e-3 * ca.velocity;
   }
 }
 
-TEST_CASE("closed-loop kinematic hit: the tool reaches the hit point moving along h") {
-  hitflux::Model<Robot> model;
-  hitflux::HittingController<Robot> controller(model);
-  Config c = base_config();
-  c.mode = hitflux::ControlMode::kIncreasingInertia;
-  controller.configure(c);
+namespace {
+
+struct Crossing {
+  double offset = 1.0;  ///< |x - x*| when the tool crosses the target plane, m
+  double speed = 0.0;   ///< tool speed along h then, m/s
+  double flux = 0.0;    ///< eq. 7 with the step's lambda_h, m/s
+  int limited_steps = 0;      ///< steps that returned kCommandLimited
+  bool limited_at_hit = false;  ///< the crossing step did
+};
+
+/// Kinematic closed loop (q += dt qd) from q0 until the tool crosses the plane
+/// through x* normal to h; then, when `contact` is set, reports the contact
+/// and keeps stepping for 3 s, recording the tool path after contact.
+Crossing closed_loop_hit(hitflux::HittingController<Robot>& controller, const Config& c,
+                         Robot::JointVector q0, std::vector<Eigen::Vector3d>* after_contact) {
   hitflux::RobotState<Robot> state;
-  state.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+  state.q = q0;
   Eigen::Matrix3d R;
   Eigen::Vector3d x;
   Robot::tool_pose(state.q, R, x);
   REQUIRE(x.x() < c.hit_point.x() - 0.1);
   const double dt = 1e-3;
   hitflux::JointCommand<Robot> command;
-  double crossing_speed = 0.0, crossing_offset = 1.0, crossing_flux = 0.0;
+  Crossing out;
   for (int t = 0; t < 10000; ++t) {
-    REQUIRE(controller.step(state, dt, command) == hitflux::Status::kOk);
+    const hitflux::Status s = controller.step(state, dt, command);
+    REQUIRE(hitflux::ok(s));
+    const bool limited = s == hitflux::Status::kCommandLimited;
+    out.limited_steps += limited ? 1 : 0;
     Robot::Jacobian J;
     Robot::tool_jacobian(state.q, J);
     const Eigen::Vector3d v = J.topRows<3>() * command.velocity;
@@ -152,17 +165,87 @@ TEST_CASE("closed-loop kinematic hit: the tool reaches the hit point moving alon
     state.q += dt * command.velocity;
     Robot::tool_pose(state.q, R, x);
     if (before.x() < c.hit_point.x() && x.x() >= c.hit_point.x()) {
-      crossing_speed = v.dot(c.direction);
-      crossing_offset = (x - c.hit_point).norm();
-      crossing_flux =
-          hitflux::hitting_flux(command.directional_inertia, c.object_mass, crossing_speed);
+      out.speed = v.dot(c.direction);
+      out.offset = (x - c.hit_point).norm();
+      out.flux = hitflux::hitting_flux(command.directional_inertia, c.object_mass, out.speed);
+      out.limited_at_hit = limited;
       break;
     }
   }
-  MESSAGE("crossing: offset " << crossing_offset << " m, speed along h " << crossing_speed
-                              << " m/s, flux " << crossing_flux << " m/s (desired "
-                              << c.desired_flux << ")");
-  CHECK(crossing_offset < 0.02);
-  CHECK(crossing_speed > 0.0);
-  CHECK(crossing_flux > 0.5 * c.desired_flux);
+  if (after_contact != nullptr) {
+    controller.notify_contact(x);
+    for (int t = 0; t < 3000; ++t) {
+      REQUIRE(hitflux::ok(controller.step(state, dt, command)));
+      state.q += dt * command.velocity;
+      Robot::tool_pose(state.q, R, x);
+      after_contact->push_back(x);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("closed-loop kinematic hit: exact-speed DS delivers the desired flux at the target") {
+  hitflux::Model<Robot> model;
+  Robot::JointVector q0;
+  q0 << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+  for (const auto mode :
+       {hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
+        hitflux::ControlMode::kSpecificInertia}) {
+    CAPTURE(static_cast<int>(mode));
+    Config c = base_config();
+    c.mode = mode;
+    hitflux::HittingController<Robot> controller(model);
+    controller.configure(c);
+    const Crossing exact = closed_loop_hit(controller, c, q0, nullptr);
+    c.ds_form = hitflux::HittingDsForm::kPaper;
+    controller.configure(c);
+    const Crossing paper = closed_loop_hit(controller, c, q0, nullptr);
+    MESSAGE("mode " << static_cast<int>(mode) << ": exact-speed DS offset " << exact.offset
+                    << " m, flux " << exact.flux << "; paper's eq. 8 offset " << paper.offset
+                    << " m, flux " << paper.flux << " (desired " << c.desired_flux << "); "
+                    << exact.limited_steps << " approach steps velocity-limited");
+    CHECK(!exact.limited_at_hit);
+    CHECK(exact.offset < c.ds_tube + 1e-3);
+    CHECK(exact.flux == doctest::Approx(c.desired_flux).epsilon(0.01));
+    // Eq. 8 as printed arrives with alpha < 1: on the line, but too slow.
+    CHECK(paper.offset < 0.02);
+    CHECK(paper.flux < 0.99 * c.desired_flux);
+  }
+}
+
+TEST_CASE("after contact the post-impact DS runs on along h, never faster, and stops") {
+  hitflux::Model<Robot> model;
+  Robot::JointVector q0;
+  q0 << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+  Config c = base_config();
+  hitflux::HittingController<Robot> controller(model);
+  controller.configure(c);
+  std::vector<Eigen::Vector3d> path;
+  const Crossing hit = closed_loop_hit(controller, c, q0, &path);
+  REQUIRE(controller.in_contact());
+  REQUIRE(path.size() == 3000);
+  const Eigen::Vector3d contact = path.front();
+  double max_speed = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    max_speed = std::fmax(max_speed, (path[i] - path[i - 1]).norm() / 1e-3);
+  }
+  const Eigen::Vector3d stop = contact + c.post_impact_distance * c.direction;
+  MESSAGE("post-impact: max speed " << max_speed << " m/s (contact " << hit.speed
+                                    << "), final distance to the stop point "
+                                    << (path.back() - stop).norm() << " m");
+  CHECK(max_speed <= hit.speed * 1.02);
+  CHECK((path.back() - stop).norm() < 2e-3);
+  CHECK((path.back() - path[path.size() - 2]).norm() / 1e-3 < 1e-2);
+  // A second contact report does not move the stop point.
+  controller.notify_contact(contact + Eigen::Vector3d(0.0, 0.0, 0.3));
+  hitflux::RobotState<Robot> state;
+  state.q = q0;
+  hitflux::JointCommand<Robot> command;
+  REQUIRE(hitflux::ok(controller.step(state, 1e-3, command)));
+  Eigen::Matrix3d R;
+  Eigen::Vector3d x;
+  Robot::tool_pose(q0, R, x);
+  CHECK(command.task_velocity.dot(stop - x) > 0.0);
 }

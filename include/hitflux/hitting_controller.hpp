@@ -38,6 +38,10 @@ struct HittingControllerConfig {
   std::optional<Eigen::Matrix3d> desired_inertia_matrix;  ///< Lambda* (SPD; QP mode)
   double ds_rate = 6.0;                                   ///< k in A = -k I, 1/s (> 0)
   double sigma = 0.05;                                    ///< DS weighting width, sqrt(m) (> 0)
+  /// Form of the hitting DS (hitting_ds.hpp). Default kExactSpeed: the paper's
+  /// eq. 8 reaches the target with alpha < 1, i.e. slower than the flux needs.
+  HittingDsForm ds_form = HittingDsForm::kExactSpeed;
+  double ds_tube = 0.001;  ///< m (>= 0), radius of exact hitting speed (kExactSpeed)
   double beta1 = 1.0;                                     ///< gain towards q_m, 1/s (>= 0)
   double beta2 = 1.0;                                     ///< inertia-gradient gain (>= 0)
   InertiaQpWeights qp_weights{};
@@ -96,6 +100,7 @@ class HittingController {
     require_scalar(config.beta1, "beta1", "1/s", true);
     require_scalar(config.beta2, "beta2", "", true);
     require_scalar(config.post_impact_distance, "post_impact_distance", "m", true);
+    require_scalar(config.ds_tube, "ds_tube", "m", true);
     const double reach = reach_radius();
     require(config.hit_point.norm() < reach, "hit_point is outside the reachable sphere (|x*| = " +
                                                  std::to_string(config.hit_point.norm()) +
@@ -128,20 +133,29 @@ class HittingController {
   void activate() noexcept {
     contact_ = false;
     warm_start_.setZero();
+    last_task_speed_ = 0.0;
   }
   void deactivate() noexcept { contact_ = false; }
 
-  /// Switches to the post-impact DS: decelerate along h and stop.
+  /// Switches from the hitting DS to the post-impact DS: run on along h for
+  /// post_impact_distance from `contact_point` (3, m), never faster than the
+  /// last commanded task speed, and stop. Ignored before configure and after
+  /// the first call (the latch is reset by activate).
   void notify_contact(const Eigen::Vector3d& contact_point) noexcept {
+    if (!configured_ || contact_ || !contact_point.allFinite()) return;
     contact_ = true;
-    stop_point_ = contact_point + config_.post_impact_distance * config_.direction;
+    post_impact_ = make_post_impact_ds(contact_point, config_.direction,
+                                       config_.post_impact_distance, config_.ds_rate,
+                                       last_task_speed_);
   }
+  bool in_contact() const noexcept { return contact_; }
 
   const JointVector& manipulability_configuration() const noexcept { return q_m_; }
   bool configured() const noexcept { return configured_; }
 
   /// One control period. The command is always finite and within the velocity
-  /// limits, and q + qd dt stays within the position limits; on a failed
+  /// limits, and q + qd dt stays within the position limits; kCommandLimited
+  /// (degraded) when it had to be scaled or clipped for that; on a failed
   /// status the command is zero (hold).
   Status step(const RobotState<Robot>& state, double dt, JointCommand<Robot>& command) noexcept {
     command.velocity.setZero();
@@ -166,13 +180,15 @@ class HittingController {
             : hitting_speed_for_flux(lambda, config_.object_mass, config_.desired_flux);
     Eigen::Vector3d f;
     if (contact_) {
-      f = -config_.ds_rate * (x - stop_point_);
+      f = post_impact_ds_velocity(post_impact_, x);
     } else {
       HittingDs ds;
       ds.target = config_.hit_point;
       ds.hitting_velocity = speed * config_.direction;
       ds.gain = -config_.ds_rate * Eigen::Matrix3d::Identity();
       ds.sigma = config_.sigma;
+      ds.form = config_.ds_form;
+      ds.tube = config_.ds_tube;
       f = hitting_ds_velocity(ds, x);
     }
 
@@ -208,7 +224,11 @@ class HittingController {
         default:
           break;
       }
-      qd += null_space_projector<N>(Jv, pinv) * secondary;
+      const JointVector null_motion = null_space_projector<N>(Jv, pinv) * secondary;
+      // The task comes first: shrink the null-space motion before the task.
+      JointVector lo, hi;
+      velocity_bounds(state.q, dt, lo, hi);
+      qd += null_space_fraction(qd, null_motion, lo, hi) * null_motion;
     }
     // Safety: scale the whole command into the velocity limits (keeps its
     // direction), then clip each joint so that q + qd dt stays inside its limits.
@@ -218,21 +238,49 @@ class HittingController {
       if (std::fabs(qd(i)) > limit) scale = std::fmin(scale, limit / std::fabs(qd(i)));
     }
     qd *= scale;
+    bool clipped = scale < 1.0;
     for (int i = 0; i < N; ++i) {
       const double lo =
           std::fmax(-model_.velocity_limits()(i), (model_.lower_limits()(i) - state.q(i)) / dt);
       const double hi =
           std::fmin(model_.velocity_limits()(i), (model_.upper_limits()(i) - state.q(i)) / dt);
-      qd(i) = lo > hi ? 0.0 : std::fmin(std::fmax(qd(i), lo), hi);
+      const double limited = lo > hi ? 0.0 : std::fmin(std::fmax(qd(i), lo), hi);
+      clipped = clipped || limited != qd(i);
+      qd(i) = limited;
     }
     command.velocity = qd;
     command.task_velocity = f;
     command.directional_inertia = lambda;
     command.hitting_speed = speed;
-    return Status::kOk;
+    last_task_speed_ = f.norm();
+    return clipped ? Status::kCommandLimited : Status::kOk;
   }
 
  private:
+  /// Admissible joint velocities (rad/s) at q for period dt: within the
+  /// velocity limits and keeping q + qd dt within the position limits.
+  void velocity_bounds(const JointVector& q, double dt, JointVector& lo,
+                       JointVector& hi) const noexcept {
+    for (int i = 0; i < N; ++i) {
+      lo(i) = std::fmax(-model_.velocity_limits()(i), (model_.lower_limits()(i) - q(i)) / dt);
+      hi(i) = std::fmin(model_.velocity_limits()(i), (model_.upper_limits()(i) - q(i)) / dt);
+    }
+  }
+
+  /// Largest s in [0, 1] with task + s null_motion within [lo, hi] joint by
+  /// joint (0 when the task alone leaves the bounds).
+  static double null_space_fraction(const JointVector& task, const JointVector& null_motion,
+                                    const JointVector& lo, const JointVector& hi) noexcept {
+    double s = 1.0;
+    for (int i = 0; i < N; ++i) {
+      if (!(task(i) >= lo(i) && task(i) <= hi(i))) return 0.0;
+      const double n = null_motion(i);
+      if (n > 0.0) s = std::fmin(s, (hi(i) - task(i)) / n);
+      if (n < 0.0) s = std::fmin(s, (lo(i) - task(i)) / n);
+    }
+    return s;
+  }
+
   /// Upper bound on the tool's distance from the base origin: the sum of the
   /// joint offsets, the tool offset and the strokes of prismatic joints.
   double reach_radius() const noexcept {
@@ -253,7 +301,8 @@ class HittingController {
   std::optional<SpdInertia> target_;
   JointVector q_m_ = JointVector::Zero();
   JointVector warm_start_ = JointVector::Zero();
-  Eigen::Vector3d stop_point_ = Eigen::Vector3d::Zero();
+  PostImpactDs post_impact_{};
+  double last_task_speed_ = 0.0;
   bool contact_ = false;
   bool configured_ = false;
 };

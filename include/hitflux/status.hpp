@@ -23,6 +23,7 @@ enum class [[nodiscard]] Status : std::uint8_t {
   kInfeasibleBounds,       ///< a lower bound above its upper bound: no feasible point
   kNotPositiveDefinite,    ///< a QP Hessian that is not positive definite on the free set
   kIterationLimit,         ///< an iteration cap was reached (never, for the box QP's proven cap)
+  kCommandLimited,         ///< a command was scaled or clipped into the joint limits
   kCount
 };
 // clang-format on
@@ -42,6 +43,9 @@ inline constexpr StatusInfo kStatusTable[] = {
     {StatusTier::kFailed, "infeasible bounds: a lower bound exceeds its upper bound"},
     {StatusTier::kFailed, "QP Hessian is not positive definite"},
     {StatusTier::kFailed, "iteration limit reached"},
+    {StatusTier::kDegraded,
+     "command scaled or clipped into the joint velocity and position limits: the task "
+     "velocity is not fully achieved"},
 };
 static_assert(sizeof(kStatusTable) / sizeof(kStatusTable[0]) ==
               static_cast<std::size_t>(Status::kCount));
