@@ -12,3 +12,12 @@ target_compile_definitions(hitflux-instruction-counts PRIVATE
   HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
 target_link_libraries(hitflux-instruction-counts PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
                       hitflux_testarm6 hitflux_kdl_reference hitflux_warnings)
+
+# Controller-step latency percentiles, QP iteration counts and the inertia-QP
+# step against KDL dynamics with a finite-difference Stein gradient.
+add_executable(hitflux-bench-controller bench_controller.cpp)
+target_include_directories(hitflux-bench-controller PRIVATE ${PROJECT_SOURCE_DIR}/test)
+target_compile_definitions(hitflux-bench-controller PRIVATE
+  HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
+target_link_libraries(hitflux-bench-controller PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
+                      hitflux_testarm6 hitflux_kdl_reference benchmark::benchmark hitflux_warnings)
