@@ -2,6 +2,7 @@
 // and the nearest-SPD projection, against closed forms and finite differences.
 #include <doctest/doctest.h>
 
+#include <Eigen/Eigenvalues>
 #include <random>
 
 #include "hitflux/inertia_metrics.hpp"
@@ -132,4 +133,48 @@ TEST_CASE_TEMPLATE("Stein-divergence gradient matches finite differences", Robot
                        << " configurations, worst " << worst);
   CHECK(tested >= 50);
   CHECK(worst < 1e-7);
+}
+
+TEST_CASE("Table II: the paper's Stein divergence at its IK configuration, with and without |.|") {
+  // iiwa14_pybullet at the paper's Table II IK configuration, against the
+  // Section VIII-C desired inertia (which is not SPD: det < 0).
+  using Robot = Iiwa14Pybullet;
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  Robot::JointVector q;
+  q << -0.96, 2.06, -0.17, -2.06, -1.63, 1.06, 2.97;
+  for (int i = 0; i < 7; ++i) {
+    REQUIRE(q(i) >= model.lower_limits()(i));
+    REQUIRE(q(i) <= model.upper_limits()(i));
+  }
+  REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
+  const Eigen::Matrix3d& L = data.translational_inertia;
+  const Eigen::Matrix3d A = paper_section_viii_c();
+  // Eq. 23 term by term from determinants (independent of stein_divergence).
+  const double det_mean = (0.5 * (A + L)).determinant();
+  const double det_product = A.determinant() * L.determinant();
+  CHECK(A.determinant() < 0.0);
+  const double with_abs =
+      std::fabs(std::log(std::fabs(det_mean)) - 0.5 * std::log(std::fabs(det_product)));
+  const double without_abs = std::log(det_mean) - 0.5 * std::log(det_product);
+  // The desired inertia projected onto the SPD cone (opt-in nearest_spd), and
+  // an independent route to eq. 23: with mu_i the generalised eigenvalues of
+  // (A_spd, L), g = sum_i log((1 + mu_i) / 2) - 1/2 log mu_i.
+  const Eigen::Matrix3d A_spd = hitflux::nearest_spd(A, 1e-3);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix3d> gen(A_spd, L);
+  double from_eigenvalues = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double mu = gen.eigenvalues()(i);
+    from_eigenvalues += std::log(0.5 * (1.0 + mu)) - 0.5 * std::log(mu);
+  }
+  const double projected = hitflux::stein_divergence(hitflux::SpdInertia(A_spd), L);
+  MESSAGE("Table II IK configuration on iiwa14_pybullet: lambda_t diag "
+          << L(0, 0) << ", " << L(1, 1) << ", " << L(2, 2) << "; det(Lambda*) = " << A.determinant()
+          << "; eq. 23 with |.| (|log|det((A+L)/2)| - 1/2 log|det(A L)||) = " << with_abs
+          << ", without |.| = " << without_abs << " (log of a negative determinant), "
+          << "with nearest_spd(Lambda*, 1e-3) = " << projected << "; paper: 4.04");
+  CHECK(std::isnan(without_abs));
+  CHECK(std::isfinite(with_abs));
+  CHECK(projected == doctest::Approx(from_eigenvalues).epsilon(1e-10));
+  CHECK(projected > 0.0);
 }

@@ -109,6 +109,45 @@ TEST_CASE("inertia QP ends nearer the desired inertia than IK on the paper's Sec
   CHECK(qp.final_divergence < qp.initial_divergence);
 }
 
+TEST_CASE(
+    "on the Section IX-C path the inertia QP decreases the divergence where IK increases it") {
+  using Robot = Iiwa14Pybullet;
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  const Eigen::Vector3d start(0.3, -0.2, 0.5), goal(0.3, 0.3, 0.5);
+  auto settle = [&](Robot::JointVector q, const Eigen::Vector3d& x_goal) {
+    for (int k = 0; k < 5000; ++k) {
+      REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
+      Eigen::Matrix3d R;
+      Eigen::Vector3d x;
+      Robot::tool_pose(q, R, x);
+      Eigen::Matrix<double, 7, 3> pinv;
+      REQUIRE(hitflux::damped_pseudo_inverse<7>(data.jacobian.topRows<3>(), 0.02, 0.05, pinv));
+      q += 1e-3 * (pinv * (-5.0 * (x - x_goal)));
+    }
+    return q;
+  };
+  Robot::JointVector seed_start, seed_goal;
+  seed_start << -0.5, 0.8, 0.0, -1.2, 0.0, 0.9, 0.0;
+  // A configuration at the goal whose inertia IK moves away from.
+  seed_goal << 0.495, 0.298, 0.0, -1.010, -0.680, 0.425, -0.202;
+  const Robot::JointVector q_start = settle(seed_start, start);
+  const Robot::JointVector q_goal = settle(seed_goal, goal);
+  REQUIRE(hitflux::compute_translational_task_inertia(model, data, q_goal) == hitflux::Status::kOk);
+  const hitflux::SpdInertia target(data.translational_inertia);
+  const auto ik = follow<Robot>(false, q_start, goal, target);
+  const auto qp = follow<Robot>(true, q_start, goal, target);
+  MESSAGE("Stein divergence: IK " << ik.initial_divergence << " -> " << ik.final_divergence
+                                  << ", QP " << qp.initial_divergence << " -> "
+                                  << qp.final_divergence << "; final position errors "
+                                  << ik.final_error << ", " << qp.final_error);
+  CHECK(ik.final_divergence > ik.initial_divergence);
+  CHECK(qp.final_divergence < qp.initial_divergence);
+  CHECK(qp.final_divergence < 0.01 * ik.final_divergence);
+  CHECK(qp.within_limits);
+  CHECK(qp.final_error < 5e-3);
+}
+
 TEST_CASE("inertia QP rejects bad arguments and reports unrecoverable positions") {
   using Robot = Iiwa7;
   hitflux::Model<Robot> model;
