@@ -132,11 +132,16 @@ TEST_CASE("steps are bit-identical for identical inputs") {
 namespace {
 
 struct Crossing {
-  double offset = 1.0;  ///< |x - x*| when the tool crosses the target plane, m
-  double speed = 0.0;   ///< tool speed along h then, m/s
-  double flux = 0.0;    ///< eq. 7 with the step's lambda_h, m/s
-  int limited_steps = 0;      ///< steps that returned kCommandLimited
+  double offset = 1.0;          ///< |x - x*| when the tool crosses the target plane, m
+  double speed = 0.0;           ///< tool speed along h then, m/s
+  double flux = 0.0;            ///< eq. 7 with the step's lambda_h, m/s
+  int limited_steps = 0;        ///< steps that returned kCommandLimited
   bool limited_at_hit = false;  ///< the crossing step did
+  int steps = 0;                ///< control steps until the crossing
+  /// First step with lambda_h within 2 % of desired_inertia, and the largest
+  /// |lambda_h - desired_inertia| / desired_inertia from then to the crossing.
+  int lambda_settled_step = -1;
+  double lambda_deviation = 0.0;
 };
 
 /// Kinematic closed loop (q += dt qd) from q0 until the tool crosses the plane
@@ -158,6 +163,13 @@ Crossing closed_loop_hit(hitflux::HittingController<Robot>& controller, const Co
     REQUIRE(hitflux::ok(s));
     const bool limited = s == hitflux::Status::kCommandLimited;
     out.limited_steps += limited ? 1 : 0;
+    out.steps = t + 1;
+    const double deviation =
+        std::fabs(command.directional_inertia - c.desired_inertia) / c.desired_inertia;
+    if (out.lambda_settled_step < 0 && deviation < 0.02) out.lambda_settled_step = t;
+    if (out.lambda_settled_step >= 0) {
+      out.lambda_deviation = std::fmax(out.lambda_deviation, deviation);
+    }
     Robot::Jacobian J;
     Robot::tool_jacobian(state.q, J);
     const Eigen::Vector3d v = J.topRows<3>() * command.velocity;
@@ -207,6 +219,15 @@ TEST_CASE("closed-loop kinematic hit: exact-speed DS delivers the desired flux a
                     << " m, flux " << paper.flux << " (desired " << c.desired_flux << "); "
                     << exact.limited_steps << " approach steps velocity-limited");
     CHECK(!exact.limited_at_hit);
+    if (mode == hitflux::ControlMode::kSpecificInertia) {
+      MESSAGE("specific inertia " << c.desired_inertia << " kg: within 2 % from step "
+                                  << exact.lambda_settled_step << " on, largest deviation "
+                                  << 100.0 * exact.lambda_deviation << " % up to the hit at step "
+                                  << exact.steps);
+      REQUIRE(exact.lambda_settled_step >= 0);
+      CHECK(exact.steps - exact.lambda_settled_step > 100);
+      CHECK(exact.lambda_deviation < 0.02);
+    }
     CHECK(exact.offset < c.ds_tube + 1e-3);
     CHECK(exact.flux == doctest::Approx(c.desired_flux).epsilon(0.01));
     // Eq. 8 as printed arrives with alpha < 1: on the line, but too slow.
