@@ -1,5 +1,6 @@
 #include "emit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -50,80 +51,99 @@ struct Output {
   std::int32_t node;
 };
 
+bool is_leaf(const Node& n) { return n.op == Op::kConst || n.op == Op::kInput; }
+
+/// Distinct non-leaf operands of node `id` (0, 1 or 2).
+std::vector<std::int32_t> operation_operands(const ExpressionGraph& g, std::int32_t id) {
+  const Node& n = g.node(id);
+  std::vector<std::int32_t> out;
+  if (is_leaf(n)) return out;
+  if (!is_leaf(g.node(n.a))) out.push_back(n.a);
+  const bool has_b = n.op == Op::kAdd || n.op == Op::kSub || n.op == Op::kMul;
+  if (has_b && n.b != n.a && !is_leaf(g.node(n.b))) out.push_back(n.b);
+  return out;
+}
+
+/// Order of the operations computing `outputs`: every operation they need, in
+/// the graph's creation order, which is the program order of the templated
+/// algorithm that built it (operands are always created before their users).
+/// The compiler keeps this order, so it sets the register pressure; the
+/// algorithms are written so that values are used soon after they are made.
+/// Measured against a depth-first order from the outputs and a greedy list
+/// scheduler (most live ranges ended first), it gives the fewest instructions.
+std::vector<std::int32_t> schedule(const ExpressionGraph& g, const std::vector<Output>& outputs) {
+  std::vector<char> needed(g.size(), 0);
+  std::vector<std::int32_t> order;
+  for (const Output& o : outputs) {
+    std::vector<std::int32_t> stack{o.node};
+    while (!stack.empty()) {
+      const std::int32_t cur = stack.back();
+      stack.pop_back();
+      const auto ucur = static_cast<std::size_t>(cur);
+      if (needed[ucur] != 0 || is_leaf(g.node(cur))) continue;
+      needed[ucur] = 1;
+      order.push_back(cur);
+      for (const std::int32_t a : operation_operands(g, cur)) stack.push_back(a);
+    }
+  }
+  std::sort(order.begin(), order.end());
+  return order;
+}
+
+std::string leaf_text(const ExpressionGraph& g, std::int32_t id) {
+  const Node& n = g.node(id);
+  if (n.op == Op::kConst) return literal(n.value);
+  const InputName& name = g.input_name(id);
+  return name.group + "(" + std::to_string(name.index) +
+         (name.column >= 0 ? ", " + std::to_string(name.column) : std::string()) + ")";
+}
+
 /// Prints the statements computing `outputs` from the graph: one temporary per
-/// operation, operands before users, in a deterministic depth-first order.
+/// operation, in the order of schedule().
 std::string emit_statements(const ExpressionGraph& g, const std::vector<Output>& outputs,
                             std::size_t& operation_count) {
   std::vector<std::string> text(g.size());
-  std::vector<char> done(g.size(), 0);
+  auto text_of = [&](std::int32_t id) -> std::string {
+    if (is_leaf(g.node(id))) return leaf_text(g, id);
+    return text[static_cast<std::size_t>(id)];
+  };
   // All outputs are stored after every input has been read, so the compiler
   // need not assume an output store aliases an input it has yet to load.
   std::ostringstream out;
-  std::ostringstream stores;
   int temporaries = 0;
-  operation_count = 0;
-  for (const Output& o : outputs) {
-    std::vector<std::pair<std::int32_t, bool>> stack{{o.node, false}};
-    while (!stack.empty()) {
-      auto [cur, expanded] = stack.back();
-      const auto ucur = static_cast<std::size_t>(cur);
-      if (done[ucur] != 0) {
-        stack.pop_back();
-        continue;
-      }
-      const Node& n = g.node(cur);
-      const bool has_a = n.op != Op::kConst && n.op != Op::kInput;
-      const bool has_b = n.op == Op::kAdd || n.op == Op::kSub || n.op == Op::kMul;
-      if (!expanded) {
-        stack.back().second = true;
-        if (has_b) stack.push_back({n.b, false});
-        if (has_a) stack.push_back({n.a, false});
-        continue;
-      }
-      stack.pop_back();
-      done[ucur] = 1;
-      if (n.op == Op::kConst) {
-        text[ucur] = literal(n.value);
-        continue;
-      }
-      if (n.op == Op::kInput) {
-        const InputName& name = g.input_name(cur);
-        text[ucur] = name.group + "(" + std::to_string(name.index) +
-                     (name.column >= 0 ? ", " + std::to_string(name.column) : std::string()) + ")";
-        continue;
-      }
-      const std::string a = text[static_cast<std::size_t>(n.a)];
-      std::string rhs;
-      switch (n.op) {
-        case Op::kSin:
-          rhs = "std::sin(" + a + ")";
-          break;
-        case Op::kCos:
-          rhs = "std::cos(" + a + ")";
-          break;
-        case Op::kNeg:
-          rhs = "-" + operand(a);
-          break;
-        case Op::kAdd:
-          rhs = a + " + " + operand(text[static_cast<std::size_t>(n.b)]);
-          break;
-        case Op::kSub:
-          rhs = a + " - " + operand(text[static_cast<std::size_t>(n.b)]);
-          break;
-        case Op::kMul:
-          rhs = operand(a) + " * " + operand(text[static_cast<std::size_t>(n.b)]);
-          break;
-        default:
-          break;
-      }
-      const std::string name = "v" + std::to_string(temporaries++);
-      out << "  const double " << name << " = " << rhs << ";\n";
-      text[ucur] = name;
-      ++operation_count;
+  for (const std::int32_t cur : schedule(g, outputs)) {
+    const Node& n = g.node(cur);
+    const std::string a = text_of(n.a);
+    std::string rhs;
+    switch (n.op) {
+      case Op::kSin:
+        rhs = "std::sin(" + a + ")";
+        break;
+      case Op::kCos:
+        rhs = "std::cos(" + a + ")";
+        break;
+      case Op::kNeg:
+        rhs = "-" + operand(a);
+        break;
+      case Op::kAdd:
+        rhs = a + " + " + operand(text_of(n.b));
+        break;
+      case Op::kSub:
+        rhs = a + " - " + operand(text_of(n.b));
+        break;
+      case Op::kMul:
+        rhs = operand(a) + " * " + operand(text_of(n.b));
+        break;
+      default:
+        break;
     }
-    stores << "  " << o.lhs << " = " << text[static_cast<std::size_t>(o.node)] << ";\n";
+    const std::string name = "v" + std::to_string(temporaries++);
+    out << "  const double " << name << " = " << rhs << ";\n";
+    text[static_cast<std::size_t>(cur)] = name;
   }
-  return out.str() + stores.str();
+  operation_count = static_cast<std::size_t>(temporaries);
+  for (const Output& o : outputs) out << "  " << o.lhs << " = " << text_of(o.node) << ";\n";
+  return out.str();
 }
 
 struct FunctionText {
@@ -139,6 +159,15 @@ SymVector<N> inputs(const std::string& group) {
   SymVector<N> v;
   for (int i = 0; i < N; ++i) v(i) = Sym::input(group, i);
   return v;
+}
+
+template <int R, int C>
+Eigen::Matrix<Sym, R, C> matrix_inputs(const std::string& group) {
+  Eigen::Matrix<Sym, R, C> m;
+  for (int r = 0; r < R; ++r) {
+    for (int c = 0; c < C; ++c) m(r, c) = Sym::input(group, r, c);
+  }
+  return m;
 }
 
 /// URDF rpy angles are usually written with ~11 digits of pi/2, which leaves
@@ -498,18 +527,73 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
         JointTransforms<Sym, N> X;
         ChainPoses<Sym, N> P;
         kinematics(X, P);
-        Eigen::Matrix<Sym, N, 3> W;
-        for (int r = 0; r < N; ++r) {
-          for (int c = 0; c < 3; ++c) W(r, c) = Sym::input("W", r, c);
-        }
+        Eigen::Matrix<Sym, 6, N> J;
+        alg::tool_jacobian(chain, P, J);
         std::array<Eigen::Matrix<Sym, 3, 3>, N> jt, mt;
-        alg::mobility_derivative_terms<Sym, N, 3>(chain, P, W, jt, mt);
+        alg::mobility_derivative_terms<Sym, N, 3>(chain, X, J, matrix_inputs<N, 3>("W"), jt, mt);
         std::vector<Output> out;
         for (int k = 0; k < N; ++k) {
           add_matrix_outputs(out, "jacobian_term[" + std::to_string(k) + "]",
                              jt[static_cast<std::size_t>(k)]);
           add_matrix_outputs(out, "mass_term[" + std::to_string(k) + "]",
                              mt[static_cast<std::size_t>(k)]);
+        }
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// jacobian_and_mass_matrix, also returning trig (N x 2) = [cos q, sin q] of the\n"
+      "  /// revolute joints ((1, 0) for prismatic ones) for translational_inertia_gradient.\n",
+      "jacobian_mass_matrix_and_trig",
+      "const JointVector& q, Jacobian& jacobian, MassMatrix& mass, Eigen::Matrix<double, " + n +
+          ", 2>& trig",
+      [&] {
+        const SymVector<N> q = inputs<N>("q");
+        const alg::JointTrig<Sym, N> trig = alg::joint_trig(chain, q);
+        JointTransforms<Sym, N> X;
+        ChainPoses<Sym, N> P;
+        alg::joint_transforms(chain, q, trig, X);
+        alg::forward_kinematics(chain, X, P);
+        Eigen::Matrix<Sym, 6, N> J;
+        alg::tool_jacobian(chain, P, J);
+        Eigen::Matrix<Sym, N, N> M;
+        alg::mass_matrix(chain, X, M);
+        std::vector<Output> out;
+        add_matrix_outputs(out, "jacobian", J);
+        add_matrix_outputs(out, "mass", M);
+        add_matrix_outputs(out, "trig", trig);
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
+      "  /// Gradient of the translational task-space inertia: gradient[k] (3 x 3) =\n"
+      "  /// dLambda_t/dq_k = W^T dM/dq_k W - E - E^T, E = Lambda dJ_v/dq_k W, for every joint\n"
+      "  /// k, given the tool Jacobian and trig at q (N) from jacobian_mass_matrix_and_trig,\n"
+      "  /// Lambda = Lambda_t (3 x 3, symmetric; its upper triangle is read) and\n"
+      "  /// W = M^-1 J_v^T Lambda (N x 3). O(N), from the closed forms of\n"
+      "  /// algorithms/mobility_derivatives.hpp; no forward kinematics.\n",
+      "translational_inertia_gradient",
+      "[[maybe_unused]] const JointVector& q, const Eigen::Matrix<double, " + n +
+          ", 2>& trig, const Jacobian& jacobian, const Eigen::Matrix<double, " + n +
+          ", 3>& W, const Eigen::Matrix3d& lambda, std::array<Eigen::Matrix3d, " + n +
+          ">& gradient",
+      [&] {
+        JointTransforms<Sym, N> X;
+        alg::joint_transforms(chain, inputs<N>("q"), matrix_inputs<N, 2>("trig"), X);
+        alg::Mat3<Sym> lambda;
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c)
+            lambda(r, c) = Sym::input("lambda", std::min(r, c), std::max(r, c));
+        }
+        std::array<alg::Mat3<Sym>, N> gradient;
+        alg::translational_inertia_gradient<Sym, N>(chain, X, matrix_inputs<6, N>("jacobian"),
+                                                    matrix_inputs<N, 3>("W"), lambda, gradient);
+        std::vector<Output> out;
+        for (int k = 0; k < N; ++k) {
+          add_matrix_outputs(out, "gradient[" + std::to_string(k) + "]",
+                             gradient[static_cast<std::size_t>(k)]);
         }
         return out;
       },

@@ -122,7 +122,7 @@ struct Robot {
   static constexpr std::string_view kName = "iiwa14_pybullet";
   static constexpr std::string_view kUrdfSha256 = "a709bb864cc62086736bcb9d22b3036e004a1d2937b7540711d7389a5ae0fe17";
   static constexpr std::string_view kGeneratorVersion = "0.1.0";
-  static constexpr std::size_t kGeneratedOperations = 8894;
+  static constexpr std::size_t kGeneratedOperations = 10596;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "iiwa14_pybullet.urdf";
   static constexpr std::string_view kBaseLink = "iiwa14_link_0";
@@ -181,6 +181,18 @@ struct Robot {
   /// dJ_v/dq_k W and mass_term[k] (3 x 3, symmetric) = W^T dM/dq_k W, in O(N) from
   /// the closed forms of algorithms/mobility_derivatives.hpp (no dM/dq or dJ/dq).
   static void translational_mobility_derivative_terms(const JointVector& q, const Eigen::Matrix<double, 7, 3>& W, std::array<Eigen::Matrix3d, 7>& jacobian_term, std::array<Eigen::Matrix3d, 7>& mass_term) noexcept;
+
+  /// jacobian_and_mass_matrix, also returning trig (N x 2) = [cos q, sin q] of the
+  /// revolute joints ((1, 0) for prismatic ones) for translational_inertia_gradient.
+  static void jacobian_mass_matrix_and_trig(const JointVector& q, Jacobian& jacobian, MassMatrix& mass, Eigen::Matrix<double, 7, 2>& trig) noexcept;
+
+  /// Gradient of the translational task-space inertia: gradient[k] (3 x 3) =
+  /// dLambda_t/dq_k = W^T dM/dq_k W - E - E^T, E = Lambda dJ_v/dq_k W, for every joint
+  /// k, given the tool Jacobian and trig at q (N) from jacobian_mass_matrix_and_trig,
+  /// Lambda = Lambda_t (3 x 3, symmetric; its upper triangle is read) and
+  /// W = M^-1 J_v^T Lambda (N x 3). O(N), from the closed forms of
+  /// algorithms/mobility_derivatives.hpp; no forward kinematics.
+  static void translational_inertia_gradient([[maybe_unused]] const JointVector& q, const Eigen::Matrix<double, 7, 2>& trig, const Jacobian& jacobian, const Eigen::Matrix<double, 7, 3>& W, const Eigen::Matrix3d& lambda, std::array<Eigen::Matrix3d, 7>& gradient) noexcept;
 
 };
 

@@ -109,7 +109,7 @@ struct Robot {
   static constexpr std::string_view kName = "testarm6";
   static constexpr std::string_view kUrdfSha256 = "2829c58620625b76ec27a3bc3c289adfcb3b196b2e292bf1602c711c06473f34";
   static constexpr std::string_view kGeneratorVersion = "0.1.0";
-  static constexpr std::size_t kGeneratedOperations = 10021;
+  static constexpr std::size_t kGeneratedOperations = 12483;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "testarm6.urdf";
   static constexpr std::string_view kBaseLink = "ta6_base";
@@ -168,6 +168,18 @@ struct Robot {
   /// dJ_v/dq_k W and mass_term[k] (3 x 3, symmetric) = W^T dM/dq_k W, in O(N) from
   /// the closed forms of algorithms/mobility_derivatives.hpp (no dM/dq or dJ/dq).
   static void translational_mobility_derivative_terms(const JointVector& q, const Eigen::Matrix<double, 6, 3>& W, std::array<Eigen::Matrix3d, 6>& jacobian_term, std::array<Eigen::Matrix3d, 6>& mass_term) noexcept;
+
+  /// jacobian_and_mass_matrix, also returning trig (N x 2) = [cos q, sin q] of the
+  /// revolute joints ((1, 0) for prismatic ones) for translational_inertia_gradient.
+  static void jacobian_mass_matrix_and_trig(const JointVector& q, Jacobian& jacobian, MassMatrix& mass, Eigen::Matrix<double, 6, 2>& trig) noexcept;
+
+  /// Gradient of the translational task-space inertia: gradient[k] (3 x 3) =
+  /// dLambda_t/dq_k = W^T dM/dq_k W - E - E^T, E = Lambda dJ_v/dq_k W, for every joint
+  /// k, given the tool Jacobian and trig at q (N) from jacobian_mass_matrix_and_trig,
+  /// Lambda = Lambda_t (3 x 3, symmetric; its upper triangle is read) and
+  /// W = M^-1 J_v^T Lambda (N x 3). O(N), from the closed forms of
+  /// algorithms/mobility_derivatives.hpp; no forward kinematics.
+  static void translational_inertia_gradient([[maybe_unused]] const JointVector& q, const Eigen::Matrix<double, 6, 2>& trig, const Jacobian& jacobian, const Eigen::Matrix<double, 6, 3>& W, const Eigen::Matrix3d& lambda, std::array<Eigen::Matrix3d, 6>& gradient) noexcept;
 
 };
 

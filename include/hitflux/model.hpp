@@ -75,8 +75,6 @@ struct Data {
   linalg::LdltFactor<kDof> mass_factor{};  ///< M = L D L^T
   std::array<MassMatrix, kDof> dmass{};
   std::array<Jacobian, kDof> djacobian{};
-  std::array<Eigen::Matrix3d, kDof> mobility_jacobian_term{};  ///< dJ_v/dq_k W
-  std::array<Eigen::Matrix3d, kDof> mobility_mass_term{};      ///< W^T dM/dq_k W
 };
 
 namespace detail {
@@ -195,29 +193,29 @@ Status compute_directional_inertia_gradient(const Model<Robot>& model, Data<Robo
 
 /// Analytic gradient of Lambda_t (N matrices 3 x 3, kg/rad) at q (N): with
 /// X = M^-1 J_t^T, dA_k = dJ_k X + X^T dJ_k^T - X^T dM_k X and
-/// dLambda_k = -Lambda dA_k Lambda, the contractions dJ_k W and W^T dM_k W
-/// (W = X Lambda) evaluated in O(N) without forming dJ/dq or dM/dq. Result in
-/// data.translational_inertia_gradient.
+/// dLambda_k = -Lambda dA_k Lambda = W^T dM_k W - E - E^T, E = Lambda dJ_k W,
+/// W = X Lambda, evaluated in O(N) without forming dJ/dq or dM/dq (the
+/// generated translational_inertia_gradient reuses the Jacobian and joint sines
+/// and cosines of this evaluation of Lambda_t). Result in
+/// data.translational_inertia_gradient (and data.translational_inertia,
+/// data.translational_mobility_solve).
 template <class Robot>
 Status compute_translational_task_inertia_gradient(
-    const Model<Robot>& model, Data<Robot>& data,
+    const Model<Robot>& /*model*/, Data<Robot>& data,
     const typename Data<Robot>::JointVector& q) noexcept {
   constexpr int N = Robot::kDof;
-  const Status s = compute_translational_task_inertia(model, data, q);
+  if (!detail::all_finite(q)) return Status::kNonFiniteInput;
+  Eigen::Matrix<double, N, 2> trig;
+  Robot::jacobian_mass_matrix_and_trig(q, data.jacobian, data.mass, trig);
+  Eigen::Matrix3d inertia;
+  Eigen::Matrix<double, N, 3> solve;
+  const Status s = detail::translational_inertia_from_terms(data, inertia, solve);
   if (!ok(s)) return s;
-  // With W = X Lambda (N x 3): dLambda_k = -Lambda dA_k Lambda
-  //   = W^T dM_k W - E - E^T, E = Lambda dJ_k W; both contractions come from the
-  // generated O(N) closed form (algorithms/mobility_derivatives.hpp).
-  const Eigen::Matrix<double, N, 3> W =
-      data.translational_mobility_solve * data.translational_inertia;
-  Robot::translational_mobility_derivative_terms(q, W, data.mobility_jacobian_term,
-                                                 data.mobility_mass_term);
-  const Eigen::Matrix3d& Lambda = data.translational_inertia;
-  for (std::size_t k = 0; k < static_cast<std::size_t>(N); ++k) {
-    Eigen::Matrix3d E;
-    E.noalias() = Lambda * data.mobility_jacobian_term[k];
-    data.translational_inertia_gradient[k] = data.mobility_mass_term[k] - E - E.transpose();
-  }
+  data.translational_inertia = inertia;
+  data.translational_mobility_solve = solve;
+  const Eigen::Matrix<double, N, 3> W = solve * inertia;
+  Robot::translational_inertia_gradient(q, trig, data.jacobian, W, inertia,
+                                        data.translational_inertia_gradient);
   return s;
 }
 

@@ -75,12 +75,16 @@ struct JointTransforms {
   std::array<Vec3<S>, N> translation;
 };
 
-/// Fills X with the N joint transforms at configuration q (N). Each joint's
-/// sine and cosine are evaluated once.
+/// cos q_i and sin q_i of every joint (N x 2, columns [cos, sin]); (1, 0) for
+/// prismatic joints, whose transform does not use them.
 template <typename S, int N>
-void joint_transforms(const ChainModel<N>& chain, const VecN<S, N>& q, JointTransforms<S, N>& X) {
-  using std::cos;
-  using std::sin;
+using JointTrig = Eigen::Matrix<S, N, 2>;
+
+/// Fills X with the N joint transforms at configuration q (N), given trig =
+/// [cos q, sin q] of the revolute joints.
+template <typename S, int N>
+void joint_transforms(const ChainModel<N>& chain, const VecN<S, N>& q, const JointTrig<S, N>& trig,
+                      JointTransforms<S, N>& X) {
   for (int i = 0; i < N; ++i) {
     const JointData& joint = chain.joints[static_cast<std::size_t>(i)];
     const Mat3<S> origin_rotation = constant_rotation<S>(joint.origin.rotation);
@@ -88,13 +92,34 @@ void joint_transforms(const ChainModel<N>& chain, const VecN<S, N>& q, JointTran
     auto& R = X.rotation[static_cast<std::size_t>(i)];
     auto& p = X.translation[static_cast<std::size_t>(i)];
     if (joint.type == JointType::kRevolute) {
-      R = origin_rotation * axis_rotation<S>(joint.axis, S(cos(q(i))), S(sin(q(i))));
+      R = origin_rotation * axis_rotation<S>(joint.axis, trig(i, 0), trig(i, 1));
       p = origin_translation;
     } else {
       R = origin_rotation;
       p = origin_translation + origin_rotation * (constant_vector<S>(joint.axis) * q(i));
     }
   }
+}
+
+/// [cos q, sin q] for joint_transforms; each revolute joint's sine and cosine
+/// are evaluated once.
+template <typename S, int N>
+JointTrig<S, N> joint_trig(const ChainModel<N>& chain, const VecN<S, N>& q) {
+  using std::cos;
+  using std::sin;
+  JointTrig<S, N> trig;
+  for (int i = 0; i < N; ++i) {
+    const bool revolute = chain.joints[static_cast<std::size_t>(i)].type == JointType::kRevolute;
+    trig(i, 0) = revolute ? S(cos(q(i))) : S(1);
+    trig(i, 1) = revolute ? S(sin(q(i))) : S(0);
+  }
+  return trig;
+}
+
+/// Fills X with the N joint transforms at configuration q (N).
+template <typename S, int N>
+void joint_transforms(const ChainModel<N>& chain, const VecN<S, N>& q, JointTransforms<S, N>& X) {
+  joint_transforms(chain, q, joint_trig(chain, q), X);
 }
 
 }  // namespace hitflux::algorithms
