@@ -204,10 +204,11 @@ TEST_CASE("closed-loop kinematic hit: exact-speed DS delivers the desired flux a
   q0 << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
   for (const auto mode :
        {hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
-        hitflux::ControlMode::kSpecificInertia}) {
+        hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kInertiaQp}) {
     CAPTURE(static_cast<int>(mode));
     Config c = base_config();
     c.mode = mode;
+    c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
     hitflux::HittingController<Robot> controller(model);
     controller.configure(c);
     const Crossing exact = closed_loop_hit(controller, c, q0, nullptr);

@@ -42,8 +42,8 @@ struct HittingControllerConfig {
   /// eq. 8 reaches the target with alpha < 1, i.e. slower than the flux needs.
   HittingDsForm ds_form = HittingDsForm::kExactSpeed;
   double ds_tube = 0.001;  ///< m (>= 0), radius of exact hitting speed (kExactSpeed)
-  double beta1 = 1.0;                                     ///< gain towards q_m, 1/s (>= 0)
-  double beta2 = 1.0;                                     ///< inertia-gradient gain (>= 0)
+  double beta1 = 1.0;      ///< gain towards q_m, 1/s (>= 0)
+  double beta2 = 1.0;      ///< inertia-gradient gain (>= 0)
   InertiaQpWeights qp_weights{};
   double singular_threshold = 0.02;  ///< manipulability below which the pseudo-inverse is damped
   double max_damping = 0.05;
@@ -144,9 +144,9 @@ class HittingController {
   void notify_contact(const Eigen::Vector3d& contact_point) noexcept {
     if (!configured_ || contact_ || !contact_point.allFinite()) return;
     contact_ = true;
-    post_impact_ = make_post_impact_ds(contact_point, config_.direction,
-                                       config_.post_impact_distance, config_.ds_rate,
-                                       last_task_speed_);
+    post_impact_ =
+        make_post_impact_ds(contact_point, config_.direction, config_.post_impact_distance,
+                            config_.ds_rate, last_task_speed_);
   }
   bool in_contact() const noexcept { return contact_; }
 
