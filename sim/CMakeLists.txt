@@ -1,4 +1,20 @@
-# hitflux-sim, the main job. The ODE simulation port (issue 4) lands here.
+# hitflux-sim, the main job, on the Open Dynamics Engine (Debian libode-dev,
+# no CMake package: pkg-config) with scenarios in TOML (toml++).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+find_package(tomlplusplus REQUIRED)
+
+# The simulator: ODE world, arm from the generated chain constants, scenario
+# files, hit runs and their reports.
+add_library(hitflux_sim STATIC src/environment.cpp src/scenario.cpp src/report.cpp)
+target_include_directories(hitflux_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hitflux_sim PUBLIC hitflux hitflux_iiwa7 hitflux_iiwa14_pybullet PkgConfig::ODE
+                      PRIVATE tomlplusplus::tomlplusplus hitflux_warnings)
+
+set(HITFLUX_SIM_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "hitflux-sim scenarios")
+
 add_executable(hitflux-sim hitflux_sim.cpp)
-target_link_libraries(hitflux-sim PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_warnings)
+target_link_libraries(hitflux-sim PRIVATE hitflux_sim hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_warnings)
+target_compile_definitions(hitflux-sim PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
 install(TARGETS hitflux-sim)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hitflux/scenarios)

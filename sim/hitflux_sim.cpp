@@ -1,15 +1,24 @@
-// hitflux-sim: the project's main job. Until the ODE simulator lands (issue 4)
-// it has one command, `model`, which prints what the generated models say at
-// a sample configuration: tool point, translational task-space inertia
-// Lambda_t (eq. 12), directional inertia lambda_h along +x (eq. 3), its
-// gradient, and the end-effector speed that gives a desired hitting flux
-// (eq. 22) for a box of given mass.
+// hitflux-sim: the project's main job.
+// - `hit` runs a simulated hit (ODE, sim/scenarios/hit_default.toml unless
+//   --scenario says otherwise): the arm reaches the box on the hitting line
+//   with the flux the controller regulates (eq. 7), the box leaves at the
+//   speed eq. 6 predicts; it prints progress, writes the trajectory CSV and a
+//   PNG plot to --output (hitflux-out/), and ends with the summary table.
+// - `model` prints what the generated models say at a sample configuration:
+//   tool point, translational task-space inertia Lambda_t (eq. 12),
+//   directional inertia lambda_h along +x (eq. 3), its gradient, and the
+//   end-effector speed that gives a desired hitting flux (eq. 22).
 #include <cstdio>
 #include <cstring>
+#include <exception>
+#include <filesystem>
 #include <string>
 
 #include "hitflux/flux.hpp"
 #include "hitflux/model.hpp"
+#include "hitflux/sim/hit_run.hpp"
+#include "hitflux/sim/report.hpp"
+#include "hitflux/sim/scenario.hpp"
 #include "hitflux/version.hpp"
 #include "iiwa14_pybullet.hpp"
 #include "iiwa7.hpp"
@@ -53,16 +62,77 @@ int report(const typename Robot::JointVector& q, double object_mass, double desi
   return 0;
 }
 
+template <class Robot>
+int hit(const hitflux::sim::Scenario& scenario, const std::filesystem::path& output) {
+  std::printf(
+      "hitflux %s: simulated hit, %s, box %.2f kg (e = %.2f, mu = %.2f), desired flux %.2f m/s "
+      "along "
+      "(%.2f, %.2f, %.2f), %s mode, control %.0f Hz, physics step %.3g ms\n",
+      hitflux::version().data(), scenario.robot.c_str(), scenario.target_box().mass,
+      scenario.target_box().restitution, scenario.target_box().friction,
+      scenario.controller.desired_flux, scenario.controller.direction.x(),
+      scenario.controller.direction.y(), scenario.controller.direction.z(),
+      scenario.actuation == hitflux::sim::Actuation::kTorque ? "torque" : "velocity-motor",
+      scenario.control_rate, 1e3 * scenario.physics_step());
+  std::printf("scenario: %s\n", scenario.source.c_str());
+  const hitflux::sim::HitRun run = hitflux::sim::run_hit<Robot>(scenario, stdout);
+  std::filesystem::create_directories(output);
+  const std::filesystem::path csv = output / "hit_trajectory.csv";
+  const std::filesystem::path png = output / "hit_trajectory.png";
+  hitflux::sim::write_trajectory_csv(run, scenario.controller.direction, csv);
+  const std::string plot_error = hitflux::sim::plot_trajectory(csv, run.summary, png);
+  hitflux::sim::print_summary(stdout, scenario, run.summary);
+  std::printf("\ntrajectory CSV: %s\n", csv.c_str());
+  if (plot_error.empty()) {
+    std::printf("plot (PNG)    : %s\n", png.c_str());
+  } else {
+    std::printf("plot          : not written: %s\n", plot_error.c_str());
+  }
+  return run.summary.contact ? 0 : 1;
+}
+
+int hit_command(int argc, char** argv) {
+  std::filesystem::path scenario_path =
+      std::filesystem::path(HITFLUX_SIM_SCENARIO_DIR) / "hit_default.toml";
+  std::filesystem::path output = "hitflux-out";
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if ((arg == "--scenario" || arg == "--output") && i + 1 < argc) {
+      (arg == "--scenario" ? scenario_path : output) = argv[++i];
+    } else {
+      std::fprintf(stderr, "hitflux-sim hit: unknown or incomplete option '%s' (try --help)\n",
+                   arg.c_str());
+      return 2;
+    }
+  }
+  try {
+    const hitflux::sim::Scenario scenario = hitflux::sim::load_scenario(scenario_path);
+    if (scenario.robot == hitflux::robots::iiwa7::Robot::kName) {
+      return hit<hitflux::robots::iiwa7::Robot>(scenario, output);
+    }
+    return hit<hitflux::robots::iiwa14_pybullet::Robot>(scenario, output);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hitflux-sim hit: %s\n", e.what());
+    return 1;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string command = argc > 1 ? argv[1] : "model";
   if (command == "--help" || command == "-h") {
     std::printf(
-        "usage: hitflux-sim [model]\n  model  print the generated models' task-space inertia and "
-        "flux figures at a sample configuration\n(the simulated hit arrives with the ODE port)\n");
+        "usage: hitflux-sim [model | hit [--scenario FILE] [--output DIR]]\n"
+        "  model  print the generated models' task-space inertia and flux figures at a sample "
+        "configuration\n"
+        "  hit    simulate a hit in ODE (default scenario %s/hit_default.toml, output "
+        "hitflux-out/):\n"
+        "         progress, a summary table, the trajectory CSV and a PNG plot\n",
+        HITFLUX_SIM_SCENARIO_DIR);
     return 0;
   }
+  if (command == "hit") return hit_command(argc, argv);
   if (command != "model") {
     std::fprintf(stderr, "hitflux-sim: unknown command '%s' (try --help)\n", command.c_str());
     return 2;

@@ -60,3 +60,6 @@ add_test(NAME find_package_consumer
 if(HITFLUX_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+if(HITFLUX_BUILD_SIM)
+  add_subdirectory(sim)
+endif()

@@ -1,0 +1,274 @@
+// One simulated hit: the scenario's arm, table and boxes in ODE, the hitting
+// controller at the control rate, the joint actuation at every physics step,
+// the pre-impact state (lambda_h, end-effector speed, flux, eq. 7) from the
+// last control step before the block touches the target box, and the box's
+// post-impact speed against eq. 6.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hitflux/flux.hpp"
+#include "hitflux/hitting_controller.hpp"
+#include "hitflux/model.hpp"
+#include "hitflux/sim/arm.hpp"
+#include "hitflux/sim/environment.hpp"
+#include "hitflux/sim/scenario.hpp"
+
+namespace hitflux::sim {
+
+/// One row of the trajectory, every control step.
+struct HitSample {
+  double time = 0.0;                                        ///< s
+  std::vector<double> q, qd;                                ///< rad, rad/s
+  Eigen::Vector3d tool = Eigen::Vector3d::Zero();           ///< m
+  Eigen::Vector3d tool_velocity = Eigen::Vector3d::Zero();  ///< m/s
+  double directional_inertia = 0.0;                         ///< lambda_h, kg
+  double flux = 0.0;                                        ///< eq. 7 at the measured state, m/s
+  double commanded_speed = 0.0;                             ///< |x*_dot| of the DS, m/s
+  Eigen::Vector3d box = Eigen::Vector3d::Zero();            ///< target box centre, m
+  Eigen::Vector3d box_velocity = Eigen::Vector3d::Zero();   ///< m/s
+  double max_effort_ratio = 0.0;  ///< max_i |tau_i| / effort_i (torque mode)
+  bool after_contact = false;
+};
+
+struct HitSummary {
+  bool contact = false;
+  double contact_time = 0.0;  ///< s
+  Eigen::Vector3d contact_point = Eigen::Vector3d::Zero();
+  double contact_normal_angle = 0.0;  ///< deg between the contact normal and h
+  /// m: distance of the contact point from the line along h through the box's
+  /// centre; eq. 6 assumes zero (the impulse through the centre of mass).
+  double contact_offset = 0.0;
+  double box_spin = 0.0;      ///< |omega| of the box after the contact step, rad/s
+  double desired_flux = 0.0;  ///< m/s
+  double object_mass = 0.0;   ///< true mass, kg
+  double assumed_mass = 0.0;  ///< mass the controller used, kg
+  double restitution = 0.0;
+  // Last control step before contact:
+  double directional_inertia = 0.0;  ///< lambda_h, kg
+  double tool_speed_along_h = 0.0;   ///< m/s
+  double tool_speed = 0.0;           ///< |v_ee|, m/s
+  double achieved_flux = 0.0;        ///< eq. 7 with the true mass, m/s
+  double predicted_box_speed = 0.0;  ///< (1 + e) phi (eq. 6), m/s
+  /// Effective mass a frictionless (normal-only) impulse along h meets,
+  /// 1 / (h^T Lambda_t^-1 h), kg: equal to lambda_h = h^T Lambda_t h (eq. 3)
+  /// only when h is an eigenvector of Lambda_t.
+  double normal_effective_mass = 0.0;
+  /// Eq. 6 with lambda_h replaced by normal_effective_mass, m/s.
+  double predicted_box_speed_normal = 0.0;
+  double simulated_box_speed = 0.0;  ///< along h, end of the contact step, m/s
+  double predicted_travel = 0.0;     ///< v^2 / (2 mu g) from the simulated speed, m
+  Eigen::Vector3d box_start = Eigen::Vector3d::Zero();
+  Eigen::Vector3d box_end = Eigen::Vector3d::Zero();
+  double box_travel = 0.0;  ///< horizontal displacement, m
+  bool box_stopped = false;
+  bool box_left_table = false;
+  int contact_events = 0;       ///< separate striker-box contacts
+  double simulated_time = 0.0;  ///< s
+  int controller_failures = 0;  ///< steps with a failed status (held)
+};
+
+struct HitRun {
+  HitSummary summary;
+  std::vector<HitSample> samples;
+};
+
+template <class Robot>
+typename Robot::JointVector joint_vector(const std::vector<double>& values) {
+  typename Robot::JointVector q;
+  if (values.size() != static_cast<std::size_t>(Robot::kDof)) {
+    throw std::invalid_argument("joint vector of " + std::to_string(values.size()) +
+                                " entries for " + std::string(Robot::kName) + " (" +
+                                std::to_string(Robot::kDof) + " joints)");
+  }
+  for (int i = 0; i < Robot::kDof; ++i) q(i) = values[static_cast<std::size_t>(i)];
+  return q;
+}
+
+template <class Robot>
+HittingControllerConfig<Robot> controller_config(const Scenario& s) {
+  const ControllerSpec& c = s.controller;
+  HittingControllerConfig<Robot> config;
+  config.mode = c.mode;
+  config.hit_point = s.target_box().position;
+  config.direction = c.direction;
+  config.object_mass = c.object_mass;
+  config.desired_flux = c.desired_flux;
+  config.baseline_speed = c.baseline_speed;
+  config.desired_inertia = c.desired_inertia;
+  config.ds_rate = c.ds_rate;
+  config.sigma = c.sigma;
+  config.beta1 = c.beta1;
+  config.beta2 = c.beta2;
+  config.post_impact_distance = c.post_impact_distance;
+  config.q_m_seed = joint_vector<Robot>(c.q_m_seed);
+  return config;
+}
+
+/// The torque loop's output: tau = M(q) Kv (qd_cmd - qd) + C(q, qd) qd + g(q)
+/// (recursive Newton-Euler on the generated model), each joint clipped to its
+/// effort limit. `effort_ratio` receives max_i |tau_i| / effort_i before clipping.
+template <class Robot>
+typename Robot::JointVector tracking_torques(const Model<Robot>& model,
+                                             const typename Robot::JointVector& q,
+                                             const typename Robot::JointVector& qd,
+                                             const typename Robot::JointVector& qd_command,
+                                             double gain, double& effort_ratio) {
+  const typename Robot::JointVector qdd = gain * (qd_command - qd);
+  typename Robot::JointVector tau;
+  Robot::inverse_dynamics(q, qd, qdd, tau);
+  const typename Robot::JointVector& limit = model.effort_limits();
+  effort_ratio = (tau.array().abs() / limit.array()).maxCoeff();
+  return tau.cwiseMax(-limit).cwiseMin(limit);
+}
+
+/// Runs scenario `s` (whose robot must be Robot). Progress lines go to
+/// `progress` when it is not null. Throws std::invalid_argument when the
+/// controller rejects the scenario's parameters, std::runtime_error on an ODE
+/// error.
+template <class Robot>
+HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
+  if (s.robot != Robot::kName) {
+    throw std::invalid_argument(s.source + ": robot '" + s.robot + "' run as " +
+                                std::string(Robot::kName));
+  }
+  const Model<Robot> model;
+  Data<Robot> data(model);
+  HittingController<Robot> controller(model);
+  try {
+    controller.configure(controller_config<Robot>(s));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(s.source + ": controller: " + e.what());
+  }
+  WorldSettings world = s.world;
+  world.gravity = to_vector(Robot::chain().gravity);
+  Environment env(world);
+  env.add_table(s.table);
+  for (const BoxSpec& b : s.boxes) env.add_box(b);
+  Arm<Robot> arm(env, s.striker, joint_vector<Robot>(s.controller.initial_q));
+
+  const int target = s.controller.target_box;
+  const BoxSpec& box = s.target_box();
+  const Eigen::Vector3d h = s.controller.direction;
+  const double dt = s.control_period();
+  const double physics_dt = s.physics_step();
+  const int steps = static_cast<int>(std::ceil(s.duration / dt));
+  const int progress_every = std::max(1, static_cast<int>(std::lround(0.25 / dt)));
+
+  HitRun run;
+  HitSummary& out = run.summary;
+  out.desired_flux = s.controller.desired_flux;
+  out.object_mass = box.mass;
+  out.assumed_mass = s.controller.object_mass;
+  out.restitution = box.restitution;
+  out.box_start = env.box_state(target).position;
+  bool touching_before = false;
+  HitSample pre_impact;
+  JointCommand<Robot> command;
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * dt;
+    RobotState<Robot> state;
+    state.q = arm.positions();
+    state.qd = arm.velocities();
+    if (!ok(controller.step(state, dt, command))) ++out.controller_failures;
+
+    HitSample sample;
+    sample.time = t;
+    sample.q.assign(state.q.data(), state.q.data() + Robot::kDof);
+    sample.qd.assign(state.qd.data(), state.qd.data() + Robot::kDof);
+    typename Robot::Jacobian J;
+    Eigen::Matrix3d R;
+    Robot::tool_pose_and_jacobian(state.q, R, sample.tool, J);
+    sample.tool_velocity = J.template topRows<3>() * state.qd;
+    if (ok(compute_directional_inertia(model, data, state.q, h))) {
+      sample.directional_inertia = data.directional_inertia;
+      sample.flux = hitting_flux(sample.directional_inertia, box.mass, sample.tool_velocity.dot(h));
+    }
+    sample.commanded_speed = command.hitting_speed;
+    const BoxState box_now = env.box_state(target);
+    sample.box = box_now.position;
+    sample.box_velocity = box_now.velocity;
+    sample.after_contact = out.contact;
+    if (!out.contact) pre_impact = sample;
+
+    if (s.actuation == Actuation::kVelocityMotors) {
+      arm.set_velocity_motors(command.velocity, model.effort_limits());
+    }
+    for (int sub = 0; sub < s.physics_substeps; ++sub) {
+      if (s.actuation == Actuation::kTorque) {
+        double ratio = 0.0;
+        arm.apply_torques(tracking_torques(model, arm.positions(), arm.velocities(),
+                                           command.velocity, s.velocity_gain, ratio));
+        sample.max_effort_ratio = std::fmax(sample.max_effort_ratio, ratio);
+      }
+      env.step(physics_dt);
+      const StepContacts& c = env.contacts();
+      const bool touching = c.striker_box && c.box == target;
+      if (touching && !touching_before) ++out.contact_events;
+      touching_before = touching;
+      if (touching && !out.contact) {
+        out.contact = true;
+        out.contact_time = t + (sub + 1) * physics_dt;
+        out.contact_point = c.point;
+        out.contact_normal_angle =
+            std::acos(std::fmin(1.0, std::fabs(c.normal.dot(h)))) * 180.0 / std::numbers::pi;
+        const BoxState struck = env.box_state(target);
+        out.simulated_box_speed = struck.velocity.dot(h);
+        const Eigen::Vector3d arm_of_impulse = c.point - struck.position;
+        out.contact_offset = (arm_of_impulse - arm_of_impulse.dot(h) * h).norm();
+        out.box_spin = struck.angular_velocity.norm();
+        controller.notify_contact(c.point);
+        if (progress != nullptr) {
+          std::fprintf(progress, "  t = %.3f s  contact: box leaves at %.4f m/s along h\n",
+                       out.contact_time, out.simulated_box_speed);
+        }
+      }
+    }
+    run.samples.push_back(sample);
+    if (progress != nullptr && k % progress_every == 0) {
+      std::fprintf(progress,
+                   "  t = %.3f s  tool (%.3f, %.3f, %.3f) m  v.h %.3f m/s  lambda_h %.3f kg  flux "
+                   "%.3f m/s%s\n",
+                   t, sample.tool.x(), sample.tool.y(), sample.tool.z(),
+                   sample.tool_velocity.dot(h), sample.directional_inertia, sample.flux,
+                   out.contact ? "  (after contact)" : "");
+      std::fflush(progress);
+    }
+    const BoxState after = env.box_state(target);
+    if (after.position.z() < env.table().top() - 0.05) {
+      out.box_left_table = true;
+      break;
+    }
+    if (out.contact && t > out.contact_time + 0.05 &&
+        after.velocity.head<2>().norm() < s.settle_speed && after.angular_velocity.norm() < 0.05) {
+      out.box_stopped = true;
+      break;
+    }
+  }
+  out.simulated_time = run.samples.empty() ? 0.0 : run.samples.back().time + dt;
+  out.directional_inertia = pre_impact.directional_inertia;
+  out.tool_speed_along_h = pre_impact.tool_velocity.dot(h);
+  out.tool_speed = pre_impact.tool_velocity.norm();
+  out.achieved_flux = pre_impact.flux;
+  out.predicted_box_speed = post_impact_object_speed(out.achieved_flux, box.restitution);
+  if (!pre_impact.q.empty() &&
+      ok(compute_translational_task_inertia(model, data, joint_vector<Robot>(pre_impact.q)))) {
+    out.normal_effective_mass = 1.0 / h.dot(data.translational_inertia.inverse() * h);
+    out.predicted_box_speed_normal = post_impact_object_speed(
+        hitting_flux(out.normal_effective_mass, box.mass, out.tool_speed_along_h), box.restitution);
+  }
+  const double g = to_vector(Robot::chain().gravity).norm();
+  out.predicted_travel =
+      out.simulated_box_speed * out.simulated_box_speed / (2.0 * box.friction * g);
+  out.box_end = env.box_state(target).position;
+  out.box_travel = (out.box_end - out.box_start).template head<2>().norm();
+  return run;
+}
+
+}  // namespace hitflux::sim

@@ -1,0 +1,73 @@
+// A hitting scenario read from TOML (sim/scenarios/*.toml): robot, table,
+// boxes, hitting block, actuation, controller and timing. Every error names
+// the field and the value (std::invalid_argument).
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hitflux/hitting_controller.hpp"
+#include "hitflux/sim/arm.hpp"
+#include "hitflux/sim/environment.hpp"
+
+namespace hitflux::sim {
+
+enum class Actuation : std::uint8_t {
+  kTorque,  ///< model-based torque loop: g(q) + M(q) Kv (qd_cmd - qd) + C qd, effort-limited
+  kVelocityMotors,  ///< ODE joint velocity motors, dParamFMax = effort limits
+};
+
+struct ControllerSpec {
+  ControlMode mode = ControlMode::kIncreasingInertia;
+  int target_box = 0;                                    ///< hit point x* = its centre
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  ///< h
+  double desired_flux = 0.6;                             ///< m/s
+  /// Mass the controller assumes (kg); <= 0 in the file is rejected, absent
+  /// means the target box's true mass.
+  double object_mass = 0.0;
+  double baseline_speed = 1.0;
+  double desired_inertia = 6.0;
+  double ds_rate = 6.0;
+  double sigma = 0.05;
+  double beta1 = 1.0;
+  double beta2 = 1.0;
+  double post_impact_distance = 0.05;
+  std::vector<double> q_m_seed;   ///< rad, one per joint
+  std::vector<double> initial_q;  ///< rad, the arm's start (at rest)
+};
+
+struct Scenario {
+  std::string source;  ///< file name, for messages
+  std::string robot = "iiwa7";
+  unsigned long seed = 0;
+  double duration = 4.0;         ///< s, upper bound on the simulated time
+  double control_rate = 1000.0;  ///< Hz
+  int physics_substeps = 1;      ///< ODE steps per control period
+  double settle_speed = 0.002;   ///< m/s: the box counts as stopped below it
+  WorldSettings world;           ///< gravity is the robot chain's
+  Actuation actuation = Actuation::kTorque;
+  double velocity_gain = 100.0;  ///< Kv of the torque loop, 1/s
+  StrikerSpec striker;
+  TableSpec table;
+  std::vector<BoxSpec> boxes;
+  ControllerSpec controller;
+
+  double control_period() const { return 1.0 / control_rate; }
+  double physics_step() const { return control_period() / physics_substeps; }
+  const BoxSpec& target_box() const {
+    return boxes.at(static_cast<std::size_t>(controller.target_box));
+  }
+};
+
+/// Parses TOML text; `source` names it in messages. Checks every field, the
+/// robot-specific ones too (joint counts, limits, reach of the hit point).
+Scenario parse_scenario(std::string_view text, const std::string& source);
+Scenario load_scenario(const std::filesystem::path& path);
+
+/// Robots the simulator knows, by Robot::kName.
+const std::vector<std::string>& known_robots();
+
+}  // namespace hitflux::sim

@@ -1,0 +1,375 @@
+#include "hitflux/sim/scenario.hpp"
+
+#include <toml++/toml.h>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "iiwa14_pybullet.hpp"
+#include "iiwa7.hpp"
+
+namespace hitflux::sim {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+  throw std::invalid_argument(source + ": " + what);
+}
+
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string vector_text(const Eigen::Vector3d& v) {
+  return "(" + number_text(v.x()) + ", " + number_text(v.y()) + ", " + number_text(v.z()) + ")";
+}
+
+/// Reads the keys of one TOML table, remembering which were used, so that
+/// finish() can reject the rest by name.
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string path, const std::string& source)
+      : table_(table), path_(std::move(path)), source_(source) {}
+
+  std::string field(std::string_view key) const {
+    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+  }
+  bool has(std::string_view key) const { return table_.contains(key); }
+
+  double number(std::string_view key, double fallback) {
+    const toml::node* node = take(key);
+    if (node == nullptr) return fallback;
+    const auto v = node->value<double>();
+    if (!v || !(node->is_floating_point() || node->is_integer()) || !std::isfinite(*v)) {
+      fail(source_, field(key) + " must be a finite number");
+    }
+    return *v;
+  }
+  long integer(std::string_view key, long fallback) {
+    const toml::node* node = take(key);
+    if (node == nullptr) return fallback;
+    if (!node->is_integer()) fail(source_, field(key) + " must be an integer");
+    return static_cast<long>(*node->value<std::int64_t>());
+  }
+  std::string text(std::string_view key, const std::string& fallback) {
+    const toml::node* node = take(key);
+    if (node == nullptr) return fallback;
+    if (!node->is_string()) fail(source_, field(key) + " must be a string");
+    return *node->value<std::string>();
+  }
+  std::vector<double> numbers(std::string_view key, const std::vector<double>& fallback) {
+    const toml::node* node = take(key);
+    if (node == nullptr) return fallback;
+    const toml::array* array = node->as_array();
+    if (array == nullptr) fail(source_, field(key) + " must be an array of numbers");
+    std::vector<double> out;
+    for (const toml::node& element : *array) {
+      const auto v = element.value<double>();
+      if (!v || !(element.is_floating_point() || element.is_integer()) || !std::isfinite(*v)) {
+        fail(source_, field(key) + " must be an array of finite numbers");
+      }
+      out.push_back(*v);
+    }
+    return out;
+  }
+  Eigen::Vector3d vector3(std::string_view key, const Eigen::Vector3d& fallback) {
+    if (!has(key)) return fallback;
+    const std::vector<double> v = numbers(key, {});
+    if (v.size() != 3) {
+      fail(source_, field(key) + " must have 3 components, got " + std::to_string(v.size()));
+    }
+    return {v[0], v[1], v[2]};
+  }
+  const toml::table* subtable(std::string_view key) {
+    const toml::node* node = take(key);
+    if (node == nullptr) return nullptr;
+    if (!node->is_table()) fail(source_, field(key) + " must be a table ([" + field(key) + "])");
+    return node->as_table();
+  }
+  const toml::array* array_of_tables(std::string_view key) {
+    const toml::node* node = take(key);
+    if (node == nullptr) return nullptr;
+    if (!node->is_array_of_tables())
+      fail(source_, field(key) + " must be an array of tables ([[" + field(key) + "]])");
+    return node->as_array();
+  }
+  /// Rejects every key that was not read.
+  void finish() const {
+    for (const auto& [key, node] : table_) {
+      if (used_.count(std::string(key.str())) == 0) {
+        const auto line = node.source().begin.line;
+        fail(source_, "unknown key '" + field(key.str()) + "'" +
+                          (line > 0 ? " (line " + std::to_string(line) + ")" : ""));
+      }
+    }
+  }
+
+ private:
+  const toml::node* take(std::string_view key) {
+    used_.insert(std::string(key));
+    return table_.get(key);
+  }
+  const toml::table& table_;
+  std::string path_;
+  const std::string& source_;
+  std::set<std::string> used_;
+};
+
+void require_positive(const std::string& source, const std::string& field, double v,
+                      const char* unit) {
+  if (!(v > 0.0)) fail(source, field + " must be > 0 " + unit + ", got " + number_text(v));
+}
+
+void require_positive(const std::string& source, const std::string& field,
+                      const Eigen::Vector3d& v) {
+  if (!(v.minCoeff() > 0.0))
+    fail(source, field + " must be positive in x, y and z (m), got " + vector_text(v));
+}
+
+ControlMode parse_mode(const std::string& source, const std::string& field,
+                       const std::string& name) {
+  if (name == "ik") return ControlMode::kInverseKinematics;
+  if (name == "increasing_inertia") return ControlMode::kIncreasingInertia;
+  if (name == "specific_inertia") return ControlMode::kSpecificInertia;
+  if (name == "high_speed_baseline") return ControlMode::kHighSpeedBaseline;
+  fail(source,
+       field +
+           " must be one of ik, increasing_inertia, specific_inertia, high_speed_baseline; got '" +
+           name +
+           "' (the inertia QP needs a desired inertia matrix the scenario format does not carry "
+           "yet)");
+}
+
+template <class Robot>
+void check_robot_fields(const Scenario& s) {
+  constexpr int N = Robot::kDof;
+  const auto& chain = Robot::chain();
+  auto check_joints = [&](const std::vector<double>& q, const char* field, bool within_limits) {
+    if (q.size() != static_cast<std::size_t>(N)) {
+      fail(s.source, std::string("controller.") + field + " must have " + std::to_string(N) +
+                         " entries (one per joint of " + std::string(Robot::kName) + "), got " +
+                         std::to_string(q.size()));
+    }
+    for (int i = 0; i < N && within_limits; ++i) {
+      const JointData& j = chain.joints[static_cast<std::size_t>(i)];
+      if (q[static_cast<std::size_t>(i)] < j.lower || q[static_cast<std::size_t>(i)] > j.upper) {
+        fail(s.source, std::string("controller.") + field + "[" + std::to_string(i) +
+                           "] = " + number_text(q[static_cast<std::size_t>(i)]) +
+                           " rad is outside joint '" + std::string(j.name) + "' limits [" +
+                           number_text(j.lower) + ", " + number_text(j.upper) + "]");
+      }
+    }
+  };
+  check_joints(s.controller.initial_q, "initial_q", true);
+  check_joints(s.controller.q_m_seed, "q_m_seed", false);
+  // Reach sphere about the first joint's origin: the joint offsets' lengths
+  // plus the tool offset (a bound; the controller checks true reachability).
+  double reach = 0.0;
+  for (const JointData& j : chain.joints) reach += to_vector(j.origin.translation).norm();
+  reach += to_vector(chain.tool.translation).norm();
+  const Eigen::Vector3d shoulder = to_vector(chain.joints[0].origin.translation);
+  const Eigen::Vector3d target = s.target_box().position;
+  const double distance = (target - shoulder).norm();
+  if (distance >= reach) {
+    fail(s.source, "box[" + std::to_string(s.controller.target_box) + "].position " +
+                       vector_text(target) +
+                       " (the hit point of controller.target_box) is out of reach of " +
+                       std::string(Robot::kName) + ": " + number_text(distance) +
+                       " m from the base, reach " + number_text(reach) + " m");
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& known_robots() {
+  static const std::vector<std::string> names{std::string(robots::iiwa7::Robot::kName),
+                                              std::string(robots::iiwa14_pybullet::Robot::kName)};
+  return names;
+}
+
+Scenario parse_scenario(std::string_view text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    fail(source, "TOML syntax error at line " + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
+  }
+  Scenario s;
+  s.source = source;
+  TableReader top(root, "", source);
+  s.robot = top.text("robot", s.robot);
+  const long seed = top.integer("seed", 0);
+  if (seed < 0) fail(source, "seed must be >= 0, got " + std::to_string(seed));
+  s.seed = static_cast<unsigned long>(seed);
+  s.world.seed = s.seed;
+  s.duration = top.number("duration", s.duration);
+  require_positive(source, "duration", s.duration, "s");
+
+  if (const toml::table* t = top.subtable("simulation")) {
+    TableReader r(*t, "simulation", source);
+    s.control_rate = r.number("control_rate", s.control_rate);
+    require_positive(source, r.field("control_rate"), s.control_rate, "Hz");
+    const long substeps = r.integer("physics_substeps", s.physics_substeps);
+    if (substeps < 1 || substeps > 1000) {
+      fail(source,
+           r.field("physics_substeps") + " must be in [1, 1000], got " + std::to_string(substeps));
+    }
+    s.physics_substeps = static_cast<int>(substeps);
+    s.world.surface_layer = r.number("surface_layer", s.world.surface_layer);
+    if (!(s.world.surface_layer >= 0.0)) {
+      fail(source,
+           r.field("surface_layer") + " must be >= 0 m, got " + number_text(s.world.surface_layer));
+    }
+    s.world.erp = r.number("erp", s.world.erp);
+    if (!(s.world.erp > 0.0 && s.world.erp <= 1.0)) {
+      fail(source, r.field("erp") + " must be in (0, 1], got " + number_text(s.world.erp));
+    }
+    s.world.cfm = r.number("cfm", s.world.cfm);
+    if (!(s.world.cfm >= 0.0))
+      fail(source, r.field("cfm") + " must be >= 0, got " + number_text(s.world.cfm));
+    s.settle_speed = r.number("settle_speed", s.settle_speed);
+    require_positive(source, r.field("settle_speed"), s.settle_speed, "m/s");
+    r.finish();
+  }
+
+  if (const toml::table* t = top.subtable("actuation")) {
+    TableReader r(*t, "actuation", source);
+    const std::string mode = r.text("mode", "torque");
+    if (mode == "torque") {
+      s.actuation = Actuation::kTorque;
+    } else if (mode == "velocity") {
+      s.actuation = Actuation::kVelocityMotors;
+    } else {
+      fail(source, r.field("mode") + " must be 'torque' or 'velocity', got '" + mode + "'");
+    }
+    s.velocity_gain = r.number("velocity_gain", s.velocity_gain);
+    require_positive(source, r.field("velocity_gain"), s.velocity_gain, "1/s");
+    r.finish();
+  }
+
+  if (const toml::table* t = top.subtable("striker")) {
+    TableReader r(*t, "striker", source);
+    const std::string shape = r.text("shape", "block");
+    if (shape == "block") {
+      s.striker.shape = StrikerSpec::Shape::kBlock;
+    } else if (shape == "sphere") {
+      s.striker.shape = StrikerSpec::Shape::kSphere;
+    } else {
+      fail(source, r.field("shape") + " must be 'block' or 'sphere', got '" + shape + "'");
+    }
+    s.striker.size = r.vector3("size", s.striker.size);
+    require_positive(source, r.field("size"), s.striker.size);
+    s.striker.radius = r.number("radius", s.striker.radius);
+    require_positive(source, r.field("radius"), s.striker.radius, "m");
+    r.finish();
+  }
+
+  if (const toml::table* t = top.subtable("table")) {
+    TableReader r(*t, "table", source);
+    s.table.size = r.vector3("size", s.table.size);
+    require_positive(source, r.field("size"), s.table.size);
+    s.table.position = r.vector3("position", s.table.position);
+    r.finish();
+  }
+
+  if (const toml::array* boxes = top.array_of_tables("box")) {
+    for (std::size_t i = 0; i < boxes->size(); ++i) {
+      TableReader r(*boxes->get(i)->as_table(), "box[" + std::to_string(i) + "]", source);
+      BoxSpec b;
+      b.size = r.vector3("size", b.size);
+      require_positive(source, r.field("size"), b.size);
+      b.position = r.vector3("position", b.position);
+      b.mass = r.number("mass", b.mass);
+      require_positive(source, r.field("mass"), b.mass, "kg");
+      b.friction = r.number("friction", b.friction);
+      if (!(b.friction >= 0.0))
+        fail(source, r.field("friction") + " must be >= 0, got " + number_text(b.friction));
+      b.restitution = r.number("restitution", b.restitution);
+      if (!(b.restitution >= 0.0 && b.restitution <= 1.0)) {
+        fail(source,
+             r.field("restitution") + " must be in [0, 1], got " + number_text(b.restitution));
+      }
+      r.finish();
+      // On the table: the box may not reach into it (resting on it is fine).
+      const Eigen::Vector3d lo = b.position - 0.5 * b.size, hi = b.position + 0.5 * b.size;
+      const Eigen::Vector3d tlo = s.table.position - 0.5 * s.table.size,
+                            thi = s.table.position + 0.5 * s.table.size;
+      const bool over_table =
+          lo.x() < thi.x() && hi.x() > tlo.x() && lo.y() < thi.y() && hi.y() > tlo.y();
+      if (over_table && lo.z() < s.table.top() - 1e-9 && hi.z() > tlo.z()) {
+        fail(source, r.field("position") + " " + vector_text(b.position) +
+                         " puts the box inside the table: its bottom z = " + number_text(lo.z()) +
+                         " m is below the table top z = " + number_text(s.table.top()) + " m");
+      }
+      s.boxes.push_back(b);
+    }
+  }
+  if (s.boxes.empty()) fail(source, "box: at least one [[box]] is needed");
+
+  if (const toml::table* t = top.subtable("controller")) {
+    TableReader r(*t, "controller", source);
+    ControllerSpec& c = s.controller;
+    c.mode = parse_mode(source, r.field("mode"), r.text("mode", "increasing_inertia"));
+    const long target = r.integer("target_box", 0);
+    if (target < 0 || target >= static_cast<long>(s.boxes.size())) {
+      fail(source, r.field("target_box") + " = " + std::to_string(target) +
+                       " names no box (there are " + std::to_string(s.boxes.size()) + ")");
+    }
+    c.target_box = static_cast<int>(target);
+    c.direction = r.vector3("direction", c.direction);
+    if (!(c.direction.norm() > 1e-9)) fail(source, r.field("direction") + " must be non-zero");
+    c.direction.normalize();
+    const auto positive = [&](const char* key, double& value, const char* unit) {
+      value = r.number(key, value);
+      require_positive(source, r.field(key), value, unit);
+    };
+    const auto non_negative = [&](const char* key, double& value, const char* unit) {
+      value = r.number(key, value);
+      if (!(value >= 0.0))
+        fail(source, r.field(key) + " must be >= 0 " + unit + ", got " + number_text(value));
+    };
+    positive("desired_flux", c.desired_flux, "m/s");
+    if (r.has("object_mass")) {
+      positive("object_mass", c.object_mass, "kg");
+    } else {
+      c.object_mass = s.boxes[static_cast<std::size_t>(c.target_box)].mass;
+    }
+    positive("baseline_speed", c.baseline_speed, "m/s");
+    positive("desired_inertia", c.desired_inertia, "kg");
+    positive("ds_rate", c.ds_rate, "1/s");
+    positive("sigma", c.sigma, "sqrt(m)");
+    non_negative("beta1", c.beta1, "1/s");
+    non_negative("beta2", c.beta2, "");
+    non_negative("post_impact_distance", c.post_impact_distance, "m");
+    c.q_m_seed = r.numbers("q_m_seed", {});
+    c.initial_q = r.numbers("initial_q", {});
+    r.finish();
+  } else {
+    fail(source, "controller: the [controller] table is required (initial_q, q_m_seed at least)");
+  }
+  top.finish();
+
+  if (s.robot == robots::iiwa7::Robot::kName) {
+    check_robot_fields<robots::iiwa7::Robot>(s);
+  } else if (s.robot == robots::iiwa14_pybullet::Robot::kName) {
+    check_robot_fields<robots::iiwa14_pybullet::Robot>(s);
+  } else {
+    fail(source, "robot '" + s.robot + "' is not one of iiwa7, iiwa14_pybullet");
+  }
+  return s;
+}
+
+Scenario load_scenario(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path.string() + ": cannot open the scenario file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), path.string());
+}
+
+}  // namespace hitflux::sim

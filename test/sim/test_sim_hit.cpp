@@ -1,0 +1,114 @@
+// End-to-end hits with the hitting controller in the loop: the box moves along
+// +x at the speed eq. 6 predicts from the measured pre-impact flux, and runs
+// are byte-identical.
+#include <doctest/doctest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "hitflux/sim/hit_run.hpp"
+#include "hitflux/sim/report.hpp"
+#include "hitflux/sim/scenario.hpp"
+#include "iiwa7.hpp"
+
+using Iiwa7 = hitflux::robots::iiwa7::Robot;
+
+namespace {
+
+hitflux::sim::Scenario default_scenario() {
+  hitflux::sim::Scenario s =
+      hitflux::sim::load_scenario(std::string(HITFLUX_SIM_SCENARIO_DIR) + "/hit_default.toml");
+  s.duration = 2.0;
+  return s;
+}
+
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+void log_summary(const std::string& what, const hitflux::sim::HitSummary& s) {
+  MESSAGE(what << ": flux " << s.achieved_flux << " m/s (desired " << s.desired_flux
+               << "), lambda_h " << s.directional_inertia << " kg, v_h " << s.tool_speed_along_h
+               << " m/s; box " << s.simulated_box_speed << " m/s vs eq. 6 " << s.predicted_box_speed
+               << " (" << 100.0 * (s.simulated_box_speed / s.predicted_box_speed - 1.0)
+               << " %), travel " << s.box_travel << " m; normal-impulse mass "
+               << s.normal_effective_mass << " kg, eq. 6 with it " << s.predicted_box_speed_normal
+               << " m/s; contact " << 1e3 * s.contact_offset << " mm off the centre line, spin "
+               << s.box_spin << " rad/s, normal " << s.contact_normal_angle << " deg");
+}
+
+}  // namespace
+
+TEST_CASE(
+    "end-to-end hit, point contact: the box leaves along +x at the eq. 6 speed of the measured "
+    "flux") {
+  hitflux::sim::Scenario s = default_scenario();
+  s.striker.shape = hitflux::sim::StrikerSpec::Shape::kSphere;
+  const hitflux::sim::HitRun run = hitflux::sim::run_hit<Iiwa7>(s);
+  const hitflux::sim::HitSummary& r = run.summary;
+  log_summary("sphere striker", r);
+  REQUIRE(r.contact);
+  CHECK(r.controller_failures == 0);
+  CHECK(r.tool_speed_along_h > 0.0);
+  CHECK(r.contact_offset < 0.002);
+  CHECK(std::fabs(r.achieved_flux - r.desired_flux) < 0.05 * r.desired_flux);
+  // The frictionless impulse along h meets 1 / (h^T Lambda_t^-1 h), which is
+  // what eq. 6 holds for; at this configuration lambda_h = h^T Lambda_t h
+  // (eq. 3) is larger, and eq. 6 with it over-predicts (reported, bounded).
+  CHECK(std::fabs(r.simulated_box_speed - r.predicted_box_speed_normal) <
+        0.02 * r.predicted_box_speed_normal);
+  CHECK(r.simulated_box_speed < r.predicted_box_speed);
+  CHECK(r.simulated_box_speed > 0.85 * r.predicted_box_speed);
+  const Eigen::Vector3d travel = r.box_end - r.box_start;
+  CHECK(travel.x() > 0.02);
+  CHECK(std::fabs(travel.y()) < 0.1 * travel.x());
+}
+
+TEST_CASE("two runs of a scenario give byte-identical trajectories") {
+  const hitflux::sim::Scenario s = default_scenario();
+  const std::filesystem::path dir =
+      std::filesystem::path(HITFLUX_TEST_SCRATCH_DIR) / "sim_determinism";
+  std::filesystem::create_directories(dir);
+  const hitflux::sim::HitRun first = hitflux::sim::run_hit<Iiwa7>(s);
+  const hitflux::sim::HitRun second = hitflux::sim::run_hit<Iiwa7>(s);
+  hitflux::sim::write_trajectory_csv(first, s.controller.direction, dir / "first.csv");
+  hitflux::sim::write_trajectory_csv(second, s.controller.direction, dir / "second.csv");
+  const std::string a = file_bytes(dir / "first.csv"), b = file_bytes(dir / "second.csv");
+  REQUIRE(first.samples.size() > 100);
+  CHECK(a.size() > 10000);
+  CHECK(a == b);
+  REQUIRE(first.samples.size() == second.samples.size());
+  CHECK(std::memcmp(&first.summary.simulated_box_speed, &second.summary.simulated_box_speed,
+                    sizeof(double)) == 0);
+  log_summary("block striker (default scenario)", first.summary);
+}
+
+TEST_CASE("velocity-motor actuation hits too") {
+  hitflux::sim::Scenario s = default_scenario();
+  s.actuation = hitflux::sim::Actuation::kVelocityMotors;
+  s.striker.shape = hitflux::sim::StrikerSpec::Shape::kSphere;
+  const hitflux::sim::HitRun run = hitflux::sim::run_hit<Iiwa7>(s);
+  log_summary("velocity motors, sphere striker", run.summary);
+  REQUIRE(run.summary.contact);
+  CHECK(run.summary.box_end.x() - run.summary.box_start.x() > 0.02);
+}
+
+TEST_CASE("the trajectory plot is written as a non-empty PNG") {
+  const hitflux::sim::Scenario s = default_scenario();
+  const hitflux::sim::HitRun run = hitflux::sim::run_hit<Iiwa7>(s);
+  const std::filesystem::path dir = std::filesystem::path(HITFLUX_TEST_SCRATCH_DIR) / "sim_plot";
+  std::filesystem::create_directories(dir);
+  std::filesystem::remove(dir / "hit.png");
+  hitflux::sim::write_trajectory_csv(run, s.controller.direction, dir / "hit.csv");
+  const std::string error =
+      hitflux::sim::plot_trajectory(dir / "hit.csv", run.summary, dir / "hit.png");
+  CHECK(error.empty());
+  const std::string png = file_bytes(dir / "hit.png");
+  REQUIRE(png.size() > 1000);
+  CHECK(png.substr(0, 8) == std::string("\x89PNG\r\n\x1a\n", 8));
+}

@@ -1,0 +1,134 @@
+// Scenario files: the shipped ones load, and bad ones are rejected with a
+// message naming the field.
+#include <doctest/doctest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "hitflux/sim/scenario.hpp"
+
+using hitflux::sim::parse_scenario;
+
+namespace {
+
+const std::string kValid = R"(
+robot = "iiwa7"
+seed = 3
+[simulation]
+control_rate = 500.0
+physics_substeps = 2
+[actuation]
+mode = "velocity"
+[striker]
+shape = "sphere"
+radius = 0.025
+[table]
+size = [1.6, 1.2, 0.05]
+position = [1.25, 0.0, 0.175]
+[[box]]
+size = [0.1, 0.1, 0.1]
+position = [0.75, 0.0, 0.25]
+mass = 0.4
+friction = 0.3
+restitution = 0.5
+[controller]
+mode = "specific_inertia"
+desired_flux = 0.5
+initial_q = [-0.6, 0.5, 0.0, -1.9, 0.0, 0.6, 0.0]
+q_m_seed = [0.0, 1.0, 0.0, -1.4, 0.0, -0.8, 0.0]
+)";
+
+/// kValid with the first occurrence of `from` replaced by `to`.
+std::string edited(const std::string& from, const std::string& to) {
+  std::string text = kValid;
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+void expect_rejected(const std::string& text, const std::string& field, const std::string& detail) {
+  CAPTURE(field);
+  CHECK_THROWS_WITH_AS(parse_scenario(text, "bad.toml"), doctest::Contains(field.c_str()),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(parse_scenario(text, "bad.toml"), doctest::Contains(detail.c_str()),
+                       std::invalid_argument);
+}
+
+}  // namespace
+
+TEST_CASE("a valid scenario is read field by field; the shipped default loads") {
+  const hitflux::sim::Scenario s = parse_scenario(kValid, "valid.toml");
+  CHECK(s.seed == 3);
+  CHECK(s.control_rate == 500.0);
+  CHECK(s.physics_substeps == 2);
+  CHECK(s.physics_step() == doctest::Approx(1e-3));
+  CHECK(s.actuation == hitflux::sim::Actuation::kVelocityMotors);
+  CHECK(s.striker.shape == hitflux::sim::StrikerSpec::Shape::kSphere);
+  CHECK(s.striker.radius == 0.025);
+  REQUIRE(s.boxes.size() == 1);
+  CHECK(s.boxes[0].position.x() == 0.75);
+  CHECK(s.controller.mode == hitflux::ControlMode::kSpecificInertia);
+  CHECK(s.controller.desired_flux == 0.5);
+  CHECK(s.controller.object_mass == 0.4);  // absent: the box's true mass
+  CHECK(s.controller.initial_q.size() == 7);
+
+  const hitflux::sim::Scenario d =
+      hitflux::sim::load_scenario(std::string(HITFLUX_SIM_SCENARIO_DIR) + "/hit_default.toml");
+  CHECK(d.robot == "iiwa7");
+  CHECK(d.actuation == hitflux::sim::Actuation::kTorque);
+  CHECK(d.controller.desired_flux == 0.6);
+  CHECK(d.controller.direction.isApprox(Eigen::Vector3d::UnitX()));
+  CHECK(d.target_box().mass == 0.4);
+}
+
+TEST_CASE("bad scenario files are rejected naming the field") {
+  SUBCASE("unknown keys") {
+    expect_rejected(edited("friction = 0.3", "friction = 0.3\ncolour = \"red\""), "box[0].colour",
+                    "unknown key");
+    expect_rejected(edited("seed = 3", "seed = 3\ngravity = 9.81"), "'gravity'", "unknown key");
+    expect_rejected(edited("physics_substeps = 2", "physics_substeps = 2\nsubstep = 2"),
+                    "simulation.substep", "unknown key");
+  }
+  SUBCASE("negative or zero mass") {
+    expect_rejected(edited("mass = 0.4", "mass = -0.4"), "box[0].mass", "-0.4");
+    expect_rejected(edited("mass = 0.4", "mass = 0"), "box[0].mass", "> 0 kg");
+  }
+  SUBCASE("box inside the table") {
+    expect_rejected(edited("position = [0.75, 0.0, 0.25]", "position = [0.75, 0.0, 0.22]"),
+                    "box[0].position", "inside the table");
+  }
+  SUBCASE("target out of reach") {
+    expect_rejected(edited("position = [0.75, 0.0, 0.25]", "position = [1.9, 0.0, 0.25]"),
+                    "box[0].position", "out of reach");
+  }
+  SUBCASE("values out of range or of the wrong type") {
+    expect_rejected(edited("restitution = 0.5", "restitution = 1.5"), "box[0].restitution",
+                    "[0, 1]");
+    expect_rejected(edited("mass = 0.4", "mass = \"heavy\""), "box[0].mass", "number");
+    expect_rejected(edited("friction = 0.3", "friction = -0.1"), "box[0].friction", ">= 0");
+    expect_rejected(edited("size = [0.1, 0.1, 0.1]", "size = [0.1, 0.1]"), "box[0].size",
+                    "3 components");
+    expect_rejected(edited("mode = \"velocity\"", "mode = \"force\""), "actuation.mode", "'force'");
+    expect_rejected(edited("mode = \"specific_inertia\"", "mode = \"fast\""), "controller.mode",
+                    "'fast'");
+    expect_rejected(edited("physics_substeps = 2", "physics_substeps = 0"),
+                    "simulation.physics_substeps", "got 0");
+    expect_rejected(edited("control_rate = 500.0", "control_rate = -1.0"),
+                    "simulation.control_rate", "> 0 Hz");
+    expect_rejected(edited("robot = \"iiwa7\"", "robot = \"ur5\""), "robot", "'ur5'");
+    expect_rejected(edited("desired_flux = 0.5", "desired_flux = 0.5\ntarget_box = 2"),
+                    "controller.target_box", "names no box");
+    expect_rejected(edited("shape = \"sphere\"", "shape = \"cone\""), "striker.shape", "'cone'");
+  }
+  SUBCASE("joint vectors checked against the robot") {
+    expect_rejected(
+        edited("initial_q = [-0.6, 0.5, 0.0, -1.9, 0.0, 0.6, 0.0]", "initial_q = [0.0, 0.5]"),
+        "controller.initial_q", "7 entries");
+    expect_rejected(edited("initial_q = [-0.6, 0.5, 0.0, -1.9, 0.0, 0.6, 0.0]",
+                           "initial_q = [-0.6, 2.5, 0.0, -1.9, 0.0, 0.6, 0.0]"),
+                    "controller.initial_q[1]", "iiwa7_A2");
+  }
+  SUBCASE("syntax errors give the line") {
+    expect_rejected(edited("mass = 0.4", "mass = = 0.4"), "bad.toml", "line");
+  }
+}
