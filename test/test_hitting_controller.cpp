@@ -72,6 +72,7 @@ TEST_CASE("every command is finite and within velocity and position limits; bad 
     Config c = base_config();
     c.mode = mode;
     c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+    c.desired_inertia = 3.0;  // effective mass along h, kg: feasible along this path
     hitflux::HittingController<Robot> controller(model);
     controller.configure(c);
     std::mt19937_64 rng(static_cast<std::uint64_t>(mode) + 1);
@@ -165,7 +166,7 @@ Crossing closed_loop_hit(hitflux::HittingController<Robot>& controller, const Co
     out.limited_steps += limited ? 1 : 0;
     out.steps = t + 1;
     const double deviation =
-        std::fabs(command.directional_inertia - c.desired_inertia) / c.desired_inertia;
+        std::fabs(command.impact_inertia - c.desired_inertia) / c.desired_inertia;
     if (out.lambda_settled_step < 0 && deviation < 0.02) out.lambda_settled_step = t;
     if (out.lambda_settled_step >= 0) {
       out.lambda_deviation = std::fmax(out.lambda_deviation, deviation);
@@ -179,7 +180,7 @@ Crossing closed_loop_hit(hitflux::HittingController<Robot>& controller, const Co
     if (before.x() < c.hit_point.x() && x.x() >= c.hit_point.x()) {
       out.speed = v.dot(c.direction);
       out.offset = (x - c.hit_point).norm();
-      out.flux = hitflux::hitting_flux(command.directional_inertia, c.object_mass, out.speed);
+      out.flux = hitflux::hitting_flux(command.impact_inertia, c.object_mass, out.speed);
       out.limited_at_hit = limited;
       break;
     }
@@ -209,6 +210,7 @@ TEST_CASE("closed-loop kinematic hit: exact-speed DS delivers the desired flux a
     Config c = base_config();
     c.mode = mode;
     c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+    c.desired_inertia = 3.0;  // effective mass along h, kg: feasible along this path
     hitflux::HittingController<Robot> controller(model);
     controller.configure(c);
     const Crossing exact = closed_loop_hit(controller, c, q0, nullptr);

@@ -25,16 +25,29 @@ enum class ControlMode : std::uint8_t {
   kHighSpeedBaseline,  ///< eq. 25: constant hitting speed, q_m in the null space
 };
 
+/// Which inertia of the arm sets the momentum exchange at impact (eqs. 6, 7, 22).
+enum class ImpactInertia : std::uint8_t {
+  /// m_h = (h^T Lambda_t^-1 h)^-1: the mass opposed to an impulse along h, i.e.
+  /// a frictionless contact with normal h (hitflux's default; measured in the
+  /// ODE port to 0.01 % where lambda_h over-predicts the box speed by 10 %).
+  kEffectiveMass,
+  /// lambda_h = h^T Lambda_t h (eq. 3), the paper's choice: equal to m_h when h
+  /// is an eigenvector of Lambda_t, larger otherwise.
+  kDirectionalInertia,
+};
+
 template <class Robot>
 struct HittingControllerConfig {
   using JointVector = typename Robot::JointVector;
   ControlMode mode = ControlMode::kIncreasingInertia;
-  Eigen::Vector3d hit_point = Eigen::Vector3d::Zero();    ///< x*, m, base frame
-  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();   ///< h (normalised by configure)
-  double object_mass = 0.4;                               ///< m_o, kg (> 0)
-  double desired_flux = 0.6;                              ///< phi*, m/s (> 0; flux modes)
-  double baseline_speed = 1.0;                            ///< gamma, m/s (> 0; baseline mode)
-  double desired_inertia = 6.0;                           ///< lambda*, kg (> 0; specific mode)
+  Eigen::Vector3d hit_point = Eigen::Vector3d::Zero();   ///< x*, m, base frame
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  ///< h (normalised by configure)
+  double object_mass = 0.4;                              ///< m_o, kg (> 0)
+  double desired_flux = 0.6;                             ///< phi*, m/s (> 0; flux modes)
+  double baseline_speed = 1.0;                           ///< gamma, m/s (> 0; baseline mode)
+  double desired_inertia = 6.0;                          ///< lambda*, kg (> 0; specific mode)
+  /// The inertia in eq. 22 and in the increasing / specific modes.
+  ImpactInertia impact_inertia = ImpactInertia::kEffectiveMass;
   std::optional<Eigen::Matrix3d> desired_inertia_matrix;  ///< Lambda* (SPD; QP mode)
   double ds_rate = 6.0;                                   ///< k in A = -k I, 1/s (> 0)
   double sigma = 0.05;                                    ///< DS weighting width, sqrt(m) (> 0)
@@ -63,7 +76,9 @@ struct JointCommand {
   typename Robot::JointVector velocity = Robot::JointVector::Zero();  ///< rad/s, within limits
   Eigen::Vector3d task_velocity = Eigen::Vector3d::Zero();  ///< f(x) the DS asked for, m/s
   double directional_inertia = 0.0;                         ///< lambda_h at the state, kg
-  double hitting_speed = 0.0;                               ///< |x*_dot| of the DS, m/s
+  double effective_mass = 0.0;  ///< m_h = (h^T Lambda_t^-1 h)^-1 at the state, kg
+  double impact_inertia = 0.0;  ///< the one of the two config.impact_inertia selects, kg
+  double hitting_speed = 0.0;   ///< |x*_dot| of the DS, m/s
 };
 
 template <class Robot>
@@ -163,13 +178,24 @@ class HittingController {
     if (!(dt > 0.0) || !std::isfinite(dt)) return Status::kInvalidArgument;
     if (!state.q.allFinite() || !state.qd.allFinite()) return Status::kNonFiniteInput;
     // The inertia QP needs Lambda_t only (its Stein gradient replaces the
-    // directional one); the other modes need d lambda_h / dq too.
-    const Status s =
-        config_.mode == ControlMode::kInertiaQp
-            ? compute_directional_inertia(model_, data_, state.q, config_.direction)
-            : compute_directional_inertia_gradient(model_, data_, state.q, config_.direction);
+    // directional one); the other modes need the gradient of the impact inertia.
+    const bool effective = config_.impact_inertia == ImpactInertia::kEffectiveMass;
+    const Status s = config_.mode == ControlMode::kInertiaQp
+                         ? compute_translational_task_inertia(model_, data_, state.q)
+                         : (effective ? compute_effective_mass_gradient(model_, data_, state.q,
+                                                                        config_.direction)
+                                      : compute_directional_inertia_gradient(model_, data_, state.q,
+                                                                             config_.direction));
     if (!ok(s)) return s;
-    const double lambda = data_.directional_inertia;
+    const double lambda_h = directional_inertia(data_.translational_inertia, config_.direction);
+    const double mobility =
+        config_.direction.dot(data_.jacobian.template topRows<3>() *
+                              (data_.translational_mobility_solve * config_.direction));
+    if (!(mobility > 0.0)) return Status::kSingularConfiguration;
+    const double m_h = 1.0 / mobility;
+    const double lambda = effective ? m_h : lambda_h;
+    const JointVector& lambda_gradient =
+        effective ? data_.effective_mass_gradient : data_.directional_inertia_gradient;
     Eigen::Matrix3d R;
     Eigen::Vector3d x;
     Robot::tool_pose(state.q, R, x);
@@ -210,13 +236,11 @@ class HittingController {
       JointVector secondary = JointVector::Zero();
       switch (config_.mode) {
         case ControlMode::kIncreasingInertia:
-          secondary =
-              config_.beta1 * (q_m_ - state.q) + config_.beta2 * data_.directional_inertia_gradient;
+          secondary = config_.beta1 * (q_m_ - state.q) + config_.beta2 * lambda_gradient;
           break;
         case ControlMode::kSpecificInertia:
-          secondary = config_.beta1 * (q_m_ - state.q) - config_.beta2 *
-                                                             (lambda - config_.desired_inertia) *
-                                                             data_.directional_inertia_gradient;
+          secondary = config_.beta1 * (q_m_ - state.q) -
+                      config_.beta2 * (lambda - config_.desired_inertia) * lambda_gradient;
           break;
         case ControlMode::kHighSpeedBaseline:
           secondary = config_.beta1 * (q_m_ - state.q);
@@ -250,7 +274,9 @@ class HittingController {
     }
     command.velocity = qd;
     command.task_velocity = f;
-    command.directional_inertia = lambda;
+    command.directional_inertia = lambda_h;
+    command.effective_mass = m_h;
+    command.impact_inertia = lambda;
     command.hitting_speed = speed;
     last_task_speed_ = f.norm();
     return clipped ? Status::kCommandLimited : Status::kOk;

@@ -59,10 +59,12 @@ struct Data {
 
   // Results; each is written only when the function that computes it returns a
   // non-failed status.
-  Eigen::Matrix3d translational_inertia = Eigen::Matrix3d::Zero();     ///< Lambda_t (eq. 12), kg
-  Matrix6 task_inertia = Matrix6::Zero();                              ///< Lambda (eq. 11)
-  double directional_inertia = 0.0;                                    ///< lambda_h, kg
-  JointVector directional_inertia_gradient = JointVector::Zero();      ///< d lambda_h / dq, kg/rad
+  Eigen::Matrix3d translational_inertia = Eigen::Matrix3d::Zero();  ///< Lambda_t (eq. 12), kg
+  Matrix6 task_inertia = Matrix6::Zero();                           ///< Lambda (eq. 11)
+  double directional_inertia = 0.0;                                 ///< lambda_h, kg
+  JointVector directional_inertia_gradient = JointVector::Zero();   ///< d lambda_h / dq, kg/rad
+  double effective_mass = 0.0;                                ///< m_h = (h^T Lambda_t^-1 h)^-1, kg
+  JointVector effective_mass_gradient = JointVector::Zero();  ///< d m_h / dq, kg/rad
   std::array<Eigen::Matrix3d, kDof> translational_inertia_gradient{};  ///< d Lambda_t / dq_k
   std::array<Matrix6, kDof> task_inertia_gradient{};                   ///< d Lambda / dq_k
   /// X_t = M^-1 J_t^T (N x 3), kept with translational_inertia for the gradients.
@@ -188,6 +190,49 @@ Status compute_directional_inertia_gradient(const Model<Robot>& model, Data<Robo
   typename Data<Robot>::JointVector g;
   Robot::mobility_gradient(q, u, w, g);
   data.directional_inertia_gradient = -g;
+  return s;
+}
+
+/// Effective mass m_h = (h^T Lambda_t^-1 h)^-1 = (h^T J_t M^-1 J_t^T h)^-1 (kg)
+/// along h (3, non-zero; normalised here) at q (N): the mass the arm opposes to
+/// an impulse along h. In a frictionless impact the impulse lies along the
+/// contact normal h, so it is m_h, not lambda_h = h^T Lambda_t h, that sets the
+/// momentum exchange of eq. 6; m_h <= lambda_h, with equality when h is an
+/// eigenvector of Lambda_t. Result in data.effective_mass (and
+/// data.translational_inertia).
+template <class Robot>
+Status compute_effective_mass(const Model<Robot>& model, Data<Robot>& data,
+                              const typename Data<Robot>::JointVector& q,
+                              const Eigen::Vector3d& h) noexcept {
+  if (!detail::all_finite(h)) return Status::kNonFiniteInput;
+  const double norm = h.norm();
+  if (!(norm > 0.0)) return Status::kInvalidArgument;
+  const Status s = compute_translational_task_inertia(model, data, q);
+  if (!ok(s)) return s;
+  const Eigen::Vector3d unit = h / norm;
+  const typename Data<Robot>::JointVector w = data.translational_mobility_solve * unit;
+  const double mobility = unit.dot(data.jacobian.template topRows<3>() * w);
+  if (!(mobility > 0.0)) return Status::kSingularConfiguration;
+  data.effective_mass = 1.0 / mobility;
+  return s;
+}
+
+/// Analytic gradient d m_h / dq (N, kg/rad) of the effective mass along h (3,
+/// non-zero) at q (N): with w = M^-1 J_t^T h, h^T dA_k h = 2 h^T dJ_t,k w -
+/// w^T dM_k w (one pass of the generated mobility_gradient) and
+/// d m_h / dq_k = -m_h^2 h^T dA_k h. Result in data.effective_mass_gradient (and
+/// data.effective_mass, data.translational_inertia).
+template <class Robot>
+Status compute_effective_mass_gradient(const Model<Robot>& model, Data<Robot>& data,
+                                       const typename Data<Robot>::JointVector& q,
+                                       const Eigen::Vector3d& h) noexcept {
+  const Status s = compute_effective_mass(model, data, q, h);
+  if (!ok(s)) return s;
+  const Eigen::Vector3d unit = h.normalized();
+  const typename Data<Robot>::JointVector w = data.translational_mobility_solve * unit;
+  typename Data<Robot>::JointVector g;
+  Robot::mobility_gradient(q, unit, w, g);
+  data.effective_mass_gradient = -(data.effective_mass * data.effective_mass) * g;
   return s;
 }
 

@@ -88,10 +88,14 @@ void print_summary(std::FILE* out, const Scenario& scenario, const HitSummary& s
                  scenario.duration);
     return;
   }
-  row("achieved flux phi (eq. 7, step before contact)", "m/s", s.achieved_flux);
+  const bool effective = s.impact_inertia == ImpactInertia::kEffectiveMass;
+  row(effective ? "achieved flux phi (eq. 7 with m_h, step before contact)"
+                : "achieved flux phi (eq. 7 with lambda_h, step before contact)",
+      "m/s", s.achieved_flux);
   row("flux error (phi - phi*) / phi*", "%",
       100.0 * (s.achieved_flux - s.desired_flux) / s.desired_flux);
-  row("lambda_h at impact (eq. 3)", "kg", s.directional_inertia);
+  row("effective mass m_h = 1/(h^T L^-1 h) at impact", "kg", s.normal_effective_mass);
+  row("lambda_h = h^T L h at impact (eq. 3)", "kg", s.directional_inertia);
   row("end-effector speed along h at impact", "m/s", s.tool_speed_along_h);
   row("end-effector speed |v_ee| at impact", "m/s", s.tool_speed);
   row("box mass m_o", "kg", s.object_mass);
@@ -100,9 +104,8 @@ void print_summary(std::FILE* out, const Scenario& scenario, const HitSummary& s
   row("predicted box speed (1 + e) phi (eq. 6)", "m/s", s.predicted_box_speed);
   row("simulated post-impact box speed along h", "m/s", s.simulated_box_speed);
   row("simulated / predicted", "", s.simulated_box_speed / s.predicted_box_speed);
-  row("normal-impulse effective mass 1/(h^T L^-1 h)", "kg", s.normal_effective_mass);
-  row("eq. 6 with that mass in place of lambda_h", "m/s", s.predicted_box_speed_normal);
-  row("simulated / that prediction", "", s.simulated_box_speed / s.predicted_box_speed_normal);
+  row(effective ? "eq. 6 with lambda_h instead (the paper's)" : "eq. 6 with m_h instead", "m/s",
+      effective ? s.predicted_box_speed_directional : s.predicted_box_speed_normal);
   row("contact normal vs h", "deg", s.contact_normal_angle);
   row("contact point off the box's centre line", "mm", 1e3 * s.contact_offset);
   row("box spin after the contact step", "rad/s", s.box_spin);

@@ -341,6 +341,15 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     }
     positive("baseline_speed", c.baseline_speed, "m/s");
     positive("desired_inertia", c.desired_inertia, "kg");
+    const std::string impact = r.text("impact_inertia", "effective_mass");
+    if (impact == "effective_mass") {
+      c.impact_inertia = ImpactInertia::kEffectiveMass;
+    } else if (impact == "directional") {
+      c.impact_inertia = ImpactInertia::kDirectionalInertia;
+    } else {
+      fail(source, r.field("impact_inertia") + " must be 'effective_mass' or 'directional', got '" +
+                       impact + "'");
+    }
     positive("ds_rate", c.ds_rate, "1/s");
     positive("sigma", c.sigma, "sqrt(m)");
     non_negative("beta1", c.beta1, "1/s");

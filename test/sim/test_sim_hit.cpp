@@ -44,29 +44,34 @@ void log_summary(const std::string& what, const hitflux::sim::HitSummary& s) {
 
 }  // namespace
 
-TEST_CASE(
-    "end-to-end hit, point contact: the box leaves along +x at the eq. 6 speed of the measured "
-    "flux") {
-  hitflux::sim::Scenario s = default_scenario();
-  s.striker.shape = hitflux::sim::StrikerSpec::Shape::kSphere;
+TEST_CASE("end-to-end hit: the desired flux is reached and the box leaves at the eq. 6 speed") {
+  const hitflux::sim::Scenario s = default_scenario();
+  REQUIRE(s.striker.shape == hitflux::sim::StrikerSpec::Shape::kSphere);
   const hitflux::sim::HitRun run = hitflux::sim::run_hit<Iiwa7>(s);
   const hitflux::sim::HitSummary& r = run.summary;
-  log_summary("sphere striker", r);
+  log_summary("default scenario (effective mass)", r);
   REQUIRE(r.contact);
   CHECK(r.controller_failures == 0);
-  CHECK(r.tool_speed_along_h > 0.0);
   CHECK(r.contact_offset < 0.002);
-  CHECK(std::fabs(r.achieved_flux - r.desired_flux) < 0.05 * r.desired_flux);
-  // The frictionless impulse along h meets 1 / (h^T Lambda_t^-1 h), which is
-  // what eq. 6 holds for; at this configuration lambda_h = h^T Lambda_t h
-  // (eq. 3) is larger, and eq. 6 with it over-predicts (reported, bounded).
-  CHECK(std::fabs(r.simulated_box_speed - r.predicted_box_speed_normal) <
-        0.02 * r.predicted_box_speed_normal);
-  CHECK(r.simulated_box_speed < r.predicted_box_speed);
-  CHECK(r.simulated_box_speed > 0.85 * r.predicted_box_speed);
+  CHECK(r.achieved_flux == doctest::Approx(r.desired_flux).epsilon(0.02));
+  // Eq. 6 with the effective mass the controller regulates (frictionless
+  // contact: the impulse along h meets 1 / (h^T Lambda_t^-1 h)).
+  CHECK(r.simulated_box_speed == doctest::Approx(r.predicted_box_speed).epsilon(0.02));
   const Eigen::Vector3d travel = r.box_end - r.box_start;
   CHECK(travel.x() > 0.02);
   CHECK(std::fabs(travel.y()) < 0.1 * travel.x());
+}
+
+TEST_CASE("with the paper's lambda_h as impact inertia, eq. 6 over-predicts the box speed") {
+  hitflux::sim::Scenario s = default_scenario();
+  s.controller.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
+  const hitflux::sim::HitRun run = hitflux::sim::run_hit<Iiwa7>(s);
+  const hitflux::sim::HitSummary& r = run.summary;
+  log_summary("default scenario (lambda_h)", r);
+  REQUIRE(r.contact);
+  CHECK(r.directional_inertia > 1.05 * r.normal_effective_mass);
+  CHECK(r.simulated_box_speed < 0.97 * r.predicted_box_speed);
+  CHECK(r.simulated_box_speed == doctest::Approx(r.predicted_box_speed_normal).epsilon(0.02));
 }
 
 TEST_CASE("two runs of a scenario give byte-identical trajectories") {
@@ -85,13 +90,23 @@ TEST_CASE("two runs of a scenario give byte-identical trajectories") {
   REQUIRE(first.samples.size() == second.samples.size());
   CHECK(std::memcmp(&first.summary.simulated_box_speed, &second.summary.simulated_box_speed,
                     sizeof(double)) == 0);
-  log_summary("block striker (default scenario)", first.summary);
+  log_summary("default scenario, determinism", first.summary);
+}
+
+TEST_CASE("the flat block meets the box off its centre line (orientation is not controlled)") {
+  hitflux::sim::Scenario s =
+      hitflux::sim::load_scenario(std::string(HITFLUX_SIM_SCENARIO_DIR) + "/hit_block.toml");
+  s.duration = 2.0;
+  const hitflux::sim::HitRun run = hitflux::sim::run_hit<Iiwa7>(s);
+  log_summary("block striker", run.summary);
+  REQUIRE(run.summary.contact);
+  CHECK(run.summary.contact_offset > 0.005);
+  CHECK(run.summary.box_spin > 1.0);
 }
 
 TEST_CASE("velocity-motor actuation hits too") {
   hitflux::sim::Scenario s = default_scenario();
   s.actuation = hitflux::sim::Actuation::kVelocityMotors;
-  s.striker.shape = hitflux::sim::StrikerSpec::Shape::kSphere;
   const hitflux::sim::HitRun run = hitflux::sim::run_hit<Iiwa7>(s);
   log_summary("velocity motors, sphere striker", run.summary);
   REQUIRE(run.summary.contact);

@@ -29,10 +29,12 @@ struct HitSample {
   Eigen::Vector3d tool = Eigen::Vector3d::Zero();           ///< m
   Eigen::Vector3d tool_velocity = Eigen::Vector3d::Zero();  ///< m/s
   double directional_inertia = 0.0;                         ///< lambda_h, kg
-  double flux = 0.0;                                        ///< eq. 7 at the measured state, m/s
-  double commanded_speed = 0.0;                             ///< |x*_dot| of the DS, m/s
-  Eigen::Vector3d box = Eigen::Vector3d::Zero();            ///< target box centre, m
-  Eigen::Vector3d box_velocity = Eigen::Vector3d::Zero();   ///< m/s
+  double effective_mass = 0.0;                              ///< m_h, kg
+  /// eq. 7 at the measured state with the controller's impact inertia, m/s
+  double flux = 0.0;
+  double commanded_speed = 0.0;                            ///< |x*_dot| of the DS, m/s
+  Eigen::Vector3d box = Eigen::Vector3d::Zero();           ///< target box centre, m
+  Eigen::Vector3d box_velocity = Eigen::Vector3d::Zero();  ///< m/s
   double max_effort_ratio = 0.0;  ///< max_i |tau_i| / effort_i (torque mode)
   bool after_contact = false;
 };
@@ -54,14 +56,18 @@ struct HitSummary {
   double directional_inertia = 0.0;  ///< lambda_h, kg
   double tool_speed_along_h = 0.0;   ///< m/s
   double tool_speed = 0.0;           ///< |v_ee|, m/s
-  double achieved_flux = 0.0;        ///< eq. 7 with the true mass, m/s
+  /// The controller's impact inertia (config impact_inertia), kg.
+  ImpactInertia impact_inertia = ImpactInertia::kEffectiveMass;
+  double achieved_flux = 0.0;        ///< eq. 7 with the true mass and that inertia, m/s
   double predicted_box_speed = 0.0;  ///< (1 + e) phi (eq. 6), m/s
   /// Effective mass a frictionless (normal-only) impulse along h meets,
   /// 1 / (h^T Lambda_t^-1 h), kg: equal to lambda_h = h^T Lambda_t h (eq. 3)
   /// only when h is an eigenvector of Lambda_t.
   double normal_effective_mass = 0.0;
-  /// Eq. 6 with lambda_h replaced by normal_effective_mass, m/s.
+  /// Eq. 6 with normal_effective_mass, m/s.
   double predicted_box_speed_normal = 0.0;
+  /// Eq. 6 with lambda_h (the paper's prediction), m/s.
+  double predicted_box_speed_directional = 0.0;
   double simulated_box_speed = 0.0;  ///< along h, end of the contact step, m/s
   double predicted_travel = 0.0;     ///< v^2 / (2 mu g) from the simulated speed, m
   Eigen::Vector3d box_start = Eigen::Vector3d::Zero();
@@ -102,6 +108,7 @@ HittingControllerConfig<Robot> controller_config(const Scenario& s) {
   config.desired_flux = c.desired_flux;
   config.baseline_speed = c.baseline_speed;
   config.desired_inertia = c.desired_inertia;
+  config.impact_inertia = c.impact_inertia;
   config.ds_rate = c.ds_rate;
   config.sigma = c.sigma;
   config.beta1 = c.beta1;
@@ -167,6 +174,7 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
   out.object_mass = box.mass;
   out.assumed_mass = s.controller.object_mass;
   out.restitution = box.restitution;
+  out.impact_inertia = s.controller.impact_inertia;
   out.box_start = env.box_state(target).position;
   bool touching_before = false;
   HitSample pre_impact;
@@ -186,9 +194,14 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
     Eigen::Matrix3d R;
     Robot::tool_pose_and_jacobian(state.q, R, sample.tool, J);
     sample.tool_velocity = J.template topRows<3>() * state.qd;
-    if (ok(compute_directional_inertia(model, data, state.q, h))) {
+    if (ok(compute_directional_inertia(model, data, state.q, h)) &&
+        ok(compute_effective_mass(model, data, state.q, h))) {
       sample.directional_inertia = data.directional_inertia;
-      sample.flux = hitting_flux(sample.directional_inertia, box.mass, sample.tool_velocity.dot(h));
+      sample.effective_mass = data.effective_mass;
+      const double impact = s.controller.impact_inertia == ImpactInertia::kEffectiveMass
+                                ? sample.effective_mass
+                                : sample.directional_inertia;
+      sample.flux = hitting_flux(impact, box.mass, sample.tool_velocity.dot(h));
     }
     sample.commanded_speed = command.hitting_speed;
     const BoxState box_now = env.box_state(target);
@@ -262,6 +275,8 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
     out.normal_effective_mass = 1.0 / h.dot(data.translational_inertia.inverse() * h);
     out.predicted_box_speed_normal = post_impact_object_speed(
         hitting_flux(out.normal_effective_mass, box.mass, out.tool_speed_along_h), box.restitution);
+    out.predicted_box_speed_directional = post_impact_object_speed(
+        hitting_flux(out.directional_inertia, box.mass, out.tool_speed_along_h), box.restitution);
   }
   const double g = to_vector(Robot::chain().gravity).norm();
   out.predicted_travel =

@@ -30,6 +30,8 @@ struct ControllerSpec {
   double object_mass = 0.0;
   double baseline_speed = 1.0;
   double desired_inertia = 6.0;
+  /// "effective_mass" (default) or "directional" (the paper's lambda_h).
+  ImpactInertia impact_inertia = ImpactInertia::kEffectiveMass;
   double ds_rate = 6.0;
   double sigma = 0.05;
   double beta1 = 1.0;
