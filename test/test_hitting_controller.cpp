@@ -72,7 +72,10 @@ TEST_CASE("every command is finite and within velocity and position limits; bad 
     Config c = base_config();
     c.mode = mode;
     c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
-    c.desired_inertia = 3.0;  // effective mass along h, kg: feasible along this path
+    // Specific mode holds lambda_h = h^T Lambda_t h (eq. 3) here, 6 kg.
+    if (mode == hitflux::ControlMode::kSpecificInertia) {
+      c.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
+    }
     hitflux::HittingController<Robot> controller(model);
     controller.configure(c);
     std::mt19937_64 rng(static_cast<std::uint64_t>(mode) + 1);
@@ -210,7 +213,10 @@ TEST_CASE("closed-loop kinematic hit: exact-speed DS delivers the desired flux a
     Config c = base_config();
     c.mode = mode;
     c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
-    c.desired_inertia = 3.0;  // effective mass along h, kg: feasible along this path
+    // Specific mode holds lambda_h = h^T Lambda_t h (eq. 3) here, 6 kg.
+    if (mode == hitflux::ControlMode::kSpecificInertia) {
+      c.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
+    }
     hitflux::HittingController<Robot> controller(model);
     controller.configure(c);
     const Crossing exact = closed_loop_hit(controller, c, q0, nullptr);

@@ -445,8 +445,15 @@ const hitflux::SpdInertia& qp_target() {
            .desired_inertia_matrix);
   return target;
 }
-const hitflux::InertiaQpWeights kWeights =
-    hitflux::test::sample_controller_config(hitflux::ControlMode::kInertiaQp).qp_weights;
+/// The comparison's QP is eq. 24 as printed on both sides (the KDL side builds
+/// that Hessian and linear term); the task-priority form adds the same
+/// null-space projector to both and would not change what is compared.
+const hitflux::InertiaQpWeights kWeights = [] {
+  hitflux::InertiaQpWeights w =
+      hitflux::test::sample_controller_config(hitflux::ControlMode::kInertiaQp).qp_weights;
+  w.task_priority = false;
+  return w;
+}();
 
 /// A finite-difference scheme for the Stein gradient on KDL dynamics, with the
 /// agreement with hitflux's analytic step it must reach on every comparison
