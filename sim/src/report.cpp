@@ -89,12 +89,12 @@ void print_summary(std::FILE* out, const Scenario& scenario, const HitSummary& s
     return;
   }
   const bool effective = s.impact_inertia == ImpactInertia::kEffectiveMass;
-  row(effective ? "achieved flux phi (eq. 7 with m_h, step before contact)"
-                : "achieved flux phi (eq. 7 with lambda_h, step before contact)",
+  row(effective ? "achieved flux phi (eq. 7, m_h, before contact)"
+                : "achieved flux phi (eq. 7, lambda_h)",
       "m/s", s.achieved_flux);
   row("flux error (phi - phi*) / phi*", "%",
       100.0 * (s.achieved_flux - s.desired_flux) / s.desired_flux);
-  row("effective mass m_h = 1/(h^T L^-1 h) at impact", "kg", s.normal_effective_mass);
+  row("effective mass m_h = 1/(h^T L^-1 h)", "kg", s.normal_effective_mass);
   row("lambda_h = h^T L h at impact (eq. 3)", "kg", s.directional_inertia);
   row("end-effector speed along h at impact", "m/s", s.tool_speed_along_h);
   row("end-effector speed |v_ee| at impact", "m/s", s.tool_speed);
@@ -104,7 +104,7 @@ void print_summary(std::FILE* out, const Scenario& scenario, const HitSummary& s
   row("predicted box speed (1 + e) phi (eq. 6)", "m/s", s.predicted_box_speed);
   row("simulated post-impact box speed along h", "m/s", s.simulated_box_speed);
   row("simulated / predicted", "", s.simulated_box_speed / s.predicted_box_speed);
-  row(effective ? "eq. 6 with lambda_h instead (the paper's)" : "eq. 6 with m_h instead", "m/s",
+  row(effective ? "eq. 6 with lambda_h instead (paper's)" : "eq. 6 with m_h instead", "m/s",
       effective ? s.predicted_box_speed_directional : s.predicted_box_speed_normal);
   row("contact normal vs h", "deg", s.contact_normal_angle);
   row("contact point off the box's centre line", "mm", 1e3 * s.contact_offset);
