@@ -66,6 +66,25 @@ PathResult<Robot> follow(bool use_qp, const typename Robot::JointVector& q0,
   return out;
 }
 
+/// Plain IK (5 s at 1 kHz, gain 5 / s) from q to the tool position x_goal.
+template <class Robot>
+typename Robot::JointVector settle(typename Robot::JointVector q, const Eigen::Vector3d& x_goal) {
+  constexpr int N = Robot::kDof;
+  hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  for (int k = 0; k < 5000; ++k) {
+    REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    Robot::tool_pose(q, R, x);
+    Eigen::Matrix<double, N, 3> pinv;
+    REQUIRE(
+        hitflux::damped_pseudo_inverse<N>(data.jacobian.template topRows<3>(), 0.02, 0.05, pinv));
+    q += 1e-3 * (pinv * (-5.0 * (x - x_goal)));
+  }
+  return q;
+}
+
 }  // namespace
 
 TEST_CASE("inertia QP ends nearer the desired inertia than IK on the paper's Section IX-C path") {
@@ -79,20 +98,8 @@ TEST_CASE("inertia QP ends nearer the desired inertia than IK on the paper's Sec
   seed_a << -0.5, 0.8, 0.0, -1.2, 0.0, 0.9, 0.0;
   seed_b << 1.2, 0.5, -1.0, -1.6, 0.8, 1.1, 0.3;
   // Bring seed_a to the start and seed_b to the goal with plain IK.
-  auto settle = [&](Robot::JointVector q, const Eigen::Vector3d& x_goal) {
-    for (int k = 0; k < 5000; ++k) {
-      REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
-      Eigen::Matrix3d R;
-      Eigen::Vector3d x;
-      Robot::tool_pose(q, R, x);
-      Eigen::Matrix<double, 7, 3> pinv;
-      REQUIRE(hitflux::damped_pseudo_inverse<7>(data.jacobian.topRows<3>(), 0.02, 0.05, pinv));
-      q += 1e-3 * (pinv * (-5.0 * (x - x_goal)));
-    }
-    return q;
-  };
-  const Robot::JointVector q_start = settle(seed_a, start);
-  const Robot::JointVector q_goal_other = settle(seed_b, goal);
+  const Robot::JointVector q_start = settle<Robot>(seed_a, start);
+  const Robot::JointVector q_goal_other = settle<Robot>(seed_b, goal);
   REQUIRE(hitflux::compute_translational_task_inertia(model, data, q_goal_other) ==
           hitflux::Status::kOk);
   const hitflux::SpdInertia target(data.translational_inertia);
@@ -115,24 +122,12 @@ TEST_CASE(
   hitflux::Model<Robot> model;
   hitflux::Data<Robot> data(model);
   const Eigen::Vector3d start(0.3, -0.2, 0.5), goal(0.3, 0.3, 0.5);
-  auto settle = [&](Robot::JointVector q, const Eigen::Vector3d& x_goal) {
-    for (int k = 0; k < 5000; ++k) {
-      REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
-      Eigen::Matrix3d R;
-      Eigen::Vector3d x;
-      Robot::tool_pose(q, R, x);
-      Eigen::Matrix<double, 7, 3> pinv;
-      REQUIRE(hitflux::damped_pseudo_inverse<7>(data.jacobian.topRows<3>(), 0.02, 0.05, pinv));
-      q += 1e-3 * (pinv * (-5.0 * (x - x_goal)));
-    }
-    return q;
-  };
   Robot::JointVector seed_start, seed_goal;
   seed_start << -0.5, 0.8, 0.0, -1.2, 0.0, 0.9, 0.0;
   // A configuration at the goal whose inertia IK moves away from.
   seed_goal << 0.495, 0.298, 0.0, -1.010, -0.680, 0.425, -0.202;
-  const Robot::JointVector q_start = settle(seed_start, start);
-  const Robot::JointVector q_goal = settle(seed_goal, goal);
+  const Robot::JointVector q_start = settle<Robot>(seed_start, start);
+  const Robot::JointVector q_goal = settle<Robot>(seed_goal, goal);
   REQUIRE(hitflux::compute_translational_task_inertia(model, data, q_goal) == hitflux::Status::kOk);
   const hitflux::SpdInertia target(data.translational_inertia);
   const auto ik = follow<Robot>(false, q_start, goal, target);

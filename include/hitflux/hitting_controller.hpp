@@ -188,11 +188,8 @@ class HittingController {
                                                                              config_.direction));
     if (!ok(s)) return s;
     const double lambda_h = directional_inertia(data_.translational_inertia, config_.direction);
-    const double mobility =
-        config_.direction.dot(data_.jacobian.template topRows<3>() *
-                              (data_.translational_mobility_solve * config_.direction));
-    if (!(mobility > 0.0)) return Status::kSingularConfiguration;
-    const double m_h = 1.0 / mobility;
+    const double m_h = effective_mass(data_, config_.direction);
+    if (!(m_h > 0.0)) return Status::kSingularConfiguration;
     const double lambda = effective ? m_h : lambda_h;
     const JointVector& lambda_gradient =
         effective ? data_.effective_mass_gradient : data_.directional_inertia_gradient;

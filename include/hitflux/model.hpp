@@ -151,6 +151,17 @@ Status compute_task_inertia(const Model<Robot>& /*model*/, Data<Robot>& data,
   return Status::kOk;
 }
 
+namespace detail {
+/// h / |h| into `unit`; kNonFiniteInput or kInvalidArgument (zero h) otherwise.
+inline Status unit_direction(const Eigen::Vector3d& h, Eigen::Vector3d& unit) noexcept {
+  if (!all_finite(h)) return Status::kNonFiniteInput;
+  const double norm = h.norm();
+  if (!(norm > 0.0)) return Status::kInvalidArgument;
+  unit = h / norm;
+  return Status::kOk;
+}
+}  // namespace detail
+
 /// lambda_h = h^T Lambda_t h (eq. 3) for a unit direction h (3).
 inline double directional_inertia(const Eigen::Matrix3d& translational_inertia,
                                   const Eigen::Vector3d& unit_direction) noexcept {
@@ -164,12 +175,11 @@ template <class Robot>
 Status compute_directional_inertia(const Model<Robot>& model, Data<Robot>& data,
                                    const typename Data<Robot>::JointVector& q,
                                    const Eigen::Vector3d& h) noexcept {
-  if (!detail::all_finite(h)) return Status::kNonFiniteInput;
-  const double norm = h.norm();
-  if (!(norm > 0.0)) return Status::kInvalidArgument;
+  Eigen::Vector3d unit = Eigen::Vector3d::Zero();
+  if (const Status d = detail::unit_direction(h, unit); !ok(d)) return d;
   const Status s = compute_translational_task_inertia(model, data, q);
   if (!ok(s)) return s;
-  data.directional_inertia = directional_inertia(data.translational_inertia, h / norm);
+  data.directional_inertia = directional_inertia(data.translational_inertia, unit);
   return s;
 }
 
@@ -193,6 +203,16 @@ Status compute_directional_inertia_gradient(const Model<Robot>& model, Data<Robo
   return s;
 }
 
+/// m_h = (h^T J_t X_t h)^-1 (kg) for a unit direction h (3), from the J and
+/// X_t = M^-1 J_t^T that data holds (after compute_translational_task_inertia);
+/// 0 when h^T J_t X_t h is not positive.
+template <class Robot>
+double effective_mass(const Data<Robot>& data, const Eigen::Vector3d& unit_direction) noexcept {
+  const double mobility = unit_direction.dot(data.jacobian.template topRows<3>() *
+                                             (data.translational_mobility_solve * unit_direction));
+  return mobility > 0.0 ? 1.0 / mobility : 0.0;
+}
+
 /// Effective mass m_h = (h^T Lambda_t^-1 h)^-1 = (h^T J_t M^-1 J_t^T h)^-1 (kg)
 /// along h (3, non-zero; normalised here) at q (N): the mass the arm opposes to
 /// an impulse along h. In a frictionless impact the impulse lies along the
@@ -204,16 +224,13 @@ template <class Robot>
 Status compute_effective_mass(const Model<Robot>& model, Data<Robot>& data,
                               const typename Data<Robot>::JointVector& q,
                               const Eigen::Vector3d& h) noexcept {
-  if (!detail::all_finite(h)) return Status::kNonFiniteInput;
-  const double norm = h.norm();
-  if (!(norm > 0.0)) return Status::kInvalidArgument;
+  Eigen::Vector3d unit = Eigen::Vector3d::Zero();
+  if (const Status d = detail::unit_direction(h, unit); !ok(d)) return d;
   const Status s = compute_translational_task_inertia(model, data, q);
   if (!ok(s)) return s;
-  const Eigen::Vector3d unit = h / norm;
-  const typename Data<Robot>::JointVector w = data.translational_mobility_solve * unit;
-  const double mobility = unit.dot(data.jacobian.template topRows<3>() * w);
-  if (!(mobility > 0.0)) return Status::kSingularConfiguration;
-  data.effective_mass = 1.0 / mobility;
+  const double m_h = effective_mass(data, unit);
+  if (!(m_h > 0.0)) return Status::kSingularConfiguration;
+  data.effective_mass = m_h;
   return s;
 }
 
