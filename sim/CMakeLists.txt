@@ -6,12 +6,17 @@ find_package(tomlplusplus REQUIRED)
 
 # The simulator: ODE world, arm from the generated chain constants, scenario
 # files, hit runs and their reports.
-add_library(hitflux_sim STATIC src/environment.cpp src/scenario.cpp src/report.cpp)
+file(GLOB HITFLUX_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/experiments/*.cpp)
+add_library(hitflux_sim STATIC src/environment.cpp src/scenario.cpp src/report.cpp src/experiment.cpp
+                               ${HITFLUX_EXPERIMENT_SOURCES})
 target_include_directories(hitflux_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hitflux_sim PUBLIC hitflux hitflux_iiwa7 hitflux_iiwa14_pybullet PkgConfig::ODE
                       PRIVATE tomlplusplus::tomlplusplus hitflux_warnings)
 
 set(HITFLUX_SIM_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "hitflux-sim scenarios")
+target_compile_definitions(hitflux_sim PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
+find_package(Threads REQUIRED)
+target_link_libraries(hitflux_sim PUBLIC Threads::Threads)
 
 add_executable(hitflux-sim hitflux_sim.cpp)
 target_link_libraries(hitflux-sim PRIVATE hitflux_sim hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_warnings)

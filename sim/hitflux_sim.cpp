@@ -8,6 +8,7 @@
 //   tool point, translational task-space inertia Lambda_t (eq. 12),
 //   directional inertia lambda_h along +x (eq. 3), its gradient, and the
 //   end-effector speed that gives a desired hitting flux (eq. 22).
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -16,6 +17,7 @@
 
 #include "hitflux/flux.hpp"
 #include "hitflux/model.hpp"
+#include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/hit_run.hpp"
 #include "hitflux/sim/report.hpp"
 #include "hitflux/sim/scenario.hpp"
@@ -117,22 +119,114 @@ int hit_command(int argc, char** argv) {
   }
 }
 
+/// `experiments` (all eight) or one experiment by name.
+int experiment_command(int argc, char** argv) {
+  const std::string command = argv[1];
+  hitflux::sim::ExperimentOptions options;
+  options.output = "hitflux-out/experiments";
+  options.progress = stdout;
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (arg == "--output" && has_value) {
+      options.output = argv[++i];
+    } else if (arg == "--robot" && has_value) {
+      options.robots = {argv[++i]};
+    } else if (arg == "--threads" && has_value) {
+      const long n = std::strtol(argv[++i], nullptr, 10);
+      if (n < 0 || n > 256) {
+        std::fprintf(stderr, "hitflux-sim %s: --threads must be in [0, 256]\n", command.c_str());
+        return 2;
+      }
+      options.threads = static_cast<unsigned>(n);
+    } else if (arg == "--quick") {
+      options.quick = true;
+    } else {
+      std::fprintf(stderr, "hitflux-sim %s: unknown or incomplete option '%s' (try --help)\n",
+                   command.c_str(), arg.c_str());
+      return 2;
+    }
+  }
+  try {
+    std::vector<const hitflux::sim::ExperimentEntry*> selected;
+    if (command == "experiments") {
+      for (const auto& e : hitflux::sim::experiments()) selected.push_back(&e);
+    } else {
+      selected.push_back(&hitflux::sim::find_experiment(command));
+    }
+    for (const std::string& robot : options.robots) {
+      hitflux::sim::with_robot(robot, [](auto) { return 0; });
+    }
+    std::printf(
+        "hitflux %s: %zu experiment(s) on %s, %u worker thread(s), output %s%s\n",
+        hitflux::version().data(), selected.size(),
+        options.robots.size() == 1 ? options.robots[0].c_str() : "iiwa7 and iiwa14_pybullet",
+        hitflux::sim::worker_count(options.threads), options.output.c_str(),
+        options.quick ? " (quick)" : "");
+    std::string index = "# hitflux experiments\n\n";
+    int unmet = 0;
+    const auto start_all = std::chrono::steady_clock::now();
+    for (const auto* e : selected) {
+      std::printf("\n== %s\n", e->title.data());
+      std::fflush(stdout);
+      const auto start = std::chrono::steady_clock::now();
+      const hitflux::sim::ExperimentReport report = e->run(options);
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      for (const auto& t : report.targets) {
+        std::printf("  [%s] %-16s %s: %s\n", t.met ? " met " : "UNMET", t.robot.c_str(),
+                    t.what.c_str(), t.measured.c_str());
+        if (!t.met) ++unmet;
+      }
+      for (const auto& p : report.problems) std::printf("  problem: %s\n", p.c_str());
+      std::printf("  %zu files in %s (%.1f s wall)\n", report.files.size(),
+                  report.directory.c_str(), seconds);
+      index += report.markdown + "\n";
+    }
+    if (selected.size() > 1) {
+      const std::filesystem::path path = options.output / "experiments.md";
+      std::FILE* f = std::fopen(path.c_str(), "w");
+      if (f == nullptr || std::fputs(index.c_str(), f) < 0 || std::fclose(f) != 0) {
+        throw std::runtime_error("cannot write " + path.string());
+      }
+      std::printf("\nall summaries: %s\n", path.c_str());
+    }
+    std::printf(
+        "%d target(s) unmet; %.1f s wall in all\n", unmet,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_all).count());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hitflux-sim %s: %s\n", command.c_str(), e.what());
+    return 1;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string command = argc > 1 ? argv[1] : "model";
   if (command == "--help" || command == "-h") {
     std::printf(
-        "usage: hitflux-sim [model | hit [--scenario FILE] [--output DIR]]\n"
+        "usage: hitflux-sim [model | hit [--scenario FILE] [--output DIR] | EXPERIMENT [options]]\n"
         "  model  print the generated models' task-space inertia and flux figures at a sample "
         "configuration\n"
         "  hit    simulate a hit in ODE (default scenario %s/hit_default.toml, output "
         "hitflux-out/):\n"
-        "         progress, a summary table, the trajectory CSV and a PNG plot\n",
+        "         progress, a summary table, the trajectory CSV and a PNG plot\n"
+        "  experiments | controller-comparison | flux-sweep | same-flux | two-masses | "
+        "push-vs-hit\n"
+        "         | mass-error | interception | inertia-qp   [--output DIR] [--robot NAME]\n"
+        "         [--threads N] [--quick]\n"
+        "         the paper's experiments (all, or one) on iiwa7 and iiwa14_pybullet: CSV, PNG\n"
+        "         and a Markdown summary per experiment under hitflux-out/experiments/\n",
         HITFLUX_SIM_SCENARIO_DIR);
     return 0;
   }
   if (command == "hit") return hit_command(argc, argv);
+  if (command == "experiments") return experiment_command(argc, argv);
+  for (const auto& e : hitflux::sim::experiments()) {
+    if (command == e.name) return experiment_command(argc, argv);
+  }
   if (command != "model") {
     std::fprintf(stderr, "hitflux-sim: unknown command '%s' (try --help)\n", command.c_str());
     return 2;

@@ -133,3 +133,47 @@ TEST_CASE(
   CHECK(increasing.final_lambda > ik.final_lambda);
   CHECK(std::abs(specific.final_lambda - 6.0) < 0.02 * 6.0);
 }
+
+TEST_CASE_TEMPLATE(
+    "saturation in the null space: bounds held, the task kept when the free joints can", Robot,
+    HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  int saturated_cases = 0, exact_cases = 0;
+  for (const auto& q : configurations<Robot>(73, 300)) {
+    typename Robot::Jacobian J;
+    Robot::tool_jacobian(q, J);
+    const Eigen::Matrix<double, 3, N> Jv = J.template topRows<3>();
+    // A task fast enough that the eq. 13 solution leaves the (asymmetric) bounds.
+    const Eigen::Vector3d f(0.9, -0.4, 0.3);
+    Vec lo = Vec::Constant(-1.0), hi = Vec::Constant(1.0);
+    lo(0) = -0.1;
+    hi(N - 1) = 0.05;
+    Vec qd, free_joints;
+    Eigen::Matrix<double, N, 3> pinv;
+    const int held =
+        hitflux::saturated_task_velocity<N>(Jv, f, lo, hi, 1e-3, 1e-3, qd, pinv, free_joints);
+    REQUIRE(held >= 0);
+    REQUIRE(held < N);
+    CHECK(held == N - static_cast<int>(free_joints.sum()));
+    const bool within =
+        (qd.array() >= lo.array() - 1e-12).all() && (qd.array() <= hi.array() + 1e-12).all();
+    // Held joints sit exactly on a bound.
+    for (int i = 0; i < N; ++i) {
+      if (free_joints(i) == 0.0) CHECK((qd(i) == lo(i) || qd(i) == hi(i)));
+    }
+    if (held > 0) ++saturated_cases;
+    // Within the bounds and with free joints that span the task space, the
+    // task is realised (undamped above a manipulability of 1e-3).
+    const Eigen::Matrix<double, 3, N> Jw = Jv * free_joints.asDiagonal();
+    const double det = (Jw * Jw.transpose()).determinant();
+    if (within && det > 0.0 && std::cbrt(std::sqrt(det)) > 1e-2) {
+      CHECK((Jv * qd - f).norm() < 1e-9);
+      ++exact_cases;
+    }
+  }
+  MESSAGE(saturated_cases << " of 300 needed held joints; " << exact_cases
+                          << " realised the task within the bounds");
+  CHECK(saturated_cases > 0);
+  CHECK(exact_cases > 0);
+}

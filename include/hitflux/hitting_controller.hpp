@@ -25,6 +25,12 @@ enum class ControlMode : std::uint8_t {
   kHighSpeedBaseline,  ///< eq. 25: constant hitting speed, q_m in the null space
 };
 
+/// What the task-space DS does with the target x* (config hit_point).
+enum class TaskMotion : std::uint8_t {
+  kHit,    ///< hitting DS through x* along h at the flux speed (eqs. 8-9, 22), then post-impact DS
+  kReach,  ///< linear DS f = -ds_rate (x - x*) to rest at x* (Sections VIII-A, VIII-C)
+};
+
 /// Which inertia of the arm sets the momentum exchange at impact (eqs. 6, 7, 22).
 enum class ImpactInertia : std::uint8_t {
   /// m_h = (h^T Lambda_t^-1 h)^-1: the mass opposed to an impulse along h, i.e.
@@ -40,6 +46,7 @@ template <class Robot>
 struct HittingControllerConfig {
   using JointVector = typename Robot::JointVector;
   ControlMode mode = ControlMode::kIncreasingInertia;
+  TaskMotion motion = TaskMotion::kHit;
   Eigen::Vector3d hit_point = Eigen::Vector3d::Zero();   ///< x*, m, base frame
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  ///< h (normalised by configure)
   double object_mass = 0.4;                              ///< m_o, kg (> 0)
@@ -54,9 +61,12 @@ struct HittingControllerConfig {
   /// Form of the hitting DS (hitting_ds.hpp). Default kExactSpeed: the paper's
   /// eq. 8 reaches the target with alpha < 1, i.e. slower than the flux needs.
   HittingDsForm ds_form = HittingDsForm::kExactSpeed;
-  double ds_tube = 0.001;  ///< m (>= 0), radius of exact hitting speed (kExactSpeed)
-  double beta1 = 1.0;      ///< gain towards q_m, 1/s (>= 0)
-  double beta2 = 1.0;      ///< inertia-gradient gain (>= 0)
+  /// m (>= 0), radius about the hitting line with the exact hitting speed
+  /// (kExactSpeed); it must exceed the lateral tracking error at speed, which
+  /// is a few mm in the ODE torque loop (at 1 mm the arm hit 30 % slow).
+  double ds_tube = 0.005;
+  double beta1 = 1.0;  ///< gain towards q_m, 1/s (>= 0)
+  double beta2 = 1.0;  ///< inertia-gradient gain (>= 0)
   InertiaQpWeights qp_weights{};
   double singular_threshold = 0.02;  ///< manipulability below which the pseudo-inverse is damped
   double max_damping = 0.05;
@@ -79,6 +89,9 @@ struct JointCommand {
   double effective_mass = 0.0;  ///< m_h = (h^T Lambda_t^-1 h)^-1 at the state, kg
   double impact_inertia = 0.0;  ///< the one of the two config.impact_inertia selects, kg
   double hitting_speed = 0.0;   ///< |x*_dot| of the DS, m/s
+  /// Joints held at a velocity or position bound by saturation in the null
+  /// space (eq. 13 modes; 0 in the QP mode, whose bounds are constraints).
+  int saturated_joints = 0;
 };
 
 template <class Robot>
@@ -155,7 +168,8 @@ class HittingController {
   /// Switches from the hitting DS to the post-impact DS: run on along h for
   /// post_impact_distance from `contact_point` (3, m), never faster than the
   /// last commanded task speed, and stop. Ignored before configure and after
-  /// the first call (the latch is reset by activate).
+  /// the first call (the latch is reset by activate). In TaskMotion::kReach
+  /// only the latch is set: the linear DS keeps holding x*.
   void notify_contact(const Eigen::Vector3d& contact_point) noexcept {
     if (!configured_ || contact_ || !contact_point.allFinite()) return;
     contact_ = true;
@@ -202,7 +216,10 @@ class HittingController {
             ? config_.baseline_speed
             : hitting_speed_for_flux(lambda, config_.object_mass, config_.desired_flux);
     Eigen::Vector3d f;
-    if (contact_) {
+    if (config_.motion == TaskMotion::kReach) {
+      f = linear_ds_velocity(
+          LinearDs{config_.hit_point, -config_.ds_rate * Eigen::Matrix3d::Identity()}, x);
+    } else if (contact_) {
       f = post_impact_ds_velocity(post_impact_, x);
     } else {
       HittingDs ds;
@@ -217,6 +234,9 @@ class HittingController {
 
     JointVector qd;
     const Eigen::Matrix<double, 3, N> Jv = data_.jacobian.template topRows<3>();
+    JointVector lo, hi;
+    velocity_bounds(state.q, dt, lo, hi);
+    int saturated = 0;
     if (config_.mode == ControlMode::kInertiaQp) {
       InertiaQpStep<N> qp;
       const Status qs = inertia_qp_step_at_current_inertia(model_, data_, state.q, f, *target_,
@@ -225,11 +245,14 @@ class HittingController {
       qd = qp.joint_velocity;
       warm_start_ = qd;
     } else {
+      // Eq. 13 with saturation in the null space: joints the task would drive
+      // past their velocity or position limits are held at the bound and the
+      // task is re-solved with the others (a start near a limit does not stall).
       Eigen::Matrix<double, N, 3> pinv;
-      if (!damped_pseudo_inverse<N>(Jv, config_.singular_threshold, config_.max_damping, pinv)) {
-        return Status::kSingularConfiguration;
-      }
-      qd = pinv * f;
+      JointVector free_joints;
+      saturated = saturated_task_velocity<N>(Jv, f, lo, hi, config_.singular_threshold,
+                                             config_.max_damping, qd, pinv, free_joints);
+      if (saturated < 0) return Status::kSingularConfiguration;
       JointVector secondary = JointVector::Zero();
       switch (config_.mode) {
         case ControlMode::kIncreasingInertia:
@@ -245,10 +268,11 @@ class HittingController {
         default:
           break;
       }
-      const JointVector null_motion = null_space_projector<N>(Jv, pinv) * secondary;
+      // Null space of the free joints' Jacobian, held joints excluded.
+      const Eigen::Matrix<double, 3, N> Jw = Jv * free_joints.asDiagonal();
+      const JointVector null_motion =
+          null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal() * secondary;
       // The task comes first: shrink the null-space motion before the task.
-      JointVector lo, hi;
-      velocity_bounds(state.q, dt, lo, hi);
       qd += null_space_fraction(qd, null_motion, lo, hi) * null_motion;
     }
     // Safety: scale the whole command into the velocity limits (keeps its
@@ -261,11 +285,7 @@ class HittingController {
     qd *= scale;
     bool clipped = scale < 1.0;
     for (int i = 0; i < N; ++i) {
-      const double lo =
-          std::fmax(-model_.velocity_limits()(i), (model_.lower_limits()(i) - state.q(i)) / dt);
-      const double hi =
-          std::fmin(model_.velocity_limits()(i), (model_.upper_limits()(i) - state.q(i)) / dt);
-      const double limited = lo > hi ? 0.0 : std::fmin(std::fmax(qd(i), lo), hi);
+      const double limited = lo(i) > hi(i) ? 0.0 : std::fmin(std::fmax(qd(i), lo(i)), hi(i));
       clipped = clipped || limited != qd(i);
       qd(i) = limited;
     }
@@ -275,6 +295,7 @@ class HittingController {
     command.effective_mass = m_h;
     command.impact_inertia = lambda;
     command.hitting_speed = speed;
+    command.saturated_joints = saturated;
     last_task_speed_ = f.norm();
     return clipped ? Status::kCommandLimited : Status::kOk;
   }

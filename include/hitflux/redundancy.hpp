@@ -42,4 +42,63 @@ Eigen::Matrix<double, N, N> null_space_projector(const Eigen::Matrix<double, 3, 
   return Eigen::Matrix<double, N, N>::Identity() - pinv * J;
 }
 
+/// Saturation in the null space (Flacco, De Luca and Khatib, ICRA 2012), at
+/// the velocity level: joint rates qd (N, rad/s) realising the task velocity
+/// f (3, m/s) of J (3 x N) with every joint within [lo, hi] (N, rad/s, lo <= 0
+/// <= hi). When the eq. 13 solution leaves the bounds, the joint that leaves
+/// them by the largest factor is held at its bound and the task is re-solved
+/// with the others, at most N times (bounded work). `free_joints` (N) receives
+/// 1 for joints left free and 0 for held ones; `pinv` the damped pseudo-inverse
+/// of J with the held joints' columns zeroed. Returns the number of held
+/// joints, or -1 when the pseudo-inverse of J itself fails (outputs then
+/// unspecified); when holding a joint leaves joints that cannot be inverted,
+/// that joint is released and the previous solution returned. The
+/// task is realised exactly when the free joints can (qd may still leave the
+/// bounds when they cannot: the caller scales or clips).
+template <int N>
+int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::Vector3d& f,
+                            const Eigen::Matrix<double, N, 1>& lo,
+                            const Eigen::Matrix<double, N, 1>& hi, double threshold,
+                            double max_damping, Eigen::Matrix<double, N, 1>& qd,
+                            Eigen::Matrix<double, N, 3>& pinv,
+                            Eigen::Matrix<double, N, 1>& free_joints) noexcept {
+  free_joints.setOnes();
+  Eigen::Matrix<double, N, 1> held = Eigen::Matrix<double, N, 1>::Zero();
+  int held_count = 0;
+  int last_held = -1;
+  for (int pass = 0; pass <= N; ++pass) {
+    const Eigen::Matrix<double, 3, N> Jw = J * free_joints.asDiagonal();
+    Eigen::Matrix<double, N, 3> next;
+    if (!damped_pseudo_inverse<N>(Jw, threshold, max_damping, next)) {
+      if (last_held < 0) return -1;
+      // The joints left cannot be inverted: release the last one held and
+      // return that solution (outside the bounds: the caller scales or clips).
+      free_joints(last_held) = 1.0;
+      held(last_held) = 0.0;
+      return held_count - 1;
+    }
+    pinv = next;
+    qd = held + pinv * (f - J * held);
+    int worst = -1;
+    double worst_excess = 1.0;
+    for (int i = 0; i < N; ++i) {
+      if (free_joints(i) == 0.0) continue;
+      const double bound = qd(i) > hi(i) ? hi(i) : (qd(i) < lo(i) ? lo(i) : qd(i));
+      if (bound == qd(i)) continue;
+      // How many times the bound the joint asks for (infinite for a zero bound).
+      const double excess = bound == 0.0 ? INFINITY : qd(i) / bound;
+      if (worst < 0 || excess > worst_excess) {
+        worst = i;
+        worst_excess = excess;
+      }
+    }
+    if (worst < 0 || held_count == N - 1) return held_count;
+    held(worst) = qd(worst) > hi(worst) ? hi(worst) : lo(worst);
+    free_joints(worst) = 0.0;
+    last_held = worst;
+    ++held_count;
+  }
+  return held_count;
+}
+
 }  // namespace hitflux

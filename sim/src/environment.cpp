@@ -90,6 +90,9 @@ Environment::Environment(const WorldSettings& settings) : settings_(settings) {
   dWorldSetERP(world_, settings.erp);
   dWorldSetCFM(world_, settings.cfm);
   dWorldSetContactSurfaceLayer(world_, settings.surface_layer);
+  threading_ = dThreadingAllocateSelfThreadedImplementation();
+  dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_),
+                                       threading_);
   space_ = dSimpleSpaceCreate(nullptr);
   contact_group_ = dJointGroupCreate(0);
 }
@@ -98,6 +101,7 @@ Environment::~Environment() {
   dJointGroupDestroy(contact_group_);
   dSpaceDestroy(space_);
   dWorldDestroy(world_);
+  dThreadingFreeImplementation(threading_);
 }
 
 void Environment::add_table(const TableSpec& table) {

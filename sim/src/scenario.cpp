@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "hitflux/inertia_metrics.hpp"
 #include "iiwa14_pybullet.hpp"
 #include "iiwa7.hpp"
 
@@ -84,6 +85,27 @@ class TableReader {
     }
     return {v[0], v[1], v[2]};
   }
+  /// A 3 x 3 matrix as three rows of three numbers.
+  std::optional<Eigen::Matrix3d> matrix3(std::string_view key) {
+    const toml::node* node = take(key);
+    if (node == nullptr) return std::nullopt;
+    const toml::array* rows = node->as_array();
+    const std::string shape = field(key) + " must be 3 rows of 3 finite numbers ([[a, b, c], ...])";
+    if (rows == nullptr || rows->size() != 3) fail(source_, shape);
+    Eigen::Matrix3d m;
+    for (int i = 0; i < 3; ++i) {
+      const toml::array* row = rows->get(static_cast<std::size_t>(i))->as_array();
+      if (row == nullptr || row->size() != 3) fail(source_, shape);
+      for (int j = 0; j < 3; ++j) {
+        const toml::node& e = *row->get(static_cast<std::size_t>(j));
+        const auto v = e.value<double>();
+        if (!v || !(e.is_floating_point() || e.is_integer()) || !std::isfinite(*v))
+          fail(source_, shape);
+        m(i, j) = *v;
+      }
+    }
+    return m;
+  }
   const toml::table* subtable(std::string_view key) {
     const toml::node* node = take(key);
     if (node == nullptr) return nullptr;
@@ -136,12 +158,11 @@ ControlMode parse_mode(const std::string& source, const std::string& field,
   if (name == "increasing_inertia") return ControlMode::kIncreasingInertia;
   if (name == "specific_inertia") return ControlMode::kSpecificInertia;
   if (name == "high_speed_baseline") return ControlMode::kHighSpeedBaseline;
-  fail(source,
-       field +
-           " must be one of ik, increasing_inertia, specific_inertia, high_speed_baseline; got '" +
-           name +
-           "' (the inertia QP needs a desired inertia matrix the scenario format does not carry "
-           "yet)");
+  if (name == "inertia_qp") return ControlMode::kInertiaQp;
+  fail(source, field +
+                   " must be one of ik, increasing_inertia, specific_inertia, inertia_qp, "
+                   "high_speed_baseline; got '" +
+                   name + "'");
 }
 
 template <class Robot>
@@ -172,14 +193,15 @@ void check_robot_fields(const Scenario& s) {
   for (const JointData& j : chain.joints) reach += to_vector(j.origin.translation).norm();
   reach += to_vector(chain.tool.translation).norm();
   const Eigen::Vector3d shoulder = to_vector(chain.joints[0].origin.translation);
-  const Eigen::Vector3d target = s.target_box().position;
+  const Eigen::Vector3d target = s.hit_point();
   const double distance = (target - shoulder).norm();
   if (distance >= reach) {
-    fail(s.source, "box[" + std::to_string(s.controller.target_box) + "].position " +
-                       vector_text(target) +
-                       " (the hit point of controller.target_box) is out of reach of " +
-                       std::string(Robot::kName) + ": " + number_text(distance) +
-                       " m from the base, reach " + number_text(reach) + " m");
+    fail(s.source,
+         (s.controller.target ? std::string("controller.target ")
+                              : "box[" + std::to_string(s.controller.target_box) + "].position ") +
+             vector_text(target) + " (the controller's x*) is out of reach of " +
+             std::string(Robot::kName) + ": " + number_text(distance) + " m from the base, reach " +
+             number_text(reach) + " m");
   }
 }
 
@@ -294,18 +316,12 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
         fail(source,
              r.field("restitution") + " must be in [0, 1], got " + number_text(b.restitution));
       }
-      r.finish();
-      // On the table: the box may not reach into it (resting on it is fine).
-      const Eigen::Vector3d lo = b.position - 0.5 * b.size, hi = b.position + 0.5 * b.size;
-      const Eigen::Vector3d tlo = s.table.position - 0.5 * s.table.size,
-                            thi = s.table.position + 0.5 * s.table.size;
-      const bool over_table =
-          lo.x() < thi.x() && hi.x() > tlo.x() && lo.y() < thi.y() && hi.y() > tlo.y();
-      if (over_table && lo.z() < s.table.top() - 1e-9 && hi.z() > tlo.z()) {
-        fail(source, r.field("position") + " " + vector_text(b.position) +
-                         " puts the box inside the table: its bottom z = " + number_text(lo.z()) +
-                         " m is below the table top z = " + number_text(s.table.top()) + " m");
+      b.launch_velocity = r.vector3("launch_velocity", b.launch_velocity);
+      b.launch_time = r.number("launch_time", b.launch_time);
+      if (!(b.launch_time >= 0.0)) {
+        fail(source, r.field("launch_time") + " must be >= 0 s, got " + number_text(b.launch_time));
       }
+      r.finish();
       s.boxes.push_back(b);
     }
   }
@@ -315,6 +331,26 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     TableReader r(*t, "controller", source);
     ControllerSpec& c = s.controller;
     c.mode = parse_mode(source, r.field("mode"), r.text("mode", "increasing_inertia"));
+    const std::string motion = r.text("motion", "hit");
+    if (motion == "hit") {
+      c.motion = TaskMotion::kHit;
+    } else if (motion == "reach") {
+      c.motion = TaskMotion::kReach;
+    } else {
+      fail(source, r.field("motion") + " must be 'hit' or 'reach', got '" + motion + "'");
+    }
+    if (r.has("target")) c.target = r.vector3("target", Eigen::Vector3d::Zero());
+    if (r.has("release_point"))
+      c.release_point = r.vector3("release_point", Eigen::Vector3d::Zero());
+    c.desired_inertia_matrix = r.matrix3("desired_inertia_matrix");
+    if (c.desired_inertia_matrix) {
+      if (const auto why = spd_violation(*c.desired_inertia_matrix)) {
+        fail(source, r.field("desired_inertia_matrix") + ": " + *why);
+      }
+    } else if (c.mode == ControlMode::kInertiaQp) {
+      fail(source, r.field("desired_inertia_matrix") +
+                       " (3 rows of 3, SPD, kg) is required by mode 'inertia_qp'");
+    }
     const long target = r.integer("target_box", 0);
     if (target < 0 || target >= static_cast<long>(s.boxes.size())) {
       fail(source, r.field("target_box") + " = " + std::to_string(target) +
@@ -352,6 +388,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     }
     positive("ds_rate", c.ds_rate, "1/s");
     positive("sigma", c.sigma, "sqrt(m)");
+    non_negative("ds_tube", c.ds_tube, "m");
     non_negative("beta1", c.beta1, "1/s");
     non_negative("beta2", c.beta2, "");
     non_negative("post_impact_distance", c.post_impact_distance, "m");
@@ -362,7 +399,30 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     fail(source, "controller: the [controller] table is required (initial_q, q_m_seed at least)");
   }
   top.finish();
+  check_scenario(s);
+  return s;
+}
 
+void check_scenario(const Scenario& s) {
+  const std::string& source = s.source;
+  // On the table: a box may not reach into it (resting on it is fine).
+  const Eigen::Vector3d tlo = s.table.position - 0.5 * s.table.size,
+                        thi = s.table.position + 0.5 * s.table.size;
+  for (std::size_t i = 0; i < s.boxes.size(); ++i) {
+    const BoxSpec& b = s.boxes[i];
+    const Eigen::Vector3d lo = b.position - 0.5 * b.size, hi = b.position + 0.5 * b.size;
+    const bool over_table =
+        lo.x() < thi.x() && hi.x() > tlo.x() && lo.y() < thi.y() && hi.y() > tlo.y();
+    if (over_table && lo.z() < s.table.top() - 1e-9 && hi.z() > tlo.z()) {
+      fail(source, "box[" + std::to_string(i) + "].position " + vector_text(b.position) +
+                       " puts the box inside the table: its bottom z = " + number_text(lo.z()) +
+                       " m is below the table top z = " + number_text(s.table.top()) + " m");
+    }
+  }
+  if (s.controller.target_box < 0 || s.controller.target_box >= static_cast<int>(s.boxes.size())) {
+    fail(source, "controller.target_box = " + std::to_string(s.controller.target_box) +
+                     " names no box (there are " + std::to_string(s.boxes.size()) + ")");
+  }
   if (s.robot == robots::iiwa7::Robot::kName) {
     check_robot_fields<robots::iiwa7::Robot>(s);
   } else if (s.robot == robots::iiwa14_pybullet::Robot::kName) {
@@ -370,7 +430,6 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   } else {
     fail(source, "robot '" + s.robot + "' is not one of iiwa7, iiwa14_pybullet");
   }
-  return s;
 }
 
 Scenario load_scenario(const std::filesystem::path& path) {

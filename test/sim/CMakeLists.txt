@@ -2,6 +2,7 @@
 if(NOT TARGET hitflux_sim)
   return()  # HITFLUX_BUILD_SIM=OFF
 endif()
-hitflux_add_test(test_sim test_sim_physics.cpp test_sim_scenario.cpp test_sim_hit.cpp)
+hitflux_add_test(test_sim test_sim_physics.cpp test_sim_scenario.cpp test_sim_hit.cpp
+                 test_sim_experiments.cpp)
 target_link_libraries(test_sim PRIVATE hitflux_sim hitflux_iiwa7 hitflux_iiwa14_pybullet)
 target_compile_definitions(test_sim PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")

@@ -128,6 +128,33 @@ TEST_CASE("bad scenario files are rejected naming the field") {
                            "initial_q = [-0.6, 2.5, 0.0, -1.9, 0.0, 0.6, 0.0]"),
                     "controller.initial_q[1]", "iiwa7_A2");
   }
+  SUBCASE("the experiments' fields") {
+    expect_rejected(edited("mode = \"specific_inertia\"", "mode = \"inertia_qp\""),
+                    "controller.desired_inertia_matrix", "required by mode 'inertia_qp'");
+    expect_rejected(edited("desired_flux = 0.5",
+                           "desired_flux = 0.5\ndesired_inertia_matrix = [[1, 0, 0], [0, -1, 0], "
+                           "[0, 0, 1]]"),
+                    "controller.desired_inertia_matrix", "positive definite");
+    expect_rejected(edited("desired_flux = 0.5",
+                           "desired_flux = 0.5\ndesired_inertia_matrix = [[1, 0], [0, 1]]"),
+                    "controller.desired_inertia_matrix", "3 rows of 3");
+    expect_rejected(edited("desired_flux = 0.5", "desired_flux = 0.5\nmotion = \"wander\""),
+                    "controller.motion", "'wander'");
+    expect_rejected(edited("desired_flux = 0.5", "desired_flux = 0.5\ntarget = [3.0, 0.0, 0.5]"),
+                    "controller.target", "out of reach");
+    expect_rejected(edited("restitution = 0.5", "restitution = 0.5\nlaunch_time = -1.0"),
+                    "box[0].launch_time", ">= 0 s");
+    const hitflux::sim::Scenario qp = parse_scenario(
+        edited("mode = \"specific_inertia\"",
+               "mode = \"inertia_qp\"\nmotion = \"reach\"\ntarget = [0.5, 0.2, 0.5]\n"
+               "desired_inertia_matrix = [[3.0, 0.5, 0.0], [0.5, 2.0, 0.0], [0.0, 0.0, 1.0]]"),
+        "qp.toml");
+    CHECK(qp.controller.mode == hitflux::ControlMode::kInertiaQp);
+    CHECK(qp.controller.motion == hitflux::TaskMotion::kReach);
+    REQUIRE(qp.controller.desired_inertia_matrix.has_value());
+    CHECK((*qp.controller.desired_inertia_matrix)(0, 1) == 0.5);
+    CHECK(qp.hit_point().isApprox(Eigen::Vector3d(0.5, 0.2, 0.5)));
+  }
   SUBCASE("syntax errors give the line") {
     expect_rejected(edited("mass = 0.4", "mass = = 0.4"), "bad.toml", "line");
   }

@@ -40,6 +40,10 @@ struct BoxSpec {
   double mass = 0.4;                         ///< kg
   double friction = 0.3;                     ///< Coulomb mu against the table
   double restitution = 0.5;                  ///< e against the striker (eq. 29)
+  /// Velocity (m/s) the box is given at launch_time (s): a box sent towards the
+  /// arm, as in the interception experiment (Section IX-B). Zero: at rest.
+  Eigen::Vector3d launch_velocity = Eigen::Vector3d::Zero();
+  double launch_time = 0.0;
 };
 
 struct BoxState {
@@ -100,6 +104,9 @@ class Environment {
   dWorldID world_ = nullptr;
   dSpaceID space_ = nullptr;
   dJointGroupID contact_group_ = nullptr;
+  /// Per world: ODE's default threading implementation is one process-wide
+  /// object, which aborts when two worlds step at once on different threads.
+  dThreadingImplementationID threading_ = nullptr;
   TableSpec table_;
   dGeomID table_geom_ = nullptr;
   std::vector<Box> boxes_;

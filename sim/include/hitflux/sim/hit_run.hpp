@@ -8,13 +8,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "hitflux/flux.hpp"
 #include "hitflux/hitting_controller.hpp"
+#include "hitflux/inertia_metrics.hpp"
 #include "hitflux/model.hpp"
 #include "hitflux/sim/arm.hpp"
 #include "hitflux/sim/environment.hpp"
@@ -32,10 +35,14 @@ struct HitSample {
   double effective_mass = 0.0;                              ///< m_h, kg
   /// eq. 7 at the measured state with the controller's impact inertia, m/s
   double flux = 0.0;
-  double commanded_speed = 0.0;                            ///< |x*_dot| of the DS, m/s
+  double commanded_speed = 0.0;  ///< |x*_dot| of the DS, m/s
+  /// Stein divergence (eq. 23) of Lambda_t to the scenario's desired inertia
+  /// matrix; NaN when the scenario has none.
+  double stein_divergence = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d box = Eigen::Vector3d::Zero();           ///< target box centre, m
   Eigen::Vector3d box_velocity = Eigen::Vector3d::Zero();  ///< m/s
   double max_effort_ratio = 0.0;  ///< max_i |tau_i| / effort_i (torque mode)
+  bool saturated = false;         ///< joints held at bounds, or the command scaled / clipped
   bool after_contact = false;
 };
 
@@ -56,6 +63,12 @@ struct HitSummary {
   double directional_inertia = 0.0;  ///< lambda_h, kg
   double tool_speed_along_h = 0.0;   ///< m/s
   double tool_speed = 0.0;           ///< |v_ee|, m/s
+  /// The command was saturated (joints held at bounds, or scaled / clipped):
+  /// the arm's limits were binding.
+  bool saturated_at_impact = false;
+  /// Speed along h the desired flux needs there (eq. 22 with the controller's
+  /// impact inertia and assumed mass), m/s.
+  double required_speed = 0.0;
   /// The controller's impact inertia (config impact_inertia), kg.
   ImpactInertia impact_inertia = ImpactInertia::kEffectiveMass;
   double achieved_flux = 0.0;        ///< eq. 7 with the true mass and that inertia, m/s
@@ -75,9 +88,28 @@ struct HitSummary {
   double box_travel = 0.0;  ///< horizontal displacement, m
   bool box_stopped = false;
   bool box_left_table = false;
-  int contact_events = 0;       ///< separate striker-box contacts
-  double simulated_time = 0.0;  ///< s
-  int controller_failures = 0;  ///< steps with a failed status (held)
+  int contact_events = 0;         ///< separate striker-box contacts
+  double simulated_time = 0.0;    ///< s
+  int controller_failures = 0;    ///< steps with a failed status (held)
+  int command_limited_steps = 0;  ///< steps whose command was scaled or clipped
+  // Push and release (scenario release_point): the control step at which the
+  // tool passed the release point.
+  bool released = false;
+  double release_time = 0.0;        ///< s
+  double release_tool_speed = 0.0;  ///< along h, m/s
+  double release_box_speed = 0.0;   ///< along h, m/s
+  /// Largest |v_ee| in the 0.2 s after the first contact (interception), m/s.
+  double post_impact_tool_speed = 0.0;
+  // At the end of the run:
+  Eigen::Vector3d final_tool = Eigen::Vector3d::Zero();  ///< m
+  double final_position_error = 0.0;                     ///< |tool - x*|, m
+  double final_directional_inertia = 0.0;                ///< lambda_h, kg
+  double final_effective_mass = 0.0;                     ///< m_h, kg
+  /// Stein divergence (eq. 23) at the first and the last step (NaN without a
+  /// desired inertia matrix).
+  double initial_stein_divergence = std::numeric_limits<double>::quiet_NaN();
+  double final_stein_divergence = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> final_q;  ///< rad
 };
 
 struct HitRun {
@@ -102,7 +134,9 @@ HittingControllerConfig<Robot> controller_config(const Scenario& s) {
   const ControllerSpec& c = s.controller;
   HittingControllerConfig<Robot> config;
   config.mode = c.mode;
-  config.hit_point = s.target_box().position;
+  config.motion = c.motion;
+  config.hit_point = s.hit_point();
+  config.desired_inertia_matrix = c.desired_inertia_matrix;
   config.direction = c.direction;
   config.object_mass = c.object_mass;
   config.desired_flux = c.desired_flux;
@@ -111,6 +145,7 @@ HittingControllerConfig<Robot> controller_config(const Scenario& s) {
   config.impact_inertia = c.impact_inertia;
   config.ds_rate = c.ds_rate;
   config.sigma = c.sigma;
+  config.ds_tube = c.ds_tube;
   config.beta1 = c.beta1;
   config.beta2 = c.beta2;
   config.post_impact_distance = c.post_impact_distance;
@@ -177,14 +212,26 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
   out.impact_inertia = s.controller.impact_inertia;
   out.box_start = env.box_state(target).position;
   bool touching_before = false;
+  std::vector<bool> launched(s.boxes.size(), false);
+  std::optional<SpdInertia> desired_inertia;
+  if (s.controller.desired_inertia_matrix)
+    desired_inertia.emplace(*s.controller.desired_inertia_matrix);
   HitSample pre_impact;
   JointCommand<Robot> command;
   for (int k = 0; k < steps; ++k) {
     const double t = k * dt;
+    for (std::size_t b = 0; b < s.boxes.size(); ++b) {
+      if (!launched[b] && t >= s.boxes[b].launch_time && !s.boxes[b].launch_velocity.isZero()) {
+        env.set_box_velocity(static_cast<int>(b), s.boxes[b].launch_velocity);
+        launched[b] = true;
+      }
+    }
     RobotState<Robot> state;
     state.q = arm.positions();
     state.qd = arm.velocities();
-    if (!ok(controller.step(state, dt, command))) ++out.controller_failures;
+    const Status status = controller.step(state, dt, command);
+    if (!ok(status)) ++out.controller_failures;
+    if (status == Status::kCommandLimited) ++out.command_limited_steps;
 
     HitSample sample;
     sample.time = t;
@@ -202,8 +249,24 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
                                 ? sample.effective_mass
                                 : sample.directional_inertia;
       sample.flux = hitting_flux(impact, box.mass, sample.tool_velocity.dot(h));
+      if (desired_inertia) {
+        sample.stein_divergence = stein_divergence(*desired_inertia, data.translational_inertia);
+      }
+    }
+    if (s.controller.release_point && !out.released &&
+        (sample.tool - *s.controller.release_point).dot(h) >= 0.0) {
+      out.released = true;
+      out.release_time = t;
+      out.release_tool_speed = sample.tool_velocity.dot(h);
+      out.release_box_speed = env.box_state(target).velocity.dot(h);
+      controller.notify_contact(sample.tool);
+    }
+    if (out.contact && t <= out.contact_time + 0.2) {
+      out.post_impact_tool_speed =
+          std::fmax(out.post_impact_tool_speed, sample.tool_velocity.norm());
     }
     sample.commanded_speed = command.hitting_speed;
+    sample.saturated = command.saturated_joints > 0 || status == Status::kCommandLimited;
     const BoxState box_now = env.box_state(target);
     sample.box = box_now.position;
     sample.box_velocity = box_now.velocity;
@@ -236,7 +299,7 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
         const Eigen::Vector3d arm_of_impulse = c.point - struck.position;
         out.contact_offset = (arm_of_impulse - arm_of_impulse.dot(h) * h).norm();
         out.box_spin = struck.angular_velocity.norm();
-        controller.notify_contact(c.point);
+        if (!s.controller.release_point) controller.notify_contact(c.point);
         if (progress != nullptr) {
           std::fprintf(progress, "  t = %.3f s  contact: box leaves at %.4f m/s along h\n",
                        out.contact_time, out.simulated_box_speed);
@@ -258,21 +321,38 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
       out.box_left_table = true;
       break;
     }
-    if (out.contact && t > out.contact_time + 0.05 &&
+    const bool interaction_over = out.contact && (!s.controller.release_point || out.released);
+    if (interaction_over && t > std::fmax(out.contact_time, out.release_time) + 0.05 &&
         after.velocity.head<2>().norm() < s.settle_speed && after.angular_velocity.norm() < 0.05) {
       out.box_stopped = true;
       break;
     }
   }
   out.simulated_time = run.samples.empty() ? 0.0 : run.samples.back().time + dt;
+  if (!run.samples.empty()) {
+    const HitSample& last = run.samples.back();
+    out.final_tool = last.tool;
+    out.final_position_error = (last.tool - s.hit_point()).norm();
+    out.final_directional_inertia = last.directional_inertia;
+    out.final_effective_mass = last.effective_mass;
+    out.initial_stein_divergence = run.samples.front().stein_divergence;
+    out.final_stein_divergence = last.stein_divergence;
+    out.final_q = last.q;
+  }
   out.directional_inertia = pre_impact.directional_inertia;
   out.tool_speed_along_h = pre_impact.tool_velocity.dot(h);
   out.tool_speed = pre_impact.tool_velocity.norm();
+  out.saturated_at_impact = pre_impact.saturated;
   out.achieved_flux = pre_impact.flux;
   out.predicted_box_speed = post_impact_object_speed(out.achieved_flux, box.restitution);
   if (!pre_impact.q.empty() &&
       ok(compute_translational_task_inertia(model, data, joint_vector<Robot>(pre_impact.q)))) {
     out.normal_effective_mass = 1.0 / h.dot(data.translational_inertia.inverse() * h);
+    const double impact = s.controller.impact_inertia == ImpactInertia::kEffectiveMass
+                              ? out.normal_effective_mass
+                              : out.directional_inertia;
+    out.required_speed =
+        hitting_speed_for_flux(impact, s.controller.object_mass, s.controller.desired_flux);
     out.predicted_box_speed_normal = post_impact_object_speed(
         hitting_flux(out.normal_effective_mass, box.mass, out.tool_speed_along_h), box.restitution);
     out.predicted_box_speed_directional = post_impact_object_speed(

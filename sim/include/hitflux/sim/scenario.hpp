@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,7 +23,16 @@ enum class Actuation : std::uint8_t {
 
 struct ControllerSpec {
   ControlMode mode = ControlMode::kIncreasingInertia;
-  int target_box = 0;                                    ///< hit point x* = its centre
+  TaskMotion motion = TaskMotion::kHit;  ///< "hit" (default) or "reach"
+  int target_box = 0;                    ///< hit point x* = its centre, unless `target` is set
+  /// x* (m) when it is not the target box's centre (reaching motions).
+  std::optional<Eigen::Vector3d> target;
+  /// Push and release (Table IV): the controller hears of the contact only
+  /// when the tool passes this point along h (m), not at the first touch.
+  std::optional<Eigen::Vector3d> release_point;
+  /// Lambda* (kg), SPD: required by mode "inertia_qp"; in the other modes the
+  /// run records the Stein divergence to it (eq. 23) without controlling it.
+  std::optional<Eigen::Matrix3d> desired_inertia_matrix;
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  ///< h
   double desired_flux = 0.6;                             ///< m/s
   /// Mass the controller assumes (kg); <= 0 in the file is rejected, absent
@@ -34,6 +44,7 @@ struct ControllerSpec {
   ImpactInertia impact_inertia = ImpactInertia::kEffectiveMass;
   double ds_rate = 6.0;
   double sigma = 0.05;
+  double ds_tube = 0.005;  ///< m, radius about the hitting line with the exact hitting speed
   double beta1 = 1.0;
   double beta2 = 1.0;
   double post_impact_distance = 0.05;
@@ -62,12 +73,19 @@ struct Scenario {
   const BoxSpec& target_box() const {
     return boxes.at(static_cast<std::size_t>(controller.target_box));
   }
+  /// x* of the controller (m).
+  Eigen::Vector3d hit_point() const { return controller.target.value_or(target_box().position); }
 };
 
 /// Parses TOML text; `source` names it in messages. Checks every field, the
 /// robot-specific ones too (joint counts, limits, reach of the hit point).
 Scenario parse_scenario(std::string_view text, const std::string& source);
 Scenario load_scenario(const std::filesystem::path& path);
+
+/// The checks parse_scenario makes once the fields are read (boxes not inside
+/// the table, joint vectors and limits, reach of x*), for scenarios built or
+/// edited in code; throws std::invalid_argument naming the field.
+void check_scenario(const Scenario& s);
 
 /// Robots the simulator knows, by Robot::kName.
 const std::vector<std::string>& known_robots();

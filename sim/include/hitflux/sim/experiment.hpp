@@ -1,0 +1,213 @@
+// The paper's experiments reproduced in the ODE port (Section VIII and the
+// robot experiments of Section IX run in simulation): each one builds its
+// scenarios from the shipped per-robot base scenario, runs its independent
+// trajectories on a thread pool, and writes CSV, PNG plots (gnuplot) and a
+// Markdown summary that puts our figures beside the paper's.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "hitflux/manipulability.hpp"
+#include "hitflux/model.hpp"
+#include "hitflux/redundancy.hpp"
+#include "hitflux/sim/hit_run.hpp"
+#include "hitflux/sim/scenario.hpp"
+#include "iiwa14_pybullet.hpp"
+#include "iiwa7.hpp"
+
+namespace hitflux::sim {
+
+struct ExperimentOptions {
+  std::filesystem::path output = "hitflux-out/experiments";  ///< one folder per experiment below
+  std::vector<std::string> robots{"iiwa7", "iiwa14_pybullet"};
+  unsigned threads = 0;  ///< workers for independent trajectories; 0: all cores
+  bool quick = false;    ///< the test suite's short version (fewer trajectories)
+  std::FILE* progress = nullptr;
+};
+
+/// One target of the issue (or a figure of the paper) and whether it held.
+struct TargetCheck {
+  std::string robot;
+  std::string what;      ///< the target, e.g. "mean flux within 1 % of 0.6 m/s"
+  std::string measured;  ///< the figure, e.g. "0.5993 m/s (-0.12 %)"
+  bool met = false;
+};
+
+struct ExperimentReport {
+  std::string name;
+  std::string title;
+  std::filesystem::path directory;
+  std::vector<TargetCheck> targets;
+  std::vector<std::filesystem::path> files;  ///< CSV, PNG and Markdown written
+  std::vector<std::string> problems;         ///< plots that could not be made, and why
+  std::string markdown;                      ///< the summary (also written as summary.md)
+};
+
+using ExperimentFunction = ExperimentReport (*)(const ExperimentOptions&);
+struct ExperimentEntry {
+  std::string_view name;
+  std::string_view title;
+  ExperimentFunction run;
+};
+
+/// The eight experiments in the issue's order.
+const std::vector<ExperimentEntry>& experiments();
+/// Throws std::invalid_argument listing the known names.
+const ExperimentEntry& find_experiment(std::string_view name);
+
+/// Worker count for `requested` (0: std::thread::hardware_concurrency, >= 1).
+unsigned worker_count(unsigned requested);
+
+/// job(i) for i in [0, n) on `threads` workers, results in index order, so
+/// the output is byte-identical to a serial run whenever each job is a pure
+/// function of i (each ODE world is private to its job). Rethrows the first
+/// (lowest index) exception after all workers stop.
+template <class Job>
+auto parallel_map(std::size_t n, unsigned threads, Job job)
+    -> std::vector<std::invoke_result_t<Job&, std::size_t>> {
+  using Result = std::invoke_result_t<Job&, std::size_t>;
+  std::vector<std::optional<Result>> slots(n);
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < n; i = next++) {
+      try {
+        slots[i].emplace(job(i));
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  const unsigned workers =
+      std::min<std::size_t>(worker_count(threads), std::max<std::size_t>(n, 1));
+  if (workers <= 1) {
+    worker();
+  } else {
+    std::vector<std::jthread> pool;
+    for (unsigned w = 0; w < workers; ++w) pool.emplace_back(worker);
+  }
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  std::vector<Result> out;
+  out.reserve(n);
+  for (std::optional<Result>& r : slots) out.push_back(std::move(*r));
+  return out;
+}
+
+/// Calls f(std::type_identity<Robot>{}) for the robot named `name`.
+template <class F>
+decltype(auto) with_robot(const std::string& name, F&& f) {
+  if (name == robots::iiwa7::Robot::kName) return f(std::type_identity<robots::iiwa7::Robot>{});
+  if (name == robots::iiwa14_pybullet::Robot::kName) {
+    return f(std::type_identity<robots::iiwa14_pybullet::Robot>{});
+  }
+  throw std::invalid_argument("robot '" + name + "' is not one of iiwa7, iiwa14_pybullet");
+}
+
+/// Runs every scenario (each names its robot) on the worker pool; results in
+/// order. Without `keep_samples` only the summaries are kept. A progress line
+/// per finished run goes to options.progress.
+std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
+                                  const ExperimentOptions& options, bool keep_samples = false);
+
+/// The shipped base scenario of `robot` (sim/scenarios/hit_default.toml for
+/// iiwa7, hit_<robot>.toml otherwise) that the experiments edit.
+Scenario base_scenario(const std::string& robot);
+
+/// A table under `box` (its top at the box's bottom face), starting `behind`
+/// m behind the box's rear face along -x and running `length` m along +x.
+TableSpec table_under(const BoxSpec& box, double behind = 0.0, double length = 1.6,
+                      double width = 1.2);
+
+/// base_scenario(robot) with its target box (0.1 m cube unless `size` says
+/// otherwise) centred at `centre` with `mass`, the table under it (its rear
+/// edge at the box's rear face), the controller's assumed mass the true one.
+Scenario scenario_with_box(const std::string& robot, const Eigen::Vector3d& centre, double mass,
+                           const Eigen::Vector3d& size = Eigen::Vector3d::Constant(0.1));
+
+/// Joint configuration (rad) putting the tool at `x` (3, m), by damped least
+/// squares from `seed` at least `margin` (rad) inside the joint limits (a
+/// start at a limit leaves the controller no room), its null-space motion
+/// pulling towards the seed. Empty when no configuration within 1e-6 m was found.
+template <class Robot>
+std::optional<typename Robot::JointVector> position_ik(const typename Robot::JointVector& seed,
+                                                       const Eigen::Vector3d& x,
+                                                       double margin = 0.1) {
+  constexpr int N = Robot::kDof;
+  const Model<Robot> model;
+  const typename Robot::JointVector lo = model.lower_limits().array() + margin;
+  const typename Robot::JointVector hi = model.upper_limits().array() - margin;
+  typename Robot::JointVector q = seed.cwiseMax(lo).cwiseMin(hi);
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    typename Robot::Jacobian J;
+    Robot::tool_pose_and_jacobian(q, R, p, J);
+    const Eigen::Vector3d error = x - p;
+    if (error.norm() < 1e-6) return q;
+    const Eigen::Matrix<double, 3, N> Jv = J.template topRows<3>();
+    Eigen::Matrix<double, N, 3> pinv;
+    if (!damped_pseudo_inverse<N>(Jv, 0.02, 0.05, pinv)) return std::nullopt;
+    const Eigen::Vector3d step =
+        error.norm() > 0.05 ? Eigen::Vector3d(0.05 * error.normalized()) : error;
+    q += pinv * step + 0.1 * null_space_projector<N>(Jv, pinv) * (seed - q);
+    q = q.cwiseMax(lo).cwiseMin(hi);
+  }
+  return std::nullopt;
+}
+
+/// Sets s.controller.initial_q to a configuration with the tool at `x` (m),
+/// by position_ik from the current initial_q. Throws std::invalid_argument
+/// naming the point when there is none.
+void place_tool(Scenario& s, const Eigen::Vector3d& x);
+
+/// Table: a header and rows of already-formatted cells.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+/// "%.*g" of v (NaN as "nan").
+std::string cell(double v, int digits = 6);
+/// Fixed "%.*f".
+std::string fixed(double v, int decimals);
+/// Writes `table` as CSV; throws std::runtime_error when it cannot.
+void write_csv(const Table& table, const std::filesystem::path& path);
+/// The table as GitHub Markdown.
+std::string markdown(const Table& table);
+/// Writes `script` next to `png` and runs gnuplot on it; empty on success,
+/// otherwise why it failed. The script's first lines set the PNG terminal and
+/// output; `script` adds the rest.
+std::string plot(const std::filesystem::path& png, const std::string& script, int width = 1000,
+                 int height = 700);
+/// Whether `path` is a non-empty file starting with the PNG signature.
+bool is_png(const std::filesystem::path& path);
+
+/// Adds the plot to report.files, or the reason to report.problems.
+void add_plot(ExperimentReport& report, const std::filesystem::path& png, const std::string& script,
+              int width = 1000, int height = 700);
+/// Writes report.markdown (with the targets table appended) as summary.md.
+void finish_report(ExperimentReport& report);
+
+// The experiments (sim/src/experiments/*.cpp).
+ExperimentReport run_controller_comparison(const ExperimentOptions& options);  // 1
+ExperimentReport run_flux_sweep(const ExperimentOptions& options);             // 2
+ExperimentReport run_same_flux_many_places(const ExperimentOptions& options);  // 3
+ExperimentReport run_two_masses(const ExperimentOptions& options);             // 4
+ExperimentReport run_push_vs_hit(const ExperimentOptions& options);            // 5
+ExperimentReport run_mass_error(const ExperimentOptions& options);             // 6
+ExperimentReport run_interception(const ExperimentOptions& options);           // 7
+ExperimentReport run_inertia_qp_path(const ExperimentOptions& options);        // 8
+
+}  // namespace hitflux::sim

@@ -1,0 +1,232 @@
+#include "hitflux/sim/experiment.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+namespace hitflux::sim {
+
+const std::vector<ExperimentEntry>& experiments() {
+  static const std::vector<ExperimentEntry> list{
+      {"controller-comparison", "1. Controller comparison (Table I, Fig. 8a)",
+       run_controller_comparison},
+      {"flux-sweep", "2. Flux sweep (Table VIII, Fig. 8b)", run_flux_sweep},
+      {"same-flux", "3. Same flux from many places (Fig. 8c)", run_same_flux_many_places},
+      {"two-masses", "4. Two masses: same flux vs same speed (Tables V, IX, Fig. 13)",
+       run_two_masses},
+      {"push-vs-hit", "5. Push and release vs hit (Table IV)", run_push_vs_hit},
+      {"mass-error", "6. Mass-error sensitivity (Tables VI, VII)", run_mass_error},
+      {"interception", "7. Interception (Figs. 14, 15)", run_interception},
+      {"inertia-qp", "8. Inertia QP toward a desired inertia (Table II, Fig. 16)",
+       run_inertia_qp_path},
+  };
+  return list;
+}
+
+const ExperimentEntry& find_experiment(std::string_view name) {
+  std::string known;
+  for (const ExperimentEntry& e : experiments()) {
+    if (e.name == name) return e;
+    known += (known.empty() ? "" : ", ") + std::string(e.name);
+  }
+  throw std::invalid_argument("no experiment '" + std::string(name) + "' (known: " + known + ")");
+}
+
+unsigned worker_count(unsigned requested) {
+  if (requested > 0) return requested;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
+                                  const ExperimentOptions& options, bool keep_samples) {
+  std::atomic<std::size_t> done{0};
+  return parallel_map(scenarios.size(), options.threads, [&](std::size_t i) {
+    HitRun run = with_robot(scenarios[i].robot, [&]<class Robot>(std::type_identity<Robot>) {
+      return run_hit<Robot>(scenarios[i]);
+    });
+    if (!keep_samples) {
+      run.samples.clear();
+      run.samples.shrink_to_fit();
+    }
+    const std::size_t finished = ++done;
+    if (options.progress != nullptr &&
+        (finished == scenarios.size() ||
+         finished % std::max<std::size_t>(1, scenarios.size() / 8) == 0)) {
+      std::fprintf(options.progress, "    %zu / %zu runs done\n", finished, scenarios.size());
+      std::fflush(options.progress);
+    }
+    return run;
+  });
+}
+
+Scenario base_scenario(const std::string& robot) {
+  const std::filesystem::path dir = HITFLUX_SIM_SCENARIO_DIR;
+  const std::filesystem::path file = robot == robots::iiwa7::Robot::kName
+                                         ? dir / "hit_default.toml"
+                                         : dir / ("hit_" + robot + ".toml");
+  Scenario s = load_scenario(file);
+  if (s.robot != robot) {
+    throw std::invalid_argument(file.string() + ": robot '" + s.robot + "', expected '" + robot +
+                                "'");
+  }
+  return s;
+}
+
+TableSpec table_under(const BoxSpec& box, double behind, double length, double width) {
+  TableSpec t;
+  t.size = {length, width, 0.05};
+  const double rear = box.position.x() - 0.5 * box.size.x() - behind;
+  t.position = {rear + 0.5 * length, box.position.y(),
+                box.position.z() - 0.5 * box.size.z() - 0.5 * t.size.z()};
+  return t;
+}
+
+Scenario scenario_with_box(const std::string& robot, const Eigen::Vector3d& centre, double mass,
+                           const Eigen::Vector3d& size) {
+  Scenario s = base_scenario(robot);
+  BoxSpec box = s.target_box();
+  box.position = centre;
+  box.size = size;
+  box.mass = mass;
+  s.boxes = {box};
+  s.controller.target_box = 0;
+  s.controller.object_mass = mass;
+  s.table = table_under(box);
+  // Long enough for the slowest hit from 0.7 m away; the arm stops at the
+  // contact point so that it never pushes the box it has just hit.
+  s.duration = 8.0;
+  s.controller.post_impact_distance = 0.0;
+  return s;
+}
+
+void place_tool(Scenario& s, const Eigen::Vector3d& x) {
+  with_robot(s.robot, [&]<class Robot>(std::type_identity<Robot>) {
+    auto q = position_ik<Robot>(joint_vector<Robot>(s.controller.initial_q), x);
+    if constexpr (Robot::kDof == 7) {
+      // Fallback seeds for points near the base (elbow folded either way,
+      // arm raised): the scenario's seed alone misses some reachable points.
+      static const double kSeeds[3][7] = {{0.0, 0.3, 0.0, -2.0, 0.0, 1.8, 0.0},
+                                          {0.5, -0.3, 0.0, 2.0, 0.0, -1.8, 0.0},
+                                          {0.0, 0.8, 0.0, -1.0, 0.0, 1.0, 0.0}};
+      for (int k = 0; k < 3 && !q; ++k) {
+        q = position_ik<Robot>(Eigen::Map<const typename Robot::JointVector>(kSeeds[k]), x);
+      }
+    }
+    if (!q) {
+      throw std::invalid_argument(s.source + ": no configuration of " + s.robot +
+                                  " puts the tool at (" + cell(x.x()) + ", " + cell(x.y()) + ", " +
+                                  cell(x.z()) + ") m within the joint limits");
+    }
+    s.controller.initial_q.assign(q->data(), q->data() + Robot::kDof);
+  });
+}
+
+std::string cell(double v, int digits) {
+  if (std::isnan(v)) return "nan";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
+  return buffer;
+}
+
+std::string fixed(double v, int decimals) {
+  if (std::isnan(v)) return "nan";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  return buffer;
+}
+
+void write_csv(const Table& table, const std::filesystem::path& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write " + path.string());
+  auto line = [&](const std::vector<std::string>& cells) {
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      std::fprintf(f, "%s%s", i ? "," : "", cells[i].c_str());
+    }
+    std::fprintf(f, "\n");
+  };
+  line(table.header);
+  for (const auto& row : table.rows) line(row);
+  if (std::fclose(f) != 0) throw std::runtime_error("cannot finish writing " + path.string());
+}
+
+std::string markdown(const Table& table) {
+  std::string out = "|";
+  for (const std::string& h : table.header) out += " " + h + " |";
+  out += "\n|";
+  for (std::size_t i = 0; i < table.header.size(); ++i) out += "---|";
+  out += "\n";
+  for (const auto& row : table.rows) {
+    out += "|";
+    for (const std::string& c : row) out += " " + c + " |";
+    out += "\n";
+  }
+  return out;
+}
+
+std::string plot(const std::filesystem::path& png, const std::string& script, int width,
+                 int height) {
+  const std::filesystem::path gp_path = png.string() + ".gp";
+  {
+    std::ofstream gp(gp_path);
+    if (!gp) return "cannot write " + gp_path.string();
+    gp << "set terminal pngcairo size " << width << "," << height << " font 'sans,10'\n"
+       << "set output '" << png.string() << "'\n"
+       << "set datafile separator ','\n"
+       << "set grid\n"
+       << "set termoption noenhanced\n"  // robot names have underscores, not subscripts
+       << script;
+  }
+  const std::string command = "gnuplot '" + gp_path.string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  if (status != 0)
+    return "gnuplot failed (status " + std::to_string(status) + ") on " + gp_path.string();
+  if (!is_png(png)) return "gnuplot wrote no PNG at " + png.string();
+  return {};
+}
+
+bool is_png(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char signature[8] = {};
+  if (!in.read(signature, 8)) return false;
+  static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  for (int i = 0; i < 8; ++i) {
+    if (static_cast<unsigned char>(signature[i]) != kPng[i]) return false;
+  }
+  return std::filesystem::file_size(path) > 8;
+}
+
+void add_plot(ExperimentReport& report, const std::filesystem::path& png, const std::string& script,
+              int width, int height) {
+  const std::string error = plot(png, script, width, height);
+  if (error.empty()) {
+    report.files.push_back(png);
+  } else {
+    report.problems.push_back(error);
+  }
+}
+
+void finish_report(ExperimentReport& report) {
+  std::string md = "# " + report.title + "\n\n" + report.markdown;
+  if (!report.targets.empty()) {
+    Table t{{"robot", "target", "measured", "met"}, {}};
+    for (const TargetCheck& c : report.targets) {
+      t.rows.push_back({c.robot, c.what, c.measured, c.met ? "yes" : "**no**"});
+    }
+    md += "\n## Targets\n\n" + markdown(t);
+  }
+  if (!report.problems.empty()) {
+    md += "\n## Problems\n\n";
+    for (const std::string& p : report.problems) md += "- " + p + "\n";
+  }
+  md += "\n## Files\n\n";
+  for (const std::filesystem::path& f : report.files) {
+    md += "- `" + f.filename().string() + "`\n";
+  }
+  report.markdown = md;
+  const std::filesystem::path path = report.directory / "summary.md";
+  std::ofstream out(path);
+  if (!out || !(out << md)) throw std::runtime_error("cannot write " + path.string());
+  report.files.push_back(path);
+}
+
+}  // namespace hitflux::sim

@@ -1,0 +1,180 @@
+// Experiment 8 (Sections VIII-C and IX-C, Table II, Fig. 16): the tool moves
+// from (0.3, -0.2, 0.5) m to (0.3, 0.3, 0.5) m under the linear DS, by IK
+// (eq. 13) and by the inertia QP (eq. 24) toward a desired Lambda*, and the
+// Stein divergence (eq. 23) to Lambda* is recorded along the path.
+// The paper's two Lambda* are not SPD as printed (IX-C's is not even
+// symmetric); hitflux rejects such targets, so each is replaced by its
+// nearest SPD matrix (symmetric part, eigenvalues raised to 0.05 kg; an
+// opt-in the experiment makes and says). A third target is feasible by
+// construction: the inertia the arm has at the goal in another configuration.
+#include <cmath>
+
+#include "hitflux/inertia_metrics.hpp"
+#include "hitflux/sim/experiment.hpp"
+
+namespace hitflux::sim {
+
+namespace {
+
+struct Target {
+  std::string name;
+  Eigen::Matrix3d inertia;
+};
+
+template <class Robot>
+Eigen::Matrix3d inertia_at(const Eigen::Vector3d& x, const typename Robot::JointVector& seed) {
+  const auto q = position_ik<Robot>(seed, x);
+  if (!q) throw std::runtime_error("inertia-qp: no configuration reaches the goal from the seed");
+  const Model<Robot> model;
+  Data<Robot> data(model);
+  if (!ok(compute_translational_task_inertia(model, data, *q))) {
+    throw std::runtime_error("inertia-qp: the goal configuration is singular");
+  }
+  return data.translational_inertia;
+}
+
+}  // namespace
+
+ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
+  ExperimentReport report;
+  report.name = "inertia-qp";
+  report.title = "8. Inertia QP toward a desired inertia (Table II, Fig. 16)";
+  report.directory = options.output / report.name;
+  std::filesystem::create_directories(report.directory);
+  const Eigen::Vector3d start(0.3, -0.2, 0.5), goal(0.3, 0.3, 0.5);
+
+  Eigen::Matrix3d section_viii_c, section_ix_c;
+  section_viii_c << 3.2, 3.07, -0.32, 3.07, 3.0, -0.31, -0.32, -0.31, 0.03;
+  section_ix_c << 4.0, 1.0, 3.0, 3.0, 3.0, 2.0, 3.0, 2.0, 3.0;
+
+  std::vector<Scenario> scenarios;
+  std::vector<std::vector<Target>> targets;
+  for (const std::string& robot : options.robots) {
+    std::vector<Target> t{{"paper_VIII-C_nearest_spd", nearest_spd(section_viii_c, 0.05)},
+                          {"paper_IX-C_nearest_spd", nearest_spd(section_ix_c, 0.05)}};
+    t.push_back({"feasible_other_configuration",
+                 with_robot(robot, [&]<class Robot>(std::type_identity<Robot>) {
+                   typename Robot::JointVector seed;
+                   seed << 1.2, 0.5, -1.0, -1.6, 0.8, 1.1, 0.3;
+                   return inertia_at<Robot>(goal, seed);
+                 })});
+    if (options.quick) t.resize(1);
+    for (const Target& target : t) {
+      for (const ControlMode mode : {ControlMode::kInverseKinematics, ControlMode::kInertiaQp}) {
+        Scenario s = scenario_with_box(robot, Eigen::Vector3d(1.2, -0.5, 0.25), 0.4);
+        s.source = robot + " " + target.name;
+        s.controller.motion = TaskMotion::kReach;
+        s.controller.target = goal;
+        s.controller.mode = mode;
+        s.controller.desired_inertia_matrix = target.inertia;
+        s.controller.ds_rate = 1.5;
+        s.duration = options.quick ? 4.0 : 5.0;
+        place_tool(s, start);
+        check_scenario(s);
+        scenarios.push_back(s);
+      }
+    }
+    targets.push_back(t);
+  }
+  if (options.progress) {
+    std::fprintf(options.progress, "  %s: %zu reaching runs\n", report.name.c_str(),
+                 scenarios.size());
+  }
+  const std::vector<HitRun> runs = run_scenarios(scenarios, options, true);
+
+  Table series{{"robot", "target", "controller", "time_s", "stein_divergence", "tool_y_m"}, {}};
+  Table summary{{"robot", "target", "controller", "initial_stein_divergence",
+                 "final_stein_divergence", "final_position_error_m", "final_q_rad"},
+                {}};
+  Table md{{"robot", "Lambda*", "IK: g start -> end", "QP: g start -> end",
+            "QP position error (mm)", "final q, QP (rad)"},
+           {}};
+  std::size_t k = 0;
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    const std::string& robot = options.robots[r];
+    for (const Target& target : targets[r]) {
+      const HitRun& ik = runs[k++];
+      const HitRun& qp = runs[k++];
+      for (const HitRun* run : {&ik, &qp}) {
+        const char* name = run == &ik ? "ik" : "inertia_qp";
+        for (std::size_t i = 0; i < run->samples.size(); i += 10) {
+          const HitSample& p = run->samples[i];
+          series.rows.push_back(
+              {robot, target.name, name, cell(p.time), cell(p.stein_divergence), cell(p.tool.y())});
+        }
+        std::string q;
+        for (const double v : run->summary.final_q) q += (q.empty() ? "" : " ") + fixed(v, 3);
+        summary.rows.push_back({robot, target.name, name,
+                                cell(run->summary.initial_stein_divergence),
+                                cell(run->summary.final_stein_divergence),
+                                cell(run->summary.final_position_error), q});
+      }
+      std::string q;
+      for (const double v : qp.summary.final_q) q += (q.empty() ? "(" : ", ") + fixed(v, 2);
+      md.rows.push_back({robot, target.name,
+                         fixed(ik.summary.initial_stein_divergence, 3) + " -> " +
+                             fixed(ik.summary.final_stein_divergence, 3),
+                         fixed(qp.summary.initial_stein_divergence, 3) + " -> " +
+                             fixed(qp.summary.final_stein_divergence, 3),
+                         fixed(1e3 * qp.summary.final_position_error, 2), q + ")"});
+      report.targets.push_back(
+          {robot, "QP ends with a lower Stein divergence than IK (" + target.name + ")",
+           fixed(qp.summary.final_stein_divergence, 4) + " vs " +
+               fixed(ik.summary.final_stein_divergence, 4),
+           qp.summary.final_stein_divergence < ik.summary.final_stein_divergence});
+      report.targets.push_back({robot, "QP reaches the goal within 5 mm (" + target.name + ")",
+                                fixed(1e3 * qp.summary.final_position_error, 2) + " mm",
+                                qp.summary.final_position_error <= 0.005});
+    }
+  }
+  const std::filesystem::path series_path = report.directory / "inertia_qp_series.csv";
+  const std::filesystem::path summary_path = report.directory / "inertia_qp.csv";
+  write_csv(series, series_path);
+  write_csv(summary, summary_path);
+  report.files.push_back(series_path);
+  report.files.push_back(summary_path);
+
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    const std::string& robot = options.robots[r];
+    const std::string data = "'" + series_path.string() + "' skip 1";
+    std::string script = "set title 'Stein divergence to Lambda* along the path, " + robot +
+                         " (Fig. 16)'\nset xlabel 'time (s)'\nset ylabel 'g(q) (eq. 23)'\nset key "
+                         "outside right\nplot ";
+    bool first = true;
+    for (const Target& target : targets[r]) {
+      for (const char* name : {"ik", "inertia_qp"}) {
+        script += std::string(first ? "" : ", ") + data + " using (strcol(1) eq '" + robot +
+                  "' && strcol(2) eq '" + target.name + "' && strcol(3) eq '" + name +
+                  "' ? $4 : 1/0):5 with lines linewidth 2 " +
+                  (std::string(name) == "ik" ? "dashtype 2 " : "") + "title '" + target.name +
+                  ", " + name + "'";
+        first = false;
+      }
+    }
+    script += "\n";
+    add_plot(report, report.directory / ("inertia_qp_" + robot + ".png"), script, 1200, 600);
+  }
+
+  std::string targets_text;
+  for (const Target& t : targets.front()) {
+    const Eigen::Matrix3d& m = t.inertia;
+    targets_text += "- `" + t.name + "` (" + options.robots.front() + "): [[" + fixed(m(0, 0), 3) +
+                    ", " + fixed(m(0, 1), 3) + ", " + fixed(m(0, 2), 3) + "], [" +
+                    fixed(m(1, 0), 3) + ", " + fixed(m(1, 1), 3) + ", " + fixed(m(1, 2), 3) +
+                    "], [" + fixed(m(2, 0), 3) + ", " + fixed(m(2, 1), 3) + ", " +
+                    fixed(m(2, 2), 3) + "]] kg\n";
+  }
+  report.markdown =
+      "From (0.3, -0.2, 0.5) m to (0.3, 0.3, 0.5) m under f = -1.5 (x - x*) (1/s), torque mode, "
+      "IK (eq. 13) against the inertia QP (eq. 24 with the task in priority: the Stein term acts "
+      "in the null space of the task). The paper's Lambda* are not SPD as printed; each is "
+      "replaced by its nearest SPD matrix (eigenvalues >= 0.05 kg), and a third target is the "
+      "inertia the arm has at the goal in another configuration (reachable by construction). "
+      "Paper (iiwa14 PyBullet, IX-C target): IK 1.28 -> 1.40, QP 1.28 -> 1.13 (Fig. 16); Table "
+      "II: IK 4.04, QP 3.75 (VIII-C target).\n\n" +
+      targets_text + "\n" + markdown(md);
+  finish_report(report);
+  return report;
+}
+
+}  // namespace hitflux::sim

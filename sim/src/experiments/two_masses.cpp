@@ -1,0 +1,360 @@
+// Experiment 4 (Section IX-A2/A3, Tables V and IX, Fig. 13): a 0.4 kg and a
+// 2.0 kg box hit (a) with the same desired flux by the increasing-inertia
+// controller, which should send both off at the same speed (1 + e) phi
+// (eq. 6), and (b) at the same end-effector speed by the high-speed baseline
+// (eq. 25), which sends them off at speeds in the ratio
+// (1 + m2 / lambda) / (1 + m1 / lambda).
+#include <cmath>
+
+#include "hitflux/sim/experiment.hpp"
+
+namespace hitflux::sim {
+
+namespace {
+
+constexpr double kMasses[2] = {0.4, 2.0};  // kg, objects 2 and 1 of Table III
+
+// Table IX: desired flux, achieved flux and the distances (m) of the 0.4 kg and
+// 2.0 kg boxes on the real iiwa 7 (NaN: not reached).
+constexpr double kPaperFlux[] = {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
+constexpr double kPaperAchieved[] = {0.29, 0.39, 0.52, 0.61, 0.7, 0.8, 0.92};
+constexpr double kPaperDistance04[] = {0.125, 0.19, 0.20, 0.31, 0.35, 0.51, 0.65};
+const double kPaperDistance20[] = {0.13,         0.18,         0.24,        0.31,
+                                   std::nan(""), std::nan(""), std::nan("")};
+// Table V: highest end-effector speed 1.2 m/s; 0.65 m (0.4 kg), 0.32 m (2.0 kg).
+constexpr double kPaperTableVSpeed = 1.2;
+constexpr double kPaperTableV[2] = {0.65, 0.32};
+
+int paper_index(double flux) {
+  for (std::size_t p = 0; p < std::size(kPaperFlux); ++p) {
+    if (std::fabs(kPaperFlux[p] - flux) < 1e-9) return static_cast<int>(p);
+  }
+  return -1;
+}
+
+std::string mass_label(double m) { return fixed(m, 1) + " kg"; }
+
+}  // namespace
+
+ExperimentReport run_two_masses(const ExperimentOptions& options) {
+  ExperimentReport report;
+  report.name = "two-masses";
+  report.title = "4. Two masses: same flux vs same speed (Tables V, IX, Fig. 13)";
+  report.directory = options.output / report.name;
+  std::filesystem::create_directories(report.directory);
+
+  std::vector<double> fluxes;
+  std::vector<double> speeds;
+  if (options.quick) {
+    fluxes = {0.3, 0.5};
+    speeds = {0.6};
+  } else {
+    fluxes.assign(std::begin(kPaperFlux), std::end(kPaperFlux));
+    speeds = {0.6, 0.9};
+  }
+  // The box 0.7 m ahead of the tool start on the hitting line. iiwa7 meets a
+  // box at x = 0.55 m with m_h of 4-10 kg (at x = 0.5 m the null-space motion
+  // ends at about 1 kg), which lets it reach twice the 2.0 kg box's flux; the
+  // iiwa14_pybullet model finds no such configuration (m_h ~ 1 kg at every
+  // point tried) and keeps experiment 2's geometry.
+  auto box_centre_of = [](const std::string& robot) {
+    return robot == robots::iiwa7::Robot::kName ? Eigen::Vector3d(0.55, 0.3, 0.3)
+                                                : Eigen::Vector3d(0.5, 0.3, 0.3);
+  };
+  auto start_of = [&](const std::string& robot) {
+    return Eigen::Vector3d(box_centre_of(robot) - Eigen::Vector3d(0.7, 0.0, 0.0));
+  };
+  const std::size_t per_robot_flux = 2 * fluxes.size();
+  const std::size_t per_robot_speed = 2 * speeds.size();
+  const std::size_t per_robot = per_robot_flux + per_robot_speed;
+  // Per robot: [mass][flux] flux runs, then [speed][mass] baseline runs.
+  std::vector<Scenario> scenarios;
+  for (const std::string& robot : options.robots) {
+    for (const double mass : kMasses) {
+      for (const double flux : fluxes) {
+        Scenario s = scenario_with_box(robot, box_centre_of(robot), mass);
+        s.controller.desired_flux = flux;
+        s.controller.direction = Eigen::Vector3d::UnitX();
+        s.source = robot + " " + mass_label(mass) + " flux " + cell(flux);
+        place_tool(s, start_of(robot));
+        check_scenario(s);
+        scenarios.push_back(s);
+      }
+    }
+    for (const double speed : speeds) {
+      for (const double mass : kMasses) {
+        Scenario s = scenario_with_box(robot, box_centre_of(robot), mass);
+        s.controller.mode = ControlMode::kHighSpeedBaseline;
+        s.controller.baseline_speed = speed;
+        s.controller.direction = Eigen::Vector3d::UnitX();
+        s.source = robot + " " + mass_label(mass) + " baseline " + cell(speed) + " m/s";
+        place_tool(s, start_of(robot));
+        check_scenario(s);
+        scenarios.push_back(s);
+      }
+    }
+  }
+  if (options.progress) {
+    std::fprintf(options.progress, "  %s: %zu hits\n", report.name.c_str(), scenarios.size());
+  }
+  // Samples kept to explain the fluxes not reached: the last commanded speed
+  // and the torque-saturated steps before contact.
+  std::vector<HitRun> runs = run_scenarios(scenarios, options, true);
+  std::vector<double> last_command(runs.size(), 0.0);
+  std::vector<int> torque_limited(runs.size(), 0);
+  std::vector<double> joint_speed_ratio(runs.size(), 0.0);  // max_i |qd_i| / limit_i
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const std::vector<double> limits =
+        with_robot(scenarios[i].robot, []<class Robot>(std::type_identity<Robot>) {
+          const Model<Robot> model;
+          return std::vector<double>(model.velocity_limits().data(),
+                                     model.velocity_limits().data() + Robot::kDof);
+        });
+    for (const HitSample& sample : runs[i].samples) {
+      if (sample.after_contact) break;
+      last_command[i] = sample.commanded_speed;
+      if (sample.max_effort_ratio > 1.0) ++torque_limited[i];
+      for (std::size_t j = 0; j < limits.size(); ++j) {
+        joint_speed_ratio[i] = std::fmax(joint_speed_ratio[i], std::fabs(sample.qd[j]) / limits[j]);
+      }
+    }
+    runs[i].samples.clear();
+    runs[i].samples.shrink_to_fit();
+  }
+  const double g = 9.81;
+  auto travel_of = [&](const Scenario& s, double v) {
+    return v * v / (2.0 * s.target_box().friction * g);
+  };
+
+  // (a) Same flux.
+  Table flux_csv{{"robot", "box_mass_kg", "desired_flux_mps", "achieved_flux_mps", "flux_error_pct",
+                  "reached", "effective_mass_kg", "lambda_h_kg", "required_tool_speed_mps",
+                  "tool_speed_mps", "predicted_box_speed_mps", "simulated_box_speed_mps",
+                  "displacement_m", "closed_form_displacement_m", "paper_achieved_flux_mps",
+                  "paper_displacement_m", "contact_events", "command_limited_steps"},
+                 {}};
+  Table flux_md{
+      {"robot", "phi* (m/s)", "0.4 kg: phi", "0.4 kg: v_box (m/s)", "0.4 kg: d (m)", "2.0 kg: phi",
+       "2.0 kg: v_box (m/s)", "2.0 kg: d (m)", "v_box ratio", "paper d 0.4 / 2.0 (m)"},
+      {}};
+  std::string unreachable;
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    const std::string& robot = options.robots[r];
+    const std::size_t base = r * per_robot;
+    auto at = [&](std::size_t m, std::size_t k) -> std::size_t {
+      return base + m * fluxes.size() + k;
+    };
+    auto reached = [&](std::size_t i) {
+      const HitSummary& h = runs[i].summary;
+      return h.contact && std::fabs(h.achieved_flux / h.desired_flux - 1.0) <= 0.05;
+    };
+    double worst_ratio_error = 0.0, worst_speed_error = 0.0;
+    int both = 0;
+    for (std::size_t k = 0; k < fluxes.size(); ++k) {
+      const int p = paper_index(fluxes[k]);
+      for (std::size_t m = 0; m < 2; ++m) {
+        const std::size_t i = at(m, k);
+        const HitSummary& h = runs[i].summary;
+        // v_ee the flux needs with the impact inertia met: phi (1 + m_o / m_h).
+        const double required = h.desired_flux * (1.0 + kMasses[m] / h.normal_effective_mass);
+        const double paper_d =
+            p < 0 ? std::nan("") : (m == 0 ? kPaperDistance04 : kPaperDistance20)[p];
+        flux_csv.rows.push_back(
+            {robot, cell(kMasses[m]), cell(h.desired_flux), cell(h.achieved_flux),
+             cell(100.0 * (h.achieved_flux / h.desired_flux - 1.0)), reached(i) ? "1" : "0",
+             cell(h.normal_effective_mass), cell(h.directional_inertia), cell(required),
+             cell(h.tool_speed_along_h), cell(h.predicted_box_speed), cell(h.simulated_box_speed),
+             cell(h.box_travel), cell(travel_of(scenarios[i], h.predicted_box_speed)),
+             cell(p < 0 ? std::nan("") : kPaperAchieved[p]), cell(paper_d), cell(h.contact_events),
+             cell(h.command_limited_steps)});
+        if (!reached(i)) {
+          unreachable +=
+              "- " + robot + ", " + mass_label(kMasses[m]) +
+              ", phi* = " + fixed(h.desired_flux, 2) + " m/s: achieved " +
+              fixed(h.achieved_flux, 3) +
+              " m/s; it needs v_ee = phi (1 + m_o / m_h) = " + fixed(required, 3) +
+              " m/s (m_h = " + fixed(h.normal_effective_mass, 2) + " kg); the arm reached " +
+              fixed(h.tool_speed_along_h, 3) + " m/s (commanded " + fixed(last_command[i], 3) +
+              " m/s at the last step), " + std::to_string(h.command_limited_steps) +
+              " commands scaled to the joint velocity / position limits, " +
+              std::to_string(torque_limited[i]) +
+              " steps with a torque at its effort limit; fastest joint at " +
+              fixed(100 * joint_speed_ratio[i], 0) + " % of its velocity limit before contact.\n";
+        }
+        if (reached(i)) {
+          worst_speed_error = std::fmax(
+              worst_speed_error, std::fabs(h.simulated_box_speed / h.predicted_box_speed - 1.0));
+        }
+      }
+      const HitSummary& a = runs[at(0, k)].summary;
+      const HitSummary& b = runs[at(1, k)].summary;
+      const bool compare = reached(at(0, k)) && reached(at(1, k));
+      const double ratio = a.simulated_box_speed / b.simulated_box_speed;
+      if (compare) {
+        ++both;
+        worst_ratio_error = std::fmax(worst_ratio_error, std::fabs(ratio - 1.0));
+      }
+      auto phi_cell = [&](const HitSummary& h, std::size_t i) {
+        return fixed(h.achieved_flux, 3) + (reached(i) ? "" : " (not reached)");
+      };
+      flux_md.rows.push_back(
+          {robot, fixed(fluxes[k], 2), phi_cell(a, at(0, k)), fixed(a.simulated_box_speed, 3),
+           fixed(a.box_travel, 3), phi_cell(b, at(1, k)), fixed(b.simulated_box_speed, 3),
+           fixed(b.box_travel, 3), compare ? fixed(ratio, 4) : "-",
+           p < 0 ? "-"
+                 : fixed(kPaperDistance04[p], 3) + " / " +
+                       (std::isnan(kPaperDistance20[p]) ? std::string("-")
+                                                        : fixed(kPaperDistance20[p], 2))});
+    }
+    report.targets.push_back(
+        {robot, "fluxes both masses reach within 5 % (of " + std::to_string(fluxes.size()) + ")",
+         std::to_string(both), both > 0});
+    report.targets.push_back({robot,
+                              "same flux: box speeds of 0.4 kg and 2.0 kg within 5 % of each other",
+                              "worst " + fixed(100 * worst_ratio_error, 2) + " %",
+                              both > 0 && worst_ratio_error <= 0.05});
+    report.targets.push_back({robot,
+                              "same flux: box speed within 2 % of (1 + e) phi (reached ones)",
+                              "worst " + fixed(100 * worst_speed_error, 2) + " %",
+                              both > 0 && worst_speed_error <= 0.02});
+  }
+
+  // (b) Same end-effector speed (high-speed baseline).
+  Table speed_csv{
+      {"robot", "baseline_speed_mps", "box_mass_kg", "label", "tool_speed_mps", "effective_mass_kg",
+       "lambda_h_kg", "simulated_box_speed_mps", "closed_form_box_speed_mps", "displacement_m",
+       "closed_form_displacement_m", "paper_table_v_displacement_m", "contact_events"},
+      {}};
+  Table speed_md{{"robot", "v_ee* (m/s)", "v_ee 0.4 / 2.0 (m/s)", "m_h (kg)", "lambda_h (kg)",
+                  "v_box 0.4 / 2.0 (m/s)", "d 0.4 / 2.0 (m)", "ratio", "predicted (m_h)",
+                  "predicted (lambda_h)", "error"},
+                 {}};
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    const std::string& robot = options.robots[r];
+    double worst = 0.0;
+    bool all_contact = !speeds.empty();
+    for (std::size_t k = 0; k < speeds.size(); ++k) {
+      const std::size_t i0 = r * per_robot + per_robot_flux + 2 * k;
+      for (std::size_t m = 0; m < 2; ++m) {
+        const std::size_t i = i0 + m;
+        const HitSummary& h = runs[i].summary;
+        // (1 + e) v_ee / (1 + m_o / m_h) (eq. 6 with eq. 7).
+        const double closed = h.predicted_box_speed_normal;
+        speed_csv.rows.push_back(
+            {robot, cell(speeds[k]), cell(kMasses[m]),
+             robot + " " + fixed(speeds[k], 1) + " m/s " + mass_label(kMasses[m]),
+             cell(h.tool_speed_along_h), cell(h.normal_effective_mass), cell(h.directional_inertia),
+             cell(h.simulated_box_speed), cell(closed), cell(h.box_travel),
+             cell(travel_of(scenarios[i], closed)), cell(kPaperTableV[m]), cell(h.contact_events)});
+      }
+      const HitSummary& a = runs[i0].summary;
+      const HitSummary& b = runs[i0 + 1].summary;
+      all_contact = all_contact && a.contact && b.contact;
+      const double ratio = a.simulated_box_speed / b.simulated_box_speed;
+      // The motion before contact does not depend on the mass, so both runs
+      // meet the box at the same m_h and speed; the general form keeps each
+      // run's own (equal to printing precision).
+      const double predicted =
+          (a.tool_speed_along_h / (1.0 + kMasses[0] / a.normal_effective_mass)) /
+          (b.tool_speed_along_h / (1.0 + kMasses[1] / b.normal_effective_mass));
+      const double predicted_lambda_h =
+          (a.tool_speed_along_h / (1.0 + kMasses[0] / a.directional_inertia)) /
+          (b.tool_speed_along_h / (1.0 + kMasses[1] / b.directional_inertia));
+      const double error = ratio / predicted - 1.0;
+      worst = std::fmax(worst, std::fabs(error));
+      speed_md.rows.push_back(
+          {robot, fixed(speeds[k], 2),
+           fixed(a.tool_speed_along_h, 3) + " / " + fixed(b.tool_speed_along_h, 3),
+           fixed(a.normal_effective_mass, 3) + " / " + fixed(b.normal_effective_mass, 3),
+           fixed(a.directional_inertia, 3) + " / " + fixed(b.directional_inertia, 3),
+           fixed(a.simulated_box_speed, 3) + " / " + fixed(b.simulated_box_speed, 3),
+           fixed(a.box_travel, 3) + " / " + fixed(b.box_travel, 3), fixed(ratio, 4),
+           fixed(predicted, 4), fixed(predicted_lambda_h, 4), fixed(100 * error, 2) + " %"});
+    }
+    report.targets.push_back(
+        {robot, "same speed: v_box(0.4) / v_box(2.0) within 5 % of (1 + m2/m_h) / (1 + m1/m_h)",
+         "worst " + fixed(100 * worst, 2) + " %", all_contact && worst <= 0.05});
+  }
+
+  const std::filesystem::path flux_path = report.directory / "two_masses_flux.csv";
+  const std::filesystem::path speed_path = report.directory / "two_masses_speed.csv";
+  write_csv(flux_csv, flux_path);
+  write_csv(speed_csv, speed_path);
+  report.files.push_back(flux_path);
+  report.files.push_back(speed_path);
+
+  // Fig. 13: distance against achieved flux, both masses, ours and the paper's.
+  {
+    std::string script =
+        "set title 'Two masses hit with the same flux (increasing-inertia controller, e = 0.5, "
+        "mu = 0.3)'\nset xlabel 'hitting flux achieved (m/s)'\nset ylabel 'box displacement (m)'\n"
+        "set key top left\nplot ";
+    const std::string data = "'" + flux_path.string() + "' skip 1";
+    const char* styles[2] = {"pointtype 7", "pointtype 5"};
+    for (const std::string& robot : options.robots) {
+      for (std::size_t m = 0; m < 2; ++m) {
+        // Reached fluxes only (column 6).
+        script += data + " using ((strcol(1) eq '" + robot + "' && abs($2 - " + cell(kMasses[m]) +
+                  ") < 1e-6 && $6 == 1) ? $4 : 1/0):13 with linespoints " + styles[m] + " title '" +
+                  robot + " " + mass_label(kMasses[m]) + " (ODE)', ";
+      }
+    }
+    script += data +
+              " using (abs($2 - 0.4) < 1e-6 ? $15 : 1/0):16 with points pointtype 6 "
+              "pointsize 1.5 title 'paper 0.4 kg (Table IX)', " +
+              data +
+              " using (abs($2 - 2.0) < 1e-6 ? $15 : 1/0):16 with points pointtype 4 "
+              "pointsize 1.5 title 'paper 2.0 kg (Table IX)', " +
+              data +
+              " using 4:14 with points pointtype 1 lc rgb 'gray' title "
+              "'((1+e) phi)^2 / (2 mu g)'\n";
+    add_plot(report, report.directory / "two_masses_flux.png", script);
+  }
+  // Table V: the baseline at the same speed, bars per robot, speed and mass.
+  {
+    std::string script =
+        "set title 'Same end-effector speed (high-speed baseline): displacement of each box'\n"
+        "set ylabel 'box displacement (m)'\nset style fill solid 0.6 border -1\n"
+        "set boxwidth 0.4\nset xtics rotate by -30\nset key top right\nset yrange [0:*]\n"
+        "plot '" +
+        speed_path.string() +
+        "' skip 1 using ($0 - 0.2):10:xtic(4) with boxes "
+        "title 'ODE', '' skip 1 using ($0 + 0.2):11 with boxes title 'closed form (m_h)'\n";
+    add_plot(report, report.directory / "two_masses_speed.png", script);
+  }
+
+  report.markdown =
+      "Boxes 0.1 m cubes of 0.4 kg and 2.0 kg (objects 2 and 1 of Table III), e = 0.5, mu = 0.3, "
+      "on a table, hit along +x from a tool start 0.7 m behind them: box centre (0.55, 0.3, 0.3) "
+      "m for iiwa7 (where its null-space motion finds m_h of 4-10 kg), (0.5, 0.3, 0.3) m for "
+      "iiwa14_pybullet (m_h ~ 1 kg wherever we tried); torque mode. The flux is regulated with the "
+      "effective mass m_h = (h^T "
+      "Lambda^-1 h)^-1 (the paper's lambda_h is shown beside it).\n\n"
+      "## Same flux (increasing-inertia controller; Table IX, Fig. 13)\n\n"
+      "At the same flux both boxes should leave at (1 + e) phi and slide the same distance. "
+      "'v_box ratio' is v(0.4 kg) / v(2.0 kg). The paper's distances are the real iiwa 7's "
+      "(different friction and restitution), shown for shape.\n\n" +
+      markdown(flux_md) +
+      (unreachable.empty()
+           ? std::string()
+           : "\nFluxes not reached (achieved flux more than 5 % off):\n\n" + unreachable) +
+      "\nThe 2.0 kg box needs a tool speed of phi (1 + 2.0 / m_h) against phi (1 + 0.4 / m_h) "
+      "for the 0.4 kg one, so its reachable fluxes end first: the table of Table IX also stops "
+      "the 2.0 kg box above 0.6 m/s (the paper's text names the other box). In each case a joint "
+      "ran at (or, by the torque "
+      "loop's overshoot, just above) its velocity limit before contact: joint velocity limits, "
+      "as in the paper. The controller's saturated task solve holds such a joint at its bound "
+      "without flagging the command, so the count of scaled commands can be 0.\n\n"
+      "## Same end-effector speed (high-speed baseline; Table V)\n\n"
+      "The box speeds should be in the ratio (1 + m2 / lambda) / (1 + m1 / lambda) (eq. 6 at "
+      "equal v_ee), with lambda = m_h at impact; the same ratio with the paper's lambda_h is "
+      "shown beside it. Paper, Table V (the arm's top speed, " +
+      fixed(kPaperTableVSpeed, 1) +
+      " m/s): 0.65 m (0.4 kg) and 0.32 m (2.0 kg), a distance "
+      "ratio of 2.03.\n\n" +
+      markdown(speed_md);
+  finish_report(report);
+  return report;
+}
+
+}  // namespace hitflux::sim

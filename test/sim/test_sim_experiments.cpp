@@ -1,0 +1,208 @@
+// Short versions of the paper's experiments (hitflux-sim <name> --quick):
+// the physics relations are recomputed here from the CSV each experiment
+// writes (eq. 6, the sliding distance, the flux statistics, the Stein
+// divergence of IK against the QP), the plots are checked to be PNGs, and the
+// thread pool is checked to give the bytes of a serial run.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hitflux/sim/experiment.hpp"
+
+namespace {
+
+using Row = std::map<std::string, std::string>;
+
+/// The rows of a CSV written by write_csv (no quoted commas in numeric columns).
+std::vector<Row> read_csv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  REQUIRE(in);
+  std::string line;
+  REQUIRE(std::getline(in, line));
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) header.push_back(c);
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    Row row;
+    std::stringstream ls(line);
+    std::size_t i = 0;
+    for (std::string c; std::getline(ls, c, ',') && i < header.size(); ++i) row[header[i]] = c;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+double number(const Row& row, const std::string& column) {
+  const auto it = row.find(column);
+  REQUIRE_MESSAGE(it != row.end(), "no column " << column);
+  return std::stod(it->second);
+}
+
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+hitflux::sim::ExperimentOptions quick_options(const std::string& folder) {
+  hitflux::sim::ExperimentOptions o;
+  o.output = std::filesystem::temp_directory_path() / "hitflux-test-experiments" / folder;
+  std::filesystem::remove_all(o.output);
+  o.quick = true;
+  return o;
+}
+
+void check_plots(const hitflux::sim::ExperimentReport& report) {
+  CHECK(report.problems.empty());
+  int pngs = 0;
+  for (const auto& f : report.files) {
+    if (f.extension() == ".png") {
+      ++pngs;
+      CHECK_MESSAGE(hitflux::sim::is_png(f), f.string());
+    }
+  }
+  CHECK(pngs >= 1);
+  CHECK(std::filesystem::file_size(report.directory / "summary.md") > 100);
+}
+
+constexpr double kGravity = 9.81;
+
+}  // namespace
+
+TEST_CASE("experiment 2 (flux sweep, short): eq. 6 and the sliding distance hold, both robots") {
+  const auto options = quick_options("flux-sweep");
+  const auto report = hitflux::sim::run_flux_sweep(options);
+  check_plots(report);
+  const auto rows = read_csv(report.directory / "flux_sweep.csv");
+  REQUIRE(rows.size() == 4);  // 2 fluxes x 2 robots
+  for (const Row& r : rows) {
+    CAPTURE(r.at("robot"));
+    CAPTURE(r.at("desired_flux_mps"));
+    const double flux = number(r, "achieved_flux_mps");
+    CHECK(std::fabs(flux / number(r, "desired_flux_mps") - 1.0) < 0.02);
+    // The box is a 0.4 kg cube with e = 0.5 and mu = 0.3 (the experiment's setup).
+    const double v = number(r, "simulated_box_speed_mps");
+    CHECK(std::fabs(v / (1.5 * flux) - 1.0) < 0.02);
+    CHECK(std::fabs(number(r, "displacement_m") / (v * v / (2 * 0.3 * kGravity)) - 1.0) < 0.05);
+    CHECK(number(r, "contact_events") == 1);
+  }
+}
+
+TEST_CASE("experiment 2 on the thread pool gives the bytes of a serial run") {
+  auto serial = quick_options("flux-sweep-serial");
+  serial.threads = 1;
+  serial.robots = {"iiwa7"};
+  auto pooled = quick_options("flux-sweep-pool");
+  pooled.threads = 3;
+  pooled.robots = {"iiwa7"};
+  const auto a = hitflux::sim::run_flux_sweep(serial);
+  const auto b = hitflux::sim::run_flux_sweep(pooled);
+  const std::string bytes = file_bytes(a.directory / "flux_sweep.csv");
+  CHECK(bytes.size() > 100);
+  CHECK(bytes == file_bytes(b.directory / "flux_sweep.csv"));
+}
+
+TEST_CASE("experiment 3 (same flux, subset): mean within 1 % of 0.6 m/s, sd <= 0.01 m/s") {
+  const auto options = quick_options("same-flux");
+  const auto report = hitflux::sim::run_same_flux_many_places(options);
+  check_plots(report);
+  const auto rows = read_csv(report.directory / "same_flux.csv");
+  REQUIRE(rows.size() == 16);  // 4 boxes x 2 starts x 2 robots
+  for (const std::string robot : {"iiwa7", "iiwa14_pybullet"}) {
+    std::vector<double> flux;
+    for (const Row& r : rows) {
+      if (r.at("robot") == robot && r.at("feasible") == "1") {
+        flux.push_back(number(r, "achieved_flux_mps"));
+      }
+    }
+    CAPTURE(robot);
+    REQUIRE(flux.size() >= 4);
+    const double mean = std::accumulate(flux.begin(), flux.end(), 0.0) / flux.size();
+    double ss = 0.0;
+    for (const double f : flux) ss += (f - mean) * (f - mean);
+    const double sd = std::sqrt(ss / (flux.size() - 1));
+    MESSAGE(robot << ": " << flux.size() << " feasible, mean " << mean << ", sd " << sd);
+    CHECK(std::fabs(mean - 0.6) < 0.006);
+    CHECK(sd <= 0.01);
+  }
+}
+
+TEST_CASE("experiment 4 (two masses, short): same flux, same box speed; same speed, eq. 6 ratio") {
+  const auto options = quick_options("two-masses");
+  const auto report = hitflux::sim::run_two_masses(options);
+  check_plots(report);
+  const auto flux_rows = read_csv(report.directory / "two_masses_flux.csv");
+  int compared = 0;
+  for (const Row& light : flux_rows) {
+    if (number(light, "box_mass_kg") != 0.4 || light.at("reached") != "1") continue;
+    for (const Row& heavy : flux_rows) {
+      if (heavy.at("robot") != light.at("robot") || number(heavy, "box_mass_kg") != 2.0 ||
+          heavy.at("desired_flux_mps") != light.at("desired_flux_mps") ||
+          heavy.at("reached") != "1") {
+        continue;
+      }
+      CAPTURE(light.at("robot"));
+      CAPTURE(light.at("desired_flux_mps"));
+      CHECK(std::fabs(number(heavy, "simulated_box_speed_mps") /
+                          number(light, "simulated_box_speed_mps") -
+                      1.0) < 0.05);
+      ++compared;
+    }
+  }
+  CHECK(compared >= 2);  // at least one flux per robot
+  const auto speed_rows = read_csv(report.directory / "two_masses_speed.csv");
+  int ratios = 0;
+  for (const Row& light : speed_rows) {
+    if (number(light, "box_mass_kg") != 0.4) continue;
+    for (const Row& heavy : speed_rows) {
+      if (heavy.at("robot") != light.at("robot") || number(heavy, "box_mass_kg") != 2.0 ||
+          heavy.at("baseline_speed_mps") != light.at("baseline_speed_mps")) {
+        continue;
+      }
+      // Same tool motion: the ratio of eq. 6 speeds is (1 + m2/m_h)/(1 + m1/m_h).
+      const double m_h = number(light, "effective_mass_kg");
+      const double predicted = (1.0 + 2.0 / m_h) / (1.0 + 0.4 / m_h);
+      const double measured =
+          number(light, "simulated_box_speed_mps") / number(heavy, "simulated_box_speed_mps");
+      CAPTURE(light.at("robot"));
+      CHECK(std::fabs(measured / predicted - 1.0) < 0.05);
+      ++ratios;
+    }
+  }
+  CHECK(ratios >= 2);
+}
+
+TEST_CASE("experiment 8 (inertia QP, short): the QP ends nearer Lambda* than IK") {
+  const auto options = quick_options("inertia-qp");
+  const auto report = hitflux::sim::run_inertia_qp_path(options);
+  check_plots(report);
+  const auto rows = read_csv(report.directory / "inertia_qp.csv");
+  REQUIRE(rows.size() == 4);  // 1 target x {IK, QP} x 2 robots
+  for (std::size_t i = 0; i < rows.size(); i += 2) {
+    CAPTURE(rows[i].at("robot"));
+    REQUIRE(rows[i].at("controller") == "ik");
+    REQUIRE(rows[i + 1].at("controller") == "inertia_qp");
+    CHECK(number(rows[i + 1], "initial_stein_divergence") ==
+          doctest::Approx(number(rows[i], "initial_stein_divergence")));
+    CHECK(number(rows[i + 1], "final_stein_divergence") <
+          number(rows[i], "final_stein_divergence"));
+    CHECK(number(rows[i], "final_position_error_m") < 0.005);
+  }
+}
+
+TEST_CASE("the experiment list names all eight and rejects an unknown name") {
+  CHECK(hitflux::sim::experiments().size() == 8);
+  const bool same =
+      hitflux::sim::find_experiment("same-flux").run == &hitflux::sim::run_same_flux_many_places;
+  CHECK(same);
+  CHECK_THROWS_WITH_AS(hitflux::sim::find_experiment("juggling"), doctest::Contains("juggling"),
+                       std::invalid_argument);
+}
