@@ -62,7 +62,7 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
   const double g = 9.81;
   for (std::size_t r = 0; r < options.robots.size(); ++r) {
     double worst_flux_error = 0.0, worst_speed_error = 0.0, worst_travel_error = 0.0;
-    int feasible = 0;
+    int feasible = 0, single_contact = 0;
     for (std::size_t k = 0; k < fluxes.size(); ++k) {
       const Scenario& s = scenarios[r * fluxes.size() + k];
       const HitSummary& h = runs[r * fluxes.size() + k].summary;
@@ -92,8 +92,13 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
       worst_flux_error = std::fmax(worst_flux_error, std::fabs(flux_error));
       worst_speed_error = std::fmax(worst_speed_error,
                                     std::fabs(h.simulated_box_speed / h.predicted_box_speed - 1));
-      worst_travel_error =
-          std::fmax(worst_travel_error, std::fabs(h.box_travel / closed_form_travel - 1));
+      // The closed form holds for a box left alone after the hit; a slow box
+      // can be caught up by the stopping arm (reported as a second contact).
+      if (h.contact_events == 1) {
+        ++single_contact;
+        worst_travel_error =
+            std::fmax(worst_travel_error, std::fabs(h.box_travel / closed_form_travel - 1));
+      }
     }
     const std::string& robot = options.robots[r];
     report.targets.push_back(
@@ -105,9 +110,13 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
     report.targets.push_back({robot, "box speed within 2 % of (1 + e) phi (eq. 6)",
                               "worst " + fixed(100 * worst_speed_error, 2) + " %",
                               feasible > 0 && worst_speed_error <= 0.02});
-    report.targets.push_back({robot, "displacement within 5 % of ((1 + e) phi)^2 / (2 mu g)",
-                              "worst " + fixed(100 * worst_travel_error, 2) + " %",
-                              feasible > 0 && worst_travel_error <= 0.05});
+    report.targets.push_back({robot, "reached hits the stopping arm did not touch again",
+                              std::to_string(single_contact) + " of " + std::to_string(feasible),
+                              single_contact == feasible});
+    report.targets.push_back(
+        {robot, "displacement within 5 % of ((1 + e) phi)^2 / (2 mu g) (single-contact hits)",
+         "worst " + fixed(100 * worst_travel_error, 2) + " %",
+         single_contact > 0 && worst_travel_error <= 0.05});
   }
   const std::filesystem::path csv_path = report.directory / "flux_sweep.csv";
   write_csv(csv, csv_path);

@@ -1,9 +1,9 @@
 // Experiment 3 (Section VIII-B2, Fig. 8c): the same desired flux, 0.6 m/s
 // along +x, from 12 start points to 16 box positions (192 trajectories).
-// A trajectory is infeasible when the arm, at the configuration it reached
-// the box in, cannot move along h as fast as the flux needs within its joint
-// velocity limits (speed_capacity < required_speed), or when no start
-// configuration or no contact exists; the paper's footnote 5 leaves this
+// A trajectory is infeasible when no start configuration exists, when it
+// stalls with joints at their position limits before the box (the DS path
+// leaves the workspace), or when its flux misses by more than 1 % while the
+// joint limits bind at impact; the paper's footnote 5 leaves this
 // feasibility question to sampling the self-motion manifold.
 #include <cmath>
 #include <numeric>
