@@ -38,6 +38,28 @@ target_include_directories(hitflux PUBLIC
 target_link_libraries(hitflux PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
 
 # --- generated robot models (generated/<robot>) -----------------------------
+# Function multiversioning of the generated code (hitflux/generated_code.hpp):
+# on x86-64 toolchains with ifunc support each generated function is also
+# compiled for AVX2, and the loader picks the version per process. The results
+# are bitwise the same either way; no -march flag is involved, so binaries run
+# on any x86-64 and cross-compiles (e.g. ARM) get plain functions.
+option(HITFLUX_TARGET_CLONES "Multiversion the generated models for AVX2 where supported" ON)
+set(HITFLUX_HAVE_TARGET_CLONES OFF)
+if(HITFLUX_TARGET_CLONES)
+  include(CheckCXXSourceCompiles)
+  check_cxx_source_compiles([=[
+    #if !defined(__x86_64__)
+    #error not x86-64
+    #endif
+    __attribute__((target_clones("avx2", "default"))) int twice(int x) { return 2 * x; }
+    __attribute__((target("default"))) int once(int x) { return x; }
+    __attribute__((target("avx2"))) int once(int x) { return x; }
+    int main(int argc, char**) { return twice(argc) - once(2 * argc); }
+  ]=] HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES)
+  set(HITFLUX_HAVE_TARGET_CLONES ${HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES})
+endif()
+message(STATUS "hitflux: AVX2 versions of the generated models: ${HITFLUX_HAVE_TARGET_CLONES}")
+
 set(HITFLUX_ROBOTS iiwa7 iiwa14_pybullet testarm6)
 foreach(robot IN LISTS HITFLUX_ROBOTS)
   add_library(hitflux_${robot} STATIC generated/${robot}/${robot}.cpp)
@@ -47,6 +69,9 @@ foreach(robot IN LISTS HITFLUX_ROBOTS)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/generated/${robot}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots>)
   target_link_libraries(hitflux_${robot} PUBLIC hitflux PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
+  if(HITFLUX_HAVE_TARGET_CLONES)
+    target_compile_definitions(hitflux_${robot} PRIVATE HITFLUX_TARGET_CLONES)
+  endif()
   install(FILES generated/${robot}/${robot}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots)
 endforeach()
 

@@ -1,13 +1,16 @@
 #include "emit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -98,6 +101,29 @@ std::string leaf_text(const ExpressionGraph& g, std::int32_t id) {
          (name.column >= 0 ? ", " + std::to_string(name.column) : std::string()) + ")";
 }
 
+bool has_second_operand(Op op) { return op == Op::kAdd || op == Op::kSub || op == Op::kMul; }
+
+/// Right-hand side of one operation on operand texts a and b.
+std::string operation_text(Op op, const std::string& a, const std::string& b) {
+  switch (op) {
+    case Op::kSin:
+      return "std::sin(" + a + ")";
+    case Op::kCos:
+      return "std::cos(" + a + ")";
+    case Op::kNeg:
+      return "-" + operand(a);
+    case Op::kAdd:
+      return a + " + " + operand(b);
+    case Op::kSub:
+      return a + " - " + operand(b);
+    case Op::kMul:
+      return operand(a) + " * " + operand(b);
+    default:
+      break;
+  }
+  throw std::logic_error("hitflux-codegen: not an operation");
+}
+
 /// Prints the statements computing `outputs` from the graph: one temporary per
 /// operation, in the order of schedule().
 std::string emit_statements(const ExpressionGraph& g, const std::vector<Output>& outputs,
@@ -113,36 +139,258 @@ std::string emit_statements(const ExpressionGraph& g, const std::vector<Output>&
   int temporaries = 0;
   for (const std::int32_t cur : schedule(g, outputs)) {
     const Node& n = g.node(cur);
-    const std::string a = text_of(n.a);
-    std::string rhs;
-    switch (n.op) {
-      case Op::kSin:
-        rhs = "std::sin(" + a + ")";
-        break;
-      case Op::kCos:
-        rhs = "std::cos(" + a + ")";
-        break;
-      case Op::kNeg:
-        rhs = "-" + operand(a);
-        break;
-      case Op::kAdd:
-        rhs = a + " + " + operand(text_of(n.b));
-        break;
-      case Op::kSub:
-        rhs = a + " - " + operand(text_of(n.b));
-        break;
-      case Op::kMul:
-        rhs = operand(a) + " * " + operand(text_of(n.b));
-        break;
-      default:
-        break;
-    }
+    const std::string rhs =
+        operation_text(n.op, text_of(n.a), has_second_operand(n.op) ? text_of(n.b) : "");
     const std::string name = "v" + std::to_string(temporaries++);
     out << "  const double " << name << " = " << rhs << ";\n";
     text[static_cast<std::size_t>(cur)] = name;
   }
   operation_count = static_cast<std::size_t>(temporaries);
   for (const Output& o : outputs) out << "  " << o.lhs << " = " << text_of(o.node) << ";\n";
+  return out.str();
+}
+
+/// Lanes of the LaneVector values of lane-emitted functions: the columns of a
+/// joint-rate matrix (hitflux/generated_code.hpp pads the type to four).
+constexpr int kLanes = 3;
+
+struct LaneStatementCounts {
+  std::size_t scalar = 0;  ///< operations on doubles
+  std::size_t lanes = 0;   ///< operations on LaneVectors
+};
+
+/// Like emit_statements, for a graph that repeats one computation for every
+/// column c of the matrix input `lane_group` (kLanes columns), as an
+/// algorithm's loop over the columns does. kLanes operations that differ only
+/// in the column form a group, printed once on LaneVectors (lane l computing
+/// column l's copy): the same operation on lane l of the same groups, or on
+/// lane l + s (mod kLanes) for a fixed shift s, and on lane-independent values
+/// (one value for every lane, or one per lane). The rest is printed on doubles
+/// and reads single lanes. Lane by lane, the arithmetic is that of the scalar
+/// code, so the results are bitwise the same.
+std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Output>& outputs,
+                                 const std::string& lane_group, LaneStatementCounts& counts) {
+  struct Operand {
+    int group = -1;  // lane group, -1 lane-independent, -2 none (unary)
+    int shift = 0;   // lane l reads lane (l + shift) mod kLanes of `group`
+    auto key() const { return std::make_pair(group, shift); }
+  };
+  struct Group {
+    Op op = Op::kInput;  // kInput: one row of the lane input
+    int input_row = -1;
+    std::array<Operand, 2> operand{};
+    std::array<std::int32_t, kLanes> node{-1, -1, -1};
+    std::array<std::array<std::int32_t, kLanes>, 2> independent{};  // lane-independent operands
+    int next_lane = -1;  // lanes are filled in cyclic order from the first
+    bool complete() const {
+      return std::all_of(node.begin(), node.end(), [](std::int32_t n) { return n >= 0; });
+    }
+  };
+  constexpr int kMixed = -2;  // depends on several lanes outside any group
+  std::vector<int> group_of(g.size(), -1);
+  std::vector<int> lane_of(g.size(), -1);
+  std::vector<Group> groups;
+  std::map<int, int> input_group;
+  std::map<std::tuple<int, int, int, int, int>, std::vector<int>> candidates;
+  auto classify_leaf = [&](std::int32_t id) {
+    if (g.node(id).op != Op::kInput) return;
+    const InputName& name = g.input_name(id);
+    if (name.group != lane_group) return;
+    if (name.column < 0 || name.column >= kLanes)
+      throw std::logic_error("hitflux-codegen: lane input column out of range");
+    const auto [it, fresh] = input_group.emplace(name.index, static_cast<int>(groups.size()));
+    if (fresh) {
+      Group grp;
+      grp.input_row = name.index;
+      groups.push_back(grp);
+    }
+    groups[static_cast<std::size_t>(it->second)].node[static_cast<std::size_t>(name.column)] = id;
+    group_of[static_cast<std::size_t>(id)] = it->second;
+    lane_of[static_cast<std::size_t>(id)] = name.column;
+  };
+  const std::vector<std::int32_t> order = schedule(g, outputs);
+  for (const std::int32_t cur : order) {
+    const Node& n = g.node(cur);
+    const auto ucur = static_cast<std::size_t>(cur);
+    const int arity = has_second_operand(n.op) ? 2 : 1;
+    const std::array<std::int32_t, 2> in{n.a, arity == 2 ? n.b : -1};
+    // The operand in the latest group sets the lane (the others are rotated).
+    int anchor = -1;
+    bool mixed = false;
+    for (int i = 0; i < arity; ++i) {
+      const auto uo = static_cast<std::size_t>(in[static_cast<std::size_t>(i)]);
+      if (is_leaf(g.node(in[static_cast<std::size_t>(i)]))) classify_leaf(in[static_cast<std::size_t>(i)]);
+      if (group_of[uo] == kMixed) mixed = true;
+      if (group_of[uo] >= 0 &&
+          (anchor < 0 || group_of[uo] > group_of[static_cast<std::size_t>(in[static_cast<std::size_t>(anchor)])]))
+        anchor = i;
+    }
+    if (!mixed && anchor < 0) continue;  // lane-independent
+    std::array<Operand, 2> operand{Operand{}, Operand{-2, 0}};
+    std::array<std::int32_t, 2> independent{-1, -1};
+    int lane = -1;
+    if (!mixed) {
+      lane = lane_of[static_cast<std::size_t>(in[static_cast<std::size_t>(anchor)])];
+      for (int i = 0; i < arity; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        const auto uo = static_cast<std::size_t>(in[ui]);
+        if (group_of[uo] >= 0) {
+          operand[ui] = {group_of[uo], (lane_of[uo] - lane + kLanes) % kLanes};
+        } else {
+          operand[ui] = {-1, 0};
+          independent[ui] = in[ui];
+        }
+      }
+      // One group read at two shifts is left to scalars.
+      if (arity == 2 && operand[0].group >= 0 && operand[0].group == operand[1].group &&
+          operand[0].shift != operand[1].shift)
+        mixed = true;
+    }
+    if (mixed) {
+      group_of[ucur] = kMixed;
+      continue;
+    }
+    if ((n.op == Op::kAdd || n.op == Op::kMul) && operand[1].key() < operand[0].key()) {
+      std::swap(operand[0], operand[1]);
+      std::swap(independent[0], independent[1]);
+    }
+    const auto key = std::make_tuple(static_cast<int>(n.op), operand[0].group, operand[0].shift,
+                                     operand[1].group, operand[1].shift);
+    std::vector<int>& list = candidates[key];
+    const auto ul = static_cast<std::size_t>(lane);
+    // The latest group waiting for this lane whose lane-independent operands
+    // are the same, else the latest waiting for it (one value per lane). A
+    // group's lanes come in cyclic order, as an algorithm's loop over the
+    // columns (or over the columns shifted by s) creates them.
+    int chosen = -1;
+    for (int pass = 0; pass < 2 && chosen < 0; ++pass) {
+      for (auto it = list.rbegin(); it != list.rend() && chosen < 0; ++it) {
+        const Group& grp = groups[static_cast<std::size_t>(*it)];
+        if (grp.next_lane != lane) continue;
+        bool same = true;
+        for (std::size_t i = 0; i < 2; ++i) {
+          if (operand[i].group != -1) continue;
+          for (std::size_t l = 0; l < kLanes; ++l) {
+            if (grp.node[l] >= 0 && grp.independent[i][l] != independent[i]) same = false;
+          }
+        }
+        if (pass == 1 || same) chosen = *it;
+      }
+    }
+    if (chosen < 0) {
+      Group grp;
+      grp.op = n.op;
+      grp.operand = operand;
+      chosen = static_cast<int>(groups.size());
+      groups.push_back(grp);
+      list.push_back(chosen);
+    }
+    Group& grp = groups[static_cast<std::size_t>(chosen)];
+    grp.node[ul] = cur;
+    grp.next_lane = grp.complete() ? kLanes : (lane + 1) % kLanes;
+    for (std::size_t i = 0; i < 2; ++i) grp.independent[i][ul] = independent[i];
+    group_of[ucur] = chosen;
+    lane_of[ucur] = lane;
+  }
+  std::vector<char> vector_group(groups.size(), 0);
+  for (std::size_t i = 0; i < groups.size(); ++i) vector_group[i] = groups[i].complete() ? 1 : 0;
+  auto in_vector = [&](std::int32_t id) {
+    const int grp = group_of[static_cast<std::size_t>(id)];
+    return grp >= 0 && vector_group[static_cast<std::size_t>(grp)] != 0;
+  };
+
+  // Printing, depth first from the outputs' creation order.
+  enum State : char { kTodo, kBusy, kDone };
+  std::vector<State> node_state(g.size(), kTodo), group_state(groups.size(), kTodo);
+  std::vector<std::string> text(g.size()), group_text(groups.size());
+  std::ostringstream out;
+  int temporaries = 0;
+  std::function<void(std::int32_t)> print_node;
+  std::function<void(int)> print_group;
+  auto scalar_text = [&](std::int32_t id) -> std::string {
+    if (in_vector(id)) {
+      const int grp = group_of[static_cast<std::size_t>(id)];
+      print_group(grp);
+      return group_text[static_cast<std::size_t>(grp)] + "[" +
+             std::to_string(lane_of[static_cast<std::size_t>(id)]) + "]";
+    }
+    if (is_leaf(g.node(id))) return leaf_text(g, id);
+    print_node(id);
+    return text[static_cast<std::size_t>(id)];
+  };
+  // The fourth lane, never read, repeats the third.
+  auto lanes_of = [&](const std::array<std::string, kLanes>& lanes) {
+    std::string s = "LaneVector{";
+    for (const std::string& l : lanes) s += l + ", ";
+    return s + lanes[kLanes - 1] + "}";
+  };
+  auto operand_text = [&](const Group& grp, std::size_t i) -> std::string {
+    const Operand& o = grp.operand[i];
+    std::array<std::string, kLanes> lanes;
+    if (o.group == -1) {
+      const auto& ind = grp.independent[i];
+      if (std::all_of(ind.begin(), ind.end(), [&](std::int32_t v) { return v == ind[0]; }))
+        return scalar_text(ind[0]);  // the same value in every lane
+      for (std::size_t l = 0; l < kLanes; ++l) lanes[l] = scalar_text(ind[l]);
+      return lanes_of(lanes);
+    }
+    const auto uo = static_cast<std::size_t>(o.group);
+    if (vector_group[uo] != 0) {
+      print_group(o.group);
+      if (o.shift == 0) return group_text[uo];
+      return "HITFLUX_LANE_ROTATE(" + group_text[uo] + ", " + std::to_string(o.shift) + ")";
+    }
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      lanes[l] = scalar_text(groups[uo].node[(l + static_cast<std::size_t>(o.shift)) % kLanes]);
+    }
+    return lanes_of(lanes);
+  };
+  print_node = [&](std::int32_t id) {
+    const auto uid = static_cast<std::size_t>(id);
+    if (node_state[uid] == kDone) return;
+    if (node_state[uid] == kBusy) throw std::logic_error("hitflux-codegen: cyclic lane groups");
+    node_state[uid] = kBusy;
+    const Node& n = g.node(id);
+    const std::string rhs = operation_text(n.op, scalar_text(n.a),
+                                           has_second_operand(n.op) ? scalar_text(n.b) : "");
+    text[uid] = "v" + std::to_string(temporaries++);
+    out << "  const double " << text[uid] << " = " << rhs << ";\n";
+    ++counts.scalar;
+    node_state[uid] = kDone;
+  };
+  print_group = [&](int id) {
+    const auto uid = static_cast<std::size_t>(id);
+    if (group_state[uid] == kDone) return;
+    if (group_state[uid] == kBusy) throw std::logic_error("hitflux-codegen: cyclic lane groups");
+    group_state[uid] = kBusy;
+    const Group& grp = groups[uid];
+    std::string rhs;
+    if (grp.op == Op::kInput) {
+      std::array<std::string, kLanes> lanes;
+      for (std::size_t l = 0; l < kLanes; ++l) lanes[l] = leaf_text(g, grp.node[l]);
+      rhs = lanes_of(lanes);
+    } else {
+      const std::string a = operand_text(grp, 0);
+      rhs = operation_text(grp.op, a, has_second_operand(grp.op) ? operand_text(grp, 1) : "");
+      ++counts.lanes;
+    }
+    group_text[uid] = "v" + std::to_string(temporaries++);
+    out << "  const LaneVector " << group_text[uid] << " = " << rhs << ";\n";
+    group_state[uid] = kDone;
+  };
+  for (const std::int32_t cur : order) {
+    if (!in_vector(cur)) {
+      print_node(cur);
+      continue;
+    }
+    const Group& grp = groups[static_cast<std::size_t>(group_of[static_cast<std::size_t>(cur)])];
+    if (cur == *std::max_element(grp.node.begin(), grp.node.end()))
+      print_group(group_of[static_cast<std::size_t>(cur)]);
+  }
+  // All outputs are stored after every input has been read (see emit_statements).
+  std::vector<std::string> stores;
+  for (const Output& o : outputs) stores.push_back("  " + o.lhs + " = " + scalar_text(o.node) + ";\n");
+  for (const std::string& st : stores) out << st;
   return out.str();
 }
 
@@ -253,12 +501,40 @@ std::string chain_literal(const ChainModel<N>& c) {
   return o.str();
 }
 
+/// Names of the parameters in a parameter list ("const A<b, c>& x, D y" -> x, y).
+std::vector<std::string> parameter_names(const std::string& params) {
+  std::vector<std::string> names;
+  int depth = 0;
+  std::string current;
+  auto finish = [&] {
+    const std::size_t end = current.find_last_not_of(" ");
+    const std::size_t begin = current.find_last_of(" &*", end) + 1;
+    names.push_back(current.substr(begin, end + 1 - begin));
+    current.clear();
+  };
+  for (const char c : params) {
+    if (c == '<') ++depth;
+    if (c == '>') --depth;
+    if (c == ',' && depth == 0) {
+      finish();
+    } else {
+      current += c;
+    }
+  }
+  finish();
+  return names;
+}
+
 /// Builds one generated function: `build` runs in a fresh graph and returns the
-/// outputs to print.
+/// outputs to print. With a `lane_group`, the function is printed twice in the
+/// namespace `versions` (on doubles for the baseline ISA, and on LaneVectors
+/// over the group's columns, emit_lane_statements, for AVX2 where
+/// hitflux/generated_code.hpp enables it) and Robot::name calls the one the
+/// loader picked.
 FunctionText make_function(const std::string& doc, const std::string& name,
                            const std::string& params,
                            const std::function<std::vector<Output>()>& build,
-                           std::size_t& total_operations) {
+                           std::size_t& total_operations, const std::string& lane_group = {}) {
   ExpressionGraph graph;
   GraphScope scope(graph);
   const std::vector<Output> outputs = build();
@@ -267,9 +543,25 @@ FunctionText make_function(const std::string& doc, const std::string& name,
   total_operations += operations;
   FunctionText f;
   f.declaration = doc + "  static void " + name + "(" + params + ") noexcept;\n";
-  f.definition = "// " + std::to_string(operations) +
-                 " arithmetic operations.\nvoid Robot::" + name + "(" + params + ") noexcept {\n" +
-                 body + "}\n";
+  if (lane_group.empty()) {
+    f.definition = "// " + std::to_string(operations) +
+                   " arithmetic operations.\nHITFLUX_GENERATED_FUNCTION void Robot::" + name + "(" +
+                   params + ") noexcept {\n" + body + "}\n";
+    return f;
+  }
+  LaneStatementCounts lanes;
+  const std::string lane_body = emit_lane_statements(graph, outputs, lane_group, lanes);
+  std::string call;
+  for (const std::string& p : parameter_names(params)) call += (call.empty() ? "" : ", ") + p;
+  f.definition =
+      "namespace versions {\n\n// " + std::to_string(operations) +
+      " arithmetic operations.\nHITFLUX_BASELINE_VERSION void " + name + "(" + params +
+      ") noexcept {\n" + body + "}\n\n#if HITFLUX_LANE_VERSIONS\n// " +
+      std::to_string(lanes.lanes + lanes.scalar) + " arithmetic operations, " +
+      std::to_string(lanes.lanes) + " of them on the " + std::to_string(kLanes) +
+      " lanes of a LaneVector.\nHITFLUX_LANE_VERSION void " + name + "(" + params +
+      ") noexcept {\n" + lane_body + "}\n#endif\n\n}  // namespace versions\n\nvoid Robot::" +
+      name + "(" + params + ") noexcept { versions::" + name + "(" + call + "); }\n";
   return f;
 }
 
@@ -597,7 +889,7 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
         }
         return out;
       },
-      total_operations));
+      total_operations, "W"));
 
   const std::string& ns = options.cpp_namespace;
   std::ostringstream banner;
@@ -644,8 +936,12 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
   h << "};\n\n}  // namespace " << ns << "\n";
 
   std::ostringstream s;
-  s << banner.str() << "#include \"" << options.name << ".hpp\"\n\n#include <cmath>\n\nnamespace "
-    << ns << " {\n\n";
+  s << banner.str() << "#include \"" << options.name
+    << ".hpp\"\n\n#include <cmath>\n\n#include \"hitflux/generated_code.hpp\"\n\nnamespace "
+    << ns << " {\n\nusing ::hitflux::LaneVector;\n\n"
+    << "// The types of Robot's signatures, for the functions in namespace versions.\n"
+    << "namespace versions {\nusing JointVector = Robot::JointVector;\nusing Jacobian = "
+       "Robot::Jacobian;\nusing MassMatrix = Robot::MassMatrix;\n}  // namespace versions\n\n";
   for (const FunctionText& f : functions) s << f.definition << "\n";
   s << "}  // namespace " << ns << "\n";
   return {h.str(), s.str()};

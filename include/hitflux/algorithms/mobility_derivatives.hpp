@@ -24,23 +24,46 @@
 // checked in the tests against the generated dM/dq_k and dJ/dq_k to round-off.
 #pragma once
 
+#include <utility>
+
 #include "hitflux/algorithms/crba.hpp"
 #include "hitflux/algorithms/kinematics.hpp"
 
 namespace hitflux::algorithms {
 
-/// For the C columns y_b of Y (N x C), calls visit(k, jacobian_term, mass_term)
-/// for k = N-1 down to 0 with
-///   jacobian_term (3 x C) = dJ_v/dq_k Y       (eq. 1),
-///   mass_term     (C x C) = Y^T dM/dq_k Y     (eq. 2 polarised, symmetric),
-/// from the joint transforms X and the tool Jacobian J (6 x N, rows [linear;
-/// angular], base frame). One forward pass over the chain, then one backward
-/// pass that finishes joint k's terms as soon as the momenta of links k..N-1
-/// are known, so that a straight-line translation keeps few values live.
+/// Joint k's factors of the derivative terms for C joint-rate columns y_b, in
+/// link k's frame: y_a^T dM/dq_k y_b = half(a, b) + half(b, a) (eq. 2
+/// polarised) and jacobian.col(b) = dJ_v/dq_k y_b (eq. 1, base frame).
+template <typename S, int C>
+struct JointDerivativeFactors {
+  bool revolute = true;
+  std::array<Vec3<S>, C> velocity;      ///< u_k, velocity of link k's origin
+  std::array<Vec3<S>, C> omega_parent;  ///< omega_{k-1}
+  std::array<Vec3<S>, C> z_cross_p;     ///< z_k x P_k
+  std::array<Vec3<S>, C> z_cross_h;     ///< z_k x H_k
+  Eigen::Matrix<S, 3, C> jacobian;
+
+  /// The terms of eq. 2 that pair rates a (velocities) with momenta at rates b.
+  S half(int a, int b) const {
+    const auto ua = static_cast<std::size_t>(a);
+    const auto ub = static_cast<std::size_t>(b);
+    const S linear = velocity[ua].dot(z_cross_p[ub]);
+    if (!revolute) return S(omega_parent[ua].dot(z_cross_p[ub]));
+    const S angular = omega_parent[ua].dot(z_cross_h[ub]);
+    return linear + angular;
+  }
+};
+
+/// For the C columns y_b of Y (N x C), calls visit(k, factors) for k = N-1
+/// down to 0 with joint k's JointDerivativeFactors, from the joint transforms
+/// X and the tool Jacobian J (6 x N, rows [linear; angular], base frame). One
+/// forward pass over the chain, then one backward pass that finishes joint k's
+/// factors as soon as the momenta of links k..N-1 are known, so that a
+/// straight-line translation keeps few values live.
 template <typename S, int N, int C, class Visit>
-void visit_mobility_derivative_terms(const ChainModel<N>& chain, const JointTransforms<S, N>& X,
-                                     const Eigen::Matrix<S, 6, N>& J,
-                                     const Eigen::Matrix<S, N, C>& Y, Visit&& visit) {
+void visit_mobility_derivative_factors(const ChainModel<N>& chain, const JointTransforms<S, N>& X,
+                                       const Eigen::Matrix<S, 6, N>& J,
+                                       const Eigen::Matrix<S, N, C>& Y, Visit&& visit) {
   // Forward pass, per link i and column b: in link i's frame, omega_{i-1} and
   // the velocity of link i's origin; in the base frame omega_i.
   std::array<std::array<Vec3<S>, C>, N> omega_parent, velocity, omega_base;
@@ -69,8 +92,7 @@ void visit_mobility_derivative_terms(const ChainModel<N>& chain, const JointTran
   // Backward pass: momenta p, h of links k..N-1 (frame k, about its origin) and
   // suffix = sum_{i>k} y_i J_v,i, per column.
   std::array<Vec3<S>, C> p, h, suffix;
-  Eigen::Matrix<S, 3, C> jacobian_term;
-  Eigen::Matrix<S, C, C> mass_term;
+  JointDerivativeFactors<S, C> f;
   for (int k = N - 1; k >= 0; --k) {
     const auto uk = static_cast<std::size_t>(k);
     const JointData& joint = chain.joints[uk];
@@ -79,7 +101,7 @@ void visit_mobility_derivative_terms(const ChainModel<N>& chain, const JointTran
     const Vec3<S> axis = constant_vector<S>(joint.axis);
     const Vec3<S> jv = J.template block<3, 1>(0, k);
     const Vec3<S> z = revolute ? Vec3<S>(J.template block<3, 1>(3, k)) : jv;
-    std::array<Vec3<S>, C> z_cross_p, z_cross_h;
+    f.revolute = revolute;
     for (int b = 0; b < C; ++b) {
       const auto ub = static_cast<std::size_t>(b);
       const Vec3<S>& v = velocity[uk][ub];
@@ -94,35 +116,42 @@ void visit_mobility_derivative_terms(const ChainModel<N>& chain, const JointTran
         link_h = link_h + R * h[ub] + X.translation[uk + 1].cross(child_p);
         Vec3<S> djv = omega_base[uk][ub].cross(jv);
         if (revolute) djv = djv + z.cross(suffix[ub]);
-        jacobian_term.col(b) = djv;
+        f.jacobian.col(b) = djv;
         suffix[ub] = suffix[ub] + jv * Y(k, b);
       } else {
-        jacobian_term.col(b) = omega_base[uk][ub].cross(jv);
+        f.jacobian.col(b) = omega_base[uk][ub].cross(jv);
         suffix[ub] = jv * Y(k, b);
       }
       p[ub] = link_p;
       h[ub] = link_h;
-      z_cross_p[ub] = axis.cross(link_p);
-      z_cross_h[ub] = axis.cross(link_h);
+      f.velocity[ub] = v;
+      f.omega_parent[ub] = omega_parent[uk][ub];
+      f.z_cross_p[ub] = axis.cross(link_p);
+      f.z_cross_h[ub] = axis.cross(link_h);
     }
-    // half_bilinear(a, b) + half_bilinear(b, a) = y_a^T dM/dq_k y_b; for a
-    // revolute joint u_k is the velocity of link k's origin.
-    auto half_bilinear = [&](std::size_t a, std::size_t b) -> S {
-      if (revolute) {
-        return S(velocity[uk][a].dot(z_cross_p[b]) + omega_parent[uk][a].dot(z_cross_h[b]));
-      }
-      return S(omega_parent[uk][a].dot(z_cross_p[b]));
-    };
-    for (int a = 0; a < C; ++a) {
-      for (int b = a; b < C; ++b) {
-        const auto ua = static_cast<std::size_t>(a);
-        const auto ub = static_cast<std::size_t>(b);
-        mass_term(a, b) = half_bilinear(ua, ub) + half_bilinear(ub, ua);
-        mass_term(b, a) = mass_term(a, b);
-      }
-    }
-    visit(k, jacobian_term, mass_term);
+    visit(k, std::as_const(f));
   }
+}
+
+/// For the C columns y_b of Y (N x C), calls visit(k, jacobian_term, mass_term)
+/// for k = N-1 down to 0 with
+///   jacobian_term (3 x C) = dJ_v/dq_k Y       (eq. 1),
+///   mass_term     (C x C) = Y^T dM/dq_k Y     (eq. 2 polarised, symmetric).
+template <typename S, int N, int C, class Visit>
+void visit_mobility_derivative_terms(const ChainModel<N>& chain, const JointTransforms<S, N>& X,
+                                     const Eigen::Matrix<S, 6, N>& J,
+                                     const Eigen::Matrix<S, N, C>& Y, Visit&& visit) {
+  Eigen::Matrix<S, C, C> mass_term;
+  visit_mobility_derivative_factors<S, N, C>(
+      chain, X, J, Y, [&](int k, const JointDerivativeFactors<S, C>& f) {
+        for (int a = 0; a < C; ++a) {
+          for (int b = a; b < C; ++b) {
+            mass_term(a, b) = f.half(a, b) + f.half(b, a);
+            mass_term(b, a) = mass_term(a, b);
+          }
+        }
+        visit(k, f.jacobian, std::as_const(mass_term));
+      });
 }
 
 /// For the C columns y_b of Y (N x C) and every joint k:
@@ -144,20 +173,36 @@ void mobility_derivative_terms(const ChainModel<N>& chain, const JointTransforms
 
 /// dLambda_t/dq_k (N matrices 3 x 3, symmetric) = -Lambda dA_k Lambda
 ///   = W^T dM_k W - E_k - E_k^T, E_k = Lambda dJ_v,k W,
-/// for W = M^-1 J_v^T Lambda (N x 3) and Lambda = Lambda_t (symmetric).
+/// for W = M^-1 J_v^T Lambda (N x 3) and Lambda = Lambda_t (symmetric). Entry
+/// (a, b) only needs E_k(a, b) and E_k(b, a), so the six distinct entries are
+/// formed along the diagonals b = a + s (mod 3), s = 0, 1: each diagonal is the
+/// same computation for a = 0, 1, 2 with the columns of W shifted by s, which
+/// the generator prints as one computation on three lanes.
 template <typename S, int N>
 void translational_inertia_gradient(const ChainModel<N>& chain, const JointTransforms<S, N>& X,
                                     const Eigen::Matrix<S, 6, N>& J,
                                     const Eigen::Matrix<S, N, 3>& W, const Mat3<S>& Lambda,
                                     std::array<Mat3<S>, N>& gradient) {
-  visit_mobility_derivative_terms<S, N, 3>(
-      chain, X, J, W, [&](int k, const Mat3<S>& jacobian_term, const Mat3<S>& mass_term) {
-        const Mat3<S> E = Lambda * jacobian_term;
+  visit_mobility_derivative_factors<S, N, 3>(
+      chain, X, J, W, [&](int k, const JointDerivativeFactors<S, 3>& f) {
+        // E(a, b) = lambda_a . dJ_v,k w_b (row a of Lambda).
+        auto E = [&](int a, int b) -> S { return S(Lambda.row(a).dot(f.jacobian.col(b))); };
         Mat3<S>& out = gradient[static_cast<std::size_t>(k)];
-        for (int c = 0; c < 3; ++c) {
-          for (int r = 0; r <= c; ++r) {
-            out(r, c) = mass_term(r, c) - E(r, c) - E(c, r);
-            out(c, r) = out(r, c);
+        // Each quantity for a = 0, 1, 2 in turn (named, so that the symbolic
+        // scalar sees them in this order).
+        for (int s = 0; s < 2; ++s) {
+          std::array<S, 3> e_ab, e_ba, h_ab, h_ba;
+          for (int a = 0; a < 3; ++a) h_ab[static_cast<std::size_t>(a)] = f.half(a, (a + s) % 3);
+          for (int a = 0; a < 3; ++a) h_ba[static_cast<std::size_t>(a)] = f.half((a + s) % 3, a);
+          for (int a = 0; a < 3; ++a) e_ab[static_cast<std::size_t>(a)] = E(a, (a + s) % 3);
+          for (int a = 0; a < 3; ++a) e_ba[static_cast<std::size_t>(a)] = E((a + s) % 3, a);
+          for (int a = 0; a < 3; ++a) {
+            const auto ua = static_cast<std::size_t>(a);
+            const int b = (a + s) % 3;
+            const S mass = h_ab[ua] + h_ba[ua];
+            const S minus_e = mass - e_ab[ua];
+            out(a, b) = minus_e - e_ba[ua];
+            out(b, a) = out(a, b);
           }
         }
       });
