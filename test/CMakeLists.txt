@@ -26,6 +26,11 @@ hitflux_add_test(test_model test_kdl_agreement.cpp test_derivatives.cpp test_mod
 target_link_libraries(test_model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
                       hitflux_kdl_reference)
 
+# Multiversioned generated code against a baseline-only copy of it, bitwise.
+hitflux_add_test(test_versions test_versions.cpp support/baseline_models.cpp)
+target_link_libraries(test_versions PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
+                      hitflux_kdl_reference)
+
 # NLopt (test-only reference optimiser for q_m).
 find_path(HITFLUX_NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
 find_library(HITFLUX_NLOPT_CXX_LIBRARY nlopt_cxx REQUIRED)
