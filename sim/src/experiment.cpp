@@ -41,9 +41,16 @@ std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
                                   const ExperimentOptions& options, bool keep_samples) {
   std::atomic<std::size_t> done{0};
   return parallel_map(scenarios.size(), options.threads, [&](std::size_t i) {
-    HitRun run = with_robot(scenarios[i].robot, [&]<class Robot>(std::type_identity<Robot>) {
-      return run_hit<Robot>(scenarios[i]);
-    });
+    HitRun run;
+    try {
+      run = with_robot(scenarios[i].robot, [&]<class Robot>(std::type_identity<Robot>) {
+        return run_hit<Robot>(scenarios[i]);
+      });
+    } catch (const std::runtime_error& e) {
+      // An ODE error ends this run only; the experiment reports it.
+      run = HitRun{};
+      run.summary.simulator_error = e.what();
+    }
     if (!keep_samples) {
       run.samples.clear();
       run.samples.shrink_to_fit();

@@ -78,6 +78,12 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       Scenario s = scenario_with_box(robot, t.box, 0.4);
       s.controller.desired_flux = desired_flux;
       s.controller.direction = Eigen::Vector3d::UnitX();
+      // A wide DS weighting (eq. 8: sigma = 0.2 sqrt(m); the base scenario
+      // has 0.05) lets the tool advance along h while it converges onto the
+      // line, so that it joins the line in front of the base instead of behind
+      // it, where the line passes through the region the arm cannot reach
+      // (measured: 162 / 125 feasible trajectories, against 143 / 98 at 0.05).
+      s.controller.sigma = 0.2;
       s.source = robot + " box (" + cell(t.box.y(), 3) + ", " + cell(t.box.z(), 3) + ") start (" +
                  cell(t.start.y(), 3) + ", " + cell(t.start.z(), 3) + ")";
       try {
@@ -116,7 +122,9 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       if (index != std::string::npos) {
         h = runs[index].summary;
         const double error = (h.achieved_flux - desired_flux) / desired_flux;
-        if (!h.contact) {
+        if (!h.simulator_error.empty()) {
+          t.infeasible = "simulator: " + h.simulator_error;
+        } else if (!h.contact) {
           const std::string at_limits = joints_at_limits(robot, h.final_q);
           if (!at_limits.empty()) {
             t.infeasible = "stalled with joints " + at_limits +
@@ -205,7 +213,9 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       "starts (x = -0.2 m; y in {-0.4, -0.3, 0.3, 0.4} m; z in {0.2, 0.4, 0.6} m): a grid, where "
       "the "
       "paper sampled at random; starts behind the base with |y| < 0.3 m and z <= 0.4 m are out of "
-      "either arm's reach. Increasing-inertia controller, torque mode. A trajectory is infeasible "
+      "either arm's reach. Increasing-inertia controller, torque mode, DS weighting sigma = 0.2 "
+      "sqrt(m). A "
+      "trajectory is infeasible "
       "when it stalls with joints at their position limits before reaching the box (the "
       "Cartesian DS path from a start on one side to a box on the other runs through the "
       "region around the base the arm cannot reach), or when its flux is off by more than 1 % "

@@ -118,7 +118,8 @@ decltype(auto) with_robot(const std::string& name, F&& f) {
 
 /// Runs every scenario (each names its robot) on the worker pool; results in
 /// order. Without `keep_samples` only the summaries are kept. A progress line
-/// per finished run goes to options.progress.
+/// per finished run goes to options.progress. A run that ODE stops with an
+/// error comes back empty with summary.simulator_error set.
 std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
                                   const ExperimentOptions& options, bool keep_samples = false);
 

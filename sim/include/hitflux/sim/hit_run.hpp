@@ -88,9 +88,11 @@ struct HitSummary {
   double box_travel = 0.0;  ///< horizontal displacement, m
   bool box_stopped = false;
   bool box_left_table = false;
-  int contact_events = 0;         ///< separate striker-box contacts
-  double simulated_time = 0.0;    ///< s
-  int controller_failures = 0;    ///< steps with a failed status (held)
+  int contact_events = 0;       ///< separate striker-box contacts
+  double simulated_time = 0.0;  ///< s
+  int controller_failures = 0;  ///< steps with a failed status (held)
+  /// Set by run_scenarios when ODE reported an error and the run stopped.
+  std::string simulator_error;
   int command_limited_steps = 0;  ///< steps whose command was scaled or clipped
   // Push and release (scenario release_point): the control step at which the
   // tool passed the release point.
