@@ -5,7 +5,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <vector>
 
+#include "hitflux/hitting_controller.hpp"
+#include "hitflux/inertia_metrics.hpp"
 #include "hitflux/model.hpp"
 #include "support/robots.hpp"
 
@@ -14,7 +17,8 @@ int main(int argc, char** argv) {
   if (argc != 3) {
     std::fprintf(stderr,
                  "usage: %s QUANTITY CALLS\n  QUANTITY: none jacobian_mass mass lambda lambda6 "
-                 "gradient gradient6 gradient_fd directional\n",
+                 "gradient gradient6 gradient_fd directional stein step_ik step_qp step_ik_loop "
+                 "step_qp_loop\n",
                  argv[0]);
     return 2;
   }
@@ -27,6 +31,47 @@ int main(int argc, char** argv) {
   const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
   double sink = 0.0;
   int failures = 0;
+  // step_*: one controller step on a random state after activate() (cold start);
+  // step_*_loop: along a closed-loop kinematic run (q += qd dt) from the test
+  // suite's start configuration, contact notified when the tool crosses the
+  // plane through the hit point normal to h, restarted every 2,500 steps.
+  const bool loop = quantity == "step_ik_loop" || quantity == "step_qp_loop";
+  const bool step = loop || quantity == "step_ik" || quantity == "step_qp";
+  const auto mode = quantity.rfind("step_qp", 0) == 0 ? hitflux::ControlMode::kInertiaQp
+                                                      : hitflux::ControlMode::kInverseKinematics;
+  const auto config = hitflux::test::sample_controller_config(mode);
+  const hitflux::SpdInertia target(*config.desired_inertia_matrix);
+  hitflux::HittingController<Robot> controller(model);
+  if (step) controller.configure(config);
+  hitflux::RobotState<Robot> state;
+  hitflux::JointCommand<Robot> command;
+  // The run is recorded here, outside the per-call count (it does not scale with
+  // CALLS), and replayed below.
+  constexpr long kLoopSteps = 2500;
+  std::vector<hitflux::RobotState<Robot>> loop_states;
+  std::size_t contact_step = kLoopSteps;
+  Eigen::Vector3d contact_point = Eigen::Vector3d::Zero();
+  if (loop) {
+    hitflux::RobotState<Robot> s;
+    s.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+    for (std::size_t t = 0; t < static_cast<std::size_t>(kLoopSteps); ++t) {
+      if (t == contact_step) controller.notify_contact(contact_point);
+      loop_states.push_back(s);
+      failures += !hitflux::ok(controller.step(s, 1e-3, command));
+      Eigen::Matrix3d R;
+      Eigen::Vector3d before, after;
+      Robot::tool_pose(s.q, R, before);
+      s.q += 1e-3 * command.velocity;
+      Robot::tool_pose(s.q, R, after);
+      if (contact_step == static_cast<std::size_t>(kLoopSteps) &&
+          (before - config.hit_point).dot(config.direction) < 0.0 &&
+          (after - config.hit_point).dot(config.direction) >= 0.0) {
+        contact_step = t + 1;
+        contact_point = after;
+      }
+    }
+  }
+  Robot::JointVector stein_gradient;
   for (long i = 0; i < calls; ++i) {
     const auto& q = qs[static_cast<std::size_t>(i % 1000)];
     if (quantity == "jacobian_mass") {
@@ -55,6 +100,22 @@ int main(int argc, char** argv) {
     } else if (quantity == "directional") {
       failures += !hitflux::ok(hitflux::compute_directional_inertia_gradient(model, data, q, h));
       sink += data.directional_inertia_gradient(1);
+    } else if (quantity == "stein") {
+      double divergence = 0.0;
+      failures += !hitflux::ok(
+          hitflux::compute_stein_divergence_gradient(model, data, q, target, divergence, stein_gradient));
+      sink += stein_gradient(1);
+    } else if (loop) {
+      const std::size_t t = static_cast<std::size_t>(i % kLoopSteps);
+      if (t == 0) controller.activate();
+      if (t == contact_step) controller.notify_contact(contact_point);
+      failures += !hitflux::ok(controller.step(loop_states[t], 1e-3, command));
+      sink += command.velocity(1);
+    } else if (step) {
+      state.q = q;
+      controller.activate();
+      failures += !hitflux::ok(controller.step(state, 1e-3, command));
+      sink += command.velocity(1);
     } else if (quantity != "none") {
       std::fprintf(stderr, "unknown quantity '%s'\n", quantity.c_str());
       return 2;
