@@ -67,14 +67,16 @@ Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<do
   }
 
   double scale = 0.0;
-  for (int i = 0; i < N; ++i) scale = std::fmax(scale, std::fabs(H(i, i)));
+  for (int i = 0; i < N; ++i) scale = std::fabs(H(i, i)) > scale ? std::fabs(H(i, i)) : scale;
   const double step_tolerance = 1e-14;
   const double multiplier_tolerance = 1e-12 * (1.0 + scale);
 
+  // (Inputs are checked above, so plain comparisons replace fmin / fmax, which
+  // GCC does not inline without -ffinite-math-only.)
   Vec x;
   std::array<BoundState, N> state{};
   for (int i = 0; i < N; ++i) {
-    x(i) = std::fmin(std::fmax(start(i), lower(i)), upper(i));
+    x(i) = start(i) < lower(i) ? lower(i) : (start(i) > upper(i) ? upper(i) : start(i));
     if (lower(i) == upper(i)) {
       state[static_cast<std::size_t>(i)] = BoundState::kFixed;
     } else if (x(i) == lower(i)) {
@@ -88,102 +90,122 @@ Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<do
 
   std::array<int, N> free_index{};
   Eigen::Matrix<double, N, N> L;  // unit lower factor of H_FF, leading m x m block
-  Vec pivot, d_inv, rhs, target;
+  // (target zeroed only to quiet GCC 12's -Wmaybe-uninitialized at N = 1.)
+  Vec pivot, d_inv, rhs, target = Vec::Zero();
+  // x is the subspace minimiser of the current working set: set after a full
+  // step that added no bound, so that the next iteration goes straight to the
+  // multipliers instead of factoring the same H_FF again.
+  bool at_minimiser = false;
   const long cap = box_qp_iteration_cap<N>();
   for (long iteration = 1; iteration <= cap; ++iteration) {
-    int m = 0;
-    for (int i = 0; i < N; ++i) {
-      if (state[static_cast<std::size_t>(i)] == BoundState::kFree)
-        free_index[static_cast<std::size_t>(m++)] = i;
-    }
-    // Subspace minimiser on the free variables: H_FF x_F = -(g_F + H_FW x_W).
-    for (int a = 0; a < m; ++a) {
-      const int i = free_index[static_cast<std::size_t>(a)];
-      double r = -g(i);
-      for (int j = 0; j < N; ++j) {
-        if (state[static_cast<std::size_t>(j)] != BoundState::kFree) r -= H(i, j) * x(j);
-      }
-      rhs(a) = r;
-    }
-    for (int c = 0; c < m; ++c) {
-      const int jc = free_index[static_cast<std::size_t>(c)];
-      double dc = H(jc, jc);
-      for (int k = 0; k < c; ++k) dc -= L(c, k) * L(c, k) * pivot(k);
-      if (!(dc > 1e-14 * scale)) return Status::kNotPositiveDefinite;
-      pivot(c) = dc;
-      d_inv(c) = 1.0 / dc;
-      for (int r = c + 1; r < m; ++r) {
-        double s = H(free_index[static_cast<std::size_t>(r)], jc);
-        for (int k = 0; k < c; ++k) s -= L(r, k) * L(c, k) * pivot(k);
-        L(r, c) = s * d_inv(c);
-      }
-    }
-    for (int a = 0; a < m; ++a) {
-      double s = rhs(a);
-      for (int k = 0; k < a; ++k) s -= L(a, k) * target(k);
-      target(a) = s;
-    }
-    for (int a = 0; a < m; ++a) target(a) *= d_inv(a);
-    for (int a = m - 1; a >= 0; --a) {
-      double s = target(a);
-      for (int k = a + 1; k < m; ++k) s -= L(k, a) * target(k);
-      target(a) = s;
-    }
-
-    double largest_step = 0.0;
-    for (int a = 0; a < m; ++a) {
-      const int i = free_index[static_cast<std::size_t>(a)];
-      largest_step = std::fmax(largest_step, std::fabs(target(a) - x(i)));
-    }
-    if (largest_step <= step_tolerance * (1.0 + x.cwiseAbs().maxCoeff())) {
-      for (int a = 0; a < m; ++a) x(free_index[static_cast<std::size_t>(a)]) = target(a);
-      // Subspace minimiser: release the bound with the most violated multiplier.
-      const Vec gradient = H * x + g;
-      int release = -1;
-      double worst = multiplier_tolerance;
+    if (!at_minimiser) {
+      int m = 0;
+      Vec held;  // x on the working set, 0 on the free variables
       for (int i = 0; i < N; ++i) {
-        const BoundState si = state[static_cast<std::size_t>(i)];
-        const double violation = si == BoundState::kLower   ? -gradient(i)
-                                 : si == BoundState::kUpper ? gradient(i)
-                                                            : 0.0;
-        if (violation > worst) {
-          worst = violation;
-          release = i;
+        const bool is_free = state[static_cast<std::size_t>(i)] == BoundState::kFree;
+        if (is_free) free_index[static_cast<std::size_t>(m++)] = i;
+        held(i) = is_free ? 0.0 : x(i);
+      }
+      // Subspace minimiser on the free variables: H_FF x_F = -(g_F + H_FW x_W).
+      const Vec minus_rhs = H * held + g;
+      for (int a = 0; a < m; ++a) rhs(a) = -minus_rhs(free_index[static_cast<std::size_t>(a)]);
+      for (int c = 0; c < m; ++c) {
+        const int jc = free_index[static_cast<std::size_t>(c)];
+        double ld[N];  // row c of L D
+        double dc = H(jc, jc);
+        for (int k = 0; k < c; ++k) {
+          ld[k] = L(c, k) * pivot(k);
+          dc -= ld[k] * L(c, k);
+        }
+        if (!(dc > 1e-14 * scale)) return Status::kNotPositiveDefinite;
+        pivot(c) = dc;
+        d_inv(c) = 1.0 / dc;
+        for (int r = c + 1; r < m; ++r) {
+          double s = H(free_index[static_cast<std::size_t>(r)], jc);
+          for (int k = 0; k < c; ++k) s -= L(r, k) * ld[k];
+          L(r, c) = s * d_inv(c);
         }
       }
-      if (release < 0) {
-        result.x = x;
-        result.state = state;
-        result.iterations = static_cast<int>(iteration);
-        return Status::kOk;
+      for (int a = 0; a < m; ++a) {
+        double s = rhs(a);
+        for (int k = 0; k < a; ++k) s -= L(a, k) * target(k);
+        target(a) = s;
       }
-      state[static_cast<std::size_t>(release)] = BoundState::kFree;
-      continue;
+      for (int a = 0; a < m; ++a) target(a) *= d_inv(a);
+      for (int a = m - 1; a >= 0; --a) {
+        double s = target(a);
+        for (int k = a + 1; k < m; ++k) s -= L(k, a) * target(k);
+        target(a) = s;
+      }
+
+      double largest_step = 0.0;
+      double largest_x = 0.0;
+      for (int i = 0; i < N; ++i) largest_x = std::fabs(x(i)) > largest_x ? std::fabs(x(i)) : largest_x;
+      for (int a = 0; a < m; ++a) {
+        const double d = std::fabs(target(a) - x(free_index[static_cast<std::size_t>(a)]));
+        largest_step = d > largest_step ? d : largest_step;
+      }
+      if (largest_step > step_tolerance * (1.0 + largest_x)) {
+        // Step towards the subspace minimiser, stopping at the first bound(s) hit.
+        double alpha = 1.0;
+        for (int a = 0; a < m; ++a) {
+          const int i = free_index[static_cast<std::size_t>(a)];
+          const double p = target(a) - x(i);
+          if (p < 0.0 && lower(i) > -INFINITY) {
+            const double t = (lower(i) - x(i)) / p;
+            alpha = t < alpha ? t : alpha;
+          }
+          if (p > 0.0 && upper(i) < INFINITY) {
+            const double t = (upper(i) - x(i)) / p;
+            alpha = t < alpha ? t : alpha;
+          }
+        }
+        bool added = false;
+        for (int a = 0; a < m; ++a) {
+          const int i = free_index[static_cast<std::size_t>(a)];
+          const double p = target(a) - x(i);
+          const double moved = x(i) + alpha * p;
+          if (p < 0.0 && lower(i) > -INFINITY &&
+              moved <= lower(i) + 1e-15 * (1.0 + std::fabs(lower(i)))) {
+            x(i) = lower(i);
+            state[static_cast<std::size_t>(i)] = BoundState::kLower;
+            added = true;
+          } else if (p > 0.0 && upper(i) < INFINITY &&
+                     moved >= upper(i) - 1e-15 * (1.0 + std::fabs(upper(i)))) {
+            x(i) = upper(i);
+            state[static_cast<std::size_t>(i)] = BoundState::kUpper;
+            added = true;
+          } else {
+            x(i) = alpha == 1.0 ? target(a) : moved;
+          }
+        }
+        at_minimiser = alpha == 1.0 && !added;
+        continue;
+      }
+      for (int a = 0; a < m; ++a) x(free_index[static_cast<std::size_t>(a)]) = target(a);
     }
-    // Step towards the subspace minimiser, stopping at the first bound(s) hit.
-    double alpha = 1.0;
-    for (int a = 0; a < m; ++a) {
-      const int i = free_index[static_cast<std::size_t>(a)];
-      const double p = target(a) - x(i);
-      if (p < 0.0 && lower(i) > -INFINITY) alpha = std::fmin(alpha, (lower(i) - x(i)) / p);
-      if (p > 0.0 && upper(i) < INFINITY) alpha = std::fmin(alpha, (upper(i) - x(i)) / p);
-    }
-    for (int a = 0; a < m; ++a) {
-      const int i = free_index[static_cast<std::size_t>(a)];
-      const double p = target(a) - x(i);
-      const double moved = x(i) + alpha * p;
-      if (p < 0.0 && lower(i) > -INFINITY &&
-          moved <= lower(i) + 1e-15 * (1.0 + std::fabs(lower(i)))) {
-        x(i) = lower(i);
-        state[static_cast<std::size_t>(i)] = BoundState::kLower;
-      } else if (p > 0.0 && upper(i) < INFINITY &&
-                 moved >= upper(i) - 1e-15 * (1.0 + std::fabs(upper(i)))) {
-        x(i) = upper(i);
-        state[static_cast<std::size_t>(i)] = BoundState::kUpper;
-      } else {
-        x(i) = alpha == 1.0 ? target(a) : moved;
+    at_minimiser = false;
+    // Subspace minimiser: release the bound with the most violated multiplier.
+    const Vec gradient = H * x + g;
+    int release = -1;
+    double worst = multiplier_tolerance;
+    for (int i = 0; i < N; ++i) {
+      const BoundState si = state[static_cast<std::size_t>(i)];
+      const double violation = si == BoundState::kLower   ? -gradient(i)
+                               : si == BoundState::kUpper ? gradient(i)
+                                                          : 0.0;
+      if (violation > worst) {
+        worst = violation;
+        release = i;
       }
     }
+    if (release < 0) {
+      result.x = x;
+      result.state = state;
+      result.iterations = static_cast<int>(iteration);
+      return Status::kOk;
+    }
+    state[static_cast<std::size_t>(release)] = BoundState::kFree;
   }
   return Status::kIterationLimit;
 }
