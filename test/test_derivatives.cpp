@@ -235,6 +235,62 @@ TEST_CASE_TEMPLATE("O(N) mobility derivative terms equal W^T dM/dq_k W and dJ_v/
   CHECK(worst_mass < 1e-12);
 }
 
+TEST_CASE_TEMPLATE("O(N) mobility trace gradient equals tr(P dA/dq_k) from dM/dq and dJ/dq", Robot,
+                   HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  const auto qs = configurations<Robot>(18, 200);
+  double worst = 0;
+  for (std::size_t t = 0; t < qs.size(); ++t) {
+    const auto& q = qs[t];
+    // Any X and symmetric, indefinite P: the identity holds for every X.
+    Eigen::Matrix<double, N, 3> X;
+    for (int c = 0; c < 3; ++c) X.col(c) = qs[(t + 1 + static_cast<std::size_t>(c)) % qs.size()];
+    Eigen::Matrix3d P;
+    P << 1.5, -0.4, 0.2, -0.4, -0.8, 0.7, 0.2, 0.7, 0.1 * static_cast<double>(t % 7);
+    std::array<typename Robot::MassMatrix, N> dM;
+    std::array<typename Robot::Jacobian, N> dJ;
+    Robot::mass_matrix_derivatives(q, dM);
+    Robot::jacobian_derivatives(q, dJ);
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    typename Robot::Jacobian J;
+    typename Robot::MassMatrix M;
+    Eigen::Matrix<double, N, 2> trig;
+    Robot::pose_jacobian_mass_matrix_and_trig(q, R, x, J, M, trig);
+    typename Robot::JointVector trace;
+    Robot::mobility_trace_gradient(q, trig, J, X, P, trace);
+    for (std::size_t k = 0; k < static_cast<std::size_t>(N); ++k) {
+      const Eigen::Matrix3d dj = dJ[k].template topRows<3>() * X;
+      const Eigen::Matrix3d dA = dj + dj.transpose() - X.transpose() * dM[k] * X;
+      const double expected = (P * dA).trace();
+      const double scale = 1.0 + P.norm() * X.squaredNorm() * (1.0 + mass<Robot>(q).norm());
+      worst = std::max(worst, std::abs(trace(static_cast<int>(k)) - expected) / scale);
+    }
+  }
+  MESSAGE(Robot::kName << ": trace gradient vs contracted dJ/dq, dM/dq: " << worst);
+  CHECK(worst < 1e-12);
+}
+
+TEST_CASE_TEMPLATE("the one-pass pose, J, M and trig equal the separate functions", Robot,
+                   HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  for (const auto& q : configurations<Robot>(19, 50)) {
+    Eigen::Matrix3d R, R_ref;
+    Eigen::Vector3d x, x_ref;
+    typename Robot::Jacobian J, J_ref;
+    typename Robot::MassMatrix M, M_ref;
+    Eigen::Matrix<double, N, 2> trig, trig_ref;
+    Robot::pose_jacobian_mass_matrix_and_trig(q, R, x, J, M, trig);
+    Robot::tool_pose(q, R_ref, x_ref);
+    Robot::jacobian_mass_matrix_and_trig(q, J_ref, M_ref, trig_ref);
+    CHECK(relative_error(R, R_ref) < 1e-15);
+    CHECK(relative_error(x, x_ref) < 1e-15);
+    CHECK(J == J_ref);
+    CHECK(M == M_ref);
+    CHECK(trig == trig_ref);
+  }
+}
+
 TEST_CASE_TEMPLATE("generated code equals the templated algorithms run on double", Robot,
                    HITFLUX_ALL_ROBOTS) {
   namespace alg = hitflux::algorithms;

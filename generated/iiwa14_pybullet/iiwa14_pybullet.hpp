@@ -122,7 +122,7 @@ struct Robot {
   static constexpr std::string_view kName = "iiwa14_pybullet";
   static constexpr std::string_view kUrdfSha256 = "a709bb864cc62086736bcb9d22b3036e004a1d2937b7540711d7389a5ae0fe17";
   static constexpr std::string_view kGeneratorVersion = "0.1.0";
-  static constexpr std::size_t kGeneratedOperations = 10596;
+  static constexpr std::size_t kGeneratedOperations = 13340;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "iiwa14_pybullet.urdf";
   static constexpr std::string_view kBaseLink = "iiwa14_link_0";
@@ -193,6 +193,19 @@ struct Robot {
   /// W = M^-1 J_v^T Lambda (N x 3). O(N), from the closed forms of
   /// algorithms/mobility_derivatives.hpp; no forward kinematics.
   static void translational_inertia_gradient([[maybe_unused]] const JointVector& q, const Eigen::Matrix<double, 7, 2>& trig, const Jacobian& jacobian, const Eigen::Matrix<double, 7, 3>& W, const Eigen::Matrix3d& lambda, std::array<Eigen::Matrix3d, 7>& gradient) noexcept;
+
+  /// jacobian_mass_matrix_and_trig, also returning the tool pose (rotation 3 x 3,
+  /// position 3, m) that the same forward kinematics computes.
+  static void pose_jacobian_mass_matrix_and_trig(const JointVector& q, Eigen::Matrix3d& rotation, Eigen::Vector3d& position, Jacobian& jacobian, MassMatrix& mass, Eigen::Matrix<double, 7, 2>& trig) noexcept;
+
+  /// gradient(k) = tr(P dA/dq_k) for the translational mobility A = J_v M^-1 J_v^T,
+  /// a symmetric P (3 x 3; its upper triangle is read) and X = M^-1 J_v^T (N x 3),
+  /// given the tool Jacobian and trig at q (N) from jacobian_mass_matrix_and_trig.
+  /// With P = Lambda_t G Lambda_t this is -tr(G dLambda_t/dq_k), the gradient of a
+  /// scalar function of Lambda_t with derivative G (the Stein divergence's, eq. 36).
+  /// O(N), from the closed forms of algorithms/mobility_derivatives.hpp; no
+  /// forward kinematics.
+  static void mobility_trace_gradient([[maybe_unused]] const JointVector& q, const Eigen::Matrix<double, 7, 2>& trig, const Jacobian& jacobian, const Eigen::Matrix<double, 7, 3>& X, const Eigen::Matrix3d& P, JointVector& gradient) noexcept;
 
 };
 

@@ -91,36 +91,31 @@ inline double stein_divergence(const SpdInertia& target, const Eigen::Matrix3d& 
 }
 
 /// Stein divergence g(q) between the target and Lambda_t(q) (eq. 23) and its
-/// gradient dg/dq (N, eq. 36), for data that already holds Lambda_t and
-/// X_t = M^-1 J_t^T at q (from compute_translational_task_inertia). With
-/// G = (Lambda* + Lambda)^-1 - 1/2 Lambda^-1 and P = Lambda G Lambda =
-/// sum_j mu_j p_j p_j^T, dg/dq_k = tr(G dLambda_k) = -sum_j mu_j p_j^T dA_k p_j:
-/// three passes of the generated mobility_gradient, never the full dLambda/dq.
+/// gradient dg/dq (N, eq. 36), for data that already holds Lambda_t, J, the
+/// joint trig and X_t = M^-1 J_t^T at q (from compute_translational_task_inertia).
+/// With G = (Lambda* + Lambda)^-1 - 1/2 Lambda^-1, dg/dq_k = tr(G dLambda_k) =
+/// -tr(P dA_k) for P = Lambda G Lambda = Lambda (Lambda* + Lambda)^-1 Lambda -
+/// Lambda / 2 and the mobility A = Lambda^-1: one pass of the generated
+/// mobility_trace_gradient, never the full dLambda/dq.
 template <class Robot>
 Status stein_divergence_gradient_at_current_inertia(
     const Data<Robot>& data, const typename Data<Robot>::JointVector& q, const SpdInertia& target,
     double& divergence, typename Data<Robot>::JointVector& gradient) noexcept {
   const Eigen::Matrix3d& Lambda = data.translational_inertia;
   Eigen::Matrix3d sum_inverse = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d lambda_inverse = Eigen::Matrix3d::Zero();
-  if (linalg::spd_inverse_3(target.value() + Lambda, sum_inverse) <= 0.0 ||
-      linalg::spd_inverse_3(Lambda, lambda_inverse) <= 0.0) {
+  if (linalg::spd_inverse_3(target.value() + Lambda, sum_inverse) <= 0.0) {
     return Status::kSingularConfiguration;
   }
-  const Eigen::Matrix3d G = sum_inverse - 0.5 * lambda_inverse;
-  const Eigen::Matrix3d P = Lambda * G * Lambda;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  eig.computeDirect(0.5 * (P + P.transpose()));
-  typename Data<Robot>::JointVector total = Data<Robot>::JointVector::Zero();
-  for (int j = 0; j < 3; ++j) {
-    const Eigen::Vector3d p = eig.eigenvectors().col(j);
-    const typename Data<Robot>::JointVector w = data.translational_mobility_solve * p;
-    typename Data<Robot>::JointVector g;
-    Robot::mobility_gradient(q, p, w, g);
-    total -= eig.eigenvalues()(j) * g;
-  }
-  divergence = stein_divergence(target, Lambda);
-  gradient = total;
+  const double g = stein_divergence(target, Lambda);
+  if (!std::isfinite(g)) return Status::kSingularConfiguration;
+  Eigen::Matrix3d P;
+  P.noalias() = Lambda * sum_inverse * Lambda;
+  P -= 0.5 * Lambda;
+  typename Data<Robot>::JointVector trace;
+  Robot::mobility_trace_gradient(q, data.joint_trig, data.jacobian,
+                                 data.translational_mobility_solve, P, trace);
+  divergence = g;
+  gradient = -trace;
   return Status::kOk;
 }
 

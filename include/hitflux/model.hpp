@@ -71,9 +71,15 @@ struct Data {
   Eigen::Matrix<double, kDof, 3> translational_mobility_solve =
       Eigen::Matrix<double, kDof, 3>::Zero();
 
-  // Intermediates of the last evaluation (J and M at the last finite q).
+  // Intermediates of the last evaluation at a finite q (the finite-difference
+  // gradient leaves J and M at its last shifted configuration, the rest at q).
   Jacobian jacobian = Jacobian::Zero();
   MassMatrix mass = MassMatrix::Zero();
+  Eigen::Matrix3d tool_rotation = Eigen::Matrix3d::Identity();  ///< tool frame in the base frame
+  Eigen::Vector3d tool_position = Eigen::Vector3d::Zero();       ///< tool point, m
+  /// [cos q, sin q] of the revolute joints ((1, 0) for prismatic ones), for the
+  /// generated O(N) derivative terms that take it instead of q.
+  Eigen::Matrix<double, kDof, 2> joint_trig = Eigen::Matrix<double, kDof, 2>::Zero();
   linalg::LdltFactor<kDof> mass_factor{};  ///< M = L D L^T
   std::array<MassMatrix, kDof> dmass{};
   std::array<Jacobian, kDof> djacobian{};
@@ -92,6 +98,13 @@ bool all_finite(const Eigen::MatrixBase<V>& v) noexcept {
 /// Smallest pivot ratio of the task-space mobility below which it is treated
 /// as singular (Lambda would exceed ~1e12 times its largest entry).
 inline constexpr double kSingularPivotRatio = 1e-12;
+
+/// Tool pose, J, M and the joint trig at q into data (one generated pass).
+template <class Robot>
+void evaluate_terms(Data<Robot>& data, const typename Data<Robot>::JointVector& q) noexcept {
+  Robot::pose_jacobian_mass_matrix_and_trig(q, data.tool_rotation, data.tool_position,
+                                            data.jacobian, data.mass, data.joint_trig);
+}
 
 /// Lambda_t and X_t = M^-1 J_t^T at q, from data.jacobian / data.mass already
 /// evaluated at q. Writes only `inertia` and `solve`.
@@ -121,7 +134,7 @@ template <class Robot>
 Status compute_translational_task_inertia(const Model<Robot>& /*model*/, Data<Robot>& data,
                                           const typename Data<Robot>::JointVector& q) noexcept {
   if (!detail::all_finite(q)) return Status::kNonFiniteInput;
-  Robot::jacobian_and_mass_matrix(q, data.jacobian, data.mass);
+  detail::evaluate_terms(data, q);
   Eigen::Matrix3d inertia;
   Eigen::Matrix<double, Robot::kDof, 3> solve;
   const Status s = detail::translational_inertia_from_terms(data, inertia, solve);
@@ -138,7 +151,7 @@ Status compute_task_inertia(const Model<Robot>& /*model*/, Data<Robot>& data,
                             const typename Data<Robot>::JointVector& q) noexcept {
   constexpr int N = Robot::kDof;
   if (!detail::all_finite(q)) return Status::kNonFiniteInput;
-  Robot::jacobian_and_mass_matrix(q, data.jacobian, data.mass);
+  detail::evaluate_terms(data, q);
   if (linalg::ldlt<N>(data.mass, data.mass_factor) < 0.0) return Status::kMassMatrixNotPositive;
   Eigen::Matrix<double, N, 6> Y = data.jacobian.transpose();
   linalg::solve_unit_lower<N, 6>(data.mass_factor, Y);
@@ -267,8 +280,7 @@ Status compute_translational_task_inertia_gradient(
     const typename Data<Robot>::JointVector& q) noexcept {
   constexpr int N = Robot::kDof;
   if (!detail::all_finite(q)) return Status::kNonFiniteInput;
-  Eigen::Matrix<double, N, 2> trig;
-  Robot::jacobian_mass_matrix_and_trig(q, data.jacobian, data.mass, trig);
+  detail::evaluate_terms(data, q);
   Eigen::Matrix3d inertia;
   Eigen::Matrix<double, N, 3> solve;
   const Status s = detail::translational_inertia_from_terms(data, inertia, solve);
@@ -276,7 +288,7 @@ Status compute_translational_task_inertia_gradient(
   data.translational_inertia = inertia;
   data.translational_mobility_solve = solve;
   const Eigen::Matrix<double, N, 3> W = solve * inertia;
-  Robot::translational_inertia_gradient(q, trig, data.jacobian, W, inertia,
+  Robot::translational_inertia_gradient(q, data.joint_trig, data.jacobian, W, inertia,
                                         data.translational_inertia_gradient);
   return s;
 }

@@ -163,4 +163,25 @@ void translational_inertia_gradient(const ChainModel<N>& chain, const JointTrans
       });
 }
 
+/// gradient(k) = tr(P dA_k) = 2 tr(P dJ_v,k X) - tr(P X^T dM_k X) for a
+/// symmetric P (3 x 3) and X = M^-1 J_v^T (N x 3): the contraction of dA/dq_k
+/// with one symmetric matrix that a scalar function of Lambda_t needs (for the
+/// Stein divergence, P = Lambda G Lambda), without forming dA_k or dLambda_k.
+template <typename S, int N>
+void mobility_trace_gradient(const ChainModel<N>& chain, const JointTransforms<S, N>& X,
+                             const Eigen::Matrix<S, 6, N>& J, const Eigen::Matrix<S, N, 3>& Y,
+                             const Mat3<S>& P, Eigen::Matrix<S, N, 1>& gradient) {
+  visit_mobility_derivative_terms<S, N, 3>(
+      chain, X, J, Y, [&](int k, const Mat3<S>& jacobian_term, const Mat3<S>& mass_term) {
+        S jacobian_trace = S(0);
+        S mass_trace = S(0);
+        for (int c = 0; c < 3; ++c) {
+          for (int r = 0; r < 3; ++r) jacobian_trace = jacobian_trace + P(c, r) * jacobian_term(r, c);
+          mass_trace = mass_trace + P(c, c) * mass_term(c, c);
+          for (int r = 0; r < c; ++r) mass_trace = mass_trace + S(2) * P(r, c) * mass_term(r, c);
+        }
+        gradient(k) = S(2) * jacobian_trace - mass_trace;
+      });
+}
+
 }  // namespace hitflux::algorithms
