@@ -193,9 +193,7 @@ class HittingController {
     const double lambda = effective ? m_h : lambda_h;
     const JointVector& lambda_gradient =
         effective ? data_.effective_mass_gradient : data_.directional_inertia_gradient;
-    Eigen::Matrix3d R;
-    Eigen::Vector3d x;
-    Robot::tool_pose(state.q, R, x);
+    const Eigen::Vector3d x = data_.tool_position;
 
     const double speed =
         config_.mode == ControlMode::kHighSpeedBaseline
@@ -215,12 +213,13 @@ class HittingController {
       f = hitting_ds_velocity(ds, x);
     }
 
-    JointVector qd;
+    JointVector qd, lo, hi;
+    detail::joint_velocity_bounds(model_, state.q, dt, lo, hi);
     const Eigen::Matrix<double, 3, N> Jv = data_.jacobian.template topRows<3>();
     if (config_.mode == ControlMode::kInertiaQp) {
       InertiaQpStep<N> qp;
-      const Status qs = inertia_qp_step_at_current_inertia(model_, data_, state.q, f, *target_,
-                                                           config_.qp_weights, dt, warm_start_, qp);
+      const Status qs = detail::inertia_qp_step_within(data_, state.q, f, *target_,
+                                                       config_.qp_weights, lo, hi, warm_start_, qp);
       if (!ok(qs)) return qs;
       qd = qp.joint_velocity;
       warm_start_ = qd;
@@ -247,8 +246,6 @@ class HittingController {
       }
       const JointVector null_motion = null_space_projector<N>(Jv, pinv) * secondary;
       // The task comes first: shrink the null-space motion before the task.
-      JointVector lo, hi;
-      velocity_bounds(state.q, dt, lo, hi);
       qd += null_space_fraction(qd, null_motion, lo, hi) * null_motion;
     }
     // Safety: scale the whole command into the velocity limits (keeps its
@@ -261,11 +258,7 @@ class HittingController {
     qd *= scale;
     bool clipped = scale < 1.0;
     for (int i = 0; i < N; ++i) {
-      const double lo =
-          std::fmax(-model_.velocity_limits()(i), (model_.lower_limits()(i) - state.q(i)) / dt);
-      const double hi =
-          std::fmin(model_.velocity_limits()(i), (model_.upper_limits()(i) - state.q(i)) / dt);
-      const double limited = lo > hi ? 0.0 : std::fmin(std::fmax(qd(i), lo), hi);
+      const double limited = lo(i) > hi(i) ? 0.0 : std::fmin(std::fmax(qd(i), lo(i)), hi(i));
       clipped = clipped || limited != qd(i);
       qd(i) = limited;
     }
@@ -280,16 +273,6 @@ class HittingController {
   }
 
  private:
-  /// Admissible joint velocities (rad/s) at q for period dt: within the
-  /// velocity limits and keeping q + qd dt within the position limits.
-  void velocity_bounds(const JointVector& q, double dt, JointVector& lo,
-                       JointVector& hi) const noexcept {
-    for (int i = 0; i < N; ++i) {
-      lo(i) = std::fmax(-model_.velocity_limits()(i), (model_.lower_limits()(i) - q(i)) / dt);
-      hi(i) = std::fmin(model_.velocity_limits()(i), (model_.upper_limits()(i) - q(i)) / dt);
-    }
-  }
-
   /// Largest s in [0, 1] with task + s null_motion within [lo, hi] joint by
   /// joint (0 when the task alone leaves the bounds).
   static double null_space_fraction(const JointVector& task, const JointVector& null_motion,

@@ -41,6 +41,80 @@ struct InertiaQpStep {
   int qp_iterations = 0;
 };
 
+namespace detail {
+
+/// Admissible joint velocities (rad/s) at q (N) for period dt: within the
+/// velocity limits, and keeping q + qd dt within the position limits (eq. 24's
+/// constraints).
+template <class Robot>
+void joint_velocity_bounds(const Model<Robot>& model, const typename Model<Robot>::JointVector& q,
+                           double dt, typename Model<Robot>::JointVector& lower,
+                           typename Model<Robot>::JointVector& upper) noexcept {
+  for (int i = 0; i < Robot::kDof; ++i) {
+    const double v = model.velocity_limits()(i);
+    const double lo = (model.lower_limits()(i) - q(i)) / dt;
+    const double hi = (model.upper_limits()(i) - q(i)) / dt;
+    lower(i) = lo > -v ? lo : -v;
+    upper(i) = hi < v ? hi : v;
+  }
+}
+
+/// inertia_qp_step_at_current_inertia within bounds from joint_velocity_bounds.
+template <class Robot>
+Status inertia_qp_step_within(const Data<Robot>& data, const typename Data<Robot>::JointVector& q,
+                              const Eigen::Vector3d& f, const SpdInertia& target,
+                              const InertiaQpWeights& weights,
+                              const typename Data<Robot>::JointVector& lower,
+                              const typename Data<Robot>::JointVector& upper,
+                              const typename Data<Robot>::JointVector& warm_start,
+                              InertiaQpStep<Robot::kDof>& step) noexcept {
+  constexpr int N = Robot::kDof;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  if (!(weights.stein >= 0.0) || !(weights.velocity > 0.0)) return Status::kInvalidArgument;
+  if (!all_finite(f)) return Status::kNonFiniteInput;
+  double g = 0.0;
+  Vec gradient;
+  const Status s = stein_divergence_gradient_at_current_inertia(data, q, target, g, gradient);
+  if (!ok(s)) return s;
+  const Eigen::Matrix<double, 3, N> Jv = data.jacobian.template topRows<3>();
+  // H = J_v^T B J_v + c I and the linear term, with (task priority)
+  // Z = I - J_v^T C J_v, C = (J_v J_v^T)^-1: B = I - 2 k2 C, c = 2 k2 (1 + 1e-3);
+  // (as printed) B = I, c = 2 k2.
+  Eigen::Matrix3d B = Eigen::Matrix3d::Identity();
+  double c = 2.0 * weights.velocity;
+  Vec linear = -(Jv.transpose() * f);
+  if (weights.task_priority) {
+    Eigen::Matrix3d C;
+    if (linalg::spd_inverse_3(Jv * Jv.transpose(), C) <= 0.0) {
+      return Status::kSingularConfiguration;
+    }
+    B -= (2.0 * weights.velocity) * C;
+    c *= 1.0 + 1e-3;
+    const Eigen::Vector3d task_part = C * (Jv * gradient);
+    linear += weights.stein * (gradient - Jv.transpose() * task_part);
+  } else {
+    linear += weights.stein * gradient;
+  }
+  const Eigen::Matrix<double, 3, N> BJ = B * Jv;
+  Eigen::Matrix<double, N, N> H;
+  for (int j = 0; j < N; ++j) {
+    for (int i = j; i < N; ++i) {
+      H(i, j) = Jv.col(i).dot(BJ.col(j));
+      H(j, i) = H(i, j);
+    }
+    H(j, j) += c;
+  }
+  BoxQpResult<N> qp;
+  const Status qs = solve_box_qp<N>(H, linear, lower, upper, warm_start, qp);
+  if (!ok(qs)) return qs;
+  step.joint_velocity = qp.x;
+  step.stein_divergence = g;
+  step.qp_iterations = qp.iterations;
+  return Status::kOk;
+}
+
+}  // namespace detail
+
 /// One step of eq. 24 at q (N) for task velocity f (3, m/s) and control period
 /// dt (s, > 0), for data that already holds J, Lambda_t and X_t at q (from
 /// compute_translational_task_inertia). `warm_start` (N) seeds the QP (the
@@ -54,47 +128,11 @@ Status inertia_qp_step_at_current_inertia(const Model<Robot>& model, const Data<
                                           const InertiaQpWeights& weights, double dt,
                                           const typename Data<Robot>::JointVector& warm_start,
                                           InertiaQpStep<Robot::kDof>& step) noexcept {
-  constexpr int N = Robot::kDof;
-  using Vec = Eigen::Matrix<double, N, 1>;
-  if (!(dt > 0.0) || !std::isfinite(dt) || !(weights.stein >= 0.0) || !(weights.velocity > 0.0)) {
-    return Status::kInvalidArgument;
-  }
-  if (!detail::all_finite(f)) return Status::kNonFiniteInput;
-  double g = 0.0;
-  Vec gradient;
-  const Status s = stein_divergence_gradient_at_current_inertia(data, q, target, g, gradient);
-  if (!ok(s)) return s;
-  const Eigen::Matrix<double, 3, N> Jv = data.jacobian.template topRows<3>();
-  using Mat = Eigen::Matrix<double, N, N>;
-  Mat H = Jv.transpose() * Jv;
-  Vec linear = -(Jv.transpose() * f);
-  if (weights.task_priority) {
-    Eigen::Matrix3d inverse;
-    if (linalg::spd_inverse_3(Jv * Jv.transpose(), inverse) <= 0.0) {
-      return Status::kSingularConfiguration;
-    }
-    const Eigen::Matrix<double, N, 3> pinv = Jv.transpose() * inverse;
-    Mat Z = -pinv * Jv;
-    Z.diagonal().array() += 1.0;
-    H += 2.0 * weights.velocity * Z;
-    H.diagonal().array() += 2e-3 * weights.velocity;
-    linear += weights.stein * (Z * gradient);
-  } else {
-    H.diagonal().array() += 2.0 * weights.velocity;
-    linear += weights.stein * gradient;
-  }
-  Vec lower, upper;
-  for (int i = 0; i < N; ++i) {
-    lower(i) = std::fmax(-model.velocity_limits()(i), (model.lower_limits()(i) - q(i)) / dt);
-    upper(i) = std::fmin(model.velocity_limits()(i), (model.upper_limits()(i) - q(i)) / dt);
-  }
-  BoxQpResult<N> qp;
-  const Status qs = solve_box_qp<N>(H, linear, lower, upper, warm_start, qp);
-  if (!ok(qs)) return qs;
-  step.joint_velocity = qp.x;
-  step.stein_divergence = g;
-  step.qp_iterations = qp.iterations;
-  return Status::kOk;
+  if (!(dt > 0.0) || !std::isfinite(dt)) return Status::kInvalidArgument;
+  typename Data<Robot>::JointVector lower, upper;
+  detail::joint_velocity_bounds(model, q, dt, lower, upper);
+  return detail::inertia_qp_step_within(data, q, f, target, weights, lower, upper, warm_start,
+                                        step);
 }
 
 /// As inertia_qp_step_at_current_inertia, evaluating J and Lambda_t at q first.
