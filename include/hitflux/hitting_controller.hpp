@@ -207,9 +207,7 @@ class HittingController {
     const double lambda = effective ? m_h : lambda_h;
     const JointVector& lambda_gradient =
         effective ? data_.effective_mass_gradient : data_.directional_inertia_gradient;
-    Eigen::Matrix3d R;
-    Eigen::Vector3d x;
-    Robot::tool_pose(state.q, R, x);
+    const Eigen::Vector3d x = data_.tool_position;
 
     const double speed =
         config_.mode == ControlMode::kHighSpeedBaseline
@@ -232,15 +230,14 @@ class HittingController {
       f = hitting_ds_velocity(ds, x);
     }
 
-    JointVector qd;
+    JointVector qd, lo, hi;
+    detail::joint_velocity_bounds(model_, state.q, dt, lo, hi);
     const Eigen::Matrix<double, 3, N> Jv = data_.jacobian.template topRows<3>();
-    JointVector lo, hi;
-    velocity_bounds(state.q, dt, lo, hi);
     int saturated = 0;
     if (config_.mode == ControlMode::kInertiaQp) {
       InertiaQpStep<N> qp;
-      const Status qs = inertia_qp_step_at_current_inertia(model_, data_, state.q, f, *target_,
-                                                           config_.qp_weights, dt, warm_start_, qp);
+      const Status qs = detail::inertia_qp_step_within(data_, state.q, f, *target_,
+                                                       config_.qp_weights, lo, hi, warm_start_, qp);
       if (!ok(qs)) return qs;
       qd = qp.joint_velocity;
       warm_start_ = qd;
@@ -301,16 +298,6 @@ class HittingController {
   }
 
  private:
-  /// Admissible joint velocities (rad/s) at q for period dt: within the
-  /// velocity limits and keeping q + qd dt within the position limits.
-  void velocity_bounds(const JointVector& q, double dt, JointVector& lo,
-                       JointVector& hi) const noexcept {
-    for (int i = 0; i < N; ++i) {
-      lo(i) = std::fmax(-model_.velocity_limits()(i), (model_.lower_limits()(i) - q(i)) / dt);
-      hi(i) = std::fmin(model_.velocity_limits()(i), (model_.upper_limits()(i) - q(i)) / dt);
-    }
-  }
-
   /// Largest s in [0, 1] with task + s null_motion within [lo, hi] joint by
   /// joint (0 when the task alone leaves the bounds).
   static double null_space_fraction(const JointVector& task, const JointVector& null_motion,
