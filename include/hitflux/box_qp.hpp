@@ -9,11 +9,18 @@
 // steps clipped at the first bound hit, and the most violated bound multiplier
 // released at a subspace minimiser.
 //
+// The first iteration projects its subspace minimiser onto the box instead of
+// stepping towards it: a feasible start with every violated bound in the
+// working set at once, rather than one bound per iteration (from a cold start
+// the velocity limits of a far task saturate 3 to 6 joints); from there on the
+// iterates are those of Alg. 16.3.
+//
 // Iteration bound. Every variable sitting on a bound is kept in the working set
 // (ties are added together), so each step from a subspace minimiser has a
 // positive length and strictly decreases the objective. Hence no working set is
-// a subspace minimiser twice, and between two subspace minimisers at most N
-// bounds are added: at most (N + 1) 3^N iterations. That cap is enforced
+// a subspace minimiser twice, and between two subspace minimisers (and before
+// the first, the projection counting as one addition) at most N bounds are
+// added: at most (N + 1) 3^N iterations. That cap is enforced
 // (kIterationLimit); the iteration counts measured in practice are far lower
 // (see the benchmarks).
 #pragma once
@@ -146,6 +153,21 @@ Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<do
         largest_step = d > largest_step ? d : largest_step;
       }
       if (largest_step > step_tolerance * (1.0 + largest_x)) {
+        if (iteration == 1) {
+          // Project onto the box (see the file comment).
+          bool clipped = false;
+          for (int a = 0; a < m; ++a) {
+            const int i = free_index[static_cast<std::size_t>(a)];
+            BoundState& si = state[static_cast<std::size_t>(i)];
+            const bool at_lower = target(a) <= lower(i);
+            const bool at_upper = target(a) >= upper(i);
+            x(i) = at_lower ? lower(i) : (at_upper ? upper(i) : target(a));
+            si = at_lower ? BoundState::kLower : (at_upper ? BoundState::kUpper : si);
+            clipped = clipped | at_lower | at_upper;
+          }
+          at_minimiser = !clipped;
+          continue;
+        }
         // Step towards the subspace minimiser, stopping at the first bound(s) hit.
         double alpha = 1.0;
         for (int a = 0; a < m; ++a) {

@@ -17,8 +17,8 @@ int main(int argc, char** argv) {
   if (argc != 3) {
     std::fprintf(stderr,
                  "usage: %s QUANTITY CALLS\n  QUANTITY: none jacobian_mass mass lambda lambda6 "
-                 "gradient gradient6 gradient_fd directional stein step_ik step_qp step_ik_loop "
-                 "step_qp_loop\n",
+                 "gradient gradient6 gradient_fd directional stein step_ik step_qp step_qp_cold "
+                 "step_ik_loop step_qp_loop\n",
                  argv[0]);
     return 2;
   }
@@ -31,12 +31,15 @@ int main(int argc, char** argv) {
   const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
   double sink = 0.0;
   int failures = 0;
-  // step_*: one controller step on a random state after activate() (cold start);
+  // step_ik, step_qp: one controller step per random state, each warm-started
+  // from the previous state's command, as in bench_model; step_qp_cold: after
+  // activate() (cold start), as on the random states of bench_controller;
   // step_*_loop: along a closed-loop kinematic run (q += qd dt) from the test
   // suite's start configuration, contact notified when the tool crosses the
   // plane through the hit point normal to h, restarted every 2,500 steps.
   const bool loop = quantity == "step_ik_loop" || quantity == "step_qp_loop";
-  const bool step = loop || quantity == "step_ik" || quantity == "step_qp";
+  const bool cold = quantity == "step_qp_cold";
+  const bool step = loop || cold || quantity == "step_ik" || quantity == "step_qp";
   const auto mode = quantity.rfind("step_qp", 0) == 0 ? hitflux::ControlMode::kInertiaQp
                                                       : hitflux::ControlMode::kInverseKinematics;
   const auto config = hitflux::test::sample_controller_config(mode);
@@ -113,7 +116,7 @@ int main(int argc, char** argv) {
       sink += command.velocity(1);
     } else if (step) {
       state.q = q;
-      controller.activate();
+      if (cold) controller.activate();
       failures += !hitflux::ok(controller.step(state, 1e-3, command));
       sink += command.velocity(1);
     } else if (quantity != "none") {

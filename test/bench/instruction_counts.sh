@@ -15,7 +15,7 @@ count() {
 declare -A per_call
 printf "%-14s %14s\n" quantity "instr/call"
 for q in jacobian_mass mass lambda lambda6 gradient gradient6 gradient_fd directional stein step_ik \
-  step_qp step_ik_loop step_qp_loop; do
+  step_qp step_qp_cold step_ik_loop step_qp_loop; do
   a=$(count "$q" 2000)
   b=$(count "$q" 12000)
   per_call[$q]=$(( (b - a) / 10000 ))
