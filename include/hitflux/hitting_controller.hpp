@@ -202,7 +202,10 @@ class HittingController {
                                                                              config_.direction));
     if (!ok(s)) return s;
     const double lambda_h = directional_inertia(data_.translational_inertia, config_.direction);
-    const double m_h = effective_mass(data_, config_.direction);
+    // compute_effective_mass_gradient has already stored m_h.
+    const double m_h = effective && config_.mode != ControlMode::kInertiaQp
+                           ? data_.effective_mass
+                           : effective_mass(data_, config_.direction);
     if (!(m_h > 0.0)) return Status::kSingularConfiguration;
     const double lambda = effective ? m_h : lambda_h;
     const JointVector& lambda_gradient =

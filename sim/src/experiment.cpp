@@ -202,6 +202,16 @@ bool is_png(const std::filesystem::path& path) {
   return std::filesystem::file_size(path) > 8;
 }
 
+ExperimentReport begin_report(const ExperimentOptions& options, std::string_view name) {
+  const ExperimentEntry& entry = find_experiment(name);
+  ExperimentReport report;
+  report.name = entry.name;
+  report.title = entry.title;
+  report.directory = options.output / report.name;
+  std::filesystem::create_directories(report.directory);
+  return report;
+}
+
 void add_plot(ExperimentReport& report, const std::filesystem::path& png, const std::string& script,
               int width, int height) {
   const std::string error = plot(png, script, width, height);

@@ -38,11 +38,7 @@ constexpr double kBeta2 = 10.0;
 }  // namespace
 
 ExperimentReport run_controller_comparison(const ExperimentOptions& options) {
-  ExperimentReport report;
-  report.name = "controller-comparison";
-  report.title = "1. Controller comparison (Table I, Fig. 8a)";
-  report.directory = options.output / report.name;
-  std::filesystem::create_directories(report.directory);
+  ExperimentReport report = begin_report(options, "controller-comparison");
   const Eigen::Vector3d goal(0.5, 0.5, 0.5);
 
   std::vector<Scenario> scenarios;

@@ -18,11 +18,7 @@ constexpr double kPaperDisplacement[] = {0.140, 0.195, 0.275, 0.377, 0.465,
 }  // namespace
 
 ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
-  ExperimentReport report;
-  report.name = "flux-sweep";
-  report.title = "2. Flux sweep (Table VIII, Fig. 8b)";
-  report.directory = options.output / report.name;
-  std::filesystem::create_directories(report.directory);
+  ExperimentReport report = begin_report(options, "flux-sweep");
 
   std::vector<double> fluxes;
   if (options.quick) {

@@ -36,11 +36,7 @@ Eigen::Matrix3d inertia_at(const Eigen::Vector3d& x, const typename Robot::Joint
 }  // namespace
 
 ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
-  ExperimentReport report;
-  report.name = "inertia-qp";
-  report.title = "8. Inertia QP toward a desired inertia (Table II, Fig. 16)";
-  report.directory = options.output / report.name;
-  std::filesystem::create_directories(report.directory);
+  ExperimentReport report = begin_report(options, "inertia-qp");
   const Eigen::Vector3d start(0.3, -0.2, 0.5), goal(0.3, 0.3, 0.5);
 
   Eigen::Matrix3d section_viii_c, section_ix_c;

@@ -27,11 +27,7 @@ const char* mode_name(ControlMode m) {
 }  // namespace
 
 ExperimentReport run_interception(const ExperimentOptions& options) {
-  ExperimentReport report;
-  report.name = "interception";
-  report.title = "7. Interception (Figs. 14, 15)";
-  report.directory = options.output / report.name;
-  std::filesystem::create_directories(report.directory);
+  ExperimentReport report = begin_report(options, "interception");
 
   std::vector<double> arrival;              // m/s, intended speed at contact
   std::vector<Eigen::Vector3d> intercepts;  // x*, m

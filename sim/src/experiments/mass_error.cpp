@@ -44,11 +44,7 @@ constexpr double kFactors[5] = {0.8, 0.9, 1.0, 1.1, 1.2};  // m_k / m_o
 }  // namespace
 
 ExperimentReport run_mass_error(const ExperimentOptions& options) {
-  ExperimentReport report;
-  report.name = "mass-error";
-  report.title = "6. Mass-error sensitivity (Tables VI, VII)";
-  report.directory = options.output / report.name;
-  std::filesystem::create_directories(report.directory);
+  ExperimentReport report = begin_report(options, "mass-error");
 
   // Flux candidates per case, the paper's first: the largest that the arm
   // reaches within 1 % with the largest assumed mass (the fastest hit) is used.

@@ -32,11 +32,7 @@ double travel_after(const HitRun& run, double t) {
 }  // namespace
 
 ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
-  ExperimentReport report;
-  report.name = "push-vs-hit";
-  report.title = "5. Push and release vs hit (Table IV)";
-  report.directory = options.output / report.name;
-  std::filesystem::create_directories(report.directory);
+  ExperimentReport report = begin_report(options, "push-vs-hit");
 
   // The paper's flux first, then smaller ones in case the arm cannot reach it.
   std::vector<double> candidates;

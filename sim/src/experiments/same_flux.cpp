@@ -39,11 +39,7 @@ std::string joints_at_limits(const std::string& robot, const std::vector<double>
 }  // namespace
 
 ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
-  ExperimentReport report;
-  report.name = "same-flux";
-  report.title = "3. Same flux from many places (Fig. 8c)";
-  report.directory = options.output / report.name;
-  std::filesystem::create_directories(report.directory);
+  ExperimentReport report = begin_report(options, "same-flux");
   const double desired_flux = 0.6;
 
   // Box centres: y in {-0.4, -0.2, 0.2, 0.4} x z in {0.2, ..., 0.6} at x = 0.5.

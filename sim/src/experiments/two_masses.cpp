@@ -37,11 +37,7 @@ std::string mass_label(double m) { return fixed(m, 1) + " kg"; }
 }  // namespace
 
 ExperimentReport run_two_masses(const ExperimentOptions& options) {
-  ExperimentReport report;
-  report.name = "two-masses";
-  report.title = "4. Two masses: same flux vs same speed (Tables V, IX, Fig. 13)";
-  report.directory = options.output / report.name;
-  std::filesystem::create_directories(report.directory);
+  ExperimentReport report = begin_report(options, "two-masses");
 
   std::vector<double> fluxes;
   std::vector<double> speeds;

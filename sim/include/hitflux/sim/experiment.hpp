@@ -195,6 +195,9 @@ std::string plot(const std::filesystem::path& png, const std::string& script, in
 /// Whether `path` is a non-empty file starting with the PNG signature.
 bool is_png(const std::filesystem::path& path);
 
+/// A report for the experiment named `name` (its title from experiments()),
+/// its folder options.output / name created.
+ExperimentReport begin_report(const ExperimentOptions& options, std::string_view name);
 /// Adds the plot to report.files, or the reason to report.problems.
 void add_plot(ExperimentReport& report, const std::filesystem::path& png, const std::string& script,
               int width = 1000, int height = 700);

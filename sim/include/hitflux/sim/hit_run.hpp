@@ -243,10 +243,9 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
     Eigen::Matrix3d R;
     Robot::tool_pose_and_jacobian(state.q, R, sample.tool, J);
     sample.tool_velocity = J.template topRows<3>() * state.qd;
-    if (ok(compute_directional_inertia(model, data, state.q, h)) &&
-        ok(compute_effective_mass(model, data, state.q, h))) {
-      sample.directional_inertia = data.directional_inertia;
-      sample.effective_mass = data.effective_mass;
+    if (ok(compute_translational_task_inertia(model, data, state.q))) {
+      sample.directional_inertia = directional_inertia(data.translational_inertia, h);
+      sample.effective_mass = effective_mass(data, h);
       const double impact = s.controller.impact_inertia == ImpactInertia::kEffectiveMass
                                 ? sample.effective_mass
                                 : sample.directional_inertia;
