@@ -80,6 +80,12 @@ if(HITFLUX_BUILD_CODEGEN)
   add_subdirectory(codegen)
 endif()
 
+# --- real-time ports (port/) -------------------------------------------------
+option(HITFLUX_BUILD_PORT "Build the port layer: robot-link emulator, RT runner, FRI adapter" ON)
+if(HITFLUX_BUILD_PORT)
+  add_subdirectory(port)
+endif()
+
 # --- main job -----------------------------------------------------------------
 option(HITFLUX_BUILD_SIM "Build hitflux-sim (the main job)" ON)
 if(HITFLUX_BUILD_SIM)

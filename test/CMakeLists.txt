@@ -62,6 +62,9 @@ add_test(NAME find_package_consumer
                  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 
+if(HITFLUX_BUILD_PORT)
+  add_subdirectory(port)
+endif()
 if(HITFLUX_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

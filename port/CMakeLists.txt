@@ -1,0 +1,14 @@
+# Real-time ports (issue 5). The port layer depends on the core library and
+# Eigen only, so it cross-compiles with it (port/toolchains/).
+add_library(hitflux_port INTERFACE)
+add_library(hitflux::port ALIAS hitflux_port)
+target_include_directories(hitflux_port INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hitflux_port INTERFACE hitflux)
+
+# Each part registers its own targets.
+include(${CMAKE_CURRENT_SOURCE_DIR}/emulator/part.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/rt/part.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/fri/part.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/tools/part.cmake OPTIONAL)
