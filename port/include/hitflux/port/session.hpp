@@ -39,30 +39,44 @@ enum class ClientCommandMode : std::uint8_t {
 
 constexpr std::string_view name(SessionState s) noexcept {
   switch (s) {
-    case SessionState::kIdle: return "IDLE";
-    case SessionState::kMonitoringWait: return "MONITORING_WAIT";
-    case SessionState::kMonitoringReady: return "MONITORING_READY";
-    case SessionState::kCommandingWait: return "COMMANDING_WAIT";
-    case SessionState::kCommandingActive: return "COMMANDING_ACTIVE";
+    case SessionState::kIdle:
+      return "IDLE";
+    case SessionState::kMonitoringWait:
+      return "MONITORING_WAIT";
+    case SessionState::kMonitoringReady:
+      return "MONITORING_READY";
+    case SessionState::kCommandingWait:
+      return "COMMANDING_WAIT";
+    case SessionState::kCommandingActive:
+      return "COMMANDING_ACTIVE";
   }
   return "unknown session state";
 }
 constexpr std::string_view name(ConnectionQuality q) noexcept {
   switch (q) {
-    case ConnectionQuality::kPoor: return "POOR";
-    case ConnectionQuality::kFair: return "FAIR";
-    case ConnectionQuality::kGood: return "GOOD";
-    case ConnectionQuality::kExcellent: return "EXCELLENT";
+    case ConnectionQuality::kPoor:
+      return "POOR";
+    case ConnectionQuality::kFair:
+      return "FAIR";
+    case ConnectionQuality::kGood:
+      return "GOOD";
+    case ConnectionQuality::kExcellent:
+      return "EXCELLENT";
   }
   return "unknown connection quality";
 }
 constexpr std::string_view name(ClientCommandMode m) noexcept {
   switch (m) {
-    case ClientCommandMode::kNoCommand: return "NO_COMMAND_MODE";
-    case ClientCommandMode::kPosition: return "POSITION";
-    case ClientCommandMode::kWrench: return "WRENCH";
-    case ClientCommandMode::kTorque: return "TORQUE";
-    case ClientCommandMode::kCartesianPose: return "CARTESIAN_POSE";
+    case ClientCommandMode::kNoCommand:
+      return "NO_COMMAND_MODE";
+    case ClientCommandMode::kPosition:
+      return "POSITION";
+    case ClientCommandMode::kWrench:
+      return "WRENCH";
+    case ClientCommandMode::kTorque:
+      return "TORQUE";
+    case ClientCommandMode::kCartesianPose:
+      return "CARTESIAN_POSE";
   }
   return "unknown command mode";
 }
@@ -74,17 +88,17 @@ struct RobotSample {
   SessionState session = SessionState::kIdle;
   ConnectionQuality quality = ConnectionQuality::kPoor;
   ClientCommandMode command_mode = ClientCommandMode::kNoCommand;
-  double sample_time = 0.001;                               ///< robot send period Ts, s
+  double sample_time = 0.001;  ///< robot send period Ts, s
   /// The robot expects a reply to every receive_multiplier-th message (FRI).
   std::uint8_t receive_multiplier = 1;
-  JointVector measured_position = JointVector::Zero();      ///< rad
-  JointVector measured_torque = JointVector::Zero();        ///< N m
-  JointVector external_torque = JointVector::Zero();        ///< N m (estimated by the robot)
-  JointVector ipo_position = JointVector::Zero();           ///< rad, the robot's interpolator
-  bool ipo_valid = false;                                   ///< false while monitoring
-  std::uint32_t sequence = 0;                               ///< robot's message counter
-  std::int64_t robot_time_ns = 0;                           ///< robot timestamp
-  std::int64_t receive_time_ns = 0;                         ///< local monotonic receive time
+  JointVector measured_position = JointVector::Zero();  ///< rad
+  JointVector measured_torque = JointVector::Zero();    ///< N m
+  JointVector external_torque = JointVector::Zero();    ///< N m (estimated by the robot)
+  JointVector ipo_position = JointVector::Zero();       ///< rad, the robot's interpolator
+  bool ipo_valid = false;                               ///< false while monitoring
+  std::uint32_t sequence = 0;                           ///< robot's message counter
+  std::int64_t robot_time_ns = 0;                       ///< robot timestamp
+  std::int64_t receive_time_ns = 0;                     ///< local monotonic receive time
 };
 
 /// One reply to the robot: positions always (FRI wants them in every mode),

@@ -1,0 +1,354 @@
+// The safety guard between a controller and any robot link. Every command that
+// leaves the client passes through it, whatever the controller did:
+//  - positions clamped to the joint limits minus a margin, and each cycle's
+//    step to at most v_max Ts (so the commanded velocity is within the limits);
+//  - torques clamped to the effort limits (iiwa 7: 176, 176, 110, 110, 110, 40,
+//    40 N m), NaN/Inf commands replaced by a hold;
+//  - a freshness watchdog on the robot's sequence number and timestamp:
+//    duplicated, reordered or non-advancing samples and samples with NaN/Inf
+//    are not used; after stale_limit such cycles in a row the command holds
+//    position, the last velocity ramped to zero at v_max / stop_time;
+//  - in COMMANDING_WAIT (and while monitoring) the command mirrors the IPO
+//    position (the measured one when the IPO is not valid), so the first
+//    command in COMMANDING_ACTIVE equals the robot's position;
+//  - a latch: once the session leaves COMMANDING_ACTIVE, or the robot's command
+//    mode differs from the configured one, or the measured position jumps by
+//    more than the velocity limits allow, motion stays stopped (the command
+//    mirrors the robot) until reset() is called; it never resumes by itself.
+// configure() validates and throws; everything else is noexcept, bounded and
+// allocation-free.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "hitflux/port/cycle_handler.hpp"
+#include "hitflux/port/session.hpp"
+
+namespace hitflux::port {
+
+template <int N>
+struct GuardConfig {
+  using JointVector = Eigen::Matrix<double, N, 1>;
+  JointVector lower = JointVector::Constant(-1.0);                ///< rad, hard position limits
+  JointVector upper = JointVector::Constant(1.0);                 ///< rad
+  JointVector velocity_limit = JointVector::Constant(1.0);        ///< rad/s (> 0)
+  JointVector torque_limit = JointVector::Constant(1.0);          ///< N m (> 0)
+  double position_margin = 1.0 * 3.14159265358979323846 / 180.0;  ///< rad kept from each limit
+  double sample_time = 0.001;  ///< s, the robot's send period Ts (> 0)
+  ClientCommandMode command_mode = ClientCommandMode::kPosition;  ///< kPosition or kTorque
+  int stale_limit = 3;      ///< stale cycles in a row still moving at the last velocity (>= 0)
+  double stop_time = 0.05;  ///< s, v_max ramps to zero in this time when stale (> 0)
+  /// rad, tolerance on the measured position's change between two samples
+  /// beyond v_max Ts per elapsed period (a larger change latches).
+  double jump_tolerance = 0.02;
+};
+
+/// What check_sample found in a received sample.
+enum class SampleCheck : std::uint8_t {
+  kFresh,      ///< newer than the last used one, finite, consistent
+  kStale,      ///< duplicate, reordered (older sequence) or a timestamp that did not advance
+  kNonFinite,  ///< NaN/Inf in a measured quantity or in a valid IPO position
+  kJump,       ///< measured position moved faster than the velocity limits allow
+  kFirst,      ///< the first sample since reset (nothing to compare with)
+};
+
+/// Per-cycle report of what the guard changed (for logs and tests).
+struct GuardReport {
+  int position_clamped = 0;  ///< joints moved back inside [lower + margin, upper - margin]
+  int step_clamped = 0;      ///< joints whose step was cut to v_max Ts
+  int torque_clamped = 0;    ///< joints whose torque was cut to the effort limit
+  bool held = false;         ///< the controller's command was not used this cycle
+};
+
+template <int N>
+class SafetyGuard {
+ public:
+  using JointVector = Eigen::Matrix<double, N, 1>;
+
+  /// Validates `config` (throws std::invalid_argument naming the joint and
+  /// value; the guard is unchanged then) and resets.
+  void configure(const GuardConfig<N>& config) {
+    auto fail = [](const std::string& what) {
+      throw std::invalid_argument("SafetyGuard::configure: " + what);
+    };
+    auto positive = [&](double v, const char* field, const char* unit) {
+      if (!(std::isfinite(v) && v > 0.0)) {
+        fail(std::string(field) + " must be > 0 " + unit + ", got " + std::to_string(v));
+      }
+    };
+    positive(config.sample_time, "sample_time", "s");
+    positive(config.stop_time, "stop_time", "s");
+    if (!(std::isfinite(config.position_margin) && config.position_margin >= 0.0)) {
+      fail("position_margin must be >= 0 rad, got " + std::to_string(config.position_margin));
+    }
+    if (!(std::isfinite(config.jump_tolerance) && config.jump_tolerance >= 0.0)) {
+      fail("jump_tolerance must be >= 0 rad, got " + std::to_string(config.jump_tolerance));
+    }
+    if (config.stale_limit < 0)
+      fail("stale_limit must be >= 0, got " + std::to_string(config.stale_limit));
+    if (config.command_mode != ClientCommandMode::kPosition &&
+        config.command_mode != ClientCommandMode::kTorque) {
+      fail("command_mode must be POSITION or TORQUE, got " +
+           std::string(name(config.command_mode)));
+    }
+    for (int i = 0; i < N; ++i) {
+      const std::string joint = "joint " + std::to_string(i + 1) + ": ";
+      const double lo = config.lower(i) + config.position_margin;
+      const double hi = config.upper(i) - config.position_margin;
+      // Continuous joints may have infinite limits; NaN never passes.
+      if (!(lo < hi)) {
+        fail(joint + "position limits [" + std::to_string(config.lower(i)) + ", " +
+             std::to_string(config.upper(i)) + "] rad leave no room inside a margin of " +
+             std::to_string(config.position_margin) + " rad");
+      }
+      positive(config.velocity_limit(i), (joint + "velocity_limit").c_str(), "rad/s");
+      positive(config.torque_limit(i), (joint + "torque_limit").c_str(), "N m");
+    }
+    config_ = config;
+    reset();
+  }
+
+  /// Clears the latch and forgets the sample history (the operator's restart).
+  void reset() noexcept {
+    latched_ = false;
+    mode_mismatch_ = false;
+    was_active_ = false;
+    have_sample_ = false;
+    have_command_ = false;
+    stale_cycles_ = 0;
+    last_velocity_.setZero();
+    last_command_.setZero();
+  }
+
+  /// Classifies `sample` against the last used one and, when it is fresh (or
+  /// the first), takes it as the new reference. A jump latches.
+  SampleCheck check_sample(const RobotSample<N>& sample) noexcept {
+    const bool finite = sample.measured_position.allFinite() &&
+                        sample.measured_torque.allFinite() && sample.external_torque.allFinite() &&
+                        (!sample.ipo_valid || sample.ipo_position.allFinite()) &&
+                        std::isfinite(sample.sample_time);
+    if (!finite) return SampleCheck::kNonFinite;
+    if (!have_sample_) {
+      accept(sample);
+      return SampleCheck::kFirst;
+    }
+    // Sequence numbers wrap: newer means a forward distance below 2^31.
+    const std::uint32_t forward = sample.sequence - last_sequence_;
+    if (forward == 0 || forward >= 0x80000000u || sample.robot_time_ns <= last_robot_time_ns_) {
+      return SampleCheck::kStale;
+    }
+    const double periods = static_cast<double>(forward);
+    for (int i = 0; i < N; ++i) {
+      const double moved = std::fabs(sample.measured_position(i) - last_measured_(i));
+      if (moved >
+          config_.velocity_limit(i) * config_.sample_time * periods + config_.jump_tolerance) {
+        latched_ = true;
+        return SampleCheck::kJump;
+      }
+    }
+    accept(sample);
+    return SampleCheck::kFresh;
+  }
+
+  /// The command to send for `sample` (classified by check_sample this cycle).
+  /// `desired_position` (N, rad) and `desired_torque` (N, N m; kTorque) are the
+  /// controller's wishes, nullptr when it has none this cycle (then: hold).
+  CycleStatus filter(const RobotSample<N>& sample, SampleCheck check,
+                     const JointVector* desired_position, const JointVector* desired_torque,
+                     RobotCommand<N>& out, GuardReport& report) noexcept {
+    report = GuardReport{};
+    out.has_torque = config_.command_mode == ClientCommandMode::kTorque;
+    out.torque.setZero();
+    const bool usable = check == SampleCheck::kFresh || check == SampleCheck::kFirst;
+    const bool active = sample.session == SessionState::kCommandingActive;
+    if (!active) {
+      if (was_active_) latched_ = true;
+      // Mirror the robot (IPO when valid) so the first active command equals it.
+      if (usable) {
+        const JointVector& robot =
+            sample.ipo_valid ? sample.ipo_position : sample.measured_position;
+        set_command(robot);
+      } else if (!have_command_) {
+        out.position.setZero();
+        report.held = true;
+        return CycleStatus::kRejectedState;
+      }
+      last_velocity_.setZero();
+      stale_cycles_ = 0;
+      out.position = last_command_;
+      report.held = true;
+      return latched_ ? CycleStatus::kLatched : CycleStatus::kNotCommanding;
+    }
+    was_active_ = true;
+    if (!have_command_) {
+      // Entered COMMANDING_ACTIVE without a COMMANDING_WAIT sample: start from the robot.
+      if (!usable) {
+        out.position.setZero();
+        report.held = true;
+        return CycleStatus::kRejectedState;
+      }
+      set_command(sample.ipo_valid ? sample.ipo_position : sample.measured_position);
+    }
+    if (sample.command_mode != config_.command_mode) {
+      latched_ = true;
+      mode_mismatch_ = true;
+    }
+    if (latched_) {
+      hold(sample, usable, out, report);
+      return mode_mismatch_ ? CycleStatus::kCommandModeMismatch : CycleStatus::kLatched;
+    }
+    if (!usable) {
+      ++stale_cycles_;
+      if (out.has_torque) {
+        // Torque mode: no torque on a state we cannot use; the position sent
+        // stays the last measured one.
+        hold(sample, false, out, report);
+      } else {
+        coast(out, report);
+      }
+      return check == SampleCheck::kStale ? CycleStatus::kStaleState : CycleStatus::kRejectedState;
+    }
+    stale_cycles_ = 0;
+    const bool torque_mode = out.has_torque;
+    if (desired_position == nullptr || !desired_position->allFinite() ||
+        (torque_mode && (desired_torque == nullptr || !desired_torque->allFinite()))) {
+      const bool missing =
+          desired_position == nullptr || (torque_mode && desired_torque == nullptr);
+      hold(sample, true, out, report);
+      return missing ? CycleStatus::kControllerFailed : CycleStatus::kRejectedCommand;
+    }
+    if (torque_mode) {
+      for (int i = 0; i < N; ++i) {
+        const double t = (*desired_torque)(i);
+        const double limit = config_.torque_limit(i);
+        double clamped = std::fmin(std::fmax(t, -limit), limit);
+        // Inside the margin band no torque may push further towards the limit.
+        const double q = sample.measured_position(i);
+        if ((q <= config_.lower(i) + config_.position_margin && clamped < 0.0) ||
+            (q >= config_.upper(i) - config_.position_margin && clamped > 0.0)) {
+          clamped = 0.0;
+        }
+        report.torque_clamped += clamped != t ? 1 : 0;
+        out.torque(i) = clamped;
+      }
+      const JointVector previous = last_command_;
+      set_command(mirror_within_limits(sample.measured_position));
+      last_velocity_ = (last_command_ - previous) / config_.sample_time;
+      out.position = last_command_;
+    } else {
+      JointVector next = clamp_position(*desired_position, report);
+      for (int i = 0; i < N; ++i) {
+        const double max_step = config_.velocity_limit(i) * config_.sample_time;
+        const double step = next(i) - last_command_(i);
+        if (std::fabs(step) > max_step) {
+          ++report.step_clamped;
+          next(i) = last_command_(i) + std::copysign(max_step, step);
+        }
+      }
+      last_velocity_ = (next - last_command_) / config_.sample_time;
+      set_command(next);
+      out.position = next;
+    }
+    const bool clamped = report.position_clamped + report.step_clamped + report.torque_clamped > 0;
+    return clamped ? CycleStatus::kCommandClamped : CycleStatus::kOk;
+  }
+
+  bool latched() const noexcept { return latched_; }
+  bool command_mode_mismatch() const noexcept { return mode_mismatch_; }
+  int stale_cycles() const noexcept { return stale_cycles_; }
+  /// The last position sent (N, rad): the base of the next step.
+  const JointVector& last_position_command() const noexcept { return last_command_; }
+  /// rad/s, the velocity of the last commanded step.
+  const JointVector& last_velocity() const noexcept { return last_velocity_; }
+  /// The last fresh sample's measured position (N, rad), sequence and robot time.
+  const JointVector& last_measured_position() const noexcept { return last_measured_; }
+  std::uint32_t last_sequence() const noexcept { return last_sequence_; }
+  const GuardConfig<N>& config() const noexcept { return config_; }
+
+ private:
+  void accept(const RobotSample<N>& sample) noexcept {
+    have_sample_ = true;
+    last_sequence_ = sample.sequence;
+    last_robot_time_ns_ = sample.robot_time_ns;
+    last_measured_ = sample.measured_position;
+  }
+
+  void set_command(const JointVector& q) noexcept {
+    last_command_ = q;
+    have_command_ = true;
+  }
+
+  /// Into [lower + margin, upper - margin]; from a start inside the margin band
+  /// the clamp itself is still step-limited (the caller limits the step).
+  JointVector clamp_position(const JointVector& q, GuardReport& report) const noexcept {
+    JointVector out;
+    for (int i = 0; i < N; ++i) {
+      const double lo = config_.lower(i) + config_.position_margin;
+      const double hi = config_.upper(i) - config_.position_margin;
+      out(i) = std::fmin(std::fmax(q(i), lo), hi);
+      report.position_clamped += out(i) != q(i) ? 1 : 0;
+    }
+    return out;
+  }
+
+  /// No motion: in torque mode follow the measured position with zero torque,
+  /// in position mode repeat the last command.
+  void hold(const RobotSample<N>& sample, bool usable, RobotCommand<N>& out,
+            GuardReport& report) noexcept {
+    report.held = true;
+    last_velocity_.setZero();
+    if (out.has_torque && usable) set_command(mirror_within_limits(sample.measured_position));
+    out.position = last_command_;
+  }
+
+  /// Stale state: keep the last velocity for stale_limit cycles, then ramp it
+  /// to zero (deceleration v_max / stop_time per joint) and hold.
+  void coast(RobotCommand<N>& out, GuardReport& report) noexcept {
+    report.held = true;
+    if (stale_cycles_ > config_.stale_limit) {
+      for (int i = 0; i < N; ++i) {
+        const double dv = config_.velocity_limit(i) / config_.stop_time * config_.sample_time;
+        const double v = last_velocity_(i);
+        last_velocity_(i) = std::fabs(v) <= dv ? 0.0 : v - std::copysign(dv, v);
+      }
+    }
+    for (int i = 0; i < N; ++i) {
+      const double lo = config_.lower(i) + config_.position_margin;
+      const double hi = config_.upper(i) - config_.position_margin;
+      double next = last_command_(i) + last_velocity_(i) * config_.sample_time;
+      if (next < lo || next > hi) {
+        // A position limit ends the coasting of that joint.
+        next = std::fmin(std::fmax(next, lo), hi);
+        if (std::fabs(next - last_command_(i)) > config_.velocity_limit(i) * config_.sample_time) {
+          next = last_command_(i);
+        }
+        last_velocity_(i) = 0.0;
+      }
+      last_command_(i) = next;
+    }
+    out.position = last_command_;
+  }
+
+  /// The measured position mirrored in torque mode, inside the hard limits.
+  JointVector mirror_within_limits(const JointVector& q) const noexcept {
+    return q.cwiseMax(config_.lower).cwiseMin(config_.upper);
+  }
+
+  GuardConfig<N> config_{};
+  JointVector last_command_ = JointVector::Zero();
+  JointVector last_velocity_ = JointVector::Zero();
+  JointVector last_measured_ = JointVector::Zero();
+  std::uint32_t last_sequence_ = 0;
+  std::int64_t last_robot_time_ns_ = 0;
+  int stale_cycles_ = 0;
+  bool have_sample_ = false;
+  bool have_command_ = false;
+  bool was_active_ = false;
+  bool latched_ = false;
+  bool mode_mismatch_ = false;
+};
+
+}  // namespace hitflux::port

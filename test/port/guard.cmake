@@ -1,0 +1,2 @@
+hitflux_add_test(test_port_guard test_safety_guard.cpp test_controller_cycle.cpp)
+target_link_libraries(test_port_guard PRIVATE hitflux_port hitflux_iiwa7)

@@ -1,0 +1,428 @@
+// The safety guard and the controller cycle handler, sample by sample: every
+// rule of port/include/hitflux/port/safety_guard.hpp, each against values
+// worked out here from the limits (not from the guard), plus a randomised
+// property test that no command ever leaves the position, step or torque
+// limits whatever the samples and the controller's wishes.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "hitflux/port/controller_cycle.hpp"
+#include "hitflux/port/safety_guard.hpp"
+#include "iiwa7.hpp"
+
+namespace {
+using hitflux::port::ClientCommandMode;
+using hitflux::port::CycleStatus;
+using hitflux::port::GuardConfig;
+using hitflux::port::GuardReport;
+using hitflux::port::RobotCommand;
+using hitflux::port::RobotSample;
+using hitflux::port::SafetyGuard;
+using hitflux::port::SampleCheck;
+using hitflux::port::SessionState;
+using Robot = hitflux::robots::iiwa7::Robot;
+constexpr int N = 7;
+using JointVector = Eigen::Matrix<double, N, 1>;
+constexpr double kTs = 0.001;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+GuardConfig<N> iiwa7_guard(ClientCommandMode mode = ClientCommandMode::kPosition) {
+  const hitflux::Model<Robot> model;
+  return hitflux::port::guard_config_from(model, kTs, mode);
+}
+
+RobotSample<N> sample_at(std::uint32_t seq, SessionState session, const JointVector& q,
+                         ClientCommandMode mode = ClientCommandMode::kPosition) {
+  RobotSample<N> s;
+  s.session = session;
+  s.command_mode = mode;
+  s.quality = hitflux::port::ConnectionQuality::kExcellent;
+  s.sample_time = kTs;
+  s.sequence = seq;
+  s.robot_time_ns = static_cast<std::int64_t>(seq) * 1'000'000;
+  s.measured_position = q;
+  s.ipo_position = q;
+  s.ipo_valid =
+      session == SessionState::kCommandingWait || session == SessionState::kCommandingActive;
+  return s;
+}
+
+struct Cycle {
+  CycleStatus status;
+  SampleCheck check;
+  RobotCommand<N> command;
+  GuardReport report;
+};
+
+Cycle run(SafetyGuard<N>& guard, const RobotSample<N>& s, const JointVector* position,
+          const JointVector* torque = nullptr) {
+  Cycle c{};
+  c.check = guard.check_sample(s);
+  c.status = guard.filter(s, c.check, position, torque, c.command, c.report);
+  return c;
+}
+
+const JointVector kHome = (JointVector() << -0.6, 0.5, 0.0, -1.9, 0.0, 0.6, 0.0).finished();
+}  // namespace
+
+TEST_CASE("guard configure rejects bad limits naming the joint and leaves the guard unchanged") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard());
+  auto c = iiwa7_guard();
+  c.lower(2) = 1.0;
+  c.upper(2) = 1.01;  // narrower than two margins
+  CHECK_THROWS_WITH_AS(guard.configure(c), doctest::Contains("joint 3"), std::invalid_argument);
+  c = iiwa7_guard();
+  c.velocity_limit(5) = -1.0;
+  CHECK_THROWS_WITH_AS(guard.configure(c), doctest::Contains("joint 6: velocity_limit"),
+                       std::invalid_argument);
+  c = iiwa7_guard();
+  c.torque_limit(0) = kNaN;
+  CHECK_THROWS_WITH_AS(guard.configure(c), doctest::Contains("joint 1: torque_limit"),
+                       std::invalid_argument);
+  c = iiwa7_guard();
+  c.sample_time = 0.0;
+  CHECK_THROWS_WITH_AS(guard.configure(c), doctest::Contains("sample_time"), std::invalid_argument);
+  c = iiwa7_guard();
+  c.command_mode = ClientCommandMode::kWrench;
+  CHECK_THROWS_WITH_AS(guard.configure(c), doctest::Contains("WRENCH"), std::invalid_argument);
+  CHECK(guard.config().velocity_limit(5) == iiwa7_guard().velocity_limit(5));
+  CHECK(guard.config().command_mode == ClientCommandMode::kPosition);
+}
+
+TEST_CASE("COMMANDING_WAIT mirrors the IPO position, so the first active command is the robot's") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard());
+  auto wait = sample_at(1, SessionState::kCommandingWait, kHome);
+  wait.ipo_position = kHome + JointVector::Constant(1e-4);  // the interpolator, not the encoder
+  const JointVector far = kHome + JointVector::Constant(0.3);
+  const Cycle w = run(guard, wait, &far);
+  CHECK(w.status == CycleStatus::kNotCommanding);
+  CHECK(w.command.position == wait.ipo_position);
+  // Without a valid IPO the measured position is mirrored.
+  auto monitoring = sample_at(2, SessionState::kMonitoringReady, kHome);
+  CHECK(run(guard, monitoring, &far).command.position == kHome);
+  // First COMMANDING_ACTIVE cycle: the controller asks for its own position.
+  auto wait2 = sample_at(3, SessionState::kCommandingWait, kHome);
+  CHECK(run(guard, wait2, nullptr).command.position == kHome);
+  const Cycle a = run(guard, sample_at(4, SessionState::kCommandingActive, kHome), &kHome);
+  CHECK(a.status == CycleStatus::kOk);
+  CHECK(a.command.position == kHome);
+}
+
+TEST_CASE("positions are clamped inside the margin and each step to v_max Ts") {
+  const auto config = iiwa7_guard();
+  SafetyGuard<N> guard;
+  guard.configure(config);
+  static_cast<void>(run(guard, sample_at(1, SessionState::kCommandingWait, kHome), nullptr));
+  // A small step passes unchanged.
+  JointVector small = kHome;
+  small(0) += 0.5 * config.velocity_limit(0) * kTs;
+  Cycle c = run(guard, sample_at(2, SessionState::kCommandingActive, kHome), &small);
+  CHECK(c.status == CycleStatus::kOk);
+  CHECK(c.command.position == small);
+  // A large one is cut to v_max Ts on every joint, keeping its sign.
+  const JointVector base = c.command.position;
+  JointVector big = base;
+  big(1) += 1.0;
+  big(3) -= 1.0;
+  c = run(guard, sample_at(3, SessionState::kCommandingActive, kHome), &big);
+  CHECK(c.status == CycleStatus::kCommandClamped);
+  CHECK(c.report.step_clamped == 2);
+  CHECK(c.command.position(1) ==
+        doctest::Approx(base(1) + config.velocity_limit(1) * kTs).epsilon(1e-12));
+  CHECK(c.command.position(3) ==
+        doctest::Approx(base(3) - config.velocity_limit(3) * kTs).epsilon(1e-12));
+  // Driving a joint into its limit ends at upper - margin, approached in steps.
+  JointVector beyond = kHome;
+  beyond(6) = config.upper(6) + 1.0;
+  double last = c.command.position(6);
+  for (std::uint32_t k = 4; k < 4000; ++k) {
+    c = run(guard, sample_at(k, SessionState::kCommandingActive, c.command.position), &beyond);
+    REQUIRE(c.command.position(6) - last <= config.velocity_limit(6) * kTs * (1 + 1e-12));
+    last = c.command.position(6);
+  }
+  CHECK(c.command.position(6) == doctest::Approx(config.upper(6) - config.position_margin));
+  CHECK(c.report.position_clamped >= 1);
+}
+
+TEST_CASE("torques are clamped to the iiwa 7 effort limits; positions follow the measured ones") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard(ClientCommandMode::kTorque));
+  const JointVector limits = (JointVector() << 176, 176, 110, 110, 110, 40, 40).finished();
+  CHECK(guard.config().torque_limit == limits);
+  static_cast<void>(
+      run(guard, sample_at(1, SessionState::kCommandingWait, kHome, ClientCommandMode::kTorque),
+          nullptr));
+  const JointVector huge = JointVector::Constant(1e4);
+  JointVector measured = kHome;
+  measured(2) += 1e-3;
+  const Cycle c = run(
+      guard, sample_at(2, SessionState::kCommandingActive, measured, ClientCommandMode::kTorque),
+      &kHome, &huge);
+  CHECK(c.status == CycleStatus::kCommandClamped);
+  CHECK(c.command.has_torque);
+  CHECK(c.command.torque == limits);
+  CHECK(c.report.torque_clamped == N);
+  CHECK(c.command.position == measured);
+}
+
+TEST_CASE("torque mode: inside the margin band no torque pushes further towards the limit") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard(ClientCommandMode::kTorque));
+  JointVector near_limit = kHome;
+  near_limit(5) = guard.config().lower(5) + 0.5 * guard.config().position_margin;
+  static_cast<void>(run(
+      guard, sample_at(1, SessionState::kCommandingWait, near_limit, ClientCommandMode::kTorque),
+      nullptr));
+  const JointVector down = JointVector::Constant(-5.0);
+  const Cycle c = run(
+      guard, sample_at(2, SessionState::kCommandingActive, near_limit, ClientCommandMode::kTorque),
+      &kHome, &down);
+  CHECK(c.check == SampleCheck::kFresh);
+  CHECK(c.command.torque(5) == 0.0);
+  CHECK(c.command.torque(4) == -5.0);
+  CHECK(c.command.position == near_limit);  // mirrored, not pulled into the band
+  const JointVector up = JointVector::Constant(5.0);
+  const Cycle d = run(
+      guard, sample_at(3, SessionState::kCommandingActive, near_limit, ClientCommandMode::kTorque),
+      &kHome, &up);
+  CHECK(d.command.torque(5) == 5.0);
+}
+
+TEST_CASE("a non-finite or missing controller command holds the last position") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard());
+  static_cast<void>(run(guard, sample_at(1, SessionState::kCommandingWait, kHome), nullptr));
+  JointVector bad = kHome;
+  bad(4) = kNaN;
+  Cycle c = run(guard, sample_at(2, SessionState::kCommandingActive, kHome), &bad);
+  CHECK(c.status == CycleStatus::kRejectedCommand);
+  CHECK(c.command.position == kHome);
+  c = run(guard, sample_at(3, SessionState::kCommandingActive, kHome), nullptr);
+  CHECK(c.status == CycleStatus::kControllerFailed);
+  CHECK(c.command.position == kHome);
+}
+
+TEST_CASE(
+    "stale samples: coast for stale_limit cycles, then ramp to zero and hold; fresh ones recover") {
+  auto config = iiwa7_guard();
+  config.stale_limit = 3;
+  config.stop_time = 0.02;
+  SafetyGuard<N> guard;
+  guard.configure(config);
+  static_cast<void>(run(guard, sample_at(1, SessionState::kCommandingWait, kHome), nullptr));
+  // Move joint 1 at 0.5 rad/s for a few cycles.
+  JointVector q = kHome;
+  std::uint32_t seq = 2;
+  for (; seq < 12; ++seq) {
+    JointVector next = guard.last_position_command();
+    next(0) += 0.5 * kTs;
+    const Cycle c = run(guard, sample_at(seq, SessionState::kCommandingActive, q), &next);
+    REQUIRE(c.status == CycleStatus::kOk);
+    q = c.command.position;
+  }
+  const double v0 = guard.last_velocity()(0);
+  CHECK(v0 == doctest::Approx(0.5));
+  // The same sample again (a duplicate) and an older one (reordered).
+  const auto duplicate = sample_at(seq - 1, SessionState::kCommandingActive, q);
+  double previous = guard.last_position_command()(0);
+  const JointVector wish = JointVector::Constant(5.0);
+  std::vector<double> velocities;
+  for (int k = 0; k < 40; ++k) {
+    const auto s = k % 2 == 0 ? duplicate : sample_at(seq - 3, SessionState::kCommandingActive, q);
+    const Cycle c = run(guard, s, &wish);
+    REQUIRE(c.check == SampleCheck::kStale);
+    REQUIRE(c.status == CycleStatus::kStaleState);
+    velocities.push_back((c.command.position(0) - previous) / kTs);
+    previous = c.command.position(0);
+  }
+  // stale_limit cycles at the last velocity, then a ramp of v_max / stop_time.
+  for (int k = 0; k < 3; ++k) CHECK(velocities[static_cast<std::size_t>(k)] == doctest::Approx(v0));
+  const double dv = config.velocity_limit(0) / config.stop_time * kTs;
+  CHECK(velocities[3] == doctest::Approx(std::max(0.0, v0 - dv)).epsilon(1e-6));
+  const int cycles_to_stop = static_cast<int>(std::ceil(v0 / dv));
+  for (std::size_t k = 3; k < velocities.size(); ++k) {
+    CHECK(velocities[k] <= velocities[k - 1] + 1e-9);
+    CHECK(velocities[k] >= -1e-9);
+  }
+  CHECK(velocities[static_cast<std::size_t>(3 + cycles_to_stop)] == doctest::Approx(0.0));
+  CHECK(velocities.back() == 0.0);
+  // A fresh sample: the controller's command is used again.
+  JointVector next = guard.last_position_command();
+  next(1) += 1e-4;
+  const Cycle c =
+      run(guard, sample_at(seq + 5, SessionState::kCommandingActive, guard.last_position_command()),
+          &next);
+  CHECK(c.check == SampleCheck::kFresh);
+  CHECK(c.status == CycleStatus::kOk);
+  CHECK(c.command.position == next);
+}
+
+TEST_CASE("NaN in the state is not used; a timestamp that does not advance is stale") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard());
+  static_cast<void>(run(guard, sample_at(1, SessionState::kCommandingWait, kHome), nullptr));
+  auto s = sample_at(2, SessionState::kCommandingActive, kHome);
+  s.measured_position(3) = kNaN;
+  const JointVector wish = kHome + JointVector::Constant(1e-4);
+  Cycle c = run(guard, s, &wish);
+  CHECK(c.check == SampleCheck::kNonFinite);
+  CHECK(c.status == CycleStatus::kRejectedState);
+  CHECK(c.command.position.allFinite());
+  CHECK(c.command.position == kHome);
+  s = sample_at(3, SessionState::kCommandingActive, kHome);
+  s.external_torque(0) = std::numeric_limits<double>::infinity();
+  CHECK(run(guard, s, &wish).check == SampleCheck::kNonFinite);
+  s = sample_at(4, SessionState::kCommandingActive, kHome);
+  s.robot_time_ns = 1'000'000;  // the robot clock went back
+  CHECK(run(guard, s, &wish).check == SampleCheck::kStale);
+  c = run(guard, sample_at(5, SessionState::kCommandingActive, kHome), &wish);
+  CHECK(c.status == CycleStatus::kOk);
+  CHECK(c.command.position == wish);
+}
+
+TEST_CASE("sequence numbers wrap around") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard());
+  auto s = sample_at(0xFFFFFFFFu, SessionState::kCommandingWait, kHome);
+  s.robot_time_ns = 5'000'000;
+  static_cast<void>(run(guard, s, nullptr));
+  s = sample_at(0, SessionState::kCommandingActive, kHome);
+  s.robot_time_ns = 6'000'000;
+  CHECK(run(guard, s, &kHome).check == SampleCheck::kFresh);
+}
+
+TEST_CASE("a jump in the measured position latches until reset") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard());
+  static_cast<void>(run(guard, sample_at(1, SessionState::kCommandingWait, kHome), nullptr));
+  static_cast<void>(run(guard, sample_at(2, SessionState::kCommandingActive, kHome), &kHome));
+  JointVector jumped = kHome;
+  jumped(2) += 0.2;  // 0.2 rad in 1 ms
+  const JointVector wish = kHome + JointVector::Constant(1e-4);
+  Cycle c = run(guard, sample_at(3, SessionState::kCommandingActive, jumped), &wish);
+  CHECK(c.check == SampleCheck::kJump);
+  CHECK(c.status == CycleStatus::kLatched);
+  CHECK(c.command.position == kHome);
+  // It stays latched even when the samples look normal again.
+  for (std::uint32_t k = 4; k < 20; ++k) {
+    c = run(guard, sample_at(k, SessionState::kCommandingActive, jumped), &wish);
+    CHECK(c.status == CycleStatus::kLatched);
+    CHECK(c.command.position == kHome);
+  }
+  guard.reset();
+  c = run(guard, sample_at(20, SessionState::kCommandingWait, jumped), nullptr);
+  CHECK(c.status == CycleStatus::kNotCommanding);
+  CHECK(c.command.position == jumped);
+}
+
+TEST_CASE("leaving COMMANDING_ACTIVE latches: re-entering does not resume motion") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard());
+  static_cast<void>(run(guard, sample_at(1, SessionState::kCommandingWait, kHome), nullptr));
+  JointVector wish = kHome;
+  wish(0) += 1e-4;
+  CHECK(run(guard, sample_at(2, SessionState::kCommandingActive, kHome), &wish).status ==
+        CycleStatus::kOk);
+  Cycle c = run(guard, sample_at(3, SessionState::kMonitoringReady, wish), &wish);
+  CHECK(c.status == CycleStatus::kLatched);
+  CHECK(guard.latched());
+  c = run(guard, sample_at(4, SessionState::kCommandingWait, wish), nullptr);
+  CHECK(c.status == CycleStatus::kLatched);
+  JointVector further = wish;
+  further(0) += 1e-4;
+  c = run(guard, sample_at(5, SessionState::kCommandingActive, wish), &further);
+  CHECK(c.status == CycleStatus::kLatched);
+  CHECK(c.command.position == wish);  // the mirrored robot position, not the wish
+  guard.reset();
+  static_cast<void>(run(guard, sample_at(6, SessionState::kCommandingWait, wish), nullptr));
+  c = run(guard, sample_at(7, SessionState::kCommandingActive, wish), &further);
+  CHECK(c.status == CycleStatus::kOk);
+  CHECK(c.command.position == further);
+}
+
+TEST_CASE("a command-mode mismatch stops motion") {
+  SafetyGuard<N> guard;
+  guard.configure(iiwa7_guard(ClientCommandMode::kTorque));
+  static_cast<void>(
+      run(guard, sample_at(1, SessionState::kCommandingWait, kHome, ClientCommandMode::kTorque),
+          nullptr));
+  const JointVector tau = JointVector::Constant(1.0);
+  const Cycle c =
+      run(guard, sample_at(2, SessionState::kCommandingActive, kHome, ClientCommandMode::kPosition),
+          &kHome, &tau);
+  CHECK(c.status == CycleStatus::kCommandModeMismatch);
+  CHECK(hitflux::port::tier(c.status) == hitflux::StatusTier::kFailed);
+  CHECK(c.command.torque == JointVector::Zero());
+  CHECK(c.command.position == kHome);
+  CHECK(guard.command_mode_mismatch());
+}
+
+TEST_CASE("property: whatever arrives, no command leaves the position, step or torque limits") {
+  for (const ClientCommandMode mode : {ClientCommandMode::kPosition, ClientCommandMode::kTorque}) {
+    const auto config = iiwa7_guard(mode);
+    SafetyGuard<N> guard;
+    guard.configure(config);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::uniform_int_distribution<int> pick(0, 99);
+    JointVector q = kHome;
+    std::uint32_t seq = 100;
+    JointVector previous = kHome;
+    bool have_previous = false;
+    long commands = 0;
+    int last_event = -1;
+    for (int k = 0; k < 200000; ++k) {
+      const int event = pick(rng);
+      SessionState session = SessionState::kCommandingActive;
+      if (event < 2) session = SessionState::kCommandingWait;
+      if (event == 2) session = SessionState::kMonitoringReady;
+      if (event == 3) guard.reset();
+      if (event >= 4 && event < 8) {
+        // the robot moves on its own (small), or far (a jump)
+        for (int i = 0; i < N; ++i) q(i) += (event == 4 ? 0.5 : 0.001) * u(rng);
+      }
+      if (event < 90)
+        ++seq;
+      else if (event < 95)
+        seq -= 2;  // reordered
+      auto s = sample_at(seq, session, q, event == 96 ? ClientCommandMode::kPosition : mode);
+      if (event == 97) s.measured_position(static_cast<int>(seq % N)) = kNaN;
+      JointVector wish;
+      JointVector torque;
+      for (int i = 0; i < N; ++i) {
+        wish(i) = guard.last_position_command()(i) + (event == 98 ? 10.0 : 0.01) * u(rng);
+        torque(i) = 500.0 * u(rng);
+      }
+      if (event == 99) wish(0) = kNaN;
+      const Cycle c = run(guard, s, event == 91 ? nullptr : &wish, &torque);
+      REQUIRE(c.command.position.allFinite());
+      REQUIRE(c.command.torque.allFinite());
+      for (int i = 0; i < N; ++i) {
+        REQUIRE(c.command.position(i) >= config.lower(i));
+        REQUIRE(c.command.position(i) <= config.upper(i));
+        REQUIRE(std::fabs(c.command.torque(i)) <= config.torque_limit(i));
+      }
+      const bool active = s.session == SessionState::kCommandingActive;
+      // (after a reset the guard restarts from the robot's position)
+      if (mode == ClientCommandMode::kPosition && active && have_previous && event != 3) {
+        for (int i = 0; i < N; ++i) {
+          INFO("cycle " << k << ", event " << event << ", previous event " << last_event);
+          REQUIRE(std::fabs(c.command.position(i) - previous(i)) <=
+                  config.velocity_limit(i) * kTs * (1.0 + 1e-9));
+        }
+      }
+      have_previous = active && event != 3;
+      previous = c.command.position;
+      // keep the robot where we command it (a tracking robot), apart from the faults
+      if (active && c.check != SampleCheck::kNonFinite) q = c.command.position;
+      ++commands;
+      last_event = event;
+    }
+    CHECK(commands == 200000);
+  }
+}
