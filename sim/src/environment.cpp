@@ -175,7 +175,12 @@ void Environment::collide_pair(dGeomID a, dGeomID b) {
       contact[i].surface.mu = 0.0;
       contact[i].surface.bounce = box_b.restitution;
       contact[i].surface.bounce_vel = 0.0;
-      add_contact(contact[i], body_a, body_b);
+      const dJointID joint = dJointCreateContact(world_, contact_group_, &contact[i]);
+      dJointAttach(joint, body_a, body_b);
+      if (striker_feedback_count_ < static_cast<int>(striker_feedback_.size())) {
+        dJointSetFeedback(joint,
+                          &striker_feedback_[static_cast<std::size_t>(striker_feedback_count_++)]);
+      }
       point += from_ode(contact[i].geom.pos);
       // ODE's normal points from the second geom (the box) into the first.
       normal -= from_ode(contact[i].geom.normal);
@@ -219,8 +224,12 @@ void Environment::collide_pair(dGeomID a, dGeomID b) {
 
 void Environment::step(double dt) {
   contacts_ = StepContacts{};
+  striker_feedback_count_ = 0;
   dSpaceCollide(space_, this, &Environment::near_callback);
   dWorldStep(world_, dt);
+  for (int i = 0; i < striker_feedback_count_; ++i) {
+    contacts_.striker_force += from_ode(striker_feedback_[static_cast<std::size_t>(i)].f1);
+  }
   dJointGroupEmpty(contact_group_);
   if (!pending_messages.empty()) {
     std::string text = pending_messages.front();

@@ -5,6 +5,8 @@
 // proportional to the normal force with its first direction along the slip.
 #pragma once
 
+#include <array>
+
 #include <ode/ode.h>
 
 #include <Eigen/Core>
@@ -59,6 +61,8 @@ struct StepContacts {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< mean contact point, m
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< mean normal, from striker to box
   int points = 0;
+  /// Force of the boxes on the striker (N, world frame), summed over the contacts.
+  Eigen::Vector3d striker_force = Eigen::Vector3d::Zero();
 };
 
 class Environment {
@@ -112,6 +116,9 @@ class Environment {
   std::vector<Box> boxes_;
   dGeomID striker_ = nullptr;
   StepContacts contacts_;
+  /// ODE writes the striker contacts' forces here during dWorldStep.
+  std::array<dJointFeedback, 16> striker_feedback_{};
+  int striker_feedback_count_ = 0;
 };
 
 /// Row-major 3 x 3 rotation to ODE's 3 x 4 layout and back.

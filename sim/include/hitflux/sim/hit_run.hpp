@@ -172,6 +172,281 @@ typename Robot::JointVector tracking_torques(const Model<Robot>& model,
   return tau.cwiseMax(-limit).cwiseMin(limit);
 }
 
+/// The simulated world of one scenario (ODE arm, table, boxes) stepped one
+/// control period at a time by whoever computes the joint velocity command:
+/// run_hit below with the controller in-process, or a robot-link emulator
+/// whose client runs the controller in another process (port/). Each period:
+/// launch_boxes, observe (the trajectory sample of the state before the
+/// physics), actuate (the physics substeps with the command), end_step.
+template <class Robot>
+class HitWorld {
+ public:
+  using JointVector = typename Robot::JointVector;
+
+  /// Builds the world of `s` (whose robot must be Robot). Throws
+  /// std::invalid_argument for a scenario of another robot, std::runtime_error
+  /// on an ODE error.
+  explicit HitWorld(const Scenario& s)
+      : s_(s), data_(model_), env_(world_settings(s)), h_(s.controller.direction) {
+    env_.add_table(s.table);
+    for (const BoxSpec& b : s.boxes) env_.add_box(b);
+    arm_.emplace(env_, s.striker, joint_vector<Robot>(s.controller.initial_q));
+    target_ = s.controller.target_box;
+    const BoxSpec& box = s.target_box();
+    HitSummary& out = run_.summary;
+    out.desired_flux = s.controller.desired_flux;
+    out.object_mass = box.mass;
+    out.assumed_mass = s.controller.object_mass;
+    out.restitution = box.restitution;
+    out.impact_inertia = s.controller.impact_inertia;
+    out.box_start = env_.box_state(target_).position;
+    launched_.assign(s.boxes.size(), false);
+    if (s.controller.desired_inertia_matrix) {
+      desired_inertia_.emplace(*s.controller.desired_inertia_matrix);
+    }
+  }
+
+  const Scenario& scenario() const { return s_; }
+  const Model<Robot>& model() const { return model_; }
+  double control_period() const { return s_.control_period(); }
+  int steps() const { return static_cast<int>(std::ceil(s_.duration / s_.control_period())); }
+  RobotState<Robot> state() const {
+    RobotState<Robot> state;
+    state.q = arm_->positions();
+    state.qd = arm_->velocities();
+    return state;
+  }
+  const HitSummary& summary() const { return run_.summary; }
+  /// The striker's contact force this period (N, base frame; zero without contact).
+  const Eigen::Vector3d& striker_force() const { return striker_force_; }
+  /// Torques applied in the last physics substep (torque mode), N m.
+  const JointVector& applied_torques() const { return applied_; }
+
+  /// Gives each box its launch velocity once its launch time has come.
+  void launch_boxes(double t) {
+    for (std::size_t b = 0; b < s_.boxes.size(); ++b) {
+      if (!launched_[b] && t >= s_.boxes[b].launch_time && !s_.boxes[b].launch_velocity.isZero()) {
+        env_.set_box_velocity(static_cast<int>(b), s_.boxes[b].launch_velocity);
+        launched_[b] = true;
+      }
+    }
+  }
+
+  /// Counts a controller status in the summary.
+  void count_status(Status status) {
+    if (!ok(status)) ++run_.summary.controller_failures;
+    if (status == Status::kCommandLimited) ++run_.summary.command_limited_steps;
+  }
+
+  /// Samples the state at time t (s) with the command computed for it. Returns
+  /// the tool position when the tool passed the scenario's release point at
+  /// this step (push and release), for the controller's contact latch.
+  std::optional<Eigen::Vector3d> observe(double t, const RobotState<Robot>& state,
+                                         double commanded_speed, bool saturated) {
+    HitSummary& out = run_.summary;
+    const BoxSpec& box = s_.target_box();
+    sample_ = HitSample{};
+    HitSample& sample = sample_;
+    sample.time = t;
+    sample.q.assign(state.q.data(), state.q.data() + Robot::kDof);
+    sample.qd.assign(state.qd.data(), state.qd.data() + Robot::kDof);
+    typename Robot::Jacobian J;
+    Eigen::Matrix3d R;
+    Robot::tool_pose_and_jacobian(state.q, R, sample.tool, J);
+    sample.tool_velocity = J.template topRows<3>() * state.qd;
+    if (ok(compute_translational_task_inertia(model_, data_, state.q))) {
+      sample.directional_inertia = directional_inertia(data_.translational_inertia, h_);
+      sample.effective_mass = effective_mass(data_, h_);
+      const double impact = s_.controller.impact_inertia == ImpactInertia::kEffectiveMass
+                                ? sample.effective_mass
+                                : sample.directional_inertia;
+      sample.flux = hitting_flux(impact, box.mass, sample.tool_velocity.dot(h_));
+      if (desired_inertia_) {
+        sample.stein_divergence = stein_divergence(*desired_inertia_, data_.translational_inertia);
+      }
+    }
+    std::optional<Eigen::Vector3d> released;
+    if (s_.controller.release_point && !out.released &&
+        (sample.tool - *s_.controller.release_point).dot(h_) >= 0.0) {
+      out.released = true;
+      out.release_time = t;
+      out.release_tool_speed = sample.tool_velocity.dot(h_);
+      out.release_box_speed = env_.box_state(target_).velocity.dot(h_);
+      released = sample.tool;
+    }
+    if (out.contact && t <= out.contact_time + 0.2) {
+      out.post_impact_tool_speed =
+          std::fmax(out.post_impact_tool_speed, sample.tool_velocity.norm());
+    }
+    sample.commanded_speed = commanded_speed;
+    sample.saturated = saturated;
+    const BoxState box_now = env_.box_state(target_);
+    sample.box = box_now.position;
+    sample.box_velocity = box_now.velocity;
+    sample.after_contact = out.contact;
+    if (!out.contact) pre_impact_ = sample;
+    time_ = t;
+    return released;
+  }
+
+  /// The physics of one control period with joint velocity command
+  /// `qd_command` (N, rad/s): velocity motors, or the torque loop at every
+  /// substep. `on_contact(point)` is called at the first striker-box contact.
+  template <class OnContact>
+  void actuate(const JointVector& qd_command, OnContact&& on_contact) {
+    HitSummary& out = run_.summary;
+    const double physics_dt = s_.physics_step();
+    striker_force_.setZero();
+    if (s_.actuation == Actuation::kVelocityMotors) {
+      arm_->set_velocity_motors(qd_command, model_.effort_limits());
+    }
+    for (int sub = 0; sub < s_.physics_substeps; ++sub) {
+      if (s_.actuation == Actuation::kTorque) {
+        double ratio = 0.0;
+        applied_ = tracking_torques(model_, arm_->positions(), arm_->velocities(), qd_command,
+                                    s_.velocity_gain, ratio);
+        arm_->apply_torques(applied_);
+        sample_.max_effort_ratio = std::fmax(sample_.max_effort_ratio, ratio);
+      }
+      env_.step(physics_dt);
+      const StepContacts& c = env_.contacts();
+      const bool touching = c.striker_box && c.box == target_;
+      if (c.striker_box && c.striker_force.squaredNorm() > striker_force_.squaredNorm()) {
+        striker_force_ = c.striker_force;
+      }
+      if (touching && !touching_before_) ++out.contact_events;
+      touching_before_ = touching;
+      if (touching && !out.contact) {
+        out.contact = true;
+        out.contact_time = time_ + (sub + 1) * physics_dt;
+        out.contact_point = c.point;
+        out.contact_normal_angle =
+            std::acos(std::fmin(1.0, std::fabs(c.normal.dot(h_)))) * 180.0 / std::numbers::pi;
+        const BoxState struck = env_.box_state(target_);
+        out.simulated_box_speed = struck.velocity.dot(h_);
+        const Eigen::Vector3d arm_of_impulse = c.point - struck.position;
+        out.contact_offset = (arm_of_impulse - arm_of_impulse.dot(h_) * h_).norm();
+        out.box_spin = struck.angular_velocity.norm();
+        on_contact(c.point);
+        if (progress_ != nullptr) {
+          std::fprintf(progress_, "  t = %.3f s  contact: box leaves at %.4f m/s along h\n",
+                       out.contact_time, out.simulated_box_speed);
+        }
+      }
+    }
+  }
+
+  /// Stores the period's sample and prints progress; false when the run is
+  /// over (the box left the table, or it stopped after the interaction).
+  bool end_step(int k) {
+    HitSummary& out = run_.summary;
+    run_.samples.push_back(sample_);
+    const HitSample& sample = sample_;
+    const double t = time_;
+    const int progress_every = std::max(1, static_cast<int>(std::lround(0.25 / control_period())));
+    if (progress_ != nullptr && k % progress_every == 0) {
+      std::fprintf(progress_,
+                   "  t = %.3f s  tool (%.3f, %.3f, %.3f) m  v.h %.3f m/s  lambda_h %.3f kg  flux "
+                   "%.3f m/s%s\n",
+                   t, sample.tool.x(), sample.tool.y(), sample.tool.z(),
+                   sample.tool_velocity.dot(h_), sample.directional_inertia, sample.flux,
+                   out.contact ? "  (after contact)" : "");
+      std::fflush(progress_);
+    }
+    const BoxState after = env_.box_state(target_);
+    if (after.position.z() < env_.table().top() - 0.05) {
+      out.box_left_table = true;
+      return false;
+    }
+    const bool interaction_over = out.contact && (!s_.controller.release_point || out.released);
+    if (interaction_over && t > std::fmax(out.contact_time, out.release_time) + 0.05 &&
+        after.velocity.head<2>().norm() < s_.settle_speed && after.angular_velocity.norm() < 0.05) {
+      out.box_stopped = true;
+      return false;
+    }
+    return true;
+  }
+
+  void set_progress(std::FILE* progress) { progress_ = progress; }
+
+  /// The summary of the run so far (pre-impact state, eq. 6 predictions, box
+  /// travel) and the trajectory; the world is spent afterwards.
+  HitRun finish() {
+    HitSummary& out = run_.summary;
+    const Scenario& s = s_;
+    const Eigen::Vector3d h = h_;
+    const BoxSpec& box = s.target_box();
+    const double dt = control_period();
+    out.simulated_time = run_.samples.empty() ? 0.0 : run_.samples.back().time + dt;
+    if (!run_.samples.empty()) {
+      const HitSample& last = run_.samples.back();
+      out.final_tool = last.tool;
+      out.final_position_error = (last.tool - s.hit_point()).norm();
+      out.final_directional_inertia = last.directional_inertia;
+      out.final_effective_mass = last.effective_mass;
+      out.initial_stein_divergence = run_.samples.front().stein_divergence;
+      out.final_stein_divergence = last.stein_divergence;
+      out.final_q = last.q;
+    }
+    const HitSample& pre_impact = pre_impact_;
+    out.directional_inertia = pre_impact.directional_inertia;
+    out.tool_speed_along_h = pre_impact.tool_velocity.dot(h);
+    out.tool_speed = pre_impact.tool_velocity.norm();
+    out.saturated_at_impact = pre_impact.saturated;
+    out.achieved_flux = pre_impact.flux;
+    out.predicted_box_speed = post_impact_object_speed(out.achieved_flux, box.restitution);
+    if (!pre_impact.q.empty() &&
+        ok(compute_translational_task_inertia(model_, data_, joint_vector<Robot>(pre_impact.q)))) {
+      out.normal_effective_mass = 1.0 / h.dot(data_.translational_inertia.inverse() * h);
+      const double impact = s.controller.impact_inertia == ImpactInertia::kEffectiveMass
+                                ? out.normal_effective_mass
+                                : out.directional_inertia;
+      out.required_speed =
+          hitting_speed_for_flux(impact, s.controller.object_mass, s.controller.desired_flux);
+      out.predicted_box_speed_normal = post_impact_object_speed(
+          hitting_flux(out.normal_effective_mass, box.mass, out.tool_speed_along_h),
+          box.restitution);
+      out.predicted_box_speed_directional = post_impact_object_speed(
+          hitting_flux(out.directional_inertia, box.mass, out.tool_speed_along_h), box.restitution);
+    }
+    const double g = to_vector(Robot::chain().gravity).norm();
+    out.predicted_travel =
+        out.simulated_box_speed * out.simulated_box_speed / (2.0 * box.friction * g);
+    out.box_end = env_.box_state(target_).position;
+    out.box_travel = (out.box_end - out.box_start).template head<2>().norm();
+    return std::move(run_);
+  }
+
+ private:
+  static WorldSettings world_settings(const Scenario& s) {
+    if (s.robot != Robot::kName) {
+      throw std::invalid_argument(s.source + ": robot '" + s.robot + "' run as " +
+                                  std::string(Robot::kName));
+    }
+    WorldSettings world = s.world;
+    world.gravity = to_vector(Robot::chain().gravity);
+    return world;
+  }
+
+  Scenario s_;
+  const Model<Robot> model_;
+  Data<Robot> data_;
+  Environment env_;
+  std::optional<Arm<Robot>> arm_;
+  Eigen::Vector3d h_;
+  int target_ = 0;
+  std::vector<bool> launched_;
+  std::optional<SpdInertia> desired_inertia_;
+  HitRun run_;
+  HitSample sample_;
+  HitSample pre_impact_;
+  double time_ = 0.0;
+  bool touching_before_ = false;
+  Eigen::Vector3d striker_force_ = Eigen::Vector3d::Zero();
+  JointVector applied_ = JointVector::Zero();
+  std::FILE* progress_ = nullptr;
+};
+
 /// Runs scenario `s` (whose robot must be Robot). Progress lines go to
 /// `progress` when it is not null. Throws std::invalid_argument when the
 /// controller rejects the scenario's parameters, std::runtime_error on an ODE
@@ -183,188 +458,34 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
                                 std::string(Robot::kName));
   }
   const Model<Robot> model;
-  Data<Robot> data(model);
   HittingController<Robot> controller(model);
   try {
     controller.configure(controller_config<Robot>(s));
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(s.source + ": controller: " + e.what());
   }
-  WorldSettings world = s.world;
-  world.gravity = to_vector(Robot::chain().gravity);
-  Environment env(world);
-  env.add_table(s.table);
-  for (const BoxSpec& b : s.boxes) env.add_box(b);
-  Arm<Robot> arm(env, s.striker, joint_vector<Robot>(s.controller.initial_q));
-
-  const int target = s.controller.target_box;
-  const BoxSpec& box = s.target_box();
-  const Eigen::Vector3d h = s.controller.direction;
-  const double dt = s.control_period();
-  const double physics_dt = s.physics_step();
-  const int steps = static_cast<int>(std::ceil(s.duration / dt));
-  const int progress_every = std::max(1, static_cast<int>(std::lround(0.25 / dt)));
-
-  HitRun run;
-  HitSummary& out = run.summary;
-  out.desired_flux = s.controller.desired_flux;
-  out.object_mass = box.mass;
-  out.assumed_mass = s.controller.object_mass;
-  out.restitution = box.restitution;
-  out.impact_inertia = s.controller.impact_inertia;
-  out.box_start = env.box_state(target).position;
-  bool touching_before = false;
-  std::vector<bool> launched(s.boxes.size(), false);
-  std::optional<SpdInertia> desired_inertia;
-  if (s.controller.desired_inertia_matrix)
-    desired_inertia.emplace(*s.controller.desired_inertia_matrix);
-  HitSample pre_impact;
+  HitWorld<Robot> world(s);
+  world.set_progress(progress);
+  const double dt = world.control_period();
+  const int steps = world.steps();
+  const bool release = s.controller.release_point.has_value();
   JointCommand<Robot> command;
   for (int k = 0; k < steps; ++k) {
     const double t = k * dt;
-    for (std::size_t b = 0; b < s.boxes.size(); ++b) {
-      if (!launched[b] && t >= s.boxes[b].launch_time && !s.boxes[b].launch_velocity.isZero()) {
-        env.set_box_velocity(static_cast<int>(b), s.boxes[b].launch_velocity);
-        launched[b] = true;
-      }
-    }
-    RobotState<Robot> state;
-    state.q = arm.positions();
-    state.qd = arm.velocities();
+    world.launch_boxes(t);
+    const RobotState<Robot> state = world.state();
     const Status status = controller.step(state, dt, command);
-    if (!ok(status)) ++out.controller_failures;
-    if (status == Status::kCommandLimited) ++out.command_limited_steps;
-
-    HitSample sample;
-    sample.time = t;
-    sample.q.assign(state.q.data(), state.q.data() + Robot::kDof);
-    sample.qd.assign(state.qd.data(), state.qd.data() + Robot::kDof);
-    typename Robot::Jacobian J;
-    Eigen::Matrix3d R;
-    Robot::tool_pose_and_jacobian(state.q, R, sample.tool, J);
-    sample.tool_velocity = J.template topRows<3>() * state.qd;
-    if (ok(compute_translational_task_inertia(model, data, state.q))) {
-      sample.directional_inertia = directional_inertia(data.translational_inertia, h);
-      sample.effective_mass = effective_mass(data, h);
-      const double impact = s.controller.impact_inertia == ImpactInertia::kEffectiveMass
-                                ? sample.effective_mass
-                                : sample.directional_inertia;
-      sample.flux = hitting_flux(impact, box.mass, sample.tool_velocity.dot(h));
-      if (desired_inertia) {
-        sample.stein_divergence = stein_divergence(*desired_inertia, data.translational_inertia);
-      }
+    world.count_status(status);
+    const bool saturated = command.saturated_joints > 0 || status == Status::kCommandLimited;
+    if (const auto released = world.observe(t, state, command.hitting_speed, saturated)) {
+      controller.notify_contact(*released);
     }
-    if (s.controller.release_point && !out.released &&
-        (sample.tool - *s.controller.release_point).dot(h) >= 0.0) {
-      out.released = true;
-      out.release_time = t;
-      out.release_tool_speed = sample.tool_velocity.dot(h);
-      out.release_box_speed = env.box_state(target).velocity.dot(h);
-      controller.notify_contact(sample.tool);
-    }
-    if (out.contact && t <= out.contact_time + 0.2) {
-      out.post_impact_tool_speed =
-          std::fmax(out.post_impact_tool_speed, sample.tool_velocity.norm());
-    }
-    sample.commanded_speed = command.hitting_speed;
-    sample.saturated = command.saturated_joints > 0 || status == Status::kCommandLimited;
-    const BoxState box_now = env.box_state(target);
-    sample.box = box_now.position;
-    sample.box_velocity = box_now.velocity;
-    sample.after_contact = out.contact;
-    if (!out.contact) pre_impact = sample;
-
-    if (s.actuation == Actuation::kVelocityMotors) {
-      arm.set_velocity_motors(command.velocity, model.effort_limits());
-    }
-    for (int sub = 0; sub < s.physics_substeps; ++sub) {
-      if (s.actuation == Actuation::kTorque) {
-        double ratio = 0.0;
-        arm.apply_torques(tracking_torques(model, arm.positions(), arm.velocities(),
-                                           command.velocity, s.velocity_gain, ratio));
-        sample.max_effort_ratio = std::fmax(sample.max_effort_ratio, ratio);
-      }
-      env.step(physics_dt);
-      const StepContacts& c = env.contacts();
-      const bool touching = c.striker_box && c.box == target;
-      if (touching && !touching_before) ++out.contact_events;
-      touching_before = touching;
-      if (touching && !out.contact) {
-        out.contact = true;
-        out.contact_time = t + (sub + 1) * physics_dt;
-        out.contact_point = c.point;
-        out.contact_normal_angle =
-            std::acos(std::fmin(1.0, std::fabs(c.normal.dot(h)))) * 180.0 / std::numbers::pi;
-        const BoxState struck = env.box_state(target);
-        out.simulated_box_speed = struck.velocity.dot(h);
-        const Eigen::Vector3d arm_of_impulse = c.point - struck.position;
-        out.contact_offset = (arm_of_impulse - arm_of_impulse.dot(h) * h).norm();
-        out.box_spin = struck.angular_velocity.norm();
-        if (!s.controller.release_point) controller.notify_contact(c.point);
-        if (progress != nullptr) {
-          std::fprintf(progress, "  t = %.3f s  contact: box leaves at %.4f m/s along h\n",
-                       out.contact_time, out.simulated_box_speed);
-        }
-      }
-    }
-    run.samples.push_back(sample);
-    if (progress != nullptr && k % progress_every == 0) {
-      std::fprintf(progress,
-                   "  t = %.3f s  tool (%.3f, %.3f, %.3f) m  v.h %.3f m/s  lambda_h %.3f kg  flux "
-                   "%.3f m/s%s\n",
-                   t, sample.tool.x(), sample.tool.y(), sample.tool.z(),
-                   sample.tool_velocity.dot(h), sample.directional_inertia, sample.flux,
-                   out.contact ? "  (after contact)" : "");
-      std::fflush(progress);
-    }
-    const BoxState after = env.box_state(target);
-    if (after.position.z() < env.table().top() - 0.05) {
-      out.box_left_table = true;
-      break;
-    }
-    const bool interaction_over = out.contact && (!s.controller.release_point || out.released);
-    if (interaction_over && t > std::fmax(out.contact_time, out.release_time) + 0.05 &&
-        after.velocity.head<2>().norm() < s.settle_speed && after.angular_velocity.norm() < 0.05) {
-      out.box_stopped = true;
-      break;
-    }
+    world.actuate(command.velocity, [&](const Eigen::Vector3d& point) {
+      if (!release) controller.notify_contact(point);
+    });
+    if (!world.end_step(k)) break;
   }
-  out.simulated_time = run.samples.empty() ? 0.0 : run.samples.back().time + dt;
-  if (!run.samples.empty()) {
-    const HitSample& last = run.samples.back();
-    out.final_tool = last.tool;
-    out.final_position_error = (last.tool - s.hit_point()).norm();
-    out.final_directional_inertia = last.directional_inertia;
-    out.final_effective_mass = last.effective_mass;
-    out.initial_stein_divergence = run.samples.front().stein_divergence;
-    out.final_stein_divergence = last.stein_divergence;
-    out.final_q = last.q;
-  }
-  out.directional_inertia = pre_impact.directional_inertia;
-  out.tool_speed_along_h = pre_impact.tool_velocity.dot(h);
-  out.tool_speed = pre_impact.tool_velocity.norm();
-  out.saturated_at_impact = pre_impact.saturated;
-  out.achieved_flux = pre_impact.flux;
-  out.predicted_box_speed = post_impact_object_speed(out.achieved_flux, box.restitution);
-  if (!pre_impact.q.empty() &&
-      ok(compute_translational_task_inertia(model, data, joint_vector<Robot>(pre_impact.q)))) {
-    out.normal_effective_mass = 1.0 / h.dot(data.translational_inertia.inverse() * h);
-    const double impact = s.controller.impact_inertia == ImpactInertia::kEffectiveMass
-                              ? out.normal_effective_mass
-                              : out.directional_inertia;
-    out.required_speed =
-        hitting_speed_for_flux(impact, s.controller.object_mass, s.controller.desired_flux);
-    out.predicted_box_speed_normal = post_impact_object_speed(
-        hitting_flux(out.normal_effective_mass, box.mass, out.tool_speed_along_h), box.restitution);
-    out.predicted_box_speed_directional = post_impact_object_speed(
-        hitting_flux(out.directional_inertia, box.mass, out.tool_speed_along_h), box.restitution);
-  }
-  const double g = to_vector(Robot::chain().gravity).norm();
-  out.predicted_travel =
-      out.simulated_box_speed * out.simulated_box_speed / (2.0 * box.friction * g);
-  out.box_end = env.box_state(target).position;
-  out.box_travel = (out.box_end - out.box_start).template head<2>().norm();
-  return run;
+  return world.finish();
 }
 
 }  // namespace hitflux::sim
