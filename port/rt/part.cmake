@@ -1,0 +1,10 @@
+# Linux real-time runner (port/include/hitflux/port/rt_runner.hpp).
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  find_package(Threads REQUIRED)
+  add_library(hitflux_port_rt STATIC ${CMAKE_CURRENT_LIST_DIR}/rt_runner.cpp)
+  add_library(hitflux::port_rt ALIAS hitflux_port_rt)
+  target_link_libraries(hitflux_port_rt PUBLIC hitflux_port Threads::Threads
+                        PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
+else()
+  message(STATUS "hitflux: RT runner skipped (Linux only)")
+endif()
