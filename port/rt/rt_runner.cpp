@@ -92,8 +92,7 @@ void LatencyStats::reset() noexcept {
   tier.fill(0);
 }
 
-void LatencyStats::print(std::ostream& out, const RtReport& report,
-                         std::int64_t cycle_budget_ns) const {
+void print_report(std::ostream& out, const RtReport& report) {
   out << "RT settings (kernel " << report.kernel
       << (report.preempt_rt ? ", PREEMPT_RT" : ", not PREEMPT_RT") << ")\n";
   if (!report.prepared) out << "  prepare() was not called: no settings applied\n";
@@ -105,6 +104,11 @@ void LatencyStats::print(std::ostream& out, const RtReport& report,
                          : "NOT applied")
         << s.detail << "\n";
   }
+}
+
+void LatencyStats::print(std::ostream& out, const RtReport& report,
+                         std::int64_t cycle_budget_ns) const {
+  print_report(out, report);
   out << "cycles: " << steps << " steps, " << samples << " samples, " << replies << " replies, "
       << send_failures << " send failures, " << timeouts << " timeouts, " << corrupt << " corrupt, "
       << transport_errors << " transport errors\n";

@@ -110,6 +110,9 @@ struct RtReport {
   bool prepared = false;
 };
 
+/// Prints the kernel and each setting of `report` (applied or not, and why). Setup code.
+void print_report(std::ostream& out, const RtReport& report);
+
 /// Counters and histograms of a run.
 struct LatencyStats {
   LatencyStats(std::int64_t bin_ns, std::int64_t range_ns)

@@ -1,0 +1,50 @@
+# KUKA FRI adapter (port/fri): needs the user's FRI client SDK, found with
+# find_package(FRIClient CONFIG) (point FRIClient_DIR at its FRIClientConfig.cmake).
+# HITFLUX_WITH_FRI: AUTO builds it when found, ON fails when not found, OFF skips.
+set(HITFLUX_WITH_FRI AUTO CACHE STRING "Build the KUKA FRI adapter: AUTO, ON or OFF")
+set_property(CACHE HITFLUX_WITH_FRI PROPERTY STRINGS AUTO ON OFF)
+string(TOUPPER "${HITFLUX_WITH_FRI}" _hitflux_with_fri)
+if(NOT _hitflux_with_fri STREQUAL "AUTO")
+  if(HITFLUX_WITH_FRI)
+    set(_hitflux_with_fri ON)
+  else()
+    set(_hitflux_with_fri OFF)
+  endif()
+endif()
+
+set(HITFLUX_HAVE_FRI OFF)
+if(NOT _hitflux_with_fri STREQUAL "OFF")
+  find_package(FRIClient CONFIG QUIET)
+  if(FRIClient_FOUND AND TARGET FRIClient::FRIClient)
+    set(HITFLUX_HAVE_FRI ON)
+  elseif(_hitflux_with_fri STREQUAL "ON")
+    message(FATAL_ERROR "HITFLUX_WITH_FRI=ON but KUKA's FRI client SDK was not found "
+                        "(find_package(FRIClient CONFIG) with FRIClient_DIR='${FRIClient_DIR}'): "
+                        "set FRIClient_DIR to the directory holding FRIClientConfig.cmake, "
+                        "or use HITFLUX_WITH_FRI=AUTO/OFF")
+  endif()
+endif()
+if(NOT HITFLUX_HAVE_FRI)
+  message(STATUS "hitflux: FRI adapter not built (HITFLUX_WITH_FRI=${HITFLUX_WITH_FRI}, "
+                 "FRIClient found: ${FRIClient_FOUND})")
+  return()
+endif()
+if(NOT TARGET hitflux_port_rt)
+  message(FATAL_ERROR "the FRI adapter needs the RT runner (port/rt, Linux only)")
+endif()
+message(STATUS "hitflux: FRI adapter built against FRIClient ${FRIClient_VERSION} (${FRIClient_DIR})")
+
+add_library(hitflux_port_fri STATIC ${CMAKE_CURRENT_LIST_DIR}/fri_client_adapter.cpp)
+add_library(hitflux::port_fri ALIAS hitflux_port_fri)
+target_include_directories(hitflux_port_fri PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include>)
+target_link_libraries(hitflux_port_fri PUBLIC hitflux_port FRIClient::FRIClient
+                      PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
+
+# The program's handler: a position-holding stand-in unless the build names others.
+if(NOT DEFINED HITFLUX_FRI_CLIENT_HANDLER_SOURCES)
+  set(HITFLUX_FRI_CLIENT_HANDLER_SOURCES ${CMAKE_CURRENT_LIST_DIR}/hold_position_handler.cpp)
+endif()
+add_executable(hitflux-fri-client ${CMAKE_CURRENT_LIST_DIR}/fri_client_main.cpp
+               ${HITFLUX_FRI_CLIENT_HANDLER_SOURCES})
+target_link_libraries(hitflux-fri-client PRIVATE hitflux_port_fri hitflux_port_rt hitflux_warnings)

@@ -1,0 +1,61 @@
+# cmake -DSOURCE_DIR=<hitflux> -DFAKE_DIR=<fake SDK variant> -DMAJOR=<1|2> -DSCRATCH=<dir>
+#       [-DCXX=<compiler>] [-DEXPECT_CONFIGURE_FAILURE=ON] -P run.cmake
+# Configures and builds fri_project against FAKE_DIR, runs the adapter test
+# and hitflux-fri-client (which cannot connect with the fake UdpConnection).
+# With EXPECT_CONFIGURE_FAILURE, checks instead that HITFLUX_WITH_FRI=ON
+# without an SDK fails at configure time with a clear message.
+set(build "${SCRATCH}/build")
+set(args -S "${CMAKE_CURRENT_LIST_DIR}" -B "${build}" -DCMAKE_BUILD_TYPE=Release
+         -DHITFLUX_SOURCE_DIR=${SOURCE_DIR} -DHITFLUX_WITH_FRI=ON -DFRIClient_DIR=${FAKE_DIR})
+if(CXX)
+  list(APPEND args -DCMAKE_CXX_COMPILER=${CXX})
+endif()
+
+if(EXPECT_CONFIGURE_FAILURE)
+  file(REMOVE_RECURSE "${SCRATCH}")
+  execute_process(COMMAND ${CMAKE_COMMAND} ${args} RESULT_VARIABLE r OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err)
+  if(r EQUAL 0)
+    message(FATAL_ERROR "HITFLUX_WITH_FRI=ON configured without an SDK at ${FAKE_DIR}")
+  endif()
+  string(FIND "${err}" "HITFLUX_WITH_FRI=ON but KUKA's FRI client SDK was not found" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "configure failed without the expected message:\n${err}")
+  endif()
+  return()
+endif()
+
+execute_process(COMMAND ${CMAKE_COMMAND} ${args} RESULT_VARIABLE r OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+if(NOT r EQUAL 0)
+  message(FATAL_ERROR "configuring against ${FAKE_DIR} failed:\n${out}\n${err}")
+endif()
+string(FIND "${out}" "FRI adapter built against FRIClient ${MAJOR}." at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "configure did not report FRIClient ${MAJOR}.x:\n${out}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build "${build}" -j2 RESULT_VARIABLE r
+                OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT r EQUAL 0)
+  message(FATAL_ERROR "building against ${FAKE_DIR} failed:\n${out}\n${err}")
+endif()
+execute_process(COMMAND "${build}/test_fri_adapter" RESULT_VARIABLE r OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+message("${out}${err}")
+if(NOT r EQUAL 0)
+  message(FATAL_ERROR "test_fri_adapter failed against ${FAKE_DIR}")
+endif()
+
+execute_process(COMMAND "${build}/hitflux-fri-client" --port 30299 --cycles 1
+                RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(FIND "${out}" "FRI client SDK ${MAJOR}." at_version)
+string(FIND "${err}" "cannot open the FRI connection on port 30299" at_error)
+if(NOT r EQUAL 1 OR at_version EQUAL -1 OR at_error EQUAL -1)
+  message(FATAL_ERROR "hitflux-fri-client with the fake connection: exit ${r}\n${out}\n${err}")
+endif()
+execute_process(COMMAND "${build}/hitflux-fri-client" --port 0
+                RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(FIND "${err}" "--port = 0" at_error)
+if(NOT r EQUAL 2 OR at_error EQUAL -1)
+  message(FATAL_ERROR "hitflux-fri-client --port 0: exit ${r}\n${out}\n${err}")
+endif()
