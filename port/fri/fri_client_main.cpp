@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
               << adapter.rejected_commands()
               << " commands refused; last status: " << hitflux::port::message(adapter.last_status())
               << "\n";
-    if (!ok) {
+    if (!ok && !g_stop.load()) {
       std::cerr << "hitflux-fri-client: step() failed: the robot stopped sending or the "
                    "connection broke\n";
       return 1;

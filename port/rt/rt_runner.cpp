@@ -73,7 +73,10 @@ std::int64_t LatencyHistogram::percentile(double p) const noexcept {
   if (count_ == 0) return 0;
   if (!(p > 0.0)) p = 0.0;
   if (p > 1.0) p = 1.0;
-  auto rank = static_cast<std::uint64_t>(std::ceil(p * static_cast<double>(count_)));
+  // The relative shave keeps p * count that is an integer in decimal (0.999 * 1000) from
+  // rounding up past it in binary.
+  const double x = p * static_cast<double>(count_);
+  auto rank = static_cast<std::uint64_t>(std::ceil(x - x * 1e-12));
   if (rank < 1) rank = 1;
   std::uint64_t seen = 0;
   for (std::size_t i = 0; i + 1 < bins_.size(); ++i) {

@@ -61,6 +61,7 @@ void check_against_sort(const LatencyHistogram& h, const std::vector<std::int64_
   REQUIRE(h.count() == v.size());
   CHECK(h.percentile(0.5) == brute_percentile(v, 1, 2, bin, range));
   CHECK(h.percentile(0.9) == brute_percentile(v, 9, 10, bin, range));
+  CHECK(h.percentile(0.7) == brute_percentile(v, 7, 10, bin, range));
   CHECK(h.percentile(0.99) == brute_percentile(v, 99, 100, bin, range));
   CHECK(h.percentile(0.999) == brute_percentile(v, 999, 1000, bin, range));
   CHECK(h.percentile(1.0) == brute_percentile(v, 1, 1, bin, range));
@@ -82,7 +83,8 @@ TEST_CASE("histogram percentiles equal a sort of the same samples") {
   };
   const Case cases[] = {{1'000, 20'000'000, 1, 1},       {1'000, 20'000'000, 2, 2},
                         {1'000, 20'000'000, 1000, 3},    {1'000, 20'000'000, 10'007, 4},
-                        {10'000, 5'000'000, 100'000, 5}, {250, 1'000'000, 999, 6}};
+                        {10'000, 5'000'000, 100'000, 5}, {250, 1'000'000, 999, 6},
+                        {1'000, 20'000'000, 10, 7}};
   for (const Case& c : cases) {
     CAPTURE(c.n);
     CAPTURE(c.bin);
