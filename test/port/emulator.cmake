@@ -1,0 +1,9 @@
+# Robot-link emulator tests (issue 5).
+hitflux_add_test(test_emulator test_emulator.cpp test_emulator_wire.cpp test_emulator_faults.cpp)
+target_link_libraries(test_emulator PRIVATE hitflux_port_emulator)
+
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  find_package(Threads REQUIRED)
+  hitflux_add_test(test_emulator_udp test_emulator_udp.cpp)
+  target_link_libraries(test_emulator_udp PRIVATE hitflux_port_emulator Threads::Threads)
+endif()
