@@ -7,3 +7,9 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   hitflux_add_test(test_emulator_udp test_emulator_udp.cpp)
   target_link_libraries(test_emulator_udp PRIVATE hitflux_port_emulator Threads::Threads)
 endif()
+
+# No heap on the emulator's cycle (own executable: it replaces the global operator new).
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  hitflux_add_test(test_emulator_no_alloc test_emulator_no_alloc.cpp)
+  target_link_libraries(test_emulator_no_alloc PRIVATE hitflux_port_emulator)
+endif()

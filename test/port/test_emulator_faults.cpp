@@ -4,6 +4,7 @@
 // from the injected losses), and the same seed gives the same trace.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <deque>

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <memory>
 #include <system_error>
 #include <thread>
 #include <vector>
