@@ -8,9 +8,11 @@ find_package(tomlplusplus REQUIRED)
 # files, hit runs and their reports.
 file(GLOB HITFLUX_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/experiments/*.cpp)
 add_library(hitflux_sim STATIC src/environment.cpp src/scenario.cpp src/report.cpp src/experiment.cpp
+                               src/robot_link.cpp
                                ${HITFLUX_EXPERIMENT_SOURCES})
 target_include_directories(hitflux_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hitflux_sim PUBLIC hitflux hitflux_iiwa7 hitflux_iiwa14_pybullet PkgConfig::ODE
+                      hitflux_port hitflux_port_emulator hitflux_port_rt
                       PRIVATE tomlplusplus::tomlplusplus hitflux_warnings)
 
 set(HITFLUX_SIM_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "hitflux-sim scenarios")

@@ -20,6 +20,7 @@
 #include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/hit_run.hpp"
 #include "hitflux/sim/report.hpp"
+#include "hitflux/sim/robot_link.hpp"
 #include "hitflux/sim/scenario.hpp"
 #include "hitflux/version.hpp"
 #include "iiwa14_pybullet.hpp"
@@ -115,6 +116,88 @@ int hit_command(int argc, char** argv) {
     return hit<hitflux::robots::iiwa14_pybullet::Robot>(scenario, output);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hitflux-sim hit: %s\n", e.what());
+    return 1;
+  }
+}
+
+/// `link`: the hit through the robot-link emulator and the RT client (two
+/// processes, loopback UDP), against the same scenario in-process.
+int link_command(int argc, char** argv) {
+  std::filesystem::path scenario_path =
+      std::filesystem::path(HITFLUX_SIM_SCENARIO_DIR) / "hit_default.toml";
+  hitflux::sim::LinkOptions options;
+  options.client_rt.lock_memory = true;
+  options.client_rt.stack_prefault_bytes = 256 * 1024;
+  double tolerance = -1.0;
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    auto number = [&](long lo, long hi) {
+      const std::string v = argv[++i];
+      char* end = nullptr;
+      const long x = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || x < lo || x > hi) {
+        throw std::invalid_argument(arg + ": expected an integer in [" + std::to_string(lo) + ", " +
+                                    std::to_string(hi) + "], got '" + v + "'");
+      }
+      return x;
+    };
+    try {
+      if (arg == "--scenario" && has_value) {
+        scenario_path = argv[++i];
+      } else if (arg == "--cycles" && has_value) {
+        options.cycles = number(1, 100'000'000);
+      } else if (arg == "--port" && has_value) {
+        options.robot_port = static_cast<std::uint16_t>(number(1, 65534));
+        options.client_port = static_cast<std::uint16_t>(options.robot_port + 1);
+      } else if (arg == "--priority" && has_value) {
+        options.client_rt.fifo_priority = static_cast<int>(number(0, 99));
+      } else if (arg == "--cpu" && has_value) {
+        options.client_rt.cpu = static_cast<int>(number(-1, 1023));
+      } else if (arg == "--robot-priority" && has_value) {
+        options.robot_priority = static_cast<int>(number(0, 99));
+      } else if (arg == "--robot-cpu" && has_value) {
+        options.robot_cpu = static_cast<int>(number(-1, 1023));
+      } else if (arg == "--torque") {
+        options.mode = hitflux::port::ClientCommandMode::kTorque;
+      } else if (arg == "--no-direct") {
+        options.direct = false;
+      } else if (arg == "--require-flux-within" && has_value) {
+        tolerance = std::strtod(argv[++i], nullptr);
+      } else {
+        std::fprintf(stderr, "hitflux-sim link: unknown or incomplete option '%s' (try --help)\n",
+                     arg.c_str());
+        return 2;
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hitflux-sim link: %s\n", e.what());
+      return 2;
+    }
+  }
+  try {
+    const hitflux::sim::Scenario scenario = hitflux::sim::load_scenario(scenario_path);
+    std::printf(
+        "hitflux-sim link: %s through the robot-link emulator (UDP, %g Hz) and the RT client\n",
+        scenario_path.string().c_str(), 1.0 / scenario.control_period());
+    std::fflush(stdout);
+    const hitflux::sim::LinkResult r = hitflux::sim::run_link(scenario, options);
+    hitflux::sim::print_link_result(stdout, scenario, options, r);
+    if (r.client_exit != 0) {
+      std::fprintf(stderr, "hitflux-sim link: the client exited with %d\n", r.client_exit);
+      return 1;
+    }
+    if (tolerance >= 0.0 && r.direct) {
+      const double e = std::fabs(r.link.achieved_flux - r.direct->achieved_flux) /
+                       std::fabs(r.direct->achieved_flux);
+      if (!(e <= tolerance)) {
+        std::fprintf(stderr, "hitflux-sim link: achieved flux differs by %.3f %% (> %.3f %%)\n",
+                     100.0 * e, 100.0 * tolerance);
+        return 1;
+      }
+    }
+    return r.link.contact ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hitflux-sim link: %s\n", e.what());
     return 1;
   }
 }
@@ -218,11 +301,19 @@ int main(int argc, char** argv) {
         "         | mass-error | interception | inertia-qp   [--output DIR] [--robot NAME]\n"
         "         [--threads N] [--quick]\n"
         "         the paper's experiments (all, or one) on iiwa7 and iiwa14_pybullet: CSV, PNG\n"
-        "         and a Markdown summary per experiment under hitflux-out/experiments/\n",
+        "         and a Markdown summary per experiment under hitflux-out/experiments/\n"
+        "  link   [--scenario FILE] [--cycles K] [--port P] [--priority P] [--cpu C]\n"
+        "         [--robot-priority P] [--robot-cpu C] [--torque] [--no-direct]\n"
+        "         [--require-flux-within FRACTION]\n"
+        "         the hit through the robot-link emulator (this process, ODE at the control\n"
+        "         rate) and the RT client (a forked process: controller + safety guard under\n"
+        "         the real-time runner) over loopback UDP, against the same scenario\n"
+        "         in-process; prints both and the client's latency statistics\n",
         HITFLUX_SIM_SCENARIO_DIR);
     return 0;
   }
   if (command == "hit") return hit_command(argc, argv);
+  if (command == "link") return link_command(argc, argv);
   if (command == "experiments") return experiment_command(argc, argv);
   for (const auto& e : hitflux::sim::experiments()) {
     if (command == e.name) return experiment_command(argc, argv);

@@ -294,46 +294,36 @@ class HitWorld {
   /// substep. `on_contact(point)` is called at the first striker-box contact.
   template <class OnContact>
   void actuate(const JointVector& qd_command, OnContact&& on_contact) {
-    HitSummary& out = run_.summary;
-    const double physics_dt = s_.physics_step();
-    striker_force_.setZero();
     if (s_.actuation == Actuation::kVelocityMotors) {
       arm_->set_velocity_motors(qd_command, model_.effort_limits());
     }
-    for (int sub = 0; sub < s_.physics_substeps; ++sub) {
-      if (s_.actuation == Actuation::kTorque) {
-        double ratio = 0.0;
-        applied_ = tracking_torques(model_, arm_->positions(), arm_->velocities(), qd_command,
-                                    s_.velocity_gain, ratio);
-        arm_->apply_torques(applied_);
-        sample_.max_effort_ratio = std::fmax(sample_.max_effort_ratio, ratio);
-      }
-      env_.step(physics_dt);
-      const StepContacts& c = env_.contacts();
-      const bool touching = c.striker_box && c.box == target_;
-      if (c.striker_box && c.striker_force.squaredNorm() > striker_force_.squaredNorm()) {
-        striker_force_ = c.striker_force;
-      }
-      if (touching && !touching_before_) ++out.contact_events;
-      touching_before_ = touching;
-      if (touching && !out.contact) {
-        out.contact = true;
-        out.contact_time = time_ + (sub + 1) * physics_dt;
-        out.contact_point = c.point;
-        out.contact_normal_angle =
-            std::acos(std::fmin(1.0, std::fabs(c.normal.dot(h_)))) * 180.0 / std::numbers::pi;
-        const BoxState struck = env_.box_state(target_);
-        out.simulated_box_speed = struck.velocity.dot(h_);
-        const Eigen::Vector3d arm_of_impulse = c.point - struck.position;
-        out.contact_offset = (arm_of_impulse - arm_of_impulse.dot(h_) * h_).norm();
-        out.box_spin = struck.angular_velocity.norm();
-        on_contact(c.point);
-        if (progress_ != nullptr) {
-          std::fprintf(progress_, "  t = %.3f s  contact: box leaves at %.4f m/s along h\n",
-                       out.contact_time, out.simulated_box_speed);
-        }
-      }
-    }
+    physics(
+        [&](const JointVector& q, const JointVector& qd) {
+          double ratio = 0.0;
+          const JointVector tau =
+              tracking_torques(model_, q, qd, qd_command, s_.velocity_gain, ratio);
+          sample_.max_effort_ratio = std::fmax(sample_.max_effort_ratio, ratio);
+          return tau;
+        },
+        on_contact);
+  }
+
+  /// The physics of one control period with joint torques `torque` (N, N m)
+  /// added to the arm's own gravity compensation (a torque-controlled robot),
+  /// the sum clipped to the effort limits, whatever the scenario's actuation.
+  template <class OnContact>
+  void actuate_torques(const JointVector& torque, OnContact&& on_contact) {
+    physics(
+        [&](const JointVector& q, const JointVector&) {
+          JointVector gravity;
+          Robot::gravity_torques(q, gravity);
+          const JointVector& limit = model_.effort_limits();
+          const JointVector tau = torque + gravity;
+          sample_.max_effort_ratio =
+              std::fmax(sample_.max_effort_ratio, (tau.array().abs() / limit.array()).maxCoeff());
+          return JointVector(tau.cwiseMax(-limit).cwiseMin(limit));
+        },
+        on_contact, true);
   }
 
   /// Stores the period's sample and prints progress; false when the run is
@@ -418,6 +408,46 @@ class HitWorld {
   }
 
  private:
+  /// Physics substeps of one control period; `torques(q, qd)` gives the
+  /// joint torques of a substep (torque actuation, or `always_torque`).
+  template <class Torques, class OnContact>
+  void physics(Torques&& torques, OnContact&& on_contact, bool always_torque = false) {
+    HitSummary& out = run_.summary;
+    const double physics_dt = s_.physics_step();
+    striker_force_.setZero();
+    for (int sub = 0; sub < s_.physics_substeps; ++sub) {
+      if (always_torque || s_.actuation == Actuation::kTorque) {
+        applied_ = torques(arm_->positions(), arm_->velocities());
+        arm_->apply_torques(applied_);
+      }
+      env_.step(physics_dt);
+      const StepContacts& c = env_.contacts();
+      const bool touching = c.striker_box && c.box == target_;
+      if (c.striker_box && c.striker_force.squaredNorm() > striker_force_.squaredNorm()) {
+        striker_force_ = c.striker_force;
+      }
+      if (touching && !touching_before_) ++out.contact_events;
+      touching_before_ = touching;
+      if (touching && !out.contact) {
+        out.contact = true;
+        out.contact_time = time_ + (sub + 1) * physics_dt;
+        out.contact_point = c.point;
+        out.contact_normal_angle =
+            std::acos(std::fmin(1.0, std::fabs(c.normal.dot(h_)))) * 180.0 / std::numbers::pi;
+        const BoxState struck = env_.box_state(target_);
+        out.simulated_box_speed = struck.velocity.dot(h_);
+        const Eigen::Vector3d arm_of_impulse = c.point - struck.position;
+        out.contact_offset = (arm_of_impulse - arm_of_impulse.dot(h_) * h_).norm();
+        out.box_spin = struck.angular_velocity.norm();
+        on_contact(c.point);
+        if (progress_ != nullptr) {
+          std::fprintf(progress_, "  t = %.3f s  contact: box leaves at %.4f m/s along h\n",
+                       out.contact_time, out.simulated_box_speed);
+        }
+      }
+    }
+  }
+
   static WorldSettings world_settings(const Scenario& s) {
     if (s.robot != Robot::kName) {
       throw std::invalid_argument(s.source + ": robot '" + s.robot + "' run as " +

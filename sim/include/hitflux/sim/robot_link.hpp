@@ -1,0 +1,138 @@
+// The simulated robot behind a robot link (issue 5): the ODE world of a
+// scenario as the plant of the robot-link emulator, and the end-to-end run of
+// two processes over loopback UDP: the emulator drives the simulator at the
+// control rate (absolute-deadline sleeping), the client runs the hitting
+// controller through the safety guard under the real-time runner.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "hitflux/port/emulator.hpp"
+#include "hitflux/port/rt_runner.hpp"
+#include "hitflux/sim/hit_run.hpp"
+
+namespace hitflux::sim {
+
+/// The scenario's ODE world as a robot: an accepted position command q_c
+/// drives the arm's velocity loop with qd_c = (q_c - q_c,previous) / Ts (a
+/// position-controlled robot), an accepted command with torques adds them to
+/// the arm's gravity compensation (torque mode); without a command the arm
+/// holds (qd_c = 0). The external torque it reports is J_v^T f, f the force
+/// of the boxes on the striker during the period.
+template <class Robot>
+class SimulatedRobot final : public port::RobotPlant<Robot::kDof> {
+ public:
+  static constexpr int N = Robot::kDof;
+  using JointVector = typename Robot::JointVector;
+
+  explicit SimulatedRobot(const Scenario& s) : scenario_(s) { world_.emplace(s); }
+
+  /// Rebuilds the world with the arm at `q` (N, rad), at rest.
+  void reset(const JointVector& q) override {
+    Scenario s = scenario_;
+    s.controller.initial_q.assign(q.data(), q.data() + N);
+    world_.emplace(s);
+    cycle_ = 0;
+    have_reference_ = false;
+    external_.setZero();
+  }
+
+  void advance(const port::RobotCommand<N>* accepted, port::SessionState s,
+               double Ts) noexcept override {
+    if (!error_.empty()) return;
+    try {
+      const double t = static_cast<double>(cycle_) * world_->control_period();
+      world_->launch_boxes(t);
+      const RobotState<Robot> state = world_->state();
+      const bool commanding =
+          s == port::SessionState::kCommandingWait || s == port::SessionState::kCommandingActive;
+      if (!commanding) have_reference_ = false;
+      JointVector qd = JointVector::Zero();
+      if (accepted != nullptr && commanding) {
+        if (!have_reference_) reference_ = state.q;
+        qd = (accepted->position - reference_) / Ts;
+        reference_ = accepted->position;
+        have_reference_ = true;
+      }
+      static_cast<void>(world_->observe(t, state, 0.0, false));
+      auto ignore = [](const Eigen::Vector3d&) {};
+      if (accepted != nullptr && commanding && accepted->has_torque) {
+        world_->actuate_torques(accepted->torque, ignore);
+      } else {
+        world_->actuate(qd, ignore);
+      }
+      if (!world_->end_step(static_cast<int>(cycle_)) && !finished_at_) finished_at_ = cycle_;
+      typename Robot::Jacobian J;
+      Robot::tool_jacobian(world_->state().q, J);
+      external_ = J.template topRows<3>().transpose() * world_->striker_force();
+      ++cycle_;
+    } catch (const std::exception& e) {
+      error_ = e.what();
+    }
+  }
+
+  void measure(port::RobotSample<N>& out) const noexcept override {
+    out.measured_position = world_->state().q;
+    out.measured_torque = world_->applied_torques();
+    out.external_torque = external_;
+  }
+
+  /// The cycle at which the scenario's run ended (box stopped or off the table).
+  std::optional<long long> finished_at() const { return finished_at_; }
+  /// An ODE error that stopped the simulation (empty if none).
+  const std::string& error() const { return error_; }
+  /// The hit's summary and trajectory; the plant is spent afterwards.
+  HitRun finish() { return world_->finish(); }
+
+ private:
+  Scenario scenario_;
+  std::optional<HitWorld<Robot>> world_;
+  JointVector reference_ = JointVector::Zero();
+  JointVector external_ = JointVector::Zero();
+  long long cycle_ = 0;
+  bool have_reference_ = false;
+  std::optional<long long> finished_at_;
+  std::string error_;
+};
+
+struct LinkOptions {
+  std::uint16_t robot_port = 30241;   ///< the emulator's UDP port (loopback)
+  std::uint16_t client_port = 30240;  ///< the client's UDP port
+  /// Robot cycles to run; 0: until the scenario's hit is over plus 0.2 s.
+  long long cycles = 0;
+  port::ClientCommandMode mode = port::ClientCommandMode::kPosition;
+  port::RtOptions client_rt{};  ///< the client's real-time settings
+  int robot_priority = 0;       ///< SCHED_FIFO priority of the emulator (0: leave)
+  int robot_cpu = -1;           ///< CPU of the emulator (-1: leave)
+  bool direct = true;           ///< also run the scenario in-process for comparison
+};
+
+struct LinkResult {
+  HitSummary link;                   ///< the hit through the link
+  std::optional<HitSummary> direct;  ///< the same scenario in-process
+  long long robot_cycles = 0;
+  long long robot_overruns = 0;  ///< robot cycles that started more than Ts / 2 late
+  port::EmulatorCounters robot_counters{};
+  port::SessionState final_session = port::SessionState::kIdle;
+  port::AbortReason abort_reason = port::AbortReason::kNone;
+  std::string client_report;  ///< the client's RT settings and latency statistics (text)
+  int client_exit = -1;
+  /// Client latency figures, ns.
+  double receive_to_send_median = 0, receive_to_send_p999 = 0, receive_to_send_max = 0;
+  double inter_arrival_median = 0, inter_arrival_p999 = 0, inter_arrival_max = 0;
+  std::uint64_t client_cycles = 0, client_overruns = 0;
+};
+
+/// Runs scenario `s` through the link: forks the client (controller + guard
+/// under the RT runner, UDP), runs the emulator with the simulated robot here
+/// at the scenario's control rate. Throws std::runtime_error when a process or
+/// a socket cannot be set up, std::invalid_argument for a bad scenario.
+LinkResult run_link(const Scenario& s, const LinkOptions& options);
+
+/// Prints the comparison and the latency table.
+void print_link_result(std::FILE* out, const Scenario& s, const LinkOptions& options,
+                       const LinkResult& r);
+
+}  // namespace hitflux::sim

@@ -1,0 +1,253 @@
+// End-to-end run through the robot link: see robot_link.hpp.
+#include "hitflux/sim/robot_link.hpp"
+
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+#include <stdexcept>
+
+#include "hitflux/port/controller_cycle.hpp"
+#include "hitflux/port/udp.hpp"
+#include "hitflux/sim/experiment.hpp"
+
+namespace hitflux::sim {
+namespace {
+
+/// What the client process reports back through its pipe (then its text).
+struct ClientFigures {
+  std::int64_t r2s_median, r2s_p999, r2s_max, ia_median, ia_p999, ia_max;
+  std::uint64_t samples, overruns;
+};
+
+void write_all(int fd, const void* data, std::size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return;
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+}
+
+std::string read_all(int fd) {
+  std::string out;
+  char buffer[4096];
+  for (;;) {
+    const ssize_t r = ::read(fd, buffer, sizeof buffer);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) break;
+    out.append(buffer, static_cast<std::size_t>(r));
+  }
+  return out;
+}
+
+void sleep_until(std::int64_t t_ns) {
+  timespec t{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
+  }
+}
+
+/// The client process: controller + guard under the RT runner, UDP. Writes
+/// 'R' to `fd` once its socket is bound, then ClientFigures and its text.
+template <class Robot>
+int run_client(const Scenario& s, const LinkOptions& o, int fd) {
+  constexpr int N = Robot::kDof;
+  const Model<Robot> model;
+  HittingController<Robot> controller(model);
+  controller.configure(controller_config<Robot>(s));
+  port::ControllerCycleConfig cycle_config;
+  cycle_config.velocity_gain = s.velocity_gain;
+  port::ControllerCycle<Robot> cycle(
+      controller, port::guard_config_from(model, s.control_period(), o.mode), cycle_config);
+  port::UdpClientConnection<N> connection(o.client_port, o.robot_port);
+  port::RtRunner runner(o.client_rt);
+  static_cast<void>(runner.prepare());
+  const char ready = 'R';
+  write_all(fd, &ready, 1);
+  port::StopCondition stop;
+  stop.max_consecutive_timeouts = 3;
+  static_cast<void>(runner.run(connection, cycle, stop));
+  const port::LatencyStats& st = runner.stats();
+  ClientFigures f{st.receive_to_send.percentile(0.5),
+                  st.receive_to_send.percentile(0.999),
+                  st.receive_to_send.max(),
+                  st.inter_arrival.percentile(0.5),
+                  st.inter_arrival.percentile(0.999),
+                  st.inter_arrival.max(),
+                  st.samples,
+                  st.overruns};
+  write_all(fd, &f, sizeof f);
+  std::ostringstream text;
+  runner.print(text);
+  const std::string t = text.str();
+  write_all(fd, t.data(), t.size());
+  return 0;
+}
+
+template <class Robot>
+LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
+  constexpr int N = Robot::kDof;
+  LinkResult result;
+  {
+    // Validate before forking, so a bad scenario fails here with its message.
+    const Model<Robot> model;
+    HittingController<Robot> probe(model);
+    try {
+      probe.configure(controller_config<Robot>(s));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(s.source + ": controller: " + e.what());
+    }
+  }
+  int pipe_fd[2];
+  if (::pipe(pipe_fd) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  if (child < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (child == 0) {
+    ::close(pipe_fd[0]);
+    int code = 1;
+    try {
+      code = run_client<Robot>(s, o, pipe_fd[1]);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hitflux link client: %s\n", e.what());
+    }
+    ::close(pipe_fd[1]);
+    ::_exit(code);
+  }
+  ::close(pipe_fd[1]);
+  char ready = 0;
+  const bool client_ready = ::read(pipe_fd[0], &ready, 1) == 1 && ready == 'R';
+
+  const Model<Robot> model;
+  SimulatedRobot<Robot> plant(s);
+  port::RobotEmulator<N> robot(plant);
+  port::EmulatorConfig<N> config;
+  config.period_ms = static_cast<int>(std::lround(s.control_period() * 1000.0));
+  if (std::fabs(config.period_ms * 1e-3 - s.control_period()) > 1e-12) {
+    throw std::invalid_argument(s.source +
+                                ": the robot link needs a control period of whole ms, got " +
+                                std::to_string(s.control_period()) + " s");
+  }
+  config.command_mode = o.mode;
+  config.initial_position = joint_vector<Robot>(s.controller.initial_q);
+  config.position_min = model.lower_limits();
+  config.position_max = model.upper_limits();
+  robot.configure(config);
+  port::RtOptions robot_rt;
+  robot_rt.fifo_priority = o.robot_priority;
+  robot_rt.cpu = o.robot_cpu;
+  port::RtRunner robot_settings(robot_rt);
+  static_cast<void>(robot_settings.prepare());
+  {
+    port::UdpRobotEndpoint<N> endpoint(o.robot_port, o.client_port, nullptr);
+    const std::int64_t ts = robot.period_ns();
+    const std::int64_t t0 = port::monotonic_ns() + 10'000'000;
+    const long long limit =
+        o.cycles > 0 ? o.cycles
+                     : static_cast<long long>(std::ceil(s.duration / s.control_period())) + 400;
+    for (long long k = 0; client_ready && k < limit; ++k) {
+      const std::int64_t send_time = t0 + k * ts;
+      if (port::monotonic_ns() > send_time + ts / 2) ++result.robot_overruns;
+      sleep_until(send_time);
+      static_cast<void>(endpoint.begin_cycle(robot));
+      static_cast<void>(endpoint.receive_until(robot, send_time + ts));
+      static_cast<void>(endpoint.end_cycle(robot));
+      ++result.robot_cycles;
+      if (!plant.error().empty()) break;
+      if (o.cycles == 0 && plant.finished_at() && k > *plant.finished_at() + 200) break;
+    }
+  }
+  const std::string reply = read_all(pipe_fd[0]);
+  ::close(pipe_fd[0]);
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  result.client_exit = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (!client_ready) throw std::runtime_error("the link client did not start (see its message)");
+  if (!plant.error().empty()) throw std::runtime_error("simulator: " + plant.error());
+  if (reply.size() >= sizeof(ClientFigures)) {
+    ClientFigures f;
+    std::memcpy(&f, reply.data(), sizeof f);
+    result.receive_to_send_median = static_cast<double>(f.r2s_median);
+    result.receive_to_send_p999 = static_cast<double>(f.r2s_p999);
+    result.receive_to_send_max = static_cast<double>(f.r2s_max);
+    result.inter_arrival_median = static_cast<double>(f.ia_median);
+    result.inter_arrival_p999 = static_cast<double>(f.ia_p999);
+    result.inter_arrival_max = static_cast<double>(f.ia_max);
+    result.client_cycles = f.samples;
+    result.client_overruns = f.overruns;
+    result.client_report = reply.substr(sizeof f);
+  }
+  result.robot_counters = robot.counters();
+  result.final_session = robot.state();
+  result.abort_reason = robot.abort_reason();
+  result.link = plant.finish().summary;
+  if (o.direct) result.direct = run_hit<Robot>(s).summary;
+  return result;
+}
+
+}  // namespace
+
+LinkResult run_link(const Scenario& s, const LinkOptions& options) {
+  return with_robot(s.robot, [&](auto tag) {
+    using Robot = typename decltype(tag)::type;
+    return run_link_as<Robot>(s, options);
+  });
+}
+
+void print_link_result(std::FILE* out, const Scenario& s, const LinkOptions& o,
+                       const LinkResult& r) {
+  const auto us = [](double ns) { return ns / 1000.0; };
+  std::fprintf(out, "\nrobot link: %s, %s mode, emulator on UDP %u, client on UDP %u\n",
+               s.robot.c_str(), std::string(port::name(o.mode)).c_str(), o.robot_port,
+               o.client_port);
+  std::fprintf(out,
+               "  robot cycles %lld (started > Ts/2 late: %lld), replies on time %llu, late %llu, "
+               "missing %llu\n",
+               r.robot_cycles, r.robot_overruns,
+               static_cast<unsigned long long>(r.robot_counters.replies_on_time),
+               static_cast<unsigned long long>(r.robot_counters.replies_late),
+               static_cast<unsigned long long>(r.robot_counters.replies_missing));
+  std::fprintf(out, "  final session %s, aborts %llu (last reason: %s)\n",
+               std::string(port::name(r.final_session)).c_str(),
+               static_cast<unsigned long long>(r.robot_counters.aborts),
+               std::string(port::message(r.abort_reason)).c_str());
+  std::fprintf(out, "\n| | through the link | in-process |\n|---|---|---|\n");
+  const auto row = [&](const char* what, double link, std::optional<double> direct) {
+    if (direct) {
+      std::fprintf(out, "| %s | %.4f | %.4f |\n", what, link, *direct);
+    } else {
+      std::fprintf(out, "| %s | %.4f | |\n", what, link);
+    }
+  };
+  const auto d = [&](auto member) -> std::optional<double> {
+    if (!r.direct) return std::nullopt;
+    return (*r.direct).*member;
+  };
+  row("achieved flux, m/s", r.link.achieved_flux, d(&HitSummary::achieved_flux));
+  row("lambda_h at impact, kg", r.link.directional_inertia, d(&HitSummary::directional_inertia));
+  row("tool speed along h, m/s", r.link.tool_speed_along_h, d(&HitSummary::tool_speed_along_h));
+  row("box speed after impact, m/s", r.link.simulated_box_speed,
+      d(&HitSummary::simulated_box_speed));
+  if (r.direct && r.direct->achieved_flux != 0.0) {
+    std::fprintf(
+        out, "\nachieved flux through the link vs in-process: %+.3f %%\n",
+        100.0 * (r.link.achieved_flux - r.direct->achieved_flux) / r.direct->achieved_flux);
+  }
+  std::fprintf(
+      out,
+      "\nclient cycle (receive to send) over %llu samples: median %.1f us, p99.9 %.1f us, "
+      "max %.1f us; inter-arrival median %.1f us, p99.9 %.1f us, max %.1f us; overruns %llu\n",
+      static_cast<unsigned long long>(r.client_cycles), us(r.receive_to_send_median),
+      us(r.receive_to_send_p999), us(r.receive_to_send_max), us(r.inter_arrival_median),
+      us(r.inter_arrival_p999), us(r.inter_arrival_max),
+      static_cast<unsigned long long>(r.client_overruns));
+  std::fprintf(out, "\nclient report:\n%s\n", r.client_report.c_str());
+}
+
+}  // namespace hitflux::sim

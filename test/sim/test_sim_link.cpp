@@ -1,0 +1,81 @@
+// The end-to-end hit through the robot link: the emulator drives the ODE
+// simulator at 1 kHz in this process, the forked client runs the controller
+// through the safety guard under the RT runner, over loopback UDP. The
+// achieved flux must match the same scenario run in-process within 2 %.
+//
+// The emulator aborts a session when replies come late (connection quality
+// below GOOD, as a KUKA controller does); on a loaded shared machine that can
+// happen for reasons outside the code, so a run that aborted on quality is
+// repeated (at most three attempts, each reported). Nothing else is retried
+// and the flux tolerance is never relaxed.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "hitflux/sim/robot_link.hpp"
+#include "hitflux/sim/scenario.hpp"
+
+namespace {
+using hitflux::port::AbortReason;
+using hitflux::port::ClientCommandMode;
+
+hitflux::sim::LinkResult run_with_retries(const hitflux::sim::Scenario& s,
+                                          hitflux::sim::LinkOptions o) {
+  hitflux::sim::LinkResult r;
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    r = hitflux::sim::run_link(s, o);
+    if (r.robot_counters.aborts == 0 || r.abort_reason != AbortReason::kQuality) break;
+    MESSAGE("attempt " << attempt << ": session aborted on connection quality ("
+                       << r.robot_counters.replies_late << " late replies); repeating");
+    o.robot_port = static_cast<std::uint16_t>(o.robot_port + 2);
+    o.client_port = static_cast<std::uint16_t>(o.client_port + 2);
+  }
+  return r;
+}
+
+void check_link(ClientCommandMode mode, std::uint16_t port) {
+  const hitflux::sim::Scenario s = hitflux::sim::load_scenario(
+      std::filesystem::path(HITFLUX_SIM_SCENARIO_DIR) / "hit_default.toml");
+  hitflux::sim::LinkOptions o;
+  o.mode = mode;
+  o.robot_port = port;
+  o.client_port = static_cast<std::uint16_t>(port + 1);
+  // Real-time priorities where permitted (CI runs as root); best-effort otherwise.
+  o.client_rt.fifo_priority = 80;
+  o.client_rt.lock_memory = true;
+  o.client_rt.stack_prefault_bytes = 256 * 1024;
+  o.robot_priority = 70;
+  const hitflux::sim::LinkResult r = run_with_retries(s, o);
+  REQUIRE(r.client_exit == 0);
+  REQUIRE(r.direct.has_value());
+  CHECK(r.robot_counters.aborts == 0);
+  CHECK(r.final_session == hitflux::port::SessionState::kCommandingActive);
+  REQUIRE(r.link.contact);
+  REQUIRE(r.direct->contact);
+  const double error =
+      std::fabs(r.link.achieved_flux - r.direct->achieved_flux) / r.direct->achieved_flux;
+  MESSAGE(hitflux::port::name(mode)
+          << ": achieved flux " << r.link.achieved_flux << " m/s through the link, "
+          << r.direct->achieved_flux << " m/s in-process (" << 100.0 * error << " %)");
+  CHECK(error < 0.02);
+  // Every sample the client got was answered (none lost on loopback).
+  CHECK(r.client_cycles == r.robot_counters.samples_sent);
+}
+}  // namespace
+
+TEST_CASE("end to end through the UDP link, position mode: the same achieved flux within 2 %") {
+  check_link(ClientCommandMode::kPosition, 30310);
+}
+
+TEST_CASE("end to end through the UDP link, torque mode: the same achieved flux within 2 %") {
+  check_link(ClientCommandMode::kTorque, 30330);
+}
+
+TEST_CASE("the link rejects a scenario the controller rejects, before starting a process") {
+  hitflux::sim::Scenario s = hitflux::sim::load_scenario(
+      std::filesystem::path(HITFLUX_SIM_SCENARIO_DIR) / "hit_default.toml");
+  s.controller.desired_flux = -1.0;
+  CHECK_THROWS_WITH_AS(hitflux::sim::run_link(s, {}), doctest::Contains("desired_flux"),
+                       std::invalid_argument);
+}
