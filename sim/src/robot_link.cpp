@@ -141,6 +141,7 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
   port::RtOptions robot_rt;
   robot_rt.fifo_priority = o.robot_priority;
   robot_rt.cpu = o.robot_cpu;
+  robot_rt.lock_memory = o.client_rt.lock_memory;
   port::RtRunner robot_settings(robot_rt);
   static_cast<void>(robot_settings.prepare());
   {
@@ -150,6 +151,7 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
     const long long limit =
         o.cycles > 0 ? o.cycles
                      : static_cast<long long>(std::ceil(s.duration / s.control_period())) + 400;
+    plant.reserve(limit + 1);
     for (long long k = 0; client_ready && k < limit; ++k) {
       const std::int64_t send_time = t0 + k * ts;
       if (port::monotonic_ns() > send_time + ts / 2) ++result.robot_overruns;

@@ -370,7 +370,8 @@ TEST_CASE("property: whatever arrives, no command leaves the position, step or t
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     std::uniform_int_distribution<int> pick(0, 99);
-    JointVector q = kHome;
+    // The robot: `ipo` is the last command it accepted, `q` what it measures.
+    JointVector ipo = kHome, q = kHome;
     std::uint32_t seq = 100;
     JointVector previous = kHome;
     bool have_previous = false;
@@ -391,6 +392,7 @@ TEST_CASE("property: whatever arrives, no command leaves the position, step or t
       else if (event < 95)
         seq -= 2;  // reordered
       auto s = sample_at(seq, session, q, event == 96 ? ClientCommandMode::kPosition : mode);
+      s.ipo_position = ipo;
       if (event == 97) s.measured_position(static_cast<int>(seq % N)) = kNaN;
       JointVector wish;
       JointVector torque;
@@ -408,18 +410,29 @@ TEST_CASE("property: whatever arrives, no command leaves the position, step or t
         REQUIRE(std::fabs(c.command.torque(i)) <= config.torque_limit(i));
       }
       const bool active = s.session == SessionState::kCommandingActive;
-      // (after a reset the guard restarts from the robot's position)
-      if (mode == ClientCommandMode::kPosition && active && have_previous && event != 3) {
-        for (int i = 0; i < N; ++i) {
-          INFO("cycle " << k << ", event " << event << ", previous event " << last_event);
-          REQUIRE(std::fabs(c.command.position(i) - previous(i)) <=
-                  config.velocity_limit(i) * kTs * (1.0 + 1e-9));
+      const bool fresh = c.check == SampleCheck::kFresh;
+      if (mode == ClientCommandMode::kPosition && active && event != 3) {
+        // From a fresh sample a step is measured from the robot's IPO; from a
+        // stale one the client's output is continuous within one step.
+        // (After a reset the guard restarts from the robot's position.)
+        const JointVector& base = fresh ? ipo : previous;
+        if (fresh || have_previous) {
+          for (int i = 0; i < N; ++i) {
+            INFO("cycle " << k << ", event " << event << ", previous event " << last_event);
+            REQUIRE(std::fabs(c.command.position(i) - base(i)) <=
+                    config.velocity_limit(i) * kTs * (1.0 + 1e-9));
+          }
         }
       }
       have_previous = active && event != 3;
       previous = c.command.position;
-      // keep the robot where we command it (a tracking robot), apart from the faults
-      if (active && c.check != SampleCheck::kNonFinite) q = c.command.position;
+      // The robot accepts the reply (unless it is lost: events 80 to 84) and,
+      // apart from the faults above, measures what it was commanded.
+      const bool delivered = event < 80 || event > 84;
+      if ((active || s.session == SessionState::kCommandingWait) && delivered) {
+        ipo = c.command.position;
+        if (c.check != SampleCheck::kNonFinite) q = ipo;
+      }
       ++commands;
       last_event = event;
     }

@@ -47,6 +47,10 @@ void check_link(ClientCommandMode mode, std::uint16_t port) {
   o.client_rt.stack_prefault_bytes = 256 * 1024;
   o.robot_priority = 70;
   const hitflux::sim::LinkResult r = run_with_retries(s, o);
+  INFO("final session " << hitflux::port::name(r.final_session) << ", aborts "
+                        << r.robot_counters.aborts << " (" << hitflux::port::message(r.abort_reason)
+                        << "), replies late " << r.robot_counters.replies_late << ", missing "
+                        << r.robot_counters.replies_missing);
   REQUIRE(r.client_exit == 0);
   REQUIRE(r.direct.has_value());
   CHECK(r.robot_counters.aborts == 0);

@@ -118,7 +118,7 @@ class ControllerCycle final : public CycleHandler<Robot::kDof> {
       if (ok(rec.controller_status)) {
         rec.joint_velocity = command_.velocity;
         rec.impact_inertia = command_.impact_inertia;
-        position = guard_.last_position_command() + command_.velocity * guard_.config().sample_time;
+        position = guard_.step_base(sample) + command_.velocity * guard_.config().sample_time;
         desired_position = &position;
         if (guard_.config().command_mode == ClientCommandMode::kTorque) {
           torque = tracking_torque(state.q, state.qd, command_.velocity);

@@ -47,7 +47,7 @@
 //     a NaN/Inf position or torque                      kNonFiniteCommand
 //     torque mode and a reply without torques           kMissingTorque
 //     a position outside [position_min, position_max]   kJointLimit
-//     |command - IPO| > max_axis_delta on some joint     kIllegalAxisDelta
+//     position mode, |command - IPO| > max_axis_delta    kIllegalAxisDelta
 //     COMMANDING_WAIT and |command - IPO| > ipo_tolerance kCommandFarFromIpo
 //     torque mode, |command - measured| > torque_position_tolerance
 //                                                       kPositionDrift
@@ -503,7 +503,9 @@ class RobotEmulator {
       return AbortReason::kJointLimit;
     }
     const double delta = (c.position - ipo_).cwiseAbs().maxCoeff();
-    if (delta > config_.max_axis_delta) return AbortReason::kIllegalAxisDelta;
+    // In torque mode the robot follows the torques and the position sent must
+    // stay with the measured one (kPositionDrift below), not with the IPO.
+    if (!torque_mode && delta > config_.max_axis_delta) return AbortReason::kIllegalAxisDelta;
     if (state_ == SessionState::kCommandingWait && delta > config_.ipo_tolerance) {
       return AbortReason::kCommandFarFromIpo;
     }

@@ -1,7 +1,8 @@
 // The safety guard between a controller and any robot link. Every command that
 // leaves the client passes through it, whatever the controller did:
 //  - positions clamped to the joint limits minus a margin, and each cycle's
-//    step to at most v_max Ts (so the commanded velocity is within the limits);
+//    step from the robot's IPO position (the last command it accepted) to at
+//    most v_max Ts (so the commanded velocity is within the limits);
 //  - torques clamped to the effort limits (iiwa 7: 176, 176, 110, 110, 110, 40,
 //    40 N m), NaN/Inf commands replaced by a hold;
 //  - a freshness watchdog on the robot's sequence number and timestamp:
@@ -239,21 +240,32 @@ class SafetyGuard {
       last_velocity_ = (last_command_ - previous) / config_.sample_time;
       out.position = last_command_;
     } else {
+      const JointVector base = step_base(sample);
       JointVector next = clamp_position(*desired_position, report);
       for (int i = 0; i < N; ++i) {
         const double max_step = config_.velocity_limit(i) * config_.sample_time;
-        const double step = next(i) - last_command_(i);
+        const double step = next(i) - base(i);
         if (std::fabs(step) > max_step) {
           ++report.step_clamped;
-          next(i) = last_command_(i) + std::copysign(max_step, step);
+          next(i) = base(i) + std::copysign(max_step, step);
         }
       }
-      last_velocity_ = (next - last_command_) / config_.sample_time;
+      last_velocity_ = (next - base) / config_.sample_time;
       set_command(next);
       out.position = next;
     }
     const bool clamped = report.position_clamped + report.step_clamped + report.torque_clamped > 0;
     return clamped ? CycleStatus::kCommandClamped : CycleStatus::kOk;
+  }
+
+  /// What the next position step is measured from: the robot's IPO position
+  /// (the last command it accepted) while commanding, else the last command
+  /// sent. After a lost or late reply the robot is a step behind the client;
+  /// stepping from the IPO keeps every step the robot executes within v_max Ts.
+  const JointVector& step_base(const RobotSample<N>& sample) const noexcept {
+    const bool ipo = sample.ipo_valid && sample.session == SessionState::kCommandingActive &&
+                     sample.ipo_position.allFinite() && have_command_;
+    return ipo ? sample.ipo_position : last_command_;
   }
 
   bool latched() const noexcept { return latched_; }
@@ -295,12 +307,17 @@ class SafetyGuard {
   }
 
   /// No motion: in torque mode follow the measured position with zero torque,
-  /// in position mode repeat the last command.
+  /// in position mode command the robot's IPO position (from a usable sample
+  /// while commanding), else repeat the last command.
   void hold(const RobotSample<N>& sample, bool usable, RobotCommand<N>& out,
             GuardReport& report) noexcept {
     report.held = true;
     last_velocity_.setZero();
-    if (out.has_torque && usable) set_command(mirror_within_limits(sample.measured_position));
+    if (usable && out.has_torque) {
+      set_command(mirror_within_limits(sample.measured_position));
+    } else if (usable && sample.ipo_valid && sample.ipo_position.allFinite()) {
+      set_command(sample.ipo_position);  // where the robot's interpolator is
+    }
     out.position = last_command_;
   }
 

@@ -358,6 +358,9 @@ class HitWorld {
   }
 
   void set_progress(std::FILE* progress) { progress_ = progress; }
+  /// Room for `periods` trajectory samples, so that stepping does not
+  /// reallocate (and copy) the trajectory on the way.
+  void reserve(std::size_t periods) { run_.samples.reserve(periods); }
 
   /// The summary of the run so far (pre-impact state, eq. 6 predictions, box
   /// travel) and the trajectory; the world is spent afterwards.
@@ -496,6 +499,7 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
   }
   HitWorld<Robot> world(s);
   world.set_progress(progress);
+  world.reserve(static_cast<std::size_t>(world.steps()));
   const double dt = world.control_period();
   const int steps = world.steps();
   const bool release = s.controller.release_point.has_value();

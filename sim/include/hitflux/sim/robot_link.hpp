@@ -18,8 +18,9 @@ namespace hitflux::sim {
 /// The scenario's ODE world as a robot: an accepted position command q_c
 /// drives the arm's velocity loop with qd_c = (q_c - q_c,previous) / Ts (a
 /// position-controlled robot), an accepted command with torques adds them to
-/// the arm's gravity compensation (torque mode); without a command the arm
-/// holds (qd_c = 0). The external torque it reports is J_v^T f, f the force
+/// the arm's gravity compensation (torque mode); without a command (a late or
+/// lost reply) the arm holds its IPO position (qd_c = 0) in position mode and
+/// keeps the last torque in torque mode. The external torque it reports is J_v^T f, f the force
 /// of the boxes on the striker during the period.
 template <class Robot>
 class SimulatedRobot final : public port::RobotPlant<Robot::kDof> {
@@ -35,7 +36,7 @@ class SimulatedRobot final : public port::RobotPlant<Robot::kDof> {
     s.controller.initial_q.assign(q.data(), q.data() + N);
     world_.emplace(s);
     cycle_ = 0;
-    have_reference_ = false;
+    have_reference_ = have_torque_ = false;
     external_.setZero();
   }
 
@@ -48,7 +49,7 @@ class SimulatedRobot final : public port::RobotPlant<Robot::kDof> {
       const RobotState<Robot> state = world_->state();
       const bool commanding =
           s == port::SessionState::kCommandingWait || s == port::SessionState::kCommandingActive;
-      if (!commanding) have_reference_ = false;
+      if (!commanding) have_reference_ = have_torque_ = false;
       JointVector qd = JointVector::Zero();
       if (accepted != nullptr && commanding) {
         if (!have_reference_) reference_ = state.q;
@@ -59,7 +60,12 @@ class SimulatedRobot final : public port::RobotPlant<Robot::kDof> {
       static_cast<void>(world_->observe(t, state, 0.0, false));
       auto ignore = [](const Eigen::Vector3d&) {};
       if (accepted != nullptr && commanding && accepted->has_torque) {
+        last_torque_ = accepted->torque;
+        have_torque_ = true;
         world_->actuate_torques(accepted->torque, ignore);
+      } else if (accepted == nullptr && commanding && have_torque_) {
+        // A late or lost reply in torque mode: the robot keeps the last torque.
+        world_->actuate_torques(last_torque_, ignore);
       } else {
         world_->actuate(qd, ignore);
       }
@@ -79,6 +85,8 @@ class SimulatedRobot final : public port::RobotPlant<Robot::kDof> {
     out.external_torque = external_;
   }
 
+  /// Room for `cycles` periods of trajectory (no reallocation while stepping).
+  void reserve(long long cycles) { world_->reserve(static_cast<std::size_t>(cycles)); }
   /// The cycle at which the scenario's run ended (box stopped or off the table).
   std::optional<long long> finished_at() const { return finished_at_; }
   /// An ODE error that stopped the simulation (empty if none).
@@ -91,6 +99,8 @@ class SimulatedRobot final : public port::RobotPlant<Robot::kDof> {
   std::optional<HitWorld<Robot>> world_;
   JointVector reference_ = JointVector::Zero();
   JointVector external_ = JointVector::Zero();
+  JointVector last_torque_ = JointVector::Zero();
+  bool have_torque_ = false;
   long long cycle_ = 0;
   bool have_reference_ = false;
   std::optional<long long> finished_at_;
