@@ -56,7 +56,9 @@ if(HITFLUX_TARGET_CLONES)
     __attribute__((target("avx2"))) int once(int x) { return x; }
     int main(int argc, char**) { return twice(argc) - once(2 * argc); }
   ]=] HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES)
-  set(HITFLUX_HAVE_TARGET_CLONES ${HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES})
+  if(HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES)
+    set(HITFLUX_HAVE_TARGET_CLONES ON)
+  endif()
 endif()
 message(STATUS "hitflux: AVX2 versions of the generated models: ${HITFLUX_HAVE_TARGET_CLONES}")
 

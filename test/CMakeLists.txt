@@ -1,6 +1,13 @@
 find_package(doctest REQUIRED)
-include(${PROJECT_SOURCE_DIR}/test/support/kdl.cmake)
-target_link_libraries(hitflux_kdl_reference PRIVATE hitflux_warnings)
+
+# The independent references (orocos-KDL, kdl_parser with urdfdom, NLopt) are host packages the
+# cross build (port/toolchains/) does without: with this option OFF, every test that does not
+# need them still builds and runs. The benchmarks compare against KDL, so they need it too.
+option(HITFLUX_TEST_REFERENCES "Build the tests against KDL and NLopt (test_model_kdl, test_manipulability)" ON)
+if(HITFLUX_TEST_REFERENCES OR HITFLUX_BUILD_BENCHMARKS)
+  include(${PROJECT_SOURCE_DIR}/test/support/kdl.cmake)
+  target_link_libraries(hitflux_kdl_reference PRIVATE hitflux_warnings)
+endif()
 
 set(HITFLUX_TEST_SCRATCH_DIR ${CMAKE_CURRENT_BINARY_DIR}/scratch)
 file(MAKE_DIRECTORY ${HITFLUX_TEST_SCRATCH_DIR})
@@ -20,29 +27,35 @@ function(hitflux_add_test name)
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 
-# Model layer: against KDL, finite differences, status handling.
-hitflux_add_test(test_model test_kdl_agreement.cpp test_derivatives.cpp test_model_status.cpp
-                 test_inertia_metrics.cpp test_effective_mass.cpp test_flux_ds.cpp test_box_qp.cpp test_redundancy.cpp test_inertia_qp.cpp test_hitting_controller.cpp test_kdl_reference.cpp)
-target_link_libraries(test_model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
-                      hitflux_kdl_reference)
+# Model layer and controller: finite differences, properties, status handling.
+hitflux_add_test(test_model test_derivatives.cpp test_model_status.cpp test_inertia_metrics.cpp
+                 test_effective_mass.cpp test_flux_ds.cpp test_box_qp.cpp test_redundancy.cpp
+                 test_inertia_qp.cpp test_hitting_controller.cpp)
+target_link_libraries(test_model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6)
 
 # Multiversioned generated code against a baseline-only copy of it, bitwise.
 hitflux_add_test(test_versions test_versions.cpp support/baseline_models.cpp)
-target_link_libraries(test_versions PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
-                      hitflux_kdl_reference)
-
-# NLopt (test-only reference optimiser for q_m).
-find_path(HITFLUX_NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
-find_library(HITFLUX_NLOPT_CXX_LIBRARY nlopt_cxx REQUIRED)
-hitflux_add_test(test_manipulability test_manipulability.cpp)
-target_include_directories(test_manipulability SYSTEM PRIVATE ${HITFLUX_NLOPT_INCLUDE_DIR})
-target_link_libraries(test_manipulability PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
-                      hitflux_kdl_reference ${HITFLUX_NLOPT_CXX_LIBRARY})
+target_link_libraries(test_versions PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6)
 
 # No heap on the model path (own executable: it replaces the global operator new).
 hitflux_add_test(test_no_alloc test_no_alloc.cpp)
-target_link_libraries(test_no_alloc PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
-                      hitflux_kdl_reference)
+target_link_libraries(test_no_alloc PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6)
+
+if(HITFLUX_TEST_REFERENCES)
+  # Model layer against orocos-KDL, and the KDL reference itself.
+  hitflux_add_test(test_model_kdl test_kdl_agreement.cpp test_effective_mass_kdl.cpp
+                   test_kdl_reference.cpp)
+  target_link_libraries(test_model_kdl PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
+                        hitflux_testarm6 hitflux_kdl_reference)
+
+  # NLopt (test-only reference optimiser for q_m).
+  find_path(HITFLUX_NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
+  find_library(HITFLUX_NLOPT_CXX_LIBRARY nlopt_cxx REQUIRED)
+  hitflux_add_test(test_manipulability test_manipulability.cpp)
+  target_include_directories(test_manipulability SYSTEM PRIVATE ${HITFLUX_NLOPT_INCLUDE_DIR})
+  target_link_libraries(test_manipulability PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
+                        hitflux_testarm6 hitflux_kdl_reference ${HITFLUX_NLOPT_CXX_LIBRARY})
+endif()
 
 if(HITFLUX_BUILD_CODEGEN)
   hitflux_add_test(test_codegen test_urdf_chain.cpp test_symbolic.cpp test_codegen_cli.cpp)
@@ -57,10 +70,13 @@ if(HITFLUX_BUILD_CODEGEN)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/drift_detects_edit.cmake)
 endif()
 
-add_test(NAME find_package_consumer
-         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
-                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-                 -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+# Installs the build and configures a separate project against it with the host's tools.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME find_package_consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                   -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+endif()
 
 if(HITFLUX_BUILD_PORT)
   add_subdirectory(port)
