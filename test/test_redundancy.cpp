@@ -177,3 +177,33 @@ TEST_CASE_TEMPLATE(
   CHECK(saturated_cases > 0);
   CHECK(exact_cases > 0);
 }
+
+TEST_CASE("saturation in the null space: release when the free joints cannot be inverted") {
+  // Joints 0 and 1 drive x and y, joints 2 and 3 both drive z; undamped, so the
+  // pseudo-inverse of a rank-deficient Jacobian fails.
+  Eigen::Matrix<double, 3, 4> J;
+  J << 1, 0, 0, 0,  //
+      0, 1, 0, 0,   //
+      0, 0, 1, 1;
+  const Eigen::Vector4d lo = Eigen::Vector4d::Constant(-1.0), hi = Eigen::Vector4d::Constant(1.0);
+  Eigen::Vector4d qd, free_joints;
+  Eigen::Matrix<double, 4, 3> pinv;
+  // z = 3 m/s: eq. 13 splits it 1.5 / 1.5; joint 2 is held at 1 (the first of
+  // the tie), joint 3 then asks for 2 and is held at 1, which leaves no joint
+  // for z: joint 3 is released and the previous solution returned.
+  const int held = hitflux::saturated_task_velocity<4>(J, Eigen::Vector3d(0.5, 0.2, 3.0), lo, hi,
+                                                       1e-6, 0.0, qd, pinv, free_joints);
+  CHECK(held == 1);
+  CHECK(free_joints == Eigen::Vector4d(1, 1, 0, 1));
+  CHECK((qd - Eigen::Vector4d(0.5, 0.2, 1.0, 2.0)).norm() < 1e-12);
+  // Within the bounds nothing is held.
+  CHECK(hitflux::saturated_task_velocity<4>(J, Eigen::Vector3d(0.5, 0.2, 1.0), lo, hi, 1e-6, 0.0,
+                                            qd, pinv, free_joints) == 0);
+  CHECK(free_joints == Eigen::Vector4d::Ones());
+  CHECK((qd - Eigen::Vector4d(0.5, 0.2, 0.5, 0.5)).norm() < 1e-12);
+  // A Jacobian that cannot be inverted at all.
+  Eigen::Matrix<double, 3, 4> flat = J;
+  flat.row(2).setZero();
+  CHECK(hitflux::saturated_task_velocity<4>(flat, Eigen::Vector3d(0.5, 0.2, 1.0), lo, hi, 1e-6, 0.0,
+                                            qd, pinv, free_joints) == -1);
+}

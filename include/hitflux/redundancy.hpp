@@ -47,7 +47,7 @@ Eigen::Matrix<double, N, N> null_space_projector(const Eigen::Matrix<double, 3, 
 /// f (3, m/s) of J (3 x N) with every joint within [lo, hi] (N, rad/s, lo <= 0
 /// <= hi). When the eq. 13 solution leaves the bounds, the joint that leaves
 /// them by the largest factor is held at its bound and the task is re-solved
-/// with the others, at most N times (bounded work). `free_joints` (N) receives
+/// with the others, at most N - 1 times. `free_joints` (N) receives
 /// 1 for joints left free and 0 for held ones; `pinv` the damped pseudo-inverse
 /// of J with the held joints' columns zeroed. Returns the number of held
 /// joints, or -1 when the pseudo-inverse of J itself fails (outputs then
@@ -55,6 +55,11 @@ Eigen::Matrix<double, N, N> null_space_projector(const Eigen::Matrix<double, 3, 
 /// that joint is released and the previous solution returned. The
 /// task is realised exactly when the free joints can (qd may still leave the
 /// bounds when they cannot: the caller scales or clips).
+///
+/// Fixed work: all N passes (pseudo-inverse, solution, bound scan) run every
+/// time; those after the solution is found change nothing. The cost of a call
+/// hence does not depend on how many joints saturate (a real-time cycle costs
+/// its worst case every time).
 template <int N>
 int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::Vector3d& f,
                             const Eigen::Matrix<double, N, 1>& lo,
@@ -64,41 +69,56 @@ int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::V
                             Eigen::Matrix<double, N, 1>& free_joints) noexcept {
   free_joints.setOnes();
   Eigen::Matrix<double, N, 1> held = Eigen::Matrix<double, N, 1>::Zero();
+  Eigen::Matrix<double, N, 3> next = Eigen::Matrix<double, N, 3>::Zero();
   int held_count = 0;
   int last_held = -1;
-  for (int pass = 0; pass <= N; ++pass) {
+  int result = 0;
+  bool done = false;
+  for (int pass = 0; pass < N; ++pass) {
     const Eigen::Matrix<double, 3, N> Jw = J * free_joints.asDiagonal();
-    Eigen::Matrix<double, N, 3> next;
-    if (!damped_pseudo_inverse<N>(Jw, threshold, max_damping, next)) {
-      if (last_held < 0) return -1;
-      // The joints left cannot be inverted: release the last one held and
-      // return that solution (outside the bounds: the caller scales or clips).
-      free_joints(last_held) = 1.0;
-      held(last_held) = 0.0;
-      return held_count - 1;
-    }
-    pinv = next;
-    qd = held + pinv * (f - J * held);
+    const bool inverted = damped_pseudo_inverse<N>(Jw, threshold, max_damping, next);
+    const Eigen::Matrix<double, N, 1> candidate = held + next * (f - J * held);
     int worst = -1;
     double worst_excess = 1.0;
     for (int i = 0; i < N; ++i) {
       if (free_joints(i) == 0.0) continue;
-      const double bound = qd(i) > hi(i) ? hi(i) : (qd(i) < lo(i) ? lo(i) : qd(i));
-      if (bound == qd(i)) continue;
+      const double bound =
+          candidate(i) > hi(i) ? hi(i) : (candidate(i) < lo(i) ? lo(i) : candidate(i));
+      if (bound == candidate(i)) continue;
       // How many times the bound the joint asks for (infinite for a zero bound).
-      const double excess = bound == 0.0 ? INFINITY : qd(i) / bound;
+      const double excess = bound == 0.0 ? INFINITY : candidate(i) / bound;
       if (worst < 0 || excess > worst_excess) {
         worst = i;
         worst_excess = excess;
       }
     }
-    if (worst < 0 || held_count == N - 1) return held_count;
-    held(worst) = qd(worst) > hi(worst) ? hi(worst) : lo(worst);
+    if (done) continue;
+    if (!inverted) {
+      done = true;
+      if (last_held < 0) {
+        result = -1;
+        continue;
+      }
+      // The joints left cannot be inverted: release the last one held and
+      // keep that solution (outside the bounds: the caller scales or clips).
+      free_joints(last_held) = 1.0;
+      held(last_held) = 0.0;
+      result = held_count - 1;
+      continue;
+    }
+    pinv = next;
+    qd = candidate;
+    if (worst < 0 || held_count == N - 1) {
+      done = true;
+      result = held_count;
+      continue;
+    }
+    held(worst) = candidate(worst) > hi(worst) ? hi(worst) : lo(worst);
     free_joints(worst) = 0.0;
     last_held = worst;
     ++held_count;
   }
-  return held_count;
+  return result;
 }
 
 }  // namespace hitflux

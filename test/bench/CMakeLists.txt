@@ -21,3 +21,11 @@ target_compile_definitions(hitflux-bench-controller PRIVATE
   HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
 target_link_libraries(hitflux-bench-controller PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
                       hitflux_testarm6 hitflux_kdl_reference benchmark::benchmark hitflux_warnings)
+
+# Instruction count of one controller cycle per state, under callgrind (instruction_counts.sh).
+add_executable(hitflux-cycle-spread cycle_spread.cpp)
+target_include_directories(hitflux-cycle-spread PRIVATE ${PROJECT_SOURCE_DIR}/test)
+target_compile_definitions(hitflux-cycle-spread PRIVATE
+  HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
+target_link_libraries(hitflux-cycle-spread PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
+                      hitflux_testarm6 hitflux_warnings)
