@@ -56,10 +56,10 @@ Eigen::Matrix<double, N, N> null_space_projector(const Eigen::Matrix<double, 3, 
 /// task is realised exactly when the free joints can (qd may still leave the
 /// bounds when they cannot: the caller scales or clips).
 ///
-/// Fixed work: all N passes (pseudo-inverse, solution, bound scan) run every
-/// time; those after the solution is found change nothing. The cost of a call
-/// hence does not depend on how many joints saturate (a real-time cycle costs
-/// its worst case every time).
+/// Fixed work: all N passes (pseudo-inverse, solution, bound scan) run on
+/// every call, and those after the solution is found change nothing, so the
+/// number of pseudo-inverses does not depend on how many joints saturate (a
+/// real-time cycle costs its worst case every time).
 template <int N>
 int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::Vector3d& f,
                             const Eigen::Matrix<double, N, 1>& lo,
