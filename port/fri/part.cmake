@@ -41,10 +41,13 @@ target_include_directories(hitflux_port_fri PUBLIC
 target_link_libraries(hitflux_port_fri PUBLIC hitflux_port FRIClient::FRIClient
                       PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
 
-# The program's handler: a position-holding stand-in unless the build names others.
+# The program's handler: the hitting controller on the iiwa 7 model through the
+# safety guard, unless the build names other sources.
 if(NOT DEFINED HITFLUX_FRI_CLIENT_HANDLER_SOURCES)
-  set(HITFLUX_FRI_CLIENT_HANDLER_SOURCES ${CMAKE_CURRENT_LIST_DIR}/hold_position_handler.cpp)
+  set(HITFLUX_FRI_CLIENT_HANDLER_SOURCES ${CMAKE_CURRENT_LIST_DIR}/hitting_handler.cpp)
+  set(HITFLUX_FRI_CLIENT_HANDLER_LIBRARIES hitflux_iiwa7 hitflux_port)
 endif()
 add_executable(hitflux-fri-client ${CMAKE_CURRENT_LIST_DIR}/fri_client_main.cpp
                ${HITFLUX_FRI_CLIENT_HANDLER_SOURCES})
-target_link_libraries(hitflux-fri-client PRIVATE hitflux_port_fri hitflux_port_rt hitflux_warnings)
+target_link_libraries(hitflux-fri-client PRIVATE hitflux_port_fri hitflux_port_rt hitflux_warnings
+                      ${HITFLUX_FRI_CLIENT_HANDLER_LIBRARIES})

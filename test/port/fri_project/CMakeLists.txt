@@ -22,6 +22,11 @@ add_library(hitflux_port INTERFACE)
 target_include_directories(hitflux_port INTERFACE ${HITFLUX_SOURCE_DIR}/port/include)
 target_link_libraries(hitflux_port INTERFACE hitflux)
 
+# The iiwa 7 model, for the program's hitting handler.
+add_library(hitflux_iiwa7 STATIC ${HITFLUX_SOURCE_DIR}/generated/iiwa7/iiwa7.cpp)
+target_include_directories(hitflux_iiwa7 PUBLIC ${HITFLUX_SOURCE_DIR}/generated/iiwa7)
+target_link_libraries(hitflux_iiwa7 PUBLIC hitflux)
+
 include(${HITFLUX_SOURCE_DIR}/port/rt/part.cmake)
 include(${HITFLUX_SOURCE_DIR}/port/fri/part.cmake)
 if(NOT TARGET hitflux_port_fri)
