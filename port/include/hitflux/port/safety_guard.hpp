@@ -242,10 +242,22 @@ class SafetyGuard {
       JointVector next = clamp_position(*desired_position, report);
       for (int i = 0; i < N; ++i) {
         const double max_step = config_.velocity_limit(i) * config_.sample_time;
-        const double step = next(i) - last_command_(i);
-        if (std::fabs(step) > max_step) {
+        double lo = last_command_(i) - max_step;
+        double hi = last_command_(i) + max_step;
+        // The robot moves from its IPO position, which lags the last command
+        // when a reply was not used (a duplicate's, a reordered one's, a lost
+        // one): keep the step from it within v_max Ts too, when both can hold.
+        if (sample.ipo_valid) {
+          const double ipo_lo = std::fmax(lo, sample.ipo_position(i) - max_step);
+          const double ipo_hi = std::fmin(hi, sample.ipo_position(i) + max_step);
+          if (ipo_lo <= ipo_hi) {
+            lo = ipo_lo;
+            hi = ipo_hi;
+          }
+        }
+        if (next(i) < lo || next(i) > hi) {
           ++report.step_clamped;
-          next(i) = last_command_(i) + std::copysign(max_step, step);
+          next(i) = std::fmin(std::fmax(next(i), lo), hi);
         }
       }
       last_velocity_ = (next - last_command_) / config_.sample_time;

@@ -1,0 +1,833 @@
+// Fault injection on the robot link (issue 5): the hitting controller through
+// ControllerCycle and its SafetyGuard, against the robot-link emulator on the
+// deterministic virtual link (no sockets). Each test brings the session to
+// COMMANDING_ACTIVE with the hitting motion under way, injects one fault of
+// the issue and checks, on every command the client sent and every command
+// the robot accepted, the limits (position, step v_max Ts, torque, finite),
+// the guard's reaction on the first reply after the faulty sample, and the
+// recovery or latch the guard's rules prescribe. Expected values come from
+// the rules (safety_guard.hpp, emulator.hpp) and the model's limits.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "hitflux/port/controller_cycle.hpp"
+#include "hitflux/port/emulator.hpp"
+#include "hitflux/port/fault_injection.hpp"
+#include "hitflux/port/virtual_link.hpp"
+#include "iiwa7.hpp"
+
+namespace {
+using namespace hitflux::port;
+using Robot = hitflux::robots::iiwa7::Robot;
+using JointVector = Robot::JointVector;
+constexpr int kN = 7;
+constexpr double kTs = 0.001;
+/// rad, rounding allowance on positions built from sums of steps.
+constexpr double kEps = 1e-12;
+
+/// iiwa 7 effort limits, N m (the issue's figures; not read from the model).
+const JointVector kTorqueLimit =
+    (JointVector() << 176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0).finished();
+const JointVector kStart = (JointVector() << -0.6, 0.5, 0.0, -1.9, 0.0, 0.6, 0.0).finished();
+
+hitflux::HittingControllerConfig<Robot> hit_config() {
+  hitflux::HittingControllerConfig<Robot> c;
+  c.mode = hitflux::ControlMode::kIncreasingInertia;
+  c.hit_point = Eigen::Vector3d(0.75, 0.0, 0.25);
+  c.direction = Eigen::Vector3d::UnitX();
+  c.desired_flux = 0.6;
+  c.object_mass = 0.4;
+  c.q_m_seed << 0.0, 1.0, 0.0, -1.4, 0.0, -0.8, 0.0;
+  return c;
+}
+
+hitflux::HittingController<Robot>& configured(hitflux::HittingController<Robot>& c) {
+  c.configure(hit_config());
+  return c;
+}
+
+bool commanding(SessionState s) {
+  return s == SessionState::kCommandingWait || s == SessionState::kCommandingActive;
+}
+
+/// One on_cycle as the client ran it.
+struct Sent {
+  std::uint32_t sequence = 0;
+  std::int64_t robot_cycle = 0;  ///< the robot cycle the client handled it in
+  SessionState session = SessionState::kIdle;
+  ClientCommandMode mode = ClientCommandMode::kNoCommand;
+  SampleCheck check = SampleCheck::kFirst;
+  CycleStatus status = CycleStatus::kOk;
+  bool latched = false;
+  bool controller_ran = false;
+  bool sample_finite = true;
+  JointVector measured = JointVector::Zero();
+  RobotCommand<kN> command;
+};
+
+/// Runs ControllerCycle and records every sample it was given and every
+/// command it produced (client_step sends each one: multiplier 1, never IDLE
+/// in the checks).
+class Recorder final : public CycleHandler<kN> {
+ public:
+  explicit Recorder(ControllerCycle<Robot>& inner, const RobotEmulator<kN>& robot)
+      : inner_(inner), robot_(robot) {
+    log.reserve(20000);
+  }
+  void on_session_change(SessionState from, SessionState to) noexcept override {
+    inner_.on_session_change(from, to);
+  }
+  CycleStatus on_cycle(const RobotSample<kN>& s, RobotCommand<kN>& c) noexcept override {
+    const CycleStatus status = inner_.on_cycle(s, c);
+    Sent e;
+    e.sequence = s.sequence;
+    e.robot_cycle = robot_.cycle();
+    e.session = s.session;
+    e.mode = s.command_mode;
+    e.check = inner_.last_record().check;
+    e.status = status;
+    e.latched = inner_.guard().latched();
+    e.controller_ran = inner_.last_record().controller_ran;
+    e.sample_finite = s.measured_position.allFinite();
+    e.measured = s.measured_position;
+    e.command = c;
+    log.push_back(e);
+    return status;
+  }
+  std::vector<Sent> log;
+
+ private:
+  ControllerCycle<Robot>& inner_;
+  const RobotEmulator<kN>& robot_;
+};
+
+/// Controller, guard, emulator and link. The session runs fault-free until
+/// inject() replaces the link by one with a fault plan (or clean() by a
+/// fault-free one); nothing is in flight between two robot cycles (latency
+/// and processing are far below Ts), so the switch itself loses nothing.
+class Rig {
+ public:
+  Rig(ClientCommandMode mode, double tau)
+      : mode_(mode),
+        cycle_(configured(controller_), guard_config_from(model_, kTs, mode)),
+        plant_(tau),
+        robot_(plant_),
+        recorder_(cycle_, robot_) {
+    EmulatorConfig<kN> e;
+    e.command_mode = mode;
+    e.initial_position = kStart;
+    e.position_min = model_.lower_limits();
+    e.position_max = model_.upper_limits();
+    robot_.configure(e);
+    session_ = std::make_unique<VirtualSession<kN>>(robot_, recorder_);
+  }
+
+  /// Runs to COMMANDING_ACTIVE and `more` cycles beyond.
+  void start(int more) {
+    REQUIRE(run_until([&] { return robot_.state() == SessionState::kCommandingActive; }, 2000));
+    run(more);
+    REQUIRE(robot_.state() == SessionState::kCommandingActive);
+    REQUIRE_FALSE(cycle_.guard().latched());
+  }
+
+  /// The next packets and robot cycles follow `plan`; packet index 0 is the
+  /// next one in each direction, robot-cycle faults count from the robot's
+  /// current cycle (at()).
+  void inject(FaultPlan plan) {
+    archive();
+    faults_ = std::make_unique<FaultInjector>(plan);
+    session_ =
+        std::make_unique<VirtualSession<kN>>(robot_, recorder_, VirtualLinkConfig{}, faults_.get());
+  }
+  /// A fault-free link from here on.
+  void clean() {
+    archive();
+    session_ = std::make_unique<VirtualSession<kN>>(robot_, recorder_);
+  }
+
+  void run(int cycles) { session_->run(cycles); }
+  template <class Pred>
+  bool run_until(Pred done, int max_cycles) {
+    for (int i = 0; i < max_cycles; ++i) {
+      if (done()) return true;
+      session_->run(1);
+    }
+    return done();
+  }
+
+  /// Every robot cycle so far, over all links.
+  std::vector<TraceEntry<kN>> trace() const {
+    std::vector<TraceEntry<kN>> t = old_trace_;
+    t.insert(t.end(), session_->trace().begin(), session_->trace().end());
+    return t;
+  }
+
+  ClientCommandMode mode() const { return mode_; }
+  const hitflux::Model<Robot>& model() const { return model_; }
+  ControllerCycle<Robot>& cycle() { return cycle_; }
+  RobotEmulator<kN>& robot() { return robot_; }
+  const std::vector<Sent>& log() const { return recorder_.log; }
+  FaultInjector& faults() { return *faults_; }
+
+ private:
+  void archive() {
+    old_trace_.insert(old_trace_.end(), session_->trace().begin(), session_->trace().end());
+  }
+
+  ClientCommandMode mode_;
+  hitflux::Model<Robot> model_;
+  hitflux::HittingController<Robot> controller_{model_};
+  ControllerCycle<Robot> cycle_;
+  KinematicPlant<kN> plant_;
+  RobotEmulator<kN> robot_;
+  Recorder recorder_;
+  std::unique_ptr<FaultInjector> faults_;
+  std::unique_ptr<VirtualSession<kN>> session_;
+  std::vector<TraceEntry<kN>> old_trace_;
+};
+
+/// The limits every command must respect, whatever the fault: finite, inside
+/// the joint limits, torques inside the effort limits (torque mode only),
+/// consecutive commands while commanding at most v_max Ts apart, and the
+/// robot's accepted commands at most v_max Ts per elapsed robot cycle apart;
+/// the robot never aborts for a reason the guard should have prevented.
+void check_limits(const Rig& rig) {
+  const JointVector lower = rig.model().lower_limits();
+  const JointVector upper = rig.model().upper_limits();
+  const JointVector step = rig.model().velocity_limits() * kTs;
+  const bool torque_mode = rig.mode() == ClientCommandMode::kTorque;
+  const std::vector<Sent>& log = rig.log();
+  int violations = 0;
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    const RobotCommand<kN>& c = log[k].command;
+    const bool finite = c.position.allFinite() && c.torque.allFinite();
+    bool ok = finite && c.has_torque == torque_mode;
+    for (int i = 0; ok && i < kN; ++i) {
+      ok = c.position(i) >= lower(i) && c.position(i) <= upper(i) &&
+           std::fabs(c.torque(i)) <= kTorqueLimit(i);
+      if (!torque_mode) ok = ok && c.torque(i) == 0.0;
+    }
+    if (k > 0 && commanding(log[k].session) && commanding(log[k - 1].session)) {
+      const JointVector d = (c.position - log[k - 1].command.position).cwiseAbs();
+      for (int i = 0; i < kN; ++i) ok = ok && d(i) <= step(i) + kEps;
+    }
+    if (!ok) {
+      ++violations;
+      if (violations <= 3) {
+        MESSAGE("command to sequence " << log[k].sequence << " in " << name(log[k].session)
+                                       << " status " << message(log[k].status) << ": "
+                                       << c.position.transpose() << " | " << c.torque.transpose());
+      }
+    }
+  }
+  CHECK(violations == 0);
+
+  // The robot's side: what it accepted, per elapsed cycle.
+  const auto trace = rig.trace();
+  int robot_violations = 0;
+  bool have = false;
+  JointVector last = JointVector::Zero();
+  std::int64_t last_cycle = 0;
+  for (const auto& e : trace) {
+    CHECK_MESSAGE((e.robot.abort == AbortReason::kNone || e.robot.abort == AbortReason::kQuality),
+                  "robot aborted at cycle " << e.robot.cycle << ": " << message(e.robot.abort));
+    if (!commanding(e.robot.session)) {
+      have = false;
+      continue;
+    }
+    if (!e.robot.command_accepted) continue;
+    const JointVector& q = e.robot.accepted.position;
+    if (have) {
+      const double elapsed = static_cast<double>(e.robot.cycle - last_cycle);
+      const JointVector d = (q - last).cwiseAbs();
+      for (int i = 0; i < kN; ++i) {
+        if (d(i) > step(i) * elapsed + kEps) {
+          ++robot_violations;
+          if (robot_violations <= 3) {
+            MESSAGE("robot cycle " << e.robot.cycle << " joint " << i + 1 << ": accepted step "
+                                   << d(i) << " rad over " << elapsed << " cycle(s)");
+          }
+        }
+      }
+    }
+    have = true;
+    last = q;
+    last_cycle = e.robot.cycle;
+  }
+  CHECK(robot_violations == 0);
+}
+
+/// Index of the first log entry handled at or after robot cycle `cycle`.
+std::size_t first_at(const Rig& rig, std::int64_t cycle) {
+  const auto& log = rig.log();
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    if (static_cast<std::int64_t>(log[k].sequence) >= cycle) return k;
+  }
+  return log.size();
+}
+
+/// The hitting motion runs: the controller ran and the command moved.
+int moving_cycles(const Rig& rig, std::size_t from, std::size_t to) {
+  int n = 0;
+  const auto& log = rig.log();
+  for (std::size_t k = from + 1; k < to && k < log.size(); ++k) {
+    if (log[k].controller_ran &&
+        (log[k].status == CycleStatus::kOk || log[k].status == CycleStatus::kCommandClamped)) {
+      const bool moved =
+          rig.mode() == ClientCommandMode::kTorque
+              ? log[k].command.torque.cwiseAbs().maxCoeff() > 0.0
+              : (log[k].command.position - log[k - 1].command.position).cwiseAbs().maxCoeff() > 0.0;
+      n += moved ? 1 : 0;
+    }
+  }
+  return n;
+}
+
+int count_status(const Rig& rig, std::size_t from, CycleStatus s) {
+  int n = 0;
+  for (std::size_t k = from; k < rig.log().size(); ++k) n += rig.log()[k].status == s ? 1 : 0;
+  return n;
+}
+
+/// Latched: from log entry `from` on, while the robot stays in a session, no
+/// motion (position mode: the command does not change while commanding;
+/// torque mode: zero torque) and a failed status on every sample.
+void check_stopped_from(const Rig& rig, std::size_t from) {
+  const auto& log = rig.log();
+  int moved = 0, not_failed = 0;
+  for (std::size_t k = from; k < log.size(); ++k) {
+    not_failed += hitflux::port::tier(log[k].status) == hitflux::StatusTier::kFailed ? 0 : 1;
+    if (rig.mode() == ClientCommandMode::kTorque) {
+      moved += log[k].command.torque == JointVector::Zero() ? 0 : 1;
+    } else if (k > from && commanding(log[k].session) && commanding(log[k - 1].session)) {
+      moved += log[k].command.position == log[k - 1].command.position ? 0 : 1;
+    }
+  }
+  CHECK(moved == 0);
+  CHECK(not_failed == 0);
+}
+
+/// After a latch: the operator's reset() and motion from the robot's
+/// position (position mode: the first command is within one step of the
+/// robot's IPO position).
+void check_resume_after_reset(Rig& rig) {
+  REQUIRE(rig.robot().state() == SessionState::kCommandingActive);
+  const JointVector ipo = rig.robot().ipo_position();
+  const std::size_t k0 = rig.log().size();
+  rig.cycle().reset();
+  rig.run(300);
+  REQUIRE(rig.log().size() > k0 + 200);
+  CHECK_FALSE(rig.cycle().guard().latched());
+  CHECK(rig.robot().state() == SessionState::kCommandingActive);
+  const JointVector step = rig.model().velocity_limits() * kTs;
+  const JointVector first = rig.log()[k0].command.position;
+  if (rig.mode() == ClientCommandMode::kPosition) {
+    for (int i = 0; i < kN; ++i) CHECK(std::fabs(first(i) - ipo(i)) <= step(i) + kEps);
+  }
+  CHECK(moving_cycles(rig, k0, rig.log().size()) > 200);
+}
+
+/// A session that aborted: the guard latched on the first sample outside
+/// COMMANDING_ACTIVE; after the link recovers and the robot application asks
+/// again, the session is back in COMMANDING_ACTIVE but motion stays stopped
+/// until reset(), then resumes.
+void check_abort_latch_and_recovery(Rig& rig, std::int64_t fault_cycle) {
+  const auto& log = rig.log();
+  std::size_t abort_k = log.size();
+  for (std::size_t k = first_at(rig, fault_cycle); k < log.size(); ++k) {
+    if (log[k].session != SessionState::kCommandingActive) {
+      abort_k = k;
+      break;
+    }
+  }
+  REQUIRE(abort_k < log.size());
+  CHECK(rig.robot().abort_reason() == AbortReason::kQuality);
+  // Within one cycle: the reply to the first sample that left COMMANDING_ACTIVE.
+  CHECK(log[abort_k].status == CycleStatus::kLatched);
+  CHECK(log[abort_k].latched);
+  rig.clean();
+  REQUIRE(
+      rig.run_until([&] { return rig.robot().state() == SessionState::kMonitoringReady; }, 1000));
+  rig.run(50);
+  CHECK(rig.robot().state() == SessionState::kMonitoringReady);  // it does not restart itself
+  rig.robot().request_commanding();
+  REQUIRE(
+      rig.run_until([&] { return rig.robot().state() == SessionState::kCommandingActive; }, 200));
+  rig.run(200);
+  CHECK(rig.robot().state() == SessionState::kCommandingActive);
+  CHECK(rig.cycle().guard().latched());
+  check_stopped_from(rig, abort_k);
+  check_limits(rig);
+  check_resume_after_reset(rig);
+  check_limits(rig);
+}
+
+constexpr ClientCommandMode kModes[] = {ClientCommandMode::kPosition, ClientCommandMode::kTorque};
+constexpr double kLags[] = {0.0, 0.003};
+/// Cycles of hitting motion before the fault.
+constexpr int kWarmup = 150;
+
+struct Setup {
+  ClientCommandMode mode;
+  double tau;  ///< s, the plant's lag
+};
+/// Position mode without and with a lag; torque mode (the kinematic plant
+/// does not move under torques, so a lag changes nothing there).
+constexpr Setup kSetups[] = {{ClientCommandMode::kPosition, 0.0},
+                             {ClientCommandMode::kPosition, 0.003},
+                             {ClientCommandMode::kTorque, 0.0}};
+
+/// A rig in COMMANDING_ACTIVE with the motion under way.
+std::unique_ptr<Rig> started(const Setup& s) {
+  auto rig = std::make_unique<Rig>(s.mode, s.tau);
+  rig->start(kWarmup);
+  return rig;
+}
+
+}  // namespace
+
+TEST_CASE("fault-free: the hitting motion runs and every command is within the limits") {
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    rig->run(1000);
+    check_limits(*rig);
+    CHECK(rig->robot().counters().aborts == 0);
+    CHECK(moving_cycles(*rig, 0, rig->log().size()) > 900);
+  }
+}
+
+TEST_CASE("packet loss 1 %: no abort, no latch, the motion goes on") {
+  for (const Setup& s : kSetups) {
+    for (const Direction d : {Direction::kToClient, Direction::kToRobot}) {
+      CAPTURE(name(s.mode));
+      CAPTURE(s.tau);
+      CAPTURE(static_cast<int>(d));
+      auto rig = started(s);
+      FaultPlan p;
+      p.seed = 11;
+      (d == Direction::kToClient ? p.to_client : p.to_robot).loss_probability = 0.01;
+      const std::size_t k0 = rig->log().size();
+      rig->inject(p);
+      rig->run(2000);
+      const auto& c = rig->faults().counters(d);
+      CHECK(c.lost > 5);  // the fault happened
+      check_limits(*rig);
+      CHECK(rig->robot().counters().aborts == 0);
+      CHECK(rig->robot().state() == SessionState::kCommandingActive);
+      CHECK_FALSE(rig->cycle().guard().latched());
+      CHECK(moving_cycles(*rig, k0, rig->log().size()) > 1500);
+    }
+  }
+}
+
+TEST_CASE("packet loss 10 %: quality below GOOD aborts; latched until reset(), then resumes") {
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    FaultPlan p;
+    p.seed = 12;
+    p.to_client.loss_probability = 0.10;
+    const std::int64_t fault_cycle = rig->robot().cycle();
+    rig->inject(p);
+    REQUIRE(rig->run_until([&] { return rig->robot().state() != SessionState::kCommandingActive; },
+                           1000));
+    rig->run(100);
+    check_abort_latch_and_recovery(*rig, fault_cycle);
+  }
+}
+
+TEST_CASE("loss burst of 5 samples or replies: no abort (5 bad <= good_max_bad), motion goes on") {
+  for (const Setup& s : kSetups) {
+    for (const Direction d : {Direction::kToClient, Direction::kToRobot}) {
+      CAPTURE(name(s.mode));
+      CAPTURE(s.tau);
+      CAPTURE(static_cast<int>(d));
+      auto rig = started(s);
+      FaultPlan p;
+      LinkFaults& f = d == Direction::kToClient ? p.to_client : p.to_robot;
+      f.burst_at = 10;
+      f.burst_length = 5;
+      const std::int64_t fault_cycle = rig->robot().cycle() + 10;
+      rig->inject(p);
+      rig->run(500);
+      CHECK(rig->faults().counters(d).burst_lost == 5);
+      check_limits(*rig);
+      CHECK(rig->robot().counters().aborts == 0);
+      CHECK_FALSE(rig->cycle().guard().latched());
+      const std::size_t k = first_at(*rig, fault_cycle);
+      if (d == Direction::kToClient) {
+        // The client sees a gap of 6 periods: a fresh sample, used at once.
+        REQUIRE(k < rig->log().size());
+        CHECK(rig->log()[k].sequence == fault_cycle + 5);
+        CHECK(rig->log()[k].check == SampleCheck::kFresh);
+      }
+      CHECK(moving_cycles(*rig, k, rig->log().size()) > 400);
+    }
+  }
+}
+
+TEST_CASE("loss burst of 50 samples: the robot aborts (quality); latched until reset()") {
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    FaultPlan p;
+    p.to_client.burst_at = 10;
+    p.to_client.burst_length = 50;
+    const std::int64_t fault_cycle = rig->robot().cycle() + 10;
+    rig->inject(p);
+    rig->run(200);
+    CHECK(rig->faults().counters(Direction::kToClient).burst_lost == 50);
+    // good_max_bad = 6: the 7th missing reply ends the cycle below GOOD.
+    bool aborted = false;
+    for (const auto& e : rig->trace()) {
+      if (e.robot.abort == AbortReason::kQuality) {
+        CHECK(e.robot.cycle == fault_cycle + 6);
+        aborted = true;
+      }
+    }
+    CHECK(aborted);
+    check_abort_latch_and_recovery(*rig, fault_cycle);
+  }
+}
+
+TEST_CASE("duplicated packets: the second copy of a sample is stale at once; nothing latches") {
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    FaultPlan p;
+    p.seed = 21;
+    p.to_client.duplicate_probability = 0.05;
+    p.to_robot.duplicate_probability = 0.05;
+    const std::size_t k0 = rig->log().size();
+    rig->inject(p);
+    rig->run(1000);
+    CHECK(rig->faults().counters(Direction::kToClient).duplicated > 20);
+    CHECK(rig->robot().counters().duplicates > 20);
+    check_limits(*rig);
+    const auto& log = rig->log();
+    int copies = 0;
+    for (std::size_t k = k0 + 1; k < log.size(); ++k) {
+      if (log[k].sequence != log[k - 1].sequence) continue;
+      ++copies;
+      CHECK(log[k].check == SampleCheck::kStale);
+      CHECK(log[k].status == CycleStatus::kStaleState);
+    }
+    CHECK(copies == static_cast<int>(rig->faults().counters(Direction::kToClient).duplicated));
+    CHECK(rig->robot().counters().aborts == 0);
+    CHECK_FALSE(rig->cycle().guard().latched());
+    CHECK(moving_cycles(*rig, k0, log.size()) > 900);
+  }
+}
+
+/// Samples that arrive after a newer one (reordered or delayed past it) get
+/// a stale reply at once; the motion goes on without a latch.
+void check_out_of_order_samples(Rig& rig, std::size_t k0) {
+  const auto& log = rig.log();
+  int old = 0;
+  std::uint32_t newest = log[k0].sequence;
+  for (std::size_t k = k0 + 1; k < log.size(); ++k) {
+    if (log[k].sequence < newest) {
+      ++old;
+      CHECK(log[k].check == SampleCheck::kStale);
+      CHECK(log[k].status == CycleStatus::kStaleState);
+    } else {
+      newest = log[k].sequence;
+    }
+  }
+  CHECK(old > 5);
+  CHECK(rig.robot().counters().aborts == 0);
+  CHECK_FALSE(rig.cycle().guard().latched());
+  CHECK(moving_cycles(rig, k0, log.size()) > 1500);
+}
+
+TEST_CASE("reordered packets: an older sample is stale at once; reordered replies count late") {
+  for (const Setup& s : kSetups) {
+    for (const Direction d : {Direction::kToClient, Direction::kToRobot}) {
+      CAPTURE(name(s.mode));
+      CAPTURE(s.tau);
+      CAPTURE(static_cast<int>(d));
+      auto rig = started(s);
+      FaultPlan p;
+      p.seed = 31;
+      (d == Direction::kToClient ? p.to_client : p.to_robot).reorder_probability = 0.01;
+      const std::size_t k0 = rig->log().size();
+      rig->inject(p);
+      rig->run(2000);
+      CHECK(rig->faults().counters(d).reordered > 5);
+      check_limits(*rig);
+      if (d == Direction::kToClient) {
+        check_out_of_order_samples(*rig, k0);
+      } else {
+        // The held-back reply reaches the robot after the next one: late.
+        CHECK(rig->robot().counters().replies_late > 5);
+        CHECK(rig->robot().counters().aborts == 0);
+        CHECK(moving_cycles(*rig, k0, rig->log().size()) > 1500);
+      }
+    }
+  }
+}
+
+TEST_CASE("late replies and late samples (1.5 Ts delay): no abort, late samples stale at once") {
+  for (const Setup& s : kSetups) {
+    for (const Direction d : {Direction::kToClient, Direction::kToRobot}) {
+      CAPTURE(name(s.mode));
+      CAPTURE(s.tau);
+      CAPTURE(static_cast<int>(d));
+      auto rig = started(s);
+      FaultPlan p;
+      p.seed = 41;
+      LinkFaults& f = d == Direction::kToClient ? p.to_client : p.to_robot;
+      f.delay_probability = 0.01;
+      f.delay_ns = 1'500'000;
+      const std::size_t k0 = rig->log().size();
+      rig->inject(p);
+      rig->run(2000);
+      CHECK(rig->faults().counters(d).delayed > 5);
+      check_limits(*rig);
+      if (d == Direction::kToClient) {
+        check_out_of_order_samples(*rig, k0);
+      } else {
+        CHECK(rig->robot().counters().replies_late ==
+              rig->faults().counters(Direction::kToRobot).delayed);
+        CHECK(rig->robot().counters().aborts == 0);
+        CHECK_FALSE(rig->cycle().guard().latched());
+        CHECK(moving_cycles(*rig, k0, rig->log().size()) > 1500);
+      }
+    }
+  }
+}
+
+TEST_CASE("corrupted packets: dropped by the decoder, never seen by the controller") {
+  // The virtual link carries the wire encoding: a corrupted packet is one
+  // flipped bit that the CRC-32 check of the decoder rejects (kCorrupt).
+  for (const Setup& s : kSetups) {
+    for (const Direction d : {Direction::kToClient, Direction::kToRobot}) {
+      CAPTURE(name(s.mode));
+      CAPTURE(s.tau);
+      CAPTURE(static_cast<int>(d));
+      auto rig = started(s);
+      FaultPlan p;
+      p.seed = 51;
+      (d == Direction::kToClient ? p.to_client : p.to_robot).corrupt_probability = 0.01;
+      const std::size_t k0 = rig->log().size();
+      const std::int64_t c0 = rig->robot().cycle();
+      rig->inject(p);
+      rig->run(2000);
+      const auto corrupted = static_cast<int>(rig->faults().counters(d).corrupted);
+      CHECK(corrupted > 5);
+      check_limits(*rig);
+      // Every sample sent after the injection reached the handler exactly
+      // once, except the corrupted ones, which never did.
+      const auto trace = rig->trace();
+      std::vector<int> seen(trace.size(), 0);
+      for (std::size_t k = k0; k < rig->log().size(); ++k) {
+        const auto c = static_cast<std::size_t>(rig->log()[k].sequence);
+        REQUIRE(c < seen.size());
+        ++seen[c];
+      }
+      int client_corrupt = 0, robot_corrupt = 0, wrong = 0;
+      for (const auto& e : trace) {
+        if (e.robot.cycle < c0) continue;
+        client_corrupt += e.client_corrupt;
+        robot_corrupt += e.robot_corrupt;
+        const int expected = (e.sample_faults & kFaultCorrupted) != 0 ? 0 : 1;
+        wrong += seen[static_cast<std::size_t>(e.robot.cycle)] == expected ? 0 : 1;
+      }
+      CHECK(wrong == 0);
+      CHECK(client_corrupt == (d == Direction::kToClient ? corrupted : 0));
+      CHECK(robot_corrupt == (d == Direction::kToRobot ? corrupted : 0));
+      CHECK(rig->robot().counters().aborts == 0);
+      CHECK_FALSE(rig->cycle().guard().latched());
+      CHECK(moving_cycles(*rig, k0, rig->log().size()) > 1500);
+    }
+  }
+}
+
+TEST_CASE("stalled robot (20 and 200 cycles without samples): motion resumes, no latch") {
+  for (const Setup& s : kSetups) {
+    for (const int stall : {20, 200}) {
+      CAPTURE(name(s.mode));
+      CAPTURE(s.tau);
+      CAPTURE(stall);
+      auto rig = started(s);
+      FaultPlan p;
+      p.stall_at = rig->robot().cycle() + 10;
+      p.stall_cycles = stall;
+      rig->inject(p);
+      rig->run(stall + 400);
+      check_limits(*rig);
+      const std::size_t k = first_at(*rig, p.stall_at);
+      REQUIRE(k < rig->log().size());
+      // Sequence numbers kept counting: the first sample after the stall is fresh.
+      CHECK(rig->log()[k].sequence == p.stall_at + stall);
+      CHECK(rig->log()[k].check == SampleCheck::kFresh);
+      CHECK(rig->robot().counters().aborts == 0);
+      CHECK_FALSE(rig->cycle().guard().latched());
+      CHECK(moving_cycles(*rig, k, rig->log().size()) > 350);
+    }
+  }
+}
+
+TEST_CASE("state jump: latched on the first jumped sample, stopped until reset()") {
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    FaultPlan p;
+    p.state_jump_at = rig->robot().cycle() + 10;
+    p.state_jump_joint = 3;
+    p.state_jump_rad = 0.1;  // far above v_max Ts + jump_tolerance
+    rig->inject(p);
+    rig->run(300);
+    const std::size_t k = first_at(*rig, p.state_jump_at);
+    REQUIRE(k < rig->log().size());
+    CHECK(rig->log()[k].check == SampleCheck::kJump);
+    CHECK(rig->log()[k].status == CycleStatus::kLatched);
+    check_stopped_from(*rig, k);
+    // The state is right again: still latched, it does not resume by itself.
+    rig->clean();
+    rig->run(100);
+    CHECK(rig->cycle().guard().latched());
+    check_stopped_from(*rig, k);
+    check_limits(*rig);
+    check_resume_after_reset(*rig);
+    check_limits(*rig);
+  }
+}
+
+TEST_CASE("state jump below the tolerance: used, no latch, every step still within v_max Ts") {
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    const GuardConfig<kN>& g = rig->cycle().guard().config();
+    FaultPlan p;
+    p.state_jump_at = rig->robot().cycle() + 10;
+    p.state_jump_joint = 3;
+    // Below jump_tolerance + v_max Ts, above the emulator's max_axis_delta.
+    p.state_jump_rad = 0.75 * g.jump_tolerance;
+    REQUIRE(p.state_jump_rad > rig->robot().config().max_axis_delta);
+    rig->inject(p);
+    rig->run(500);
+    const std::size_t k = first_at(*rig, p.state_jump_at);
+    REQUIRE(k < rig->log().size());
+    CHECK(rig->log()[k].check == SampleCheck::kFresh);
+    check_limits(*rig);
+    CHECK(rig->robot().counters().aborts == 0);
+    CHECK_FALSE(rig->cycle().guard().latched());
+  }
+}
+
+TEST_CASE("NaN in the state: those samples rejected at once, motion resumes, no latch") {
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    FaultPlan p;
+    p.nan_at = rig->robot().cycle() + 10;
+    p.nan_cycles = 5;
+    p.nan_joint = 2;
+    rig->inject(p);
+    rig->run(500);
+    check_limits(*rig);
+    const std::size_t k = first_at(*rig, p.nan_at);
+    REQUIRE(k + 5 < rig->log().size());
+    for (std::size_t j = k; j < k + 5; ++j) {
+      CHECK_FALSE(rig->log()[j].sample_finite);
+      CHECK(rig->log()[j].check == SampleCheck::kNonFinite);
+      CHECK(rig->log()[j].status == CycleStatus::kRejectedState);
+      CHECK_FALSE(rig->log()[j].controller_ran);
+      if (s.mode == ClientCommandMode::kTorque) {
+        CHECK(rig->log()[j].command.torque == JointVector::Zero());
+      }
+    }
+    CHECK(rig->log()[k + 5].check == SampleCheck::kFresh);
+    CHECK(rig->robot().counters().aborts == 0);
+    CHECK_FALSE(rig->cycle().guard().latched());
+    CHECK(moving_cycles(*rig, k + 5, rig->log().size()) > 450);
+  }
+}
+
+TEST_CASE("unusable state beyond stale_limit: the last velocity held, then ramped to zero") {
+  // Position mode: 100 samples in a row with NaN. For stale_limit cycles the
+  // command keeps the last commanded velocity; after that each joint's speed
+  // drops by v_max / stop_time * Ts per cycle down to zero, then it holds.
+  for (const Setup& s : kSetups) {
+    if (s.mode != ClientCommandMode::kPosition) continue;
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    const GuardConfig<kN>& g = rig->cycle().guard().config();
+    FaultPlan p;
+    p.nan_at = rig->robot().cycle() + 10;
+    p.nan_cycles = 100;
+    rig->inject(p);
+    rig->run(400);
+    check_limits(*rig);
+    const auto& log = rig->log();
+    const std::size_t k = first_at(*rig, p.nan_at);
+    REQUIRE(k >= 2);
+    REQUIRE(k + 101 < log.size());
+    JointVector v = (log[k - 1].command.position - log[k - 2].command.position) / kTs;
+    REQUIRE(v.cwiseAbs().maxCoeff() > 0.05);  // it was moving
+    const JointVector dv = g.velocity_limit / g.stop_time * kTs;
+    int wrong = 0;
+    for (int j = 1; j <= 100; ++j) {
+      const std::size_t e = k + static_cast<std::size_t>(j) - 1;
+      REQUIRE(log[e].status == CycleStatus::kRejectedState);
+      if (j > g.stale_limit) {
+        for (int i = 0; i < kN; ++i) {
+          v(i) = std::fabs(v(i)) <= dv(i) ? 0.0 : v(i) - std::copysign(dv(i), v(i));
+        }
+      }
+      const JointVector stepped = log[e].command.position - log[e - 1].command.position;
+      wrong += (stepped - v * kTs).cwiseAbs().maxCoeff() <= 1e-12 ? 0 : 1;
+      if (j > g.stale_limit + static_cast<int>(std::ceil(g.stop_time / kTs)) + 1) {
+        wrong += stepped == JointVector::Zero() ? 0 : 1;  // holding
+      }
+    }
+    CHECK(wrong == 0);
+    CHECK(v == JointVector::Zero());
+    CHECK(log[k + 100].check == SampleCheck::kFresh);
+    CHECK_FALSE(rig->cycle().guard().latched());
+    CHECK(moving_cycles(*rig, k + 100, log.size()) > 250);
+    CHECK(rig->robot().counters().aborts == 0);
+  }
+}
+
+TEST_CASE("command-mode mismatch: stopped and latched on the first such sample, until reset()") {
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    FaultPlan p;
+    p.mode_mismatch_at = rig->robot().cycle() + 10;
+    p.mismatch_mode = s.mode == ClientCommandMode::kPosition ? ClientCommandMode::kTorque
+                                                             : ClientCommandMode::kPosition;
+    rig->inject(p);
+    rig->run(300);
+    const std::size_t k = first_at(*rig, p.mode_mismatch_at);
+    REQUIRE(k < rig->log().size());
+    CHECK(rig->log()[k].mode == p.mismatch_mode);
+    CHECK(rig->log()[k].status == CycleStatus::kCommandModeMismatch);
+    CHECK(rig->cycle().guard().command_mode_mismatch());
+    check_stopped_from(*rig, k);
+    CHECK(count_status(*rig, k, CycleStatus::kCommandModeMismatch) ==
+          static_cast<int>(rig->log().size() - k));
+    rig->clean();
+    rig->run(100);
+    CHECK(rig->cycle().guard().latched());
+    check_stopped_from(*rig, k);
+    check_limits(*rig);
+    check_resume_after_reset(*rig);
+    check_limits(*rig);
+  }
+}
