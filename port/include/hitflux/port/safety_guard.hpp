@@ -15,6 +15,9 @@
 //    mode differs from the configured one, or the measured position jumps by
 //    more than the velocity limits allow, motion stays stopped (the command
 //    mirrors the robot) until reset() is called; it never resumes by itself.
+//    After a jump no sample is trusted (used) until reset();
+//  - in torque mode the position sent follows the measured one, at most
+//    v_max Ts per cycle (a small jump in the state is not passed on).
 // configure() validates and throws; everything else is noexcept, bounded and
 // allocation-free.
 #pragma once
@@ -114,6 +117,7 @@ class SafetyGuard {
   /// Clears the latch and forgets the sample history (the operator's restart).
   void reset() noexcept {
     latched_ = false;
+    jump_latched_ = false;
     mode_mismatch_ = false;
     was_active_ = false;
     have_sample_ = false;
@@ -131,6 +135,7 @@ class SafetyGuard {
                         (!sample.ipo_valid || sample.ipo_position.allFinite()) &&
                         std::isfinite(sample.sample_time);
     if (!finite) return SampleCheck::kNonFinite;
+    if (jump_latched_) return SampleCheck::kJump;
     if (!have_sample_) {
       accept(sample);
       return SampleCheck::kFirst;
@@ -146,6 +151,7 @@ class SafetyGuard {
       if (moved >
           config_.velocity_limit(i) * config_.sample_time * periods + config_.jump_tolerance) {
         latched_ = true;
+        jump_latched_ = true;
         return SampleCheck::kJump;
       }
     }
@@ -235,7 +241,7 @@ class SafetyGuard {
         out.torque(i) = clamped;
       }
       const JointVector previous = last_command_;
-      set_command(mirror_within_limits(sample.measured_position));
+      set_command(follow(sample.measured_position));
       last_velocity_ = (last_command_ - previous) / config_.sample_time;
       out.position = last_command_;
     } else {
@@ -312,7 +318,7 @@ class SafetyGuard {
             GuardReport& report) noexcept {
     report.held = true;
     last_velocity_.setZero();
-    if (out.has_torque && usable) set_command(mirror_within_limits(sample.measured_position));
+    if (out.has_torque && usable) set_command(follow(sample.measured_position));
     out.position = last_command_;
   }
 
@@ -344,9 +350,17 @@ class SafetyGuard {
     out.position = last_command_;
   }
 
-  /// The measured position mirrored in torque mode, inside the hard limits.
-  JointVector mirror_within_limits(const JointVector& q) const noexcept {
-    return q.cwiseMax(config_.lower).cwiseMin(config_.upper);
+  /// Torque mode: the next position command towards the measured one `q`
+  /// (N, rad), inside the hard limits and at most v_max Ts from the last.
+  JointVector follow(const JointVector& q) const noexcept {
+    JointVector out = q.cwiseMax(config_.lower).cwiseMin(config_.upper);
+    if (!have_command_) return out;
+    for (int i = 0; i < N; ++i) {
+      const double max_step = config_.velocity_limit(i) * config_.sample_time;
+      out(i) =
+          std::fmin(std::fmax(out(i), last_command_(i) - max_step), last_command_(i) + max_step);
+    }
+    return out;
   }
 
   GuardConfig<N> config_{};
@@ -360,6 +374,7 @@ class SafetyGuard {
   bool have_command_ = false;
   bool was_active_ = false;
   bool latched_ = false;
+  bool jump_latched_ = false;
   bool mode_mismatch_ = false;
 };
 
