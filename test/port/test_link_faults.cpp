@@ -71,7 +71,8 @@ struct Sent {
 
 /// Runs ControllerCycle and records every sample it was given and every
 /// command it produced (client_step sends each one: multiplier 1, never IDLE
-/// in the checks).
+/// in the checks). Optionally the robot's clock stops: the samples of
+/// sequences [freeze_from, freeze_to) carry the timestamp of freeze_from - 1.
 class Recorder final : public CycleHandler<kN> {
  public:
   explicit Recorder(ControllerCycle<Robot>& inner, const RobotEmulator<kN>& robot)
@@ -81,7 +82,11 @@ class Recorder final : public CycleHandler<kN> {
   void on_session_change(SessionState from, SessionState to) noexcept override {
     inner_.on_session_change(from, to);
   }
-  CycleStatus on_cycle(const RobotSample<kN>& s, RobotCommand<kN>& c) noexcept override {
+  CycleStatus on_cycle(const RobotSample<kN>& received, RobotCommand<kN>& c) noexcept override {
+    RobotSample<kN> s = received;
+    if (s.sequence >= freeze_from && s.sequence < freeze_to) {
+      s.robot_time_ns = static_cast<std::int64_t>(freeze_from - 1) * 1'000'000;
+    }
     const CycleStatus status = inner_.on_cycle(s, c);
     Sent e;
     e.sequence = s.sequence;
@@ -99,6 +104,8 @@ class Recorder final : public CycleHandler<kN> {
     return status;
   }
   std::vector<Sent> log;
+  std::uint32_t freeze_from = 0;
+  std::uint32_t freeze_to = 0;
 
  private:
   ControllerCycle<Robot>& inner_;
@@ -171,6 +178,7 @@ class Rig {
   ControllerCycle<Robot>& cycle() { return cycle_; }
   RobotEmulator<kN>& robot() { return robot_; }
   const std::vector<Sent>& log() const { return recorder_.log; }
+  Recorder& recorder() { return recorder_; }
   FaultInjector& faults() { return *faults_; }
 
  private:
@@ -757,49 +765,60 @@ TEST_CASE("NaN in the state: those samples rejected at once, motion resumes, no 
   }
 }
 
-TEST_CASE("unusable state beyond stale_limit: the last velocity held, then ramped to zero") {
-  // Position mode: 100 samples in a row with NaN. For stale_limit cycles the
+TEST_CASE("stale or unusable state beyond stale_limit: the last velocity held, then ramped to 0") {
+  // Position mode: 100 samples in a row with NaN, or with the robot's clock
+  // stopped (the timestamp does not advance). For stale_limit cycles the
   // command keeps the last commanded velocity; after that each joint's speed
   // drops by v_max / stop_time * Ts per cycle down to zero, then it holds.
   for (const Setup& s : kSetups) {
-    if (s.mode != ClientCommandMode::kPosition) continue;
-    CAPTURE(s.tau);
-    auto rig = started(s);
-    const GuardConfig<kN>& g = rig->cycle().guard().config();
-    FaultPlan p;
-    p.nan_at = rig->robot().cycle() + 10;
-    p.nan_cycles = 100;
-    rig->inject(p);
-    rig->run(400);
-    check_limits(*rig);
-    const auto& log = rig->log();
-    const std::size_t k = first_at(*rig, p.nan_at);
-    REQUIRE(k >= 2);
-    REQUIRE(k + 101 < log.size());
-    JointVector v = (log[k - 1].command.position - log[k - 2].command.position) / kTs;
-    REQUIRE(v.cwiseAbs().maxCoeff() > 0.05);  // it was moving
-    const JointVector dv = g.velocity_limit / g.stop_time * kTs;
-    int wrong = 0;
-    for (int j = 1; j <= 100; ++j) {
-      const std::size_t e = k + static_cast<std::size_t>(j) - 1;
-      REQUIRE(log[e].status == CycleStatus::kRejectedState);
-      if (j > g.stale_limit) {
-        for (int i = 0; i < kN; ++i) {
-          v(i) = std::fabs(v(i)) <= dv(i) ? 0.0 : v(i) - std::copysign(dv(i), v(i));
+    for (const bool frozen_clock : {false, true}) {
+      if (s.mode != ClientCommandMode::kPosition) continue;
+      CAPTURE(s.tau);
+      CAPTURE(frozen_clock);
+      auto rig = started(s);
+      const GuardConfig<kN>& g = rig->cycle().guard().config();
+      FaultPlan p;
+      const std::int64_t from = rig->robot().cycle() + 10;
+      if (frozen_clock) {
+        rig->recorder().freeze_from = static_cast<std::uint32_t>(from);
+        rig->recorder().freeze_to = static_cast<std::uint32_t>(from + 100);
+      } else {
+        p.nan_at = from;
+        p.nan_cycles = 100;
+      }
+      rig->inject(p);
+      rig->run(400);
+      check_limits(*rig);
+      const auto& log = rig->log();
+      const std::size_t k = first_at(*rig, from);
+      REQUIRE(k >= 2);
+      REQUIRE(k + 101 < log.size());
+      JointVector v = (log[k - 1].command.position - log[k - 2].command.position) / kTs;
+      REQUIRE(v.cwiseAbs().maxCoeff() > 0.05);  // it was moving
+      const JointVector dv = g.velocity_limit / g.stop_time * kTs;
+      int wrong = 0;
+      for (int j = 1; j <= 100; ++j) {
+        const std::size_t e = k + static_cast<std::size_t>(j) - 1;
+        REQUIRE(log[e].status ==
+                (frozen_clock ? CycleStatus::kStaleState : CycleStatus::kRejectedState));
+        if (j > g.stale_limit) {
+          for (int i = 0; i < kN; ++i) {
+            v(i) = std::fabs(v(i)) <= dv(i) ? 0.0 : v(i) - std::copysign(dv(i), v(i));
+          }
+        }
+        const JointVector stepped = log[e].command.position - log[e - 1].command.position;
+        wrong += (stepped - v * kTs).cwiseAbs().maxCoeff() <= 1e-12 ? 0 : 1;
+        if (j > g.stale_limit + static_cast<int>(std::ceil(g.stop_time / kTs)) + 1) {
+          wrong += stepped == JointVector::Zero() ? 0 : 1;  // holding
         }
       }
-      const JointVector stepped = log[e].command.position - log[e - 1].command.position;
-      wrong += (stepped - v * kTs).cwiseAbs().maxCoeff() <= 1e-12 ? 0 : 1;
-      if (j > g.stale_limit + static_cast<int>(std::ceil(g.stop_time / kTs)) + 1) {
-        wrong += stepped == JointVector::Zero() ? 0 : 1;  // holding
-      }
+      CHECK(wrong == 0);
+      CHECK(v == JointVector::Zero());
+      CHECK(log[k + 100].check == SampleCheck::kFresh);
+      CHECK_FALSE(rig->cycle().guard().latched());
+      CHECK(moving_cycles(*rig, k + 100, log.size()) > 250);
+      CHECK(rig->robot().counters().aborts == 0);
     }
-    CHECK(wrong == 0);
-    CHECK(v == JointVector::Zero());
-    CHECK(log[k + 100].check == SampleCheck::kFresh);
-    CHECK_FALSE(rig->cycle().guard().latched());
-    CHECK(moving_cycles(*rig, k + 100, log.size()) > 250);
-    CHECK(rig->robot().counters().aborts == 0);
   }
 }
 
@@ -830,4 +849,105 @@ TEST_CASE("command-mode mismatch: stopped and latched on the first such sample, 
     check_resume_after_reset(*rig);
     check_limits(*rig);
   }
+}
+
+// The guard rules the fault tests above found missing, sample by sample.
+namespace {
+RobotSample<kN> guard_sample(std::uint32_t seq, SessionState session, const JointVector& measured,
+                             const JointVector& ipo, ClientCommandMode mode) {
+  RobotSample<kN> s;
+  s.session = session;
+  s.command_mode = mode;
+  s.quality = ConnectionQuality::kExcellent;
+  s.sequence = seq;
+  s.robot_time_ns = static_cast<std::int64_t>(seq) * 1'000'000;
+  s.measured_position = measured;
+  s.ipo_position = ipo;
+  s.ipo_valid = commanding(session);
+  return s;
+}
+
+RobotCommand<kN> guard_step(SafetyGuard<kN>& guard, const RobotSample<kN>& s,
+                            const JointVector* wish, const JointVector* torque = nullptr) {
+  RobotCommand<kN> out;
+  GuardReport report;
+  const SampleCheck check = guard.check_sample(s);
+  static_cast<void>(guard.filter(s, check, wish, torque, out, report));
+  return out;
+}
+}  // namespace
+
+TEST_CASE("guard: after a duplicate's coasting the next step is within v_max Ts of the IPO too") {
+  const hitflux::Model<Robot> model;
+  SafetyGuard<kN> guard;
+  guard.configure(guard_config_from(model, kTs, ClientCommandMode::kPosition));
+  const double step = model.velocity_limits()(0) * kTs;
+  const auto m = ClientCommandMode::kPosition;
+  static_cast<void>(guard_step(
+      guard, guard_sample(1, SessionState::kCommandingWait, kStart, kStart, m), nullptr));
+  // Joint 1 at 0.9 v_max; the robot accepts every command (IPO = last command).
+  JointVector ipo = kStart;
+  for (std::uint32_t k = 2; k < 6; ++k) {
+    JointVector wish = guard.last_position_command();
+    wish(0) += 0.9 * step;
+    ipo = guard_step(guard, guard_sample(k, SessionState::kCommandingActive, ipo, ipo, m), &wish)
+              .position;
+  }
+  // A duplicate of sample 5: stale, the command coasts one step the robot ignores.
+  const JointVector wish = guard.last_position_command() + JointVector::Constant(1.0);
+  const RobotCommand<kN> coasted =
+      guard_step(guard, guard_sample(5, SessionState::kCommandingActive, ipo, ipo, m), &wish);
+  CHECK(coasted.position(0) == doctest::Approx(ipo(0) + 0.9 * step).epsilon(1e-12));
+  // Sample 6: the IPO is still the command to 5. On at 0.9 v_max from the
+  // coasted command would be 1.8 steps from the IPO: cut to one.
+  JointVector on = coasted.position;
+  on(0) += 0.9 * step;
+  const RobotCommand<kN> next =
+      guard_step(guard, guard_sample(6, SessionState::kCommandingActive, ipo, ipo, m), &on);
+  CHECK(next.position(0) == doctest::Approx(ipo(0) + step).epsilon(1e-12));
+  CHECK(std::fabs(next.position(0) - coasted.position(0)) <= step + kEps);
+}
+
+TEST_CASE("guard: torque mode follows a small jump of the measured position at v_max Ts a cycle") {
+  const hitflux::Model<Robot> model;
+  SafetyGuard<kN> guard;
+  guard.configure(guard_config_from(model, kTs, ClientCommandMode::kTorque));
+  const auto m = ClientCommandMode::kTorque;
+  const double step = model.velocity_limits()(3) * kTs;
+  const JointVector zero = JointVector::Zero();
+  static_cast<void>(guard_step(
+      guard, guard_sample(1, SessionState::kCommandingWait, kStart, kStart, m), nullptr, &zero));
+  JointVector jumped = kStart;
+  jumped(3) += 0.015;  // below jump_tolerance + v_max Ts: used, not latched
+  for (std::uint32_t k = 2; k < 12; ++k) {
+    const RobotCommand<kN> c = guard_step(
+        guard, guard_sample(k, SessionState::kCommandingActive, jumped, kStart, m), &kStart, &zero);
+    const double expected = std::fmin(kStart(3) + step * (k - 1), jumped(3));
+    CHECK(c.position(3) == doctest::Approx(expected).epsilon(1e-12));
+  }
+  CHECK_FALSE(guard.latched());
+}
+
+TEST_CASE("guard: after a jump no sample is used until reset, however long after") {
+  const hitflux::Model<Robot> model;
+  SafetyGuard<kN> guard;
+  guard.configure(guard_config_from(model, kTs, ClientCommandMode::kTorque));
+  const auto m = ClientCommandMode::kTorque;
+  const JointVector zero = JointVector::Zero();
+  static_cast<void>(guard_step(
+      guard, guard_sample(1, SessionState::kCommandingWait, kStart, kStart, m), nullptr, &zero));
+  JointVector jumped = kStart;
+  jumped(3) += 0.1;
+  // 0.1 rad is within v_max Ts per period + tolerance after 35 periods: the
+  // jumped state must still not be taken.
+  for (std::uint32_t k = 2; k < 200; ++k) {
+    const RobotCommand<kN> c = guard_step(
+        guard, guard_sample(k, SessionState::kCommandingActive, jumped, kStart, m), &kStart, &zero);
+    CHECK(c.position == kStart);
+    CHECK(c.torque == zero);
+  }
+  CHECK(guard.latched());
+  guard.reset();
+  const auto s = guard_sample(200, SessionState::kCommandingActive, jumped, kStart, m);
+  CHECK(guard.check_sample(s) == SampleCheck::kFirst);
 }
