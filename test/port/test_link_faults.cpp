@@ -712,6 +712,42 @@ TEST_CASE("state jump: latched on the first jumped sample, stopped until reset()
   }
 }
 
+TEST_CASE("state jump, then an abort and a restart: COMMANDING_WAIT mirrors the IPO, latched") {
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = started(s);
+    FaultPlan p;
+    p.state_jump_at = rig->robot().cycle() + 10;
+    p.state_jump_joint = 3;
+    p.state_jump_rad = 0.1;
+    p.to_client.burst_at = 100;  // the session aborts on the quality
+    p.to_client.burst_length = 50;
+    rig->inject(p);
+    rig->run(200);
+    const std::size_t k = first_at(*rig, p.state_jump_at);
+    REQUIRE(rig->robot().abort_reason() == AbortReason::kQuality);
+    // The reported state stays jumped; the link is good again.
+    FaultPlan jumped;
+    jumped.state_jump_at = rig->robot().cycle();
+    jumped.state_jump_joint = 3;
+    jumped.state_jump_rad = 0.1;
+    rig->inject(jumped);
+    REQUIRE(rig->run_until([&] { return rig->robot().state() == SessionState::kMonitoringReady; },
+                           1000));
+    rig->robot().request_commanding();
+    // COMMANDING_WAIT accepts only commands at the IPO position: the guard mirrors it.
+    REQUIRE(rig->run_until([&] { return rig->robot().state() == SessionState::kCommandingActive; },
+                           200));
+    rig->run(100);
+    CHECK(rig->robot().state() == SessionState::kCommandingActive);
+    CHECK(rig->robot().counters().aborts == 1);
+    CHECK(rig->cycle().guard().latched());
+    check_stopped_from(*rig, k);
+    check_limits(*rig);
+  }
+}
+
 TEST_CASE("state jump below the tolerance: used, no latch, every step still within v_max Ts") {
   for (const Setup& s : kSetups) {
     CAPTURE(name(s.mode));
@@ -950,4 +986,28 @@ TEST_CASE("guard: after a jump no sample is used until reset, however long after
   guard.reset();
   const auto s = guard_sample(200, SessionState::kCommandingActive, jumped, kStart, m);
   CHECK(guard.check_sample(s) == SampleCheck::kFirst);
+}
+
+TEST_CASE("guard: after a jump, COMMANDING_WAIT still mirrors the IPO position (latched)") {
+  const hitflux::Model<Robot> model;
+  SafetyGuard<kN> guard;
+  guard.configure(guard_config_from(model, kTs, ClientCommandMode::kPosition));
+  const auto m = ClientCommandMode::kPosition;
+  static_cast<void>(guard_step(
+      guard, guard_sample(1, SessionState::kCommandingWait, kStart, kStart, m), nullptr));
+  JointVector jumped = kStart;
+  jumped(3) += 0.1;
+  static_cast<void>(guard_step(
+      guard, guard_sample(2, SessionState::kCommandingActive, jumped, kStart, m), &kStart));
+  REQUIRE(guard.latched());
+  // The session restarts elsewhere: the robot accepts only its IPO position in WAIT.
+  JointVector ipo = kStart;
+  ipo(0) += 0.05;
+  const RobotCommand<kN> c =
+      guard_step(guard, guard_sample(300, SessionState::kCommandingWait, jumped, ipo, m), nullptr);
+  CHECK(c.position == ipo);
+  CHECK(guard.latched());
+  const RobotCommand<kN> active = guard_step(
+      guard, guard_sample(301, SessionState::kCommandingActive, jumped, ipo, m), &kStart);
+  CHECK(active.position == ipo);  // held there
 }

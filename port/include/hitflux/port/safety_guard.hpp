@@ -1,7 +1,9 @@
 // The safety guard between a controller and any robot link. Every command that
 // leaves the client passes through it, whatever the controller did:
 //  - positions clamped to the joint limits minus a margin, and each cycle's
-//    step to at most v_max Ts (so the commanded velocity is within the limits);
+//    step to at most v_max Ts (so the commanded velocity is within the limits),
+//    from the last command and, where both can hold, from the robot's IPO
+//    position (the robot moves from there when it did not use a reply);
 //  - torques clamped to the effort limits (iiwa 7: 176, 176, 110, 110, 110, 40,
 //    40 N m), NaN/Inf commands replaced by a hold;
 //  - a freshness watchdog on the robot's sequence number and timestamp:
@@ -172,8 +174,9 @@ class SafetyGuard {
     const bool active = sample.session == SessionState::kCommandingActive;
     if (!active) {
       if (was_active_) latched_ = true;
-      // Mirror the robot (IPO when valid) so the first active command equals it.
-      if (usable) {
+      // Mirror the robot (IPO when valid) so the first active command equals it;
+      // after a jump the IPO (the robot's own command) is still mirrored.
+      if (usable || (check == SampleCheck::kJump && sample.ipo_valid)) {
         const JointVector& robot =
             sample.ipo_valid ? sample.ipo_position : sample.measured_position;
         set_command(robot);
