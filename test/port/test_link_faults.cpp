@@ -118,7 +118,7 @@ class Recorder final : public CycleHandler<kN> {
 /// and processing are far below Ts), so the switch itself loses nothing.
 class Rig {
  public:
-  Rig(ClientCommandMode mode, double tau)
+  Rig(ClientCommandMode mode, double tau, int receive_multiplier = 1)
       : mode_(mode),
         cycle_(configured(controller_), guard_config_from(model_, kTs, mode)),
         plant_(tau),
@@ -126,6 +126,7 @@ class Rig {
         recorder_(cycle_, robot_) {
     EmulatorConfig<kN> e;
     e.command_mode = mode;
+    e.receive_multiplier = receive_multiplier;
     e.initial_position = kStart;
     e.position_min = model_.lower_limits();
     e.position_max = model_.upper_limits();
@@ -533,6 +534,27 @@ TEST_CASE("duplicated packets: the second copy of a sample is stale at once; not
     CHECK(rig->robot().counters().aborts == 0);
     CHECK_FALSE(rig->cycle().guard().latched());
     CHECK(moving_cycles(*rig, k0, log.size()) > 900);
+  }
+}
+
+TEST_CASE("receive multiplier 2 with duplicates: within the limits, the motion goes on") {
+  // A reply to every second sample: the robot's IPO moves every second cycle.
+  for (const Setup& s : kSetups) {
+    CAPTURE(name(s.mode));
+    CAPTURE(s.tau);
+    auto rig = std::make_unique<Rig>(s.mode, s.tau, 2);
+    rig->start(kWarmup);
+    FaultPlan p;
+    p.seed = 22;
+    p.to_client.duplicate_probability = 0.05;
+    const std::size_t k0 = rig->log().size();
+    rig->inject(p);
+    rig->run(1000);
+    CHECK(rig->faults().counters(Direction::kToClient).duplicated > 20);
+    check_limits(*rig);
+    CHECK(rig->robot().counters().aborts == 0);
+    CHECK_FALSE(rig->cycle().guard().latched());
+    CHECK(moving_cycles(*rig, k0, rig->log().size()) > 900);
   }
 }
 
@@ -1010,4 +1032,28 @@ TEST_CASE("guard: after a jump, COMMANDING_WAIT still mirrors the IPO position (
   const RobotCommand<kN> active = guard_step(
       guard, guard_sample(301, SessionState::kCommandingActive, jumped, ipo, m), &kStart);
   CHECK(active.position == ipo);  // held there
+}
+
+TEST_CASE("guard: with receive multiplier m the step from the IPO may be m v_max Ts") {
+  const hitflux::Model<Robot> model;
+  SafetyGuard<kN> guard;
+  guard.configure(guard_config_from(model, kTs, ClientCommandMode::kPosition));
+  const double step = model.velocity_limits()(0) * kTs;
+  const auto m = ClientCommandMode::kPosition;
+  auto at = [&](std::uint32_t seq, SessionState session, const JointVector& ipo) {
+    auto s = guard_sample(seq, session, ipo, ipo, m);
+    s.receive_multiplier = 2;
+    return s;
+  };
+  static_cast<void>(guard_step(guard, at(2, SessionState::kCommandingWait, kStart), nullptr));
+  // 0.9 v_max on joint 1; the robot takes the commands to even sequences only.
+  JointVector ipo = kStart;
+  for (std::uint32_t k = 3; k < 12; ++k) {
+    JointVector wish = guard.last_position_command();
+    wish(0) += 0.9 * step;
+    const RobotCommand<kN> c =
+        guard_step(guard, at(k, SessionState::kCommandingActive, ipo), &wish);
+    CHECK(c.position(0) == doctest::Approx(wish(0)).epsilon(1e-12));  // not cut
+    if (k % 2 == 0) ipo = c.position;
+  }
 }

@@ -255,10 +255,13 @@ class SafetyGuard {
         double hi = last_command_(i) + max_step;
         // The robot moves from its IPO position, which lags the last command
         // when a reply was not used (a duplicate's, a reordered one's, a lost
-        // one): keep the step from it within v_max Ts too, when both can hold.
+        // one): keep the step from it within v_max Ts per period between
+        // replies (receive multiplier) too, when both can hold.
         if (sample.ipo_valid) {
-          const double ipo_lo = std::fmax(lo, sample.ipo_position(i) - max_step);
-          const double ipo_hi = std::fmin(hi, sample.ipo_position(i) + max_step);
+          const double ipo_step =
+              max_step * (sample.receive_multiplier > 1 ? sample.receive_multiplier : 1);
+          const double ipo_lo = std::fmax(lo, sample.ipo_position(i) - ipo_step);
+          const double ipo_hi = std::fmin(hi, sample.ipo_position(i) + ipo_step);
           if (ipo_lo <= ipo_hi) {
             lo = ipo_lo;
             hi = ipo_hi;
