@@ -142,9 +142,9 @@ class Rig {
     REQUIRE_FALSE(cycle_.guard().latched());
   }
 
-  /// The next packets and robot cycles follow `plan`; packet index 0 is the
-  /// next one in each direction, robot-cycle faults count from the robot's
-  /// current cycle (at()).
+  /// The next packets and robot cycles follow `plan`: packet index 0 is the
+  /// next packet of each direction; robot-cycle faults (stall, jump, NaN,
+  /// mode) are absolute robot cycles (robot().cycle() is the next one).
   void inject(FaultPlan plan) {
     archive();
     faults_ = std::make_unique<FaultInjector>(plan);
