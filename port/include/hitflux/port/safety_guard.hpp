@@ -1,8 +1,10 @@
 // The safety guard between a controller and any robot link. Every command that
 // leaves the client passes through it, whatever the controller did:
 //  - positions clamped to the joint limits minus a margin, and each cycle's
-//    step from the robot's IPO position (the last command it accepted) to at
-//    most v_max Ts (so the commanded velocity is within the limits);
+//    step from the robot's IPO position (the last command it accepted; m
+//    periods of v_max Ts with receive multiplier m) or, without one, from the
+//    last command, to at most v_max Ts per period (so the velocity the robot
+//    executes is within the limits, also after late, lost or ignored replies);
 //  - torques clamped to the effort limits (iiwa 7: 176, 176, 110, 110, 110, 40,
 //    40 N m), NaN/Inf commands replaced by a hold;
 //  - a freshness watchdog on the robot's sequence number and timestamp:
@@ -16,6 +18,9 @@
 //    mode differs from the configured one, or the measured position jumps by
 //    more than the velocity limits allow, motion stays stopped (the command
 //    mirrors the robot) until reset() is called; it never resumes by itself.
+//    After a jump no sample is trusted (used) until reset();
+//  - in torque mode the position sent follows the measured one, at most
+//    v_max Ts per cycle (a small jump in the state is not passed on).
 // configure() validates and throws; everything else is noexcept, bounded and
 // allocation-free.
 #pragma once
@@ -115,6 +120,7 @@ class SafetyGuard {
   /// Clears the latch and forgets the sample history (the operator's restart).
   void reset() noexcept {
     latched_ = false;
+    jump_latched_ = false;
     mode_mismatch_ = false;
     was_active_ = false;
     have_sample_ = false;
@@ -132,6 +138,7 @@ class SafetyGuard {
                         (!sample.ipo_valid || sample.ipo_position.allFinite()) &&
                         std::isfinite(sample.sample_time);
     if (!finite) return SampleCheck::kNonFinite;
+    if (jump_latched_) return SampleCheck::kJump;
     if (!have_sample_) {
       accept(sample);
       return SampleCheck::kFirst;
@@ -147,6 +154,7 @@ class SafetyGuard {
       if (moved >
           config_.velocity_limit(i) * config_.sample_time * periods + config_.jump_tolerance) {
         latched_ = true;
+        jump_latched_ = true;
         return SampleCheck::kJump;
       }
     }
@@ -167,8 +175,9 @@ class SafetyGuard {
     const bool active = sample.session == SessionState::kCommandingActive;
     if (!active) {
       if (was_active_) latched_ = true;
-      // Mirror the robot (IPO when valid) so the first active command equals it.
-      if (usable) {
+      // Mirror the robot (IPO when valid) so the first active command equals it;
+      // after a jump the IPO (the robot's own command) is still mirrored.
+      if (usable || (check == SampleCheck::kJump && sample.ipo_valid)) {
         const JointVector& robot =
             sample.ipo_valid ? sample.ipo_position : sample.measured_position;
         set_command(robot);
@@ -236,7 +245,7 @@ class SafetyGuard {
         out.torque(i) = clamped;
       }
       const JointVector previous = last_command_;
-      set_command(mirror_within_limits(sample.measured_position));
+      set_command(follow(sample.measured_position));
       last_velocity_ = (last_command_ - previous) / config_.sample_time;
       out.position = last_command_;
     } else {
@@ -244,13 +253,14 @@ class SafetyGuard {
       JointVector next = clamp_position(*desired_position, report);
       for (int i = 0; i < N; ++i) {
         const double max_step = config_.velocity_limit(i) * config_.sample_time;
+        const double allowed = max_step * step_periods(sample);
         const double step = next(i) - base(i);
-        if (std::fabs(step) > max_step) {
+        if (std::fabs(step) > allowed) {
           ++report.step_clamped;
-          next(i) = base(i) + std::copysign(max_step, step);
+          next(i) = base(i) + std::copysign(allowed, step);
         }
       }
-      last_velocity_ = (next - base) / config_.sample_time;
+      last_velocity_ = (next - base) / (config_.sample_time * step_periods(sample));
       set_command(next);
       out.position = next;
     }
@@ -266,6 +276,12 @@ class SafetyGuard {
     const bool ipo = sample.ipo_valid && sample.session == SessionState::kCommandingActive &&
                      sample.ipo_position.allFinite() && have_command_;
     return ipo ? sample.ipo_position : last_command_;
+  }
+  /// Periods the next step may span from step_base: the receive multiplier m
+  /// from the IPO position (it moves every m-th period), else 1.
+  int step_periods(const RobotSample<N>& sample) const noexcept {
+    const bool ipo = &step_base(sample) == &sample.ipo_position;
+    return ipo && sample.receive_multiplier > 1 ? sample.receive_multiplier : 1;
   }
 
   bool latched() const noexcept { return latched_; }
@@ -314,7 +330,7 @@ class SafetyGuard {
     report.held = true;
     last_velocity_.setZero();
     if (usable && out.has_torque) {
-      set_command(mirror_within_limits(sample.measured_position));
+      set_command(follow(sample.measured_position));
     } else if (usable && sample.ipo_valid && sample.ipo_position.allFinite()) {
       set_command(sample.ipo_position);  // where the robot's interpolator is
     }
@@ -349,9 +365,17 @@ class SafetyGuard {
     out.position = last_command_;
   }
 
-  /// The measured position mirrored in torque mode, inside the hard limits.
-  JointVector mirror_within_limits(const JointVector& q) const noexcept {
-    return q.cwiseMax(config_.lower).cwiseMin(config_.upper);
+  /// Torque mode: the next position command towards the measured one `q`
+  /// (N, rad), inside the hard limits and at most v_max Ts from the last.
+  JointVector follow(const JointVector& q) const noexcept {
+    JointVector out = q.cwiseMax(config_.lower).cwiseMin(config_.upper);
+    if (!have_command_) return out;
+    for (int i = 0; i < N; ++i) {
+      const double max_step = config_.velocity_limit(i) * config_.sample_time;
+      out(i) =
+          std::fmin(std::fmax(out(i), last_command_(i) - max_step), last_command_(i) + max_step);
+    }
+    return out;
   }
 
   GuardConfig<N> config_{};
@@ -365,6 +389,7 @@ class SafetyGuard {
   bool have_command_ = false;
   bool was_active_ = false;
   bool latched_ = false;
+  bool jump_latched_ = false;
   bool mode_mismatch_ = false;
 };
 
