@@ -162,6 +162,8 @@ int link_command(int argc, char** argv) {
         options.mode = hitflux::port::ClientCommandMode::kTorque;
       } else if (arg == "--no-direct") {
         options.direct = false;
+      } else if (arg == "--no-quality-abort") {
+        options.quality_abort = false;
       } else if (arg == "--require-flux-within" && has_value) {
         tolerance = std::strtod(argv[++i], nullptr);
       } else {
@@ -304,6 +306,7 @@ int main(int argc, char** argv) {
         "         and a Markdown summary per experiment under hitflux-out/experiments/\n"
         "  link   [--scenario FILE] [--cycles K] [--port P] [--priority P] [--cpu C]\n"
         "         [--robot-priority P] [--robot-cpu C] [--torque] [--no-direct]\n"
+        "         [--no-quality-abort]\n"
         "         [--require-flux-within FRACTION]\n"
         "         the hit through the robot-link emulator (this process, ODE at the control\n"
         "         rate) and the RT client (a forked process: controller + safety guard under\n"

@@ -137,6 +137,10 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
   config.initial_position = joint_vector<Robot>(s.controller.initial_q);
   config.position_min = model.lower_limits();
   config.position_max = model.upper_limits();
+  if (!o.quality_abort) {
+    config.good_max_bad = config.quality_window - 2;
+    config.fair_max_bad = config.quality_window - 1;
+  }
   robot.configure(config);
   port::RtOptions robot_rt;
   robot_rt.fifo_priority = o.robot_priority;

@@ -117,6 +117,10 @@ struct LinkOptions {
   int robot_priority = 0;       ///< SCHED_FIFO priority of the emulator (0: leave)
   int robot_cpu = -1;           ///< CPU of the emulator (-1: leave)
   bool direct = true;           ///< also run the scenario in-process for comparison
+  /// The emulator's connection-quality rule (EmulatorConfig): false keeps the
+  /// session commanding whatever the late replies (latency benchmarks on a
+  /// machine that is not real-time; late replies are still counted).
+  bool quality_abort = true;
 };
 
 struct LinkResult {
