@@ -87,3 +87,9 @@ endif()
 if(HITFLUX_BUILD_SIM)
   add_subdirectory(sim)
 endif()
+
+# --- Issue 6, placement physics and online calibration (wt-calib) ---
+# Object motion after impact, its inversion, hit geometry, and the log-normal calibration of the
+# placement gain against closed forms and a synthetic noisy plant.
+hitflux_add_test(test_placement test_placement.cpp)
+target_link_libraries(test_placement PRIVATE hitflux)
