@@ -93,3 +93,9 @@ endif()
 # placement gain against closed forms and a synthetic noisy plant.
 hitflux_add_test(test_placement test_placement.cpp)
 target_link_libraries(test_placement PRIVATE hitflux)
+if(HITFLUX_TEST_REFERENCES)
+  # The recursive calibration against NLopt's batch minimiser (HITFLUX_NLOPT_* found above).
+  hitflux_add_test(test_calibration_nlopt test_calibration_nlopt.cpp)
+  target_include_directories(test_calibration_nlopt SYSTEM PRIVATE ${HITFLUX_NLOPT_INCLUDE_DIR})
+  target_link_libraries(test_calibration_nlopt PRIVATE hitflux ${HITFLUX_NLOPT_CXX_LIBRARY})
+endif()

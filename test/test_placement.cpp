@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -13,6 +16,31 @@
 
 #include "hitflux/calibration.hpp"
 #include "hitflux/placement.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+// Counting global operator new (this test is its own executable). GCC 12 flags free() in a
+// replaced operator delete as mismatched with the replaced operator new once both are inlined;
+// they are a matched pair here.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace {
 
@@ -305,4 +333,35 @@ TEST_CASE("calibration: an invalid prior is rejected naming the field and value"
   prior.nominal.restitution_factor = 0.5;
   CHECK_THROWS_WITH_AS(hitflux::PlacementCalibration{prior},
                        doctest::Contains("restitution_factor = 0.5"), std::invalid_argument);
+}
+
+TEST_CASE("calibration and planning perform no heap allocation after construction") {
+  hitflux::PlacementCalibration calibration(nominal_prior());
+  const Eigen::Vector3d centre(0.6, 0.1, 0.05);
+  const Eigen::Vector3d half(0.05, 0.05, 0.05);
+  hitflux::HitGeometry geometry;
+  int failures = 0;
+  double sink = 0.0;
+  const long before = g_allocations.load();
+  for (int k = 0; k < 1000; ++k) {
+    const double target = 0.5 + 0.0005 * k;
+    const hitflux::FluxRequirement plan = calibration.plan(target, 5.0);
+    failures += plan.status != hitflux::Status::kOk;
+    failures += calibration.observe_hit(plan.needed_flux, 1.01 * target) != hitflux::Status::kOk;
+    failures += calibration.observe_hit(plan.needed_flux, target, 1.5 * plan.needed_flux) !=
+                hitflux::Status::kOk;
+    failures += calibration.observe_hit(NAN, target) == hitflux::Status::kOk;
+    failures += hitflux::plan_hit_geometry(centre, half, Eigen::Vector3d(1.0 + target, 0.3, 0.0),
+                                           geometry) != hitflux::Status::kOk;
+    sink +=
+        hitflux::required_flux(target, hitflux::SlidingContact{1.5, 0.3, 9.81}, 2.0).needed_flux +
+        geometry.hit_point.x();
+  }
+  const long after = g_allocations.load();
+  CHECK(failures == 0);
+  CHECK(std::isfinite(sink));
+  CHECK(after == before);
+  // The counter itself counts.
+  const std::string allocating(100, 'x');
+  CHECK(g_allocations.load() > after);
 }
