@@ -63,7 +63,8 @@ struct LogNormalBelief {
 struct CalibrationPrior {
   SlidingContact nominal{};  ///< nominal (1 + e), mu and g: the prior medians
   /// One-sigma multiplicative uncertainty (> 1) of the prior theta: its log-variance is
-  /// log(factor)^2. 3 covers e = 0 for a true e up to 1 combined with mu off by 2.
+  /// log(factor)^2. With 3, prior e = 0 against a true e up to 1 combined with mu off by 2
+  /// (theta off by up to 8) lies within two sigma.
   double gain_uncertainty_factor = 3.0;
   double restitution_factor_uncertainty_factor = 1.5;  ///< same, for (1 + e)
   double friction_uncertainty_factor = 2.0;            ///< same, for mu
