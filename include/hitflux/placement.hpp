@@ -62,7 +62,7 @@ inline double flux_for_distance(double distance, const SlidingContact& contact) 
 
 /// The flux a target needs, against what the arm can deliver from the hit point.
 struct FluxRequirement {
-  /// kOk; kInfeasibleBounds when needed_flux > achievable_flux (the target is out of reach of one
+  /// kOk; kTargetOutOfReach when needed_flux > achievable_flux (the target is out of reach of one
   /// hit); kNonFiniteInput or kInvalidArgument for bad inputs (both fluxes then NaN).
   Status status = Status::kInvalidArgument;
   double target_distance = NAN;  ///< m
@@ -87,7 +87,7 @@ struct FluxRequirement {
     return r;
   }
   r.needed_flux = flux_for_distance(target_distance, gain);
-  r.status = r.needed_flux <= achievable_flux ? Status::kOk : Status::kInfeasibleBounds;
+  r.status = r.needed_flux <= achievable_flux ? Status::kOk : Status::kTargetOutOfReach;
   return r;
 }
 
@@ -114,7 +114,7 @@ inline std::string describe(const FluxRequirement& r) {
     std::snprintf(buffer, sizeof buffer,
                   "target at %.4g m needs flux %.4g m/s; achievable %.4g m/s: feasible",
                   r.target_distance, r.needed_flux, r.achievable_flux);
-  } else if (r.status == Status::kInfeasibleBounds) {
+  } else if (r.status == Status::kTargetOutOfReach) {
     std::snprintf(buffer, sizeof buffer,
                   "target at %.4g m is out of reach: it needs flux %.4g m/s but at most %.4g m/s "
                   "is achievable from this hit point",

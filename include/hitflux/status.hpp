@@ -24,6 +24,7 @@ enum class [[nodiscard]] Status : std::uint8_t {
   kNotPositiveDefinite,    ///< a QP Hessian that is not positive definite on the free set
   kIterationLimit,         ///< an iteration cap was reached (never, for the box QP's proven cap)
   kCommandLimited,         ///< a command was scaled or clipped into the joint limits
+  kTargetOutOfReach,       ///< a placement needs more flux than the hit point allows
   kCount
 };
 // clang-format on
@@ -46,6 +47,8 @@ inline constexpr StatusInfo kStatusTable[] = {
     {StatusTier::kDegraded,
      "command scaled or clipped into the joint velocity and position limits: the task "
      "velocity is not fully achieved"},
+    {StatusTier::kFailed,
+     "target out of reach: it needs more hitting flux than is achievable from this hit point"},
 };
 static_assert(sizeof(kStatusTable) / sizeof(kStatusTable[0]) ==
               static_cast<std::size_t>(Status::kCount));
