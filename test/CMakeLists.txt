@@ -87,3 +87,7 @@ endif()
 if(HITFLUX_BUILD_SIM)
   add_subdirectory(sim)
 endif()
+
+# --- Issue 6: hit feasibility (speed LP, max flux, self-motion sampling) ---
+hitflux_add_test(test_feasibility test_feasibility.cpp)
+target_link_libraries(test_feasibility PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet)

@@ -1,0 +1,268 @@
+// Hit feasibility: the speed LP against an independent basis enumeration, closed
+// forms and degenerate / infeasible inputs; max flux monotone in the object mass;
+// the self-motion sampling against plain random-seed IK (issue 6's reference).
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "hitflux/feasibility.hpp"
+#include "iiwa14_pybullet.hpp"
+#include "iiwa7.hpp"
+
+namespace {
+
+using Iiwa7 = hitflux::robots::iiwa7::Robot;
+using Iiwa14 = hitflux::robots::iiwa14_pybullet::Robot;
+
+// Independent reference for max s s.t. J qd = s h, lo <= qd <= hi: the LP in the
+// variables (qd, s) with the 3 equalities [J, -h] (qd, s) = 0. Every basic
+// solution has s basic and at most 3 joints off their bounds; enumerate all
+// free sets of up to 3 joints and bound patterns of the others, solve the
+// (dynamic, SVD) least-squares system and keep the consistent ones in the box.
+double reference_speed(const Eigen::MatrixXd& J, const Eigen::Vector3d& h,
+                       const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  const int n = static_cast<int>(J.cols());
+  double best = 0.0;
+  const Eigen::Vector3d u = h.normalized();
+  for (int set = 0; set < (1 << n); ++set) {
+    std::vector<int> free;
+    for (int i = 0; i < n; ++i) {
+      if (set >> i & 1) free.push_back(i);
+    }
+    if (free.size() > 3) continue;
+    std::vector<int> fixed;
+    for (int i = 0; i < n; ++i) {
+      if (!(set >> i & 1)) fixed.push_back(i);
+    }
+    for (int pattern = 0; pattern < (1 << fixed.size()); ++pattern) {
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+      for (std::size_t k = 0; k < fixed.size(); ++k) {
+        x(fixed[k]) = (pattern >> k & 1) ? hi(fixed[k]) : lo(fixed[k]);
+      }
+      Eigen::MatrixXd B(3, free.size() + 1);
+      for (std::size_t k = 0; k < free.size(); ++k) B.col(static_cast<int>(k)) = J.col(free[k]);
+      B.col(static_cast<int>(free.size())) = -u;
+      const Eigen::Vector3d rhs = -J * x;
+      const Eigen::VectorXd z = B.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(rhs);
+      if ((B * z - rhs).norm() > 1e-9) continue;
+      bool inside = true;
+      for (std::size_t k = 0; k < free.size(); ++k) {
+        const double v = z(static_cast<int>(k));
+        if (v < lo(free[k]) - 1e-9 || v > hi(free[k]) + 1e-9) inside = false;
+        x(free[k]) = v;
+      }
+      if (!inside) continue;
+      best = std::max(best, z(static_cast<int>(free.size())));
+    }
+  }
+  return best;
+}
+
+template <int N>
+void check_random_lps(std::mt19937_64& rng, int cases) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int c = 0; c < cases; ++c) {
+    Eigen::Matrix<double, 3, N> J;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < N; ++j) J(i, j) = normal(rng);
+    }
+    // Degenerate variants: a repeated column, a zero column, rank-1 J.
+    if (c % 5 == 1 && N >= 2) J.col(1) = J.col(0);
+    if (c % 5 == 2) J.col(0).setZero();
+    if (c % 5 == 3)
+      J = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)) *
+          Eigen::Matrix<double, 1, N>::Random();
+    Eigen::Vector3d h(normal(rng), normal(rng), normal(rng));
+    if (c % 5 == 4) h = J.col(0);  // h along one column
+    Eigen::Matrix<double, N, 1> lo, hi;
+    for (int i = 0; i < N; ++i) {
+      lo(i) = -unit(rng) * 2.0;
+      hi(i) = unit(rng) * 2.0;
+    }
+    if (c % 7 == 0) lo(0) = 0.0;                   // one-sided bound
+    if (c % 11 == 0) hi(N - 1) = lo(N - 1) = 0.0;  // a locked joint
+    double s = -1.0;
+    Eigen::Matrix<double, N, 1> qd;
+    REQUIRE(hitflux::max_speed_along<N>(J, h, lo, hi, s, qd) == hitflux::Status::kOk);
+    const double expected = reference_speed(J, h, lo, hi);
+    CAPTURE(N);
+    CAPTURE(c);
+    CHECK(s == doctest::Approx(expected).epsilon(1e-9).scale(1.0));
+    CHECK(s >= 0.0);
+    // The returned joint velocity achieves s along h and respects the bounds.
+    CHECK((J * qd - s * h.normalized()).norm() < 1e-9);
+    CHECK(((qd - lo).minCoeff() >= 0.0));
+    CHECK(((hi - qd).minCoeff() >= 0.0));
+  }
+}
+
+// Plain damped least-squares IK, no refinement, for the reference sampling.
+template <class Robot>
+bool plain_ik(const hitflux::Model<Robot>& model, const Eigen::Vector3d& target,
+              typename Robot::JointVector& q) {
+  for (int k = 0; k < 500; ++k) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    typename Robot::Jacobian J;
+    Robot::tool_pose_and_jacobian(q, R, x, J);
+    Eigen::Vector3d e = target - x;
+    if (e.norm() < 1e-6) return true;
+    if (e.norm() > 0.05) e *= 0.05 / e.norm();
+    const Eigen::Matrix<double, 3, Robot::kDof> Jv = J.template topRows<3>();
+    const Eigen::Matrix3d JJt = Jv * Jv.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
+    q += Jv.transpose() * JJt.ldlt().solve(e);
+    q = q.cwiseMax(model.lower_limits()).cwiseMin(model.upper_limits());
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("max_speed_along equals an independent basis enumeration, N = 2..7") {
+  std::mt19937_64 rng(20261215);
+  check_random_lps<2>(rng, 60);
+  check_random_lps<3>(rng, 60);
+  check_random_lps<4>(rng, 60);
+  check_random_lps<5>(rng, 40);
+  check_random_lps<6>(rng, 25);
+  check_random_lps<7>(rng, 25);
+}
+
+TEST_CASE("max_speed_along closed forms: every column along h, every column normal to h") {
+  const Eigen::Vector3d h(0.0, 0.0, 2.0);
+  Eigen::Matrix<double, 3, 4> J = Eigen::Matrix<double, 3, 4>::Zero();
+  J.row(2) << 1.0, -2.0, 0.5, 0.0;
+  Eigen::Vector4d lo(-1.0, -0.5, -2.0, -1.0), hi(2.0, 1.0, 0.0, 1.0);
+  double s = 0.0;
+  Eigen::Vector4d qd;
+  REQUIRE(hitflux::max_speed_along<4>(J, h, lo, hi, s, qd) == hitflux::Status::kOk);
+  // Each joint moves the tool along h only: s = sum_i max(c_i lo_i, c_i hi_i).
+  CHECK(s == doctest::Approx(1.0 * 2.0 + 2.0 * 0.5 + 0.0 + 0.0));
+  J.setZero();
+  J.row(0) << 1.0, 2.0, 3.0, 4.0;
+  J.row(1) << 1.0, -1.0, 0.0, 2.0;
+  REQUIRE(hitflux::max_speed_along<4>(J, h, lo, hi, s, qd) == hitflux::Status::kOk);
+  CHECK(s == 0.0);
+  CHECK(qd.isZero());
+}
+
+TEST_CASE("max_speed_along rejects bad input and leaves its outputs untouched") {
+  const Eigen::Matrix<double, 3, 3> J = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d lo(-1.0, -1.0, -1.0), hi(1.0, 1.0, 1.0);
+  double s = 42.0;
+  Eigen::Vector3d qd = Eigen::Vector3d::Constant(7.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK(hitflux::max_speed_along<3>(J, Eigen::Vector3d(nan, 0, 0), lo, hi, s, qd) ==
+        hitflux::Status::kNonFiniteInput);
+  Eigen::Matrix3d Jn = J;
+  Jn(1, 2) = nan;
+  CHECK(hitflux::max_speed_along<3>(Jn, h, lo, hi, s, qd) == hitflux::Status::kNonFiniteInput);
+  CHECK(hitflux::max_speed_along<3>(J, h, Eigen::Vector3d(-1, 2, -1), Eigen::Vector3d(1, 1, 1), s,
+                                    qd) == hitflux::Status::kInfeasibleBounds);
+  CHECK(hitflux::max_speed_along<3>(J, Eigen::Vector3d::Zero(), lo, hi, s, qd) ==
+        hitflux::Status::kInvalidArgument);
+  CHECK(hitflux::max_speed_along<3>(J, h, Eigen::Vector3d(0.5, -1, -1), hi, s, qd) ==
+        hitflux::Status::kInvalidArgument);
+  CHECK(hitflux::max_speed_along<3>(J, h, lo,
+                                    Eigen::Vector3d(1, 1, std::numeric_limits<double>::infinity()),
+                                    s, qd) == hitflux::Status::kNonFiniteInput);
+  CHECK(s == 42.0);
+  CHECK(qd == Eigen::Vector3d::Constant(7.0));
+}
+
+TEST_CASE("max flux is eq. 7 at the LP speed and decreases with the object mass") {
+  const hitflux::Model<Iiwa7> model;
+  hitflux::Data<Iiwa7> data(model);
+  Iiwa7::JointVector q;
+  q << 0.3, 0.6, -0.2, -1.4, 0.1, 0.9, 0.0;
+  const Eigen::Vector3d h(1.0, 0.2, 0.0);
+  const Iiwa7::JointVector hi = model.velocity_limits();
+  for (const auto inertia :
+       {hitflux::ImpactInertia::kEffectiveMass, hitflux::ImpactInertia::kDirectionalInertia}) {
+    double previous = std::numeric_limits<double>::infinity();
+    for (double m = 0.0; m <= 5.0; m += 0.25) {
+      hitflux::FluxCapacity<7> cap;
+      REQUIRE(hitflux::max_flux(model, data, q, h, m, inertia, Iiwa7::JointVector(-hi), hi, cap) ==
+              hitflux::Status::kOk);
+      CHECK(cap.flux < previous);
+      previous = cap.flux;
+      const double lambda = inertia == hitflux::ImpactInertia::kEffectiveMass
+                                ? cap.effective_mass
+                                : cap.directional_inertia;
+      CHECK(cap.flux == doctest::Approx(cap.speed / (1.0 + m / lambda)).epsilon(1e-12));
+      CHECK(cap.effective_mass <= cap.directional_inertia * (1.0 + 1e-12));
+    }
+  }
+}
+
+TEST_CASE("self-motion sampling: monotone in mass, configurations at x* within limits") {
+  const hitflux::Model<Iiwa7> model;
+  const Eigen::Vector3d target(0.5, 0.2, 0.4), h = Eigen::Vector3d::UnitX();
+  hitflux::FeasibilityOptions options;
+  options.seeds = 20;
+  double previous = std::numeric_limits<double>::infinity();
+  for (const double m : {0.1, 0.4, 1.0, 2.0, 5.0}) {
+    hitflux::FeasibilityResult<7> result;
+    REQUIRE(hitflux::plan_feasibility(model, target, h, m, options, result) ==
+            hitflux::Status::kOk);
+    CHECK(result.reached > 0);
+    CHECK(result.best_flux.flux < previous);
+    previous = result.best_flux.flux;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    Iiwa7::tool_pose(result.best_flux_q, R, x);
+    CHECK((x - target).norm() < 1e-6);
+    CHECK((result.best_flux_q - model.lower_limits()).minCoeff() >= 0.0);
+    CHECK((model.upper_limits() - result.best_flux_q).minCoeff() >= 0.0);
+    CHECK(result.min_directional_inertia <= result.max_directional_inertia);
+  }
+  options.seeds = 0;
+  hitflux::FeasibilityResult<7> result;
+  CHECK_THROWS_WITH((void)hitflux::plan_feasibility(model, target, h, 0.4, options, result),
+                    doctest::Contains("FeasibilityOptions.seeds = 0"));
+}
+
+TEST_CASE("iiwa14_pybullet at (0.5, 0.5, 0.5), h = x: planner >= 98 % of 10,000 random IK seeds") {
+  const hitflux::Model<Iiwa14> model;
+  hitflux::Data<Iiwa14> data(model);
+  const Eigen::Vector3d target(0.5, 0.5, 0.5), h = Eigen::Vector3d::UnitX();
+  std::mt19937_64 rng(7);
+  double reference = 0.0;
+  int reached = 0;
+  for (int seed = 0; seed < 10000; ++seed) {
+    Iiwa14::JointVector q;
+    for (int i = 0; i < 7; ++i) {
+      std::uniform_real_distribution<double> d(model.lower_limits()(i), model.upper_limits()(i));
+      q(i) = d(rng);
+    }
+    if (!plain_ik(model, target, q)) continue;
+    ++reached;
+    REQUIRE(hitflux::compute_directional_inertia(model, data, q, h) == hitflux::Status::kOk);
+    reference = std::max(reference, data.directional_inertia);
+  }
+  MESSAGE("reference: " << reached << " of 10000 seeds reached x*, best lambda_h " << reference
+                        << " kg");
+  hitflux::FeasibilityOptions options;
+  options.seeds = 50;
+  options.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
+  hitflux::FeasibilityResult<7> result;
+  REQUIRE(hitflux::plan_feasibility(model, target, h, 0.4, options, result) ==
+          hitflux::Status::kOk);
+  MESSAGE("planner (50 seeds): lambda_h " << result.min_directional_inertia << " to "
+                                          << result.max_directional_inertia << " kg, max flux "
+                                          << result.best_flux.flux << " m/s");
+  CHECK(reached > 1000);
+  CHECK(result.max_directional_inertia >= 0.98 * reference);
+  REQUIRE(hitflux::compute_directional_inertia(model, data, result.max_directional_inertia_q, h) ==
+          hitflux::Status::kOk);
+  CHECK(data.directional_inertia == doctest::Approx(result.max_directional_inertia));
+  Eigen::Matrix3d R;
+  Eigen::Vector3d x;
+  Iiwa14::tool_pose(result.max_directional_inertia_q, R, x);
+  CHECK((x - target).norm() < 1e-6);
+}
