@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "hitflux/feasibility.hpp"
 #include "iiwa14_pybullet.hpp"
@@ -265,4 +266,57 @@ TEST_CASE("iiwa14_pybullet at (0.5, 0.5, 0.5), h = x: planner >= 98 % of 10,000 
   Eigen::Vector3d x;
   Iiwa14::tool_pose(result.max_directional_inertia_q, R, x);
   CHECK((x - target).norm() < 1e-6);
+}
+
+TEST_CASE("the null-space refinements never lower their objective and keep the tool at x*") {
+  using Origin = hitflux::FeasibilitySample<7>::Origin;
+  const hitflux::Model<Iiwa14> model;
+  const Eigen::Vector3d target(0.5, 0.5, 0.5), h = Eigen::Vector3d::UnitX();
+  for (const auto inertia :
+       {hitflux::ImpactInertia::kEffectiveMass, hitflux::ImpactInertia::kDirectionalInertia}) {
+    const bool effective = inertia == hitflux::ImpactInertia::kEffectiveMass;
+    hitflux::FeasibilityOptions options;
+    options.seeds = 50;
+    options.impact_inertia = inertia;
+    options.keep_samples = true;
+    hitflux::FeasibilityResult<7> refined;
+    REQUIRE(hitflux::plan_feasibility(model, target, h, 0.4, options, refined) ==
+            hitflux::Status::kOk);
+    options.refine_iterations = 0;
+    options.refine_flux_iterations = 0;
+    hitflux::FeasibilityResult<7> plain;
+    REQUIRE(hitflux::plan_feasibility(model, target, h, 0.4, options, plain) ==
+            hitflux::Status::kOk);
+    const std::string name = effective ? "m_h" : "lambda_h";
+    MESSAGE(name << ", 50 seeds: best "
+                 << (effective ? plain.max_effective_mass : plain.max_directional_inertia)
+                 << " kg without refinement, "
+                 << (effective ? refined.max_effective_mass : refined.max_directional_inertia)
+                 << " kg with it; max flux for 0.4 kg " << plain.best_flux.flux << " / "
+                 << refined.best_flux.flux << " m/s");
+    CHECK(plain.reached == refined.reached);
+    CHECK(refined.best_flux.flux >= plain.best_flux.flux);
+    const hitflux::FeasibilitySample<7>* from_ik = nullptr;
+    int inertia_ascents = 0, flux_ascents = 0;
+    for (const auto& sample : refined.samples) {
+      Eigen::Matrix3d R;
+      Eigen::Vector3d x;
+      Iiwa14::tool_pose(sample.q, R, x);
+      CHECK((x - target).norm() < 1e-6);
+      if (sample.origin == Origin::kIk) {
+        from_ik = &sample;
+        continue;
+      }
+      REQUIRE(from_ik != nullptr);
+      if (sample.origin == Origin::kInertiaAscent) {
+        ++inertia_ascents;
+        CHECK(sample.capacity.impact_inertia >= from_ik->capacity.impact_inertia);
+      } else {
+        ++flux_ascents;
+        CHECK(sample.capacity.flux >= from_ik->capacity.flux);
+      }
+    }
+    CHECK(inertia_ascents == refined.reached);
+    CHECK(flux_ascents == refined.reached);
+  }
 }

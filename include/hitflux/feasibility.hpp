@@ -7,11 +7,12 @@
 //   configuration's impact inertia (lambda_h of eq. 3 or the effective mass m_h).
 // - plan_feasibility: samples the self-motion manifold {q : FK(q) = x*} from
 //   random seeds (position IK), refines each by null-space ascent of the impact
-//   inertia, and reports the reachable range of lambda_h and m_h and the largest
-//   achievable flux with the configuration and joint velocity that achieve it.
+//   inertia and, separately, of the achievable flux, and reports the reachable range of lambda_h
+//   and m_h and the largest achievable flux with the configuration and joint velocity that achieve
+//   it.
 //
-// Allocation: max_speed_along, max_flux, solve_position and
-// refine_impact_inertia are noexcept and allocate nothing; plan_feasibility
+// Allocation: max_speed_along, max_flux, solve_position, refine_impact_inertia
+// and refine_flux are noexcept and allocate nothing; plan_feasibility
 // is set-up code (it validates its options by throwing std::invalid_argument
 // and reserves the optional sample list once, before the per-seed loop).
 #pragma once
@@ -182,14 +183,16 @@ Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Rob
 }
 
 struct FeasibilityOptions {
-  int seeds = 100;                    ///< random IK seeds, uniform within the position limits
-  std::uint64_t random_seed = 1;      ///< PRNG (std::mt19937_64) seed
-  int ik_iterations = 500;            ///< cap per IK solve
-  double position_tolerance = 1e-6;   ///< m, |FK(q) - x*| for a configuration to count
-  double limit_margin = 1e-3;         ///< rad kept from the position limits
-  int refine_iterations = 300;        ///< cap on the null-space ascent per seed (0: no refinement)
-  double refine_step = 0.05;          ///< initial ascent step, rad per kg/rad of gradient
-  double refine_trust_region = 0.05;  ///< rad, largest joint change per ascent step
+  int seeds = 100;                   ///< random IK seeds, uniform within the position limits
+  std::uint64_t random_seed = 1;     ///< PRNG (std::mt19937_64) seed
+  int ik_iterations = 500;           ///< cap per IK solve
+  double position_tolerance = 1e-6;  ///< m, |FK(q) - x*| for a configuration to count
+  double limit_margin = 1e-3;        ///< rad kept from the position limits
+  int refine_iterations = 300;       ///< cap on the null-space ascent per seed (0: no refinement)
+  int refine_flux_iterations = 100;  ///< cap on the flux ascent per seed (0: none)
+  double refine_step = 0.05;  ///< initial ascent step, rad per unit of gradient (kg/rad, or m/s per
+                              ///< rad for the flux)
+  double refine_trust_region = 0.05;        ///< rad, largest joint change per ascent step
   double refine_gradient_tolerance = 1e-6;  ///< kg/rad on |N grad|: stop ascending
   double velocity_fraction = 1.0;  ///< of the model's velocity limits used in the speed LP (0, 1]
   /// Impact inertia of eq. 7 and the quantity the refinement maximises.
@@ -201,7 +204,9 @@ template <int N>
 struct FeasibilitySample {
   Eigen::Matrix<double, N, 1> q = Eigen::Matrix<double, N, 1>::Zero();  ///< rad
   FluxCapacity<N> capacity;
-  bool refined = false;  ///< after the null-space ascent (else straight from IK)
+  /// How q was found: straight from IK, or after the ascent of the impact
+  /// inertia or of the flux.
+  enum class Origin : std::uint8_t { kIk, kInertiaAscent, kFluxAscent } origin = Origin::kIk;
 };
 
 template <int N>
@@ -272,42 +277,35 @@ Status impact_inertia_gradient(const Model<Robot>& model, Data<Robot>& data,
 }
 }  // namespace detail
 
-/// Local maximisation of the impact inertia (lambda_h or m_h) along the
-/// self-motion manifold at x* (3, m) for direction h (3, non-zero), from q (N,
-/// rad) with FK(q) = x* (within options.position_tolerance): each step is the
-/// gradient projected into the null space of J_v (joints held at a limit are
-/// locked), cut to the per-joint trust region, followed by position IK back to
-/// x*; the step is taken only when the inertia rises (then the step size grows
-/// by 1.5) and halves otherwise, so the inertia never decreases. q is replaced
-/// by the final configuration. kOk when it stops on the gradient tolerance or a
-/// vanishing step, kIterationLimit when the cap stops it (q still improved).
-template <class Robot>
-Status refine_impact_inertia(const Model<Robot>& model, Data<Robot>& data,
-                             const Eigen::Vector3d& target, const Eigen::Vector3d& h,
-                             const FeasibilityOptions& options,
-                             typename Robot::JointVector& q) noexcept {
+namespace detail {
+/// Monotone projected ascent of objective(q, value, gradient) -> Status along
+/// the self-motion manifold at x* (3, m), from q (N, rad) with FK(q) = x*:
+/// each step is the gradient projected into the null space of J_v (joints held
+/// at a limit are locked), cut to the per-joint trust region, followed by
+/// position IK back to x*; it is taken only when the objective rises (the step
+/// size then grows by 1.5) and halves otherwise. q is replaced by the final
+/// configuration. kOk when it stops on the gradient tolerance or a vanishing
+/// step, kIterationLimit when the cap stops it (q still improved).
+template <class Robot, class Objective>
+Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& target,
+                          const FeasibilityOptions& options, int iterations, Objective&& objective,
+                          typename Robot::JointVector& q) noexcept {
   constexpr int N = Robot::kDof;
   using Vec = typename Robot::JointVector;
-  if (!q.allFinite() || !target.allFinite() || !h.allFinite()) return Status::kNonFiniteInput;
-  if (!(h.norm() > 0.0)) return Status::kInvalidArgument;
-  const Eigen::Vector3d unit = h.normalized();
+  if (!q.allFinite() || !target.allFinite()) return Status::kNonFiniteInput;
   const Vec lo = model.lower_limits().array() + options.limit_margin;
   const Vec hi = model.upper_limits().array() - options.limit_margin;
   Vec current = q;
   double value = 0.0;
   Vec gradient;
-  if (const Status s = detail::impact_inertia_gradient(model, data, current, unit,
-                                                       options.impact_inertia, value, gradient);
-      !ok(s)) {
-    return s;
-  }
+  if (const Status s = objective(current, value, gradient); !ok(s)) return s;
   double step_size = options.refine_step;
   Eigen::Matrix3d R;
   Eigen::Vector3d x;
   typename Robot::Jacobian J;
   Eigen::Matrix<double, N, 3> pinv;
   Status outcome = Status::kIterationLimit;
-  for (int iteration = 0; iteration < options.refine_iterations; ++iteration) {
+  for (int iteration = 0; iteration < iterations; ++iteration) {
     Robot::tool_pose_and_jacobian(current, R, x, J);
     std::array<bool, N> locked{};
     Vec null_gradient = Vec::Zero();
@@ -348,9 +346,7 @@ Status refine_impact_inertia(const Model<Robot>& model, Data<Robot>& data,
     Vec candidate_gradient;
     if (solve_position(model, target, 50, options.position_tolerance, options.limit_margin,
                        candidate) == Status::kOk &&
-        ok(detail::impact_inertia_gradient(model, data, candidate, unit, options.impact_inertia,
-                                           candidate_value, candidate_gradient)) &&
-        candidate_value > value) {
+        ok(objective(candidate, candidate_value, candidate_gradient)) && candidate_value > value) {
       current = candidate;
       value = candidate_value;
       gradient = candidate_gradient;
@@ -361,6 +357,66 @@ Status refine_impact_inertia(const Model<Robot>& model, Data<Robot>& data,
   }
   q = current;
   return outcome;
+}
+}  // namespace detail
+
+/// Local maximisation of the impact inertia (options.impact_inertia: lambda_h
+/// or m_h) along the self-motion manifold at x* (3, m) for direction h (3,
+/// non-zero), from q (N, rad) with FK(q) = x*, by detail::ascend_self_motion
+/// on the analytic gradient (model.hpp). The inertia never decreases.
+template <class Robot>
+Status refine_impact_inertia(const Model<Robot>& model, Data<Robot>& data,
+                             const Eigen::Vector3d& target, const Eigen::Vector3d& h,
+                             const FeasibilityOptions& options,
+                             typename Robot::JointVector& q) noexcept {
+  if (!h.allFinite()) return Status::kNonFiniteInput;
+  if (!(h.norm() > 0.0)) return Status::kInvalidArgument;
+  const Eigen::Vector3d unit = h.normalized();
+  return detail::ascend_self_motion(
+      model, target, options, options.refine_iterations,
+      [&](const typename Robot::JointVector& at, double& value,
+          typename Robot::JointVector& gradient) noexcept {
+        return detail::impact_inertia_gradient(model, data, at, unit, options.impact_inertia, value,
+                                               gradient);
+      },
+      q);
+}
+
+/// Local maximisation of the achievable flux (max_flux for object_mass, kg,
+/// with +-velocity_fraction times the velocity limits) along the self-motion
+/// manifold, like refine_impact_inertia. The LP optimum is only piecewise
+/// smooth in q (its basis changes), so the gradient is a forward difference
+/// (step 1e-6 rad, N + 1 evaluations of Lambda_t and the LP); the monotone
+/// acceptance keeps the flux from decreasing across a basis change.
+template <class Robot>
+Status refine_flux(const Model<Robot>& model, Data<Robot>& data, const Eigen::Vector3d& target,
+                   const Eigen::Vector3d& h, double object_mass, const FeasibilityOptions& options,
+                   typename Robot::JointVector& q) noexcept {
+  using Vec = typename Robot::JointVector;
+  const Vec hi = options.velocity_fraction * model.velocity_limits();
+  const Vec lo = -hi;
+  return detail::ascend_self_motion(
+      model, target, options, options.refine_flux_iterations,
+      [&](const Vec& at, double& value, Vec& gradient) noexcept {
+        FluxCapacity<Robot::kDof> capacity;
+        const Status s =
+            max_flux(model, data, at, h, object_mass, options.impact_inertia, lo, hi, capacity);
+        if (!ok(s)) return s;
+        value = capacity.flux;
+        constexpr double kStep = 1e-6;
+        for (int k = 0; k < Robot::kDof; ++k) {
+          Vec shifted = at;
+          shifted(k) += kStep;
+          if (const Status sk = max_flux(model, data, shifted, h, object_mass,
+                                         options.impact_inertia, lo, hi, capacity);
+              !ok(sk)) {
+            return sk;
+          }
+          gradient(k) = (capacity.flux - value) / kStep;
+        }
+        return s;
+      },
+      q);
 }
 
 namespace detail {
@@ -376,8 +432,8 @@ inline void require(bool condition, const std::string& field, double value,
 /// Samples the self-motion manifold at hit point x* (3, m) for hit direction h
 /// (3, non-zero) and object mass object_mass (kg, >= 0): options.seeds random
 /// configurations within the position limits, position IK to x*, then the
-/// null-space refinement of the impact inertia; both the IK solution and the
-/// refined one are evaluated (max_flux with +-velocity_fraction times the
+/// null-space refinements of the impact inertia and of the flux; the IK
+/// solution and both refined ones are evaluated (max_flux with +-velocity_fraction times the
 /// velocity limits). Throws std::invalid_argument naming a bad option or input.
 /// Returns kIterationLimit (result.reached == 0) when no seed reached x*.
 template <class Robot>
@@ -395,6 +451,8 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
                   options.position_tolerance, "must be positive (m)");
   detail::require(options.limit_margin >= 0.0, "limit_margin", options.limit_margin,
                   "must be >= 0 (rad)");
+  detail::require(options.refine_flux_iterations >= 0, "refine_flux_iterations",
+                  options.refine_flux_iterations, "must be >= 0");
   detail::require(options.refine_step > 0.0, "refine_step", options.refine_step,
                   "must be positive (rad per kg/rad)");
   detail::require(options.refine_trust_region > 0.0, "refine_trust_region",
@@ -420,14 +478,14 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
 
   FeasibilityResult<N> out;
   out.seeds = options.seeds;
-  if (options.keep_samples) out.samples.reserve(2 * static_cast<std::size_t>(options.seeds));
+  if (options.keep_samples) out.samples.reserve(3 * static_cast<std::size_t>(options.seeds));
   const Vec hi_velocity = options.velocity_fraction * model.velocity_limits();
   const Vec lo_velocity = -hi_velocity;
   Data<Robot> data(model);
   std::mt19937_64 generator(options.random_seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   bool any = false;
-  const auto record = [&](const Vec& q, bool refined) {
+  const auto record = [&](const Vec& q, typename FeasibilitySample<N>::Origin origin) {
     FluxCapacity<N> capacity;
     if (!ok(max_flux(model, data, q, h, object_mass, options.impact_inertia, lo_velocity,
                      hi_velocity, capacity))) {
@@ -452,7 +510,7 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
       out.best_flux_q = q;
     }
     any = true;
-    if (options.keep_samples) out.samples.push_back({q, capacity, refined});
+    if (options.keep_samples) out.samples.push_back({q, capacity, origin});
   };
   for (int seed = 0; seed < options.seeds; ++seed) {
     Vec q;
@@ -466,13 +524,17 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
       continue;
     }
     ++out.reached;
-    record(q, false);
+    record(q, FeasibilitySample<N>::Origin::kIk);
+    using Origin = typename FeasibilitySample<N>::Origin;
     if (options.refine_iterations > 0) {
       Vec refined = q;
       const Status r = refine_impact_inertia(model, data, target, h, options, refined);
-      if (r == Status::kOk || r == Status::kIterationLimit) {
-        record(refined, true);
-      }
+      if (r == Status::kOk || r == Status::kIterationLimit) record(refined, Origin::kInertiaAscent);
+    }
+    if (options.refine_flux_iterations > 0) {
+      Vec refined = q;
+      const Status r = refine_flux(model, data, target, h, object_mass, options, refined);
+      if (r == Status::kOk || r == Status::kIterationLimit) record(refined, Origin::kFluxAscent);
     }
   }
   result = std::move(out);
