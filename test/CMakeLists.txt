@@ -90,4 +90,6 @@ endif()
 
 # --- Issue 6: hit feasibility (speed LP, max flux, self-motion sampling) ---
 hitflux_add_test(test_feasibility test_feasibility.cpp)
+hitflux_add_test(test_feasibility_no_alloc test_feasibility_no_alloc.cpp)
 target_link_libraries(test_feasibility PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet)
+target_link_libraries(test_feasibility_no_alloc PRIVATE hitflux_iiwa14_pybullet)
