@@ -121,7 +121,7 @@ int feasibility(const Arguments& a) {
               Robot::kName.data(), a.point.x(), a.point.y(), a.point.z(), a.direction.x(),
               a.direction.y(), a.direction.z(), a.mass, a.options.seeds);
   if (!hitflux::ok(s)) {
-    std::printf("no seed reached x* (%s): the hit point is outside the workspace\n",
+    std::printf("no seed reached x* (%s): it is most likely outside the workspace\n",
                 hitflux::message(s).data());
     return 1;
   }

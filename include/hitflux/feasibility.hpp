@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -423,8 +424,9 @@ namespace detail {
 inline void require(bool condition, const std::string& field, double value,
                     const char* requirement) {
   if (!condition) {
-    throw std::invalid_argument("FeasibilityOptions." + field + " = " + std::to_string(value) +
-                                ": " + requirement);
+    std::ostringstream text;
+    text << "FeasibilityOptions." << field << " = " << value << ": " << requirement;
+    throw std::invalid_argument(text.str());
   }
 }
 }  // namespace detail
@@ -466,8 +468,9 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
     throw std::invalid_argument("plan_feasibility: hit direction must be finite and non-zero");
   }
   if (!std::isfinite(object_mass) || object_mass < 0.0) {
-    throw std::invalid_argument("plan_feasibility: object mass " + std::to_string(object_mass) +
-                                " kg must be finite and >= 0");
+    std::ostringstream text;
+    text << "plan_feasibility: object mass " << object_mass << " kg must be finite and >= 0";
+    throw std::invalid_argument(text.str());
   }
   for (int i = 0; i < N; ++i) {
     if (!std::isfinite(model.lower_limits()(i)) || !std::isfinite(model.upper_limits()(i))) {
