@@ -5,10 +5,15 @@
 //   achievable flux (eq. 7) with the joint velocity limits, and the impact
 //   configuration achieving it; writes every evaluated configuration as CSV and
 //   a PNG of max flux against impact inertia.
+// - `map`: the same over a grid of hit points in a horizontal plane, for one
+//   direction and mass: CSV and heat-map PNGs of the max achievable flux and
+//   of the largest lambda_h (unreachable points left blank).
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -26,8 +31,11 @@ constexpr const char* kUsage =
     "                    [--direction X,Y,Z] [--mass KG] [--seeds N] [--random-seed S]\n"
     "                    [--impact-inertia effective|directional] [--velocity-fraction F]\n"
     "                    [--output DIR]\n"
-    "defaults: iiwa7, point 0.5,0.5,0.5, direction 1,0,0, mass 0.4 kg, 100 seeds, seed 1,\n"
-    "          effective mass m_h, full velocity limits, output hitflux-out/plan\n";
+    "       hitflux-plan map [the same options but --point] [--x MIN,MAX,COUNT]\n"
+    "                    [--y MIN,MAX,COUNT] [--z Z]\n"
+    "defaults: iiwa7, point 0.5,0.5,0.5, direction 1,0,0, mass 0.4 kg, 100 seeds (map: 20),\n"
+    "          seed 1, effective mass m_h, full velocity limits, output hitflux-out/plan;\n"
+    "          map grid x 0.2..0.8 m, y -0.6..0.6 m, 13 x 13, z 0.5 m\n";
 
 struct Arguments {
   std::string robot = "iiwa7";
@@ -36,6 +44,9 @@ struct Arguments {
   double mass = 0.4;
   hitflux::FeasibilityOptions options;
   std::filesystem::path output = "hitflux-out/plan";
+  Eigen::Vector3d x_grid{0.2, 0.8, 13.0};  ///< min (m), max (m), count
+  Eigen::Vector3d y_grid{-0.6, 0.6, 13.0};
+  double z = 0.5;  ///< m
 };
 
 double parse_number(const std::string& flag, const std::string& text) {
@@ -63,8 +74,9 @@ Eigen::Vector3d parse_vector(const std::string& flag, const std::string& text) {
   return {values[0], values[1], values[2]};
 }
 
-Arguments parse(int argc, char** argv) {
+Arguments parse(int argc, char** argv, bool map) {
   Arguments a;
+  if (map) a.options.seeds = 20;
   for (int i = 2; i < argc; ++i) {
     const std::string flag = argv[i];
     if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
@@ -92,13 +104,23 @@ Arguments parse(int argc, char** argv) {
         throw std::invalid_argument("--impact-inertia '" + value +
                                     "' is not one of effective, directional");
       }
+    } else if (map && (flag == "--x" || flag == "--y")) {
+      const Eigen::Vector3d grid = parse_vector(flag, value);
+      if (!(grid(2) >= 1.0) || grid(2) != std::floor(grid(2)) || grid(2) > 1000.0 ||
+          (grid(2) > 1.0 && !(grid(1) > grid(0)))) {
+        throw std::invalid_argument(flag + " '" + value +
+                                    "' must be MIN,MAX,COUNT with MAX > MIN and COUNT in 1..1000");
+      }
+      (flag == "--x" ? a.x_grid : a.y_grid) = grid;
+    } else if (map && flag == "--z") {
+      a.z = parse_number(flag, value);
     } else if (flag == "--output") {
       a.output = value;
     } else {
       throw std::invalid_argument("unknown option '" + flag + "'");
     }
   }
-  a.options.keep_samples = true;
+  a.options.keep_samples = !map;
   return a;
 }
 
@@ -187,6 +209,76 @@ int feasibility(const Arguments& a) {
   return 0;
 }
 
+double grid_value(const Eigen::Vector3d& grid, int i) {
+  return grid(2) > 1.0 ? grid(0) + (grid(1) - grid(0)) * i / (grid(2) - 1.0) : grid(0);
+}
+
+template <class Robot>
+int map(const Arguments& a) {
+  using hitflux::sim::cell;
+  const hitflux::Model<Robot> model;
+  const int nx = static_cast<int>(a.x_grid(2)), ny = static_cast<int>(a.y_grid(2));
+  std::printf(
+      "feasibility map, %s: %d x %d hit points at z = %g m, h = (%g, %g, %g), m = %g kg, "
+      "%d seeds each\n",
+      Robot::kName.data(), nx, ny, a.z, a.direction.x(), a.direction.y(), a.direction.z(), a.mass,
+      a.options.seeds);
+  hitflux::sim::Table table{
+      {"x_m", "y_m", "z_m", "reached", "max_lambda_h_kg", "max_m_h_kg", "max_flux_mps"}, {}};
+  int reachable = 0;
+  double best = 0.0;
+  Eigen::Vector3d best_point = Eigen::Vector3d::Zero();
+  for (int ix = 0; ix < nx; ++ix) {
+    for (int iy = 0; iy < ny; ++iy) {
+      const Eigen::Vector3d point(grid_value(a.x_grid, ix), grid_value(a.y_grid, iy), a.z);
+      hitflux::FeasibilityResult<Robot::kDof> result;
+      const bool ok = hitflux::ok(
+          hitflux::plan_feasibility(model, point, a.direction, a.mass, a.options, result));
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      table.rows.push_back(
+          {cell(point.x()), cell(point.y()), cell(point.z()), std::to_string(result.reached),
+           cell(ok ? result.max_directional_inertia : nan),
+           cell(ok ? result.max_effective_mass : nan), cell(ok ? result.best_flux.flux : nan)});
+      if (ok) {
+        ++reachable;
+        if (result.best_flux.flux > best) {
+          best = result.best_flux.flux;
+          best_point = point;
+        }
+      }
+    }
+    std::printf("  row %d of %d done\n", ix + 1, nx);
+    std::fflush(stdout);
+  }
+  std::filesystem::create_directories(a.output);
+  const std::filesystem::path csv = a.output / "map.csv";
+  hitflux::sim::write_csv(table, csv);
+  // Each hit point is drawn as a cell of the grid's spacing (0.05 m when the axis has one point).
+  const double half_x = nx > 1 ? 0.5 * (a.x_grid(1) - a.x_grid(0)) / (nx - 1) : 0.025;
+  const double half_y = ny > 1 ? 0.5 * (a.y_grid(1) - a.y_grid(0)) / (ny - 1) : 0.025;
+  const auto heat_map = [&](const std::string& name, int column, const std::string& label) {
+    const std::filesystem::path png = a.output / (name + ".png");
+    const std::string script =
+        "set datafile separator ','\nset datafile missing 'nan'\nset xlabel 'x (m)'\n"
+        "set ylabel 'y (m)'\nset size ratio -1\nset palette rgbformulae 33,13,10\n"
+        "set cblabel '" +
+        label + "'\nset title '" + std::string(Robot::kName) + ", z = " + cell(a.z, 3) +
+        " m, m = " + cell(a.mass, 3) + " kg'\nplot '" + csv.string() + "' every ::1 using 1:2:(" +
+        cell(half_x) + "):(" + cell(half_y) + "):" + std::to_string(column) +
+        " with boxxyerror fillstyle solid fillcolor palette "
+        "notitle\n";
+    const std::string problem = hitflux::sim::plot(png, script, 900, 800);
+    std::printf("%s %s\n", problem.empty() ? "wrote" : "no plot:",
+                problem.empty() ? png.string().c_str() : problem.c_str());
+  };
+  std::printf("%d of %d hit points reachable; max flux %.4f m/s at (%g, %g, %g) m\nwrote %s\n",
+              reachable, nx * ny, best, best_point.x(), best_point.y(), best_point.z(),
+              csv.string().c_str());
+  heat_map("map_flux", 7, "max flux (m/s)");
+  heat_map("map_lambda_h", 5, "max lambda_h (kg)");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -195,13 +287,15 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   try {
-    if (std::strcmp(argv[1], "feasibility") != 0) {
+    const bool is_map = std::strcmp(argv[1], "map") == 0;
+    if (!is_map && std::strcmp(argv[1], "feasibility") != 0) {
       throw std::invalid_argument(std::string("unknown command '") + argv[1] +
-                                  "' (only 'feasibility' so far)");
+                                  "' (one of feasibility, map)");
     }
-    const Arguments a = parse(argc, argv);
-    return hitflux::sim::with_robot(
-        a.robot, [&]<class Robot>(std::type_identity<Robot>) { return feasibility<Robot>(a); });
+    const Arguments a = parse(argc, argv, is_map);
+    return hitflux::sim::with_robot(a.robot, [&]<class Robot>(std::type_identity<Robot>) {
+      return is_map ? map<Robot>(a) : feasibility<Robot>(a);
+    });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hitflux-plan: %s\n%s", e.what(), kUsage);
     return 2;

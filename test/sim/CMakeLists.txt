@@ -12,3 +12,18 @@ hitflux_add_test(test_sim_link test_sim_link.cpp)
 target_link_libraries(test_sim_link PRIVATE hitflux_sim hitflux_iiwa7)
 target_compile_definitions(test_sim_link PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
 set_tests_properties(test_sim_link PROPERTIES RUN_SERIAL TRUE)
+
+# --- Issue 6: hitflux-plan smoke tests (exit status, output files, error messages) ---
+add_test(NAME hitflux_plan_feasibility
+         COMMAND hitflux-plan feasibility --robot iiwa14_pybullet --seeds 5
+                 --output ${HITFLUX_TEST_SCRATCH_DIR}/plan)
+set_tests_properties(hitflux_plan_feasibility PROPERTIES
+                     PASS_REGULAR_EXPRESSION "seeds reaching x\\* \\| [1-5] of 5.*wrote .*feasibility.csv")
+add_test(NAME hitflux_plan_map
+         COMMAND hitflux-plan map --seeds 2 --x 0.4,0.6,2 --y 0,0.2,2
+                 --output ${HITFLUX_TEST_SCRATCH_DIR}/plan_map)
+set_tests_properties(hitflux_plan_map PROPERTIES
+                     PASS_REGULAR_EXPRESSION "[1-4] of 4 hit points reachable.*wrote .*map.csv")
+add_test(NAME hitflux_plan_rejects_bad_mass COMMAND hitflux-plan feasibility --mass -2)
+set_tests_properties(hitflux_plan_rejects_bad_mass PROPERTIES
+                     PASS_REGULAR_EXPRESSION "object mass -2 kg must be finite and >= 0")
