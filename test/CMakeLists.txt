@@ -99,3 +99,9 @@ if(HITFLUX_TEST_REFERENCES)
   target_include_directories(test_calibration_nlopt SYSTEM PRIVATE ${HITFLUX_NLOPT_INCLUDE_DIR})
   target_link_libraries(test_calibration_nlopt PRIVATE hitflux ${HITFLUX_NLOPT_CXX_LIBRARY})
 endif()
+
+# --- Issue 6: hit feasibility (speed LP, max flux, self-motion sampling) ---
+hitflux_add_test(test_feasibility test_feasibility.cpp)
+hitflux_add_test(test_feasibility_no_alloc test_feasibility_no_alloc.cpp)
+target_link_libraries(test_feasibility PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet)
+target_link_libraries(test_feasibility_no_alloc PRIVATE hitflux_iiwa14_pybullet)

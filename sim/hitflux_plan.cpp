@@ -1,0 +1,303 @@
+// hitflux-plan: hit planning tools of issue 6.
+// - `feasibility`: for a hit point x*, a hit direction h and an object mass m,
+//   samples the arm's self-motion manifold at x* (hitflux/feasibility.hpp) and
+//   prints the reachable range of lambda_h (eq. 3) and m_h, the largest
+//   achievable flux (eq. 7) with the joint velocity limits, and the impact
+//   configuration achieving it; writes every evaluated configuration as CSV and
+//   a PNG of max flux against impact inertia.
+// - `map`: the same over a grid of hit points in a horizontal plane, for one
+//   direction and mass: CSV and heat-map PNGs of the max achievable flux and
+//   of the largest lambda_h (unreachable points left blank).
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hitflux/feasibility.hpp"
+#include "hitflux/sim/experiment.hpp"
+#include "iiwa14_pybullet.hpp"
+#include "iiwa7.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: hitflux-plan feasibility [--robot iiwa7|iiwa14_pybullet] [--point X,Y,Z]\n"
+    "                    [--direction X,Y,Z] [--mass KG] [--seeds N] [--random-seed S]\n"
+    "                    [--impact-inertia effective|directional] [--velocity-fraction F]\n"
+    "                    [--output DIR]\n"
+    "       hitflux-plan map [the same options but --point] [--x MIN,MAX,COUNT]\n"
+    "                    [--y MIN,MAX,COUNT] [--z Z]\n"
+    "defaults: iiwa7, point 0.5,0.5,0.5, direction 1,0,0, mass 0.4 kg, 100 seeds (map: 20),\n"
+    "          seed 1, effective mass m_h, full velocity limits, output hitflux-out/plan;\n"
+    "          map grid x 0.2..0.8 m, y -0.6..0.6 m, 13 x 13, z 0.5 m\n";
+
+struct Arguments {
+  std::string robot = "iiwa7";
+  Eigen::Vector3d point{0.5, 0.5, 0.5};
+  Eigen::Vector3d direction{1.0, 0.0, 0.0};
+  double mass = 0.4;
+  hitflux::FeasibilityOptions options;
+  std::filesystem::path output = "hitflux-out/plan";
+  Eigen::Vector3d x_grid{0.2, 0.8, 13.0};  ///< min (m), max (m), count
+  Eigen::Vector3d y_grid{-0.6, 0.6, 13.0};
+  double z = 0.5;  ///< m
+};
+
+double parse_number(const std::string& flag, const std::string& text) {
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty()) {
+    throw std::invalid_argument(flag + " '" + text + "' is not a number");
+  }
+  return value;
+}
+
+Eigen::Vector3d parse_vector(const std::string& flag, const std::string& text) {
+  std::vector<double> values;
+  std::stringstream stream(text);
+  std::string part;
+  while (std::getline(stream, part, ',')) values.push_back(parse_number(flag, part));
+  if (values.size() != 3) {
+    throw std::invalid_argument(flag + " '" + text + "' must be three comma-separated numbers");
+  }
+  return {values[0], values[1], values[2]};
+}
+
+Arguments parse(int argc, char** argv, bool map) {
+  Arguments a;
+  if (map) a.options.seeds = 20;
+  for (int i = 2; i < argc; ++i) {
+    const std::string flag = argv[i];
+    if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
+    const std::string value = argv[++i];
+    if (flag == "--robot") {
+      a.robot = value;
+    } else if (flag == "--point") {
+      a.point = parse_vector(flag, value);
+    } else if (flag == "--direction") {
+      a.direction = parse_vector(flag, value);
+    } else if (flag == "--mass") {
+      a.mass = parse_number(flag, value);
+    } else if (flag == "--seeds") {
+      a.options.seeds = static_cast<int>(parse_number(flag, value));
+    } else if (flag == "--random-seed") {
+      a.options.random_seed = static_cast<std::uint64_t>(parse_number(flag, value));
+    } else if (flag == "--velocity-fraction") {
+      a.options.velocity_fraction = parse_number(flag, value);
+    } else if (flag == "--impact-inertia") {
+      if (value == "effective") {
+        a.options.impact_inertia = hitflux::ImpactInertia::kEffectiveMass;
+      } else if (value == "directional") {
+        a.options.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
+      } else {
+        throw std::invalid_argument("--impact-inertia '" + value +
+                                    "' is not one of effective, directional");
+      }
+    } else if (map && (flag == "--x" || flag == "--y")) {
+      const Eigen::Vector3d grid = parse_vector(flag, value);
+      if (!(grid(2) >= 1.0) || grid(2) != std::floor(grid(2)) || grid(2) > 1000.0 ||
+          (grid(2) > 1.0 && !(grid(1) > grid(0)))) {
+        throw std::invalid_argument(flag + " '" + value +
+                                    "' must be MIN,MAX,COUNT with MAX > MIN and COUNT in 1..1000");
+      }
+      (flag == "--x" ? a.x_grid : a.y_grid) = grid;
+    } else if (map && flag == "--z") {
+      a.z = parse_number(flag, value);
+    } else if (flag == "--output") {
+      a.output = value;
+    } else {
+      throw std::invalid_argument("unknown option '" + flag + "'");
+    }
+  }
+  a.options.keep_samples = !map;
+  return a;
+}
+
+std::string joints(const Eigen::VectorXd& q) {
+  std::string out;
+  for (int i = 0; i < q.size(); ++i) out += (i ? " " : "") + hitflux::sim::fixed(q(i), 3);
+  return out;
+}
+
+template <class Robot>
+int feasibility(const Arguments& a) {
+  using hitflux::sim::cell;
+  using hitflux::sim::fixed;
+  const hitflux::Model<Robot> model;
+  hitflux::FeasibilityResult<Robot::kDof> result;
+  const hitflux::Status s =
+      hitflux::plan_feasibility(model, a.point, a.direction, a.mass, a.options, result);
+  const bool effective = a.options.impact_inertia == hitflux::ImpactInertia::kEffectiveMass;
+  std::printf("hit feasibility, %s: x* = (%g, %g, %g) m, h = (%g, %g, %g), m = %g kg, %d seeds\n",
+              Robot::kName.data(), a.point.x(), a.point.y(), a.point.z(), a.direction.x(),
+              a.direction.y(), a.direction.z(), a.mass, a.options.seeds);
+  if (!hitflux::ok(s)) {
+    std::printf("no seed reached x* (%s): it is most likely outside the workspace\n",
+                hitflux::message(s).data());
+    return 1;
+  }
+  hitflux::sim::Table summary{{"quantity", "value"}, {}};
+  summary.rows.push_back({"seeds reaching x*",
+                          std::to_string(result.reached) + " of " + std::to_string(result.seeds)});
+  summary.rows.push_back({"lambda_h range (kg)", fixed(result.min_directional_inertia, 3) + " to " +
+                                                     fixed(result.max_directional_inertia, 3)});
+  summary.rows.push_back({"m_h range (kg)", fixed(result.min_effective_mass, 3) + " to " +
+                                                fixed(result.max_effective_mass, 3)});
+  summary.rows.push_back({"impact inertia in eq. 7", effective ? "m_h" : "lambda_h"});
+  summary.rows.push_back({"max flux (m/s)", fixed(result.best_flux.flux, 4)});
+  summary.rows.push_back({"  its end-effector speed (m/s)", fixed(result.best_flux.speed, 4)});
+  summary.rows.push_back(
+      {"  its lambda_h / m_h (kg)", fixed(result.best_flux.directional_inertia, 3) + " / " +
+                                        fixed(result.best_flux.effective_mass, 3)});
+  summary.rows.push_back({"  its q (rad)", joints(result.best_flux_q)});
+  summary.rows.push_back({"  its qd (rad/s)", joints(result.best_flux.joint_velocity)});
+  summary.rows.push_back(
+      {"max lambda_h configuration (rad)", joints(result.max_directional_inertia_q)});
+  summary.rows.push_back({"max m_h configuration (rad)", joints(result.max_effective_mass_q)});
+  std::printf("%s", hitflux::sim::markdown(summary).c_str());
+
+  std::filesystem::create_directories(a.output);
+  hitflux::sim::Table samples{{"origin", "lambda_h_kg", "m_h_kg", "speed_mps", "flux_mps"}, {}};
+  for (int i = 0; i < Robot::kDof; ++i) samples.header.push_back("q" + std::to_string(i + 1));
+  for (const auto& sample : result.samples) {
+    using Origin = typename hitflux::FeasibilitySample<Robot::kDof>::Origin;
+    std::vector<std::string> row{sample.origin == Origin::kIk              ? "ik"
+                                 : sample.origin == Origin::kInertiaAscent ? "inertia_ascent"
+                                                                           : "flux_ascent",
+                                 cell(sample.capacity.directional_inertia),
+                                 cell(sample.capacity.effective_mass), cell(sample.capacity.speed),
+                                 cell(sample.capacity.flux)};
+    for (int i = 0; i < Robot::kDof; ++i) row.push_back(cell(sample.q(i)));
+    samples.rows.push_back(row);
+  }
+  const std::filesystem::path csv = a.output / "feasibility.csv";
+  hitflux::sim::write_csv(samples, csv);
+  hitflux::sim::write_csv(summary, a.output / "feasibility_summary.csv");
+  const std::filesystem::path png = a.output / "feasibility.png";
+  const std::string column = effective ? "3" : "2";
+  const std::string script =
+      "set datafile separator ','\nset key top left\nset grid\n"
+      "set xlabel '" +
+      std::string(effective ? "m_h" : "lambda_h") +
+      " (kg)'\n"
+      "set ylabel 'max flux for " +
+      cell(a.mass, 3) +
+      " kg (m/s)'\n"
+      "plot '" +
+      csv.string() + "' using (strcol(1) eq 'ik' ? $" + column +
+      " : 1/0):5 with points pt 7 ps 0.6 title 'IK seeds', '' using (strcol(1) eq "
+      "'inertia_ascent' ? $" +
+      column +
+      " : 1/0):5 with points pt 7 ps 0.6 title 'inertia ascent', '' using (strcol(1) eq "
+      "'flux_ascent' ? $" +
+      column + " : 1/0):5 with points pt 7 ps 0.6 title 'flux ascent'\n";
+  const std::string problem = hitflux::sim::plot(png, script);
+  std::printf("\nwrote %s, %s/feasibility_summary.csv%s%s\n", csv.string().c_str(),
+              a.output.string().c_str(), problem.empty() ? ", " : "; no plot: ",
+              problem.empty() ? png.string().c_str() : problem.c_str());
+  return 0;
+}
+
+double grid_value(const Eigen::Vector3d& grid, int i) {
+  return grid(2) > 1.0 ? grid(0) + (grid(1) - grid(0)) * i / (grid(2) - 1.0) : grid(0);
+}
+
+template <class Robot>
+int map(const Arguments& a) {
+  using hitflux::sim::cell;
+  const hitflux::Model<Robot> model;
+  const int nx = static_cast<int>(a.x_grid(2)), ny = static_cast<int>(a.y_grid(2));
+  std::printf(
+      "feasibility map, %s: %d x %d hit points at z = %g m, h = (%g, %g, %g), m = %g kg, "
+      "%d seeds each\n",
+      Robot::kName.data(), nx, ny, a.z, a.direction.x(), a.direction.y(), a.direction.z(), a.mass,
+      a.options.seeds);
+  hitflux::sim::Table table{
+      {"x_m", "y_m", "z_m", "reached", "max_lambda_h_kg", "max_m_h_kg", "max_flux_mps"}, {}};
+  int reachable = 0;
+  double best = 0.0;
+  Eigen::Vector3d best_point = Eigen::Vector3d::Zero();
+  for (int ix = 0; ix < nx; ++ix) {
+    for (int iy = 0; iy < ny; ++iy) {
+      const Eigen::Vector3d point(grid_value(a.x_grid, ix), grid_value(a.y_grid, iy), a.z);
+      hitflux::FeasibilityResult<Robot::kDof> result;
+      const bool ok = hitflux::ok(
+          hitflux::plan_feasibility(model, point, a.direction, a.mass, a.options, result));
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      table.rows.push_back(
+          {cell(point.x()), cell(point.y()), cell(point.z()), std::to_string(result.reached),
+           cell(ok ? result.max_directional_inertia : nan),
+           cell(ok ? result.max_effective_mass : nan), cell(ok ? result.best_flux.flux : nan)});
+      if (ok) {
+        ++reachable;
+        if (result.best_flux.flux > best) {
+          best = result.best_flux.flux;
+          best_point = point;
+        }
+      }
+    }
+    std::printf("  row %d of %d done\n", ix + 1, nx);
+    std::fflush(stdout);
+  }
+  std::filesystem::create_directories(a.output);
+  const std::filesystem::path csv = a.output / "map.csv";
+  hitflux::sim::write_csv(table, csv);
+  // Each hit point is drawn as a cell of the grid's spacing (0.05 m when the axis has one point).
+  const double half_x = nx > 1 ? 0.5 * (a.x_grid(1) - a.x_grid(0)) / (nx - 1) : 0.025;
+  const double half_y = ny > 1 ? 0.5 * (a.y_grid(1) - a.y_grid(0)) / (ny - 1) : 0.025;
+  const auto heat_map = [&](const std::string& name, int column, const std::string& label) {
+    const std::filesystem::path png = a.output / (name + ".png");
+    const std::string script =
+        "set datafile separator ','\nset datafile missing 'nan'\nset xlabel 'x (m)'\n"
+        "set ylabel 'y (m)'\nset size ratio -1\nset palette rgbformulae 33,13,10\n"
+        "set cblabel '" +
+        label + "'\nset title '" + std::string(Robot::kName) + ", z = " + cell(a.z, 3) +
+        " m, m = " + cell(a.mass, 3) + " kg'\nplot '" + csv.string() + "' every ::1 using 1:2:(" +
+        cell(half_x) + "):(" + cell(half_y) + "):" + std::to_string(column) +
+        " with boxxyerror fillstyle solid fillcolor palette "
+        "notitle\n";
+    const std::string problem = hitflux::sim::plot(png, script, 900, 800);
+    std::printf("%s %s\n", problem.empty() ? "wrote" : "no plot:",
+                problem.empty() ? png.string().c_str() : problem.c_str());
+  };
+  std::printf("%d of %d hit points reachable; max flux %.4f m/s at (%g, %g, %g) m\nwrote %s\n",
+              reachable, nx * ny, best, best_point.x(), best_point.y(), best_point.z(),
+              csv.string().c_str());
+  heat_map("map_flux", 7, "max flux (m/s)");
+  heat_map("map_lambda_h", 5, "max lambda_h (kg)");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0) {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  try {
+    const bool is_map = std::strcmp(argv[1], "map") == 0;
+    if (!is_map && std::strcmp(argv[1], "feasibility") != 0) {
+      throw std::invalid_argument(std::string("unknown command '") + argv[1] +
+                                  "' (one of feasibility, map)");
+    }
+    const Arguments a = parse(argc, argv, is_map);
+    return hitflux::sim::with_robot(a.robot, [&]<class Robot>(std::type_identity<Robot>) {
+      return is_map ? map<Robot>(a) : feasibility<Robot>(a);
+    });
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hitflux-plan: %s\n%s", e.what(), kUsage);
+    return 2;
+  }
+}
