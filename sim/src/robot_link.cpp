@@ -5,10 +5,12 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "hitflux/port/controller_cycle.hpp"
 #include "hitflux/port/udp.hpp"
@@ -148,21 +150,39 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
   robot_rt.lock_memory = o.client_rt.lock_memory;
   port::RtRunner robot_settings(robot_rt);
   static_cast<void>(robot_settings.prepare());
+  std::vector<long long> missed;  // commanding cycles whose reply missed its deadline
   {
     port::UdpRobotEndpoint<N> endpoint(o.robot_port, o.client_port, nullptr);
     const std::int64_t ts = robot.period_ns();
-    const std::int64_t t0 = port::monotonic_ns() + 10'000'000;
+    // The robot's clock: cycle k is sent at t0 + k Ts. This process is the
+    // robot only in simulation: when the machine stalls it past half a period,
+    // the schedule is re-anchored (a real robot's clock does not stall, and
+    // sending the missed cycles back to back would blame the client), and each
+    // reply is due one period after its sample actually left.
+    std::int64_t t0 = port::monotonic_ns() + 10'000'000;
     const long long limit =
         o.cycles > 0 ? o.cycles
                      : static_cast<long long>(std::ceil(s.duration / s.control_period())) + 400;
     plant.reserve(limit + 1);
+    missed.reserve(static_cast<std::size_t>(limit));
     for (long long k = 0; client_ready && k < limit; ++k) {
-      const std::int64_t send_time = t0 + k * ts;
-      if (port::monotonic_ns() > send_time + ts / 2) ++result.robot_overruns;
+      std::int64_t send_time = t0 + k * ts;
+      const std::int64_t now = port::monotonic_ns();
+      if (now > send_time + ts / 2) {
+        ++result.robot_overruns;
+        t0 += now - send_time;
+        send_time = now;
+      }
       sleep_until(send_time);
       static_cast<void>(endpoint.begin_cycle(robot));
-      static_cast<void>(endpoint.receive_until(robot, send_time + ts));
-      static_cast<void>(endpoint.end_cycle(robot));
+      const std::int64_t sent_at = port::monotonic_ns();
+      static_cast<void>(endpoint.receive_until(robot, std::max(send_time, sent_at) + ts));
+      const port::RobotCycleRecord<N> record = endpoint.end_cycle(robot);
+      if (record.session == port::SessionState::kCommandingActive &&
+          record.reply != port::ReplyOutcome::kOnTime &&
+          record.reply != port::ReplyOutcome::kNotExpected) {
+        missed.push_back(k);
+      }
       ++result.robot_cycles;
       if (!plant.error().empty()) break;
       if (o.cycles == 0 && plant.finished_at() && k > *plant.finished_at() + 200) break;
@@ -193,6 +213,13 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
   result.final_session = robot.state();
   result.abort_reason = robot.abort_reason();
   result.link = plant.finish().summary;
+  if (result.link.contact) {
+    const auto contact_cycle =
+        static_cast<long long>(std::floor(result.link.contact_time / s.control_period()));
+    for (const long long k : missed) {
+      if (k <= contact_cycle && k > contact_cycle - kApproachCycles) ++result.missed_before_impact;
+    }
+  }
   if (o.direct) result.direct = run_hit<Robot>(s).summary;
   return result;
 }

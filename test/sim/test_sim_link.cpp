@@ -3,11 +3,13 @@
 // through the safety guard under the RT runner, over loopback UDP. The
 // achieved flux must match the same scenario run in-process within 2 %.
 //
-// The emulator aborts a session when replies come late (connection quality
-// below GOOD, as a KUKA controller does); on a loaded shared machine that can
-// happen for reasons outside the code, so a run that aborted on quality is
-// repeated (at most three attempts, each reported). Nothing else is retried
-// and the flux tolerance is never relaxed.
+// A reply that misses the emulator's 1 ms deadline makes the robot hold for a
+// period. This VM deschedules even SCHED_FIFO processes for milliseconds, so a
+// run with a missed deadline in the 0.2 s before the impact is repeated (at
+// most eight attempts, each reported): the comparison is of the physics through
+// an on-time link. Nothing else is retried and the flux tolerance is never
+// relaxed. The emulator's abort on connection quality is lifted here (it is
+// tested deterministically in test_link_faults); any other abort fails.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -23,11 +25,13 @@ using hitflux::port::ClientCommandMode;
 hitflux::sim::LinkResult run_with_retries(const hitflux::sim::Scenario& s,
                                           hitflux::sim::LinkOptions o) {
   hitflux::sim::LinkResult r;
-  for (int attempt = 1; attempt <= 3; ++attempt) {
+  for (int attempt = 1; attempt <= 8; ++attempt) {
     r = hitflux::sim::run_link(s, o);
-    if (r.robot_counters.aborts == 0 || r.abort_reason != AbortReason::kQuality) break;
-    MESSAGE("attempt " << attempt << ": session aborted on connection quality ("
-                       << r.robot_counters.replies_late << " late replies); repeating");
+    if (r.robot_counters.aborts == 0 && r.missed_before_impact == 0) break;
+    if (r.robot_counters.aborts > 0 && r.abort_reason != AbortReason::kQuality) break;
+    MESSAGE("attempt " << attempt << ": " << r.robot_counters.replies_late << " late replies, "
+                       << r.missed_before_impact << " of them in the 0.2 s before the impact, "
+                       << r.robot_counters.aborts << " abort(s) on connection quality; repeating");
     o.robot_port = static_cast<std::uint16_t>(o.robot_port + 2);
     o.client_port = static_cast<std::uint16_t>(o.client_port + 2);
   }
@@ -46,6 +50,10 @@ void check_link(ClientCommandMode mode, std::uint16_t port) {
   o.client_rt.lock_memory = true;
   o.client_rt.stack_prefault_bytes = 256 * 1024;
   o.robot_priority = 70;
+  // The emulator's abort on connection quality is tested deterministically in
+  // test_link_faults; here any abort (axis delta, limits, missing torque) is a
+  // failure of the client, so the quality rule alone is lifted.
+  o.quality_abort = false;
   const hitflux::sim::LinkResult r = run_with_retries(s, o);
   INFO("final session " << hitflux::port::name(r.final_session) << ", aborts "
                         << r.robot_counters.aborts << " (" << hitflux::port::message(r.abort_reason)
@@ -54,6 +62,7 @@ void check_link(ClientCommandMode mode, std::uint16_t port) {
   REQUIRE(r.client_exit == 0);
   REQUIRE(r.direct.has_value());
   CHECK(r.robot_counters.aborts == 0);
+  CHECK(r.missed_before_impact == 0);
   CHECK(r.final_session == hitflux::port::SessionState::kCommandingActive);
   REQUIRE(r.link.contact);
   REQUIRE(r.direct->contact);

@@ -137,7 +137,14 @@ struct LinkResult {
   double receive_to_send_median = 0, receive_to_send_p999 = 0, receive_to_send_max = 0;
   double inter_arrival_median = 0, inter_arrival_p999 = 0, inter_arrival_max = 0;
   std::uint64_t client_cycles = 0, client_overruns = 0;
+  /// Replies that missed the emulator's deadline in the kApproachCycles robot
+  /// cycles up to the impact (the robot then holds for a period: the hit differs
+  /// from the in-process one for a reason outside the controller).
+  int missed_before_impact = 0;
 };
+
+/// Robot cycles before the impact over which missed replies are counted (0.2 s at 1 kHz).
+inline constexpr long long kApproachCycles = 200;
 
 /// Runs scenario `s` through the link: forks the client (controller + guard
 /// under the RT runner, UDP), runs the emulator with the simulated robot here
