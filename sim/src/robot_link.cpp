@@ -5,7 +5,6 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <sstream>
@@ -156,9 +155,9 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
     const std::int64_t ts = robot.period_ns();
     // The robot's clock: cycle k is sent at t0 + k Ts. This process is the
     // robot only in simulation: when the machine stalls it past half a period,
-    // the schedule is re-anchored (a real robot's clock does not stall, and
-    // sending the missed cycles back to back would blame the client), and each
-    // reply is due one period after its sample actually left.
+    // the schedule is re-anchored there (a real robot's clock does not stall,
+    // and sending the missed cycles back to back would blame the client); each
+    // reply is due one period after its cycle's scheduled send.
     std::int64_t t0 = port::monotonic_ns() + 10'000'000;
     const long long limit =
         o.cycles > 0 ? o.cycles
@@ -175,8 +174,7 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
       }
       sleep_until(send_time);
       static_cast<void>(endpoint.begin_cycle(robot));
-      const std::int64_t sent_at = port::monotonic_ns();
-      static_cast<void>(endpoint.receive_until(robot, std::max(send_time, sent_at) + ts));
+      static_cast<void>(endpoint.receive_until(robot, send_time + ts));
       const port::RobotCycleRecord<N> record = endpoint.end_cycle(robot);
       if (record.session == port::SessionState::kCommandingActive &&
           record.reply != port::ReplyOutcome::kOnTime &&
