@@ -15,6 +15,11 @@ file(MAKE_DIRECTORY ${HITFLUX_TEST_SCRATCH_DIR})
 add_library(hitflux_test_main OBJECT main.cpp)
 target_link_libraries(hitflux_test_main PUBLIC doctest::doctest)
 
+# The counting global operator new of the no-allocation tests (one per executable).
+add_library(hitflux_test_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(hitflux_test_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hitflux_test_allocation_counter PRIVATE hitflux_warnings)
+
 function(hitflux_add_test name)
   add_executable(${name} ${ARGN} $<TARGET_OBJECTS:hitflux_test_main>)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -39,7 +44,8 @@ target_link_libraries(test_versions PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybulle
 
 # No heap on the model path (own executable: it replaces the global operator new).
 hitflux_add_test(test_no_alloc test_no_alloc.cpp)
-target_link_libraries(test_no_alloc PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6)
+target_link_libraries(test_no_alloc PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
+                      hitflux_test_allocation_counter)
 
 if(HITFLUX_TEST_REFERENCES)
   # Model layer against orocos-KDL, and the KDL reference itself.
@@ -92,7 +98,7 @@ endif()
 # Object motion after impact, its inversion, hit geometry, and the log-normal calibration of the
 # placement gain against closed forms and a synthetic noisy plant.
 hitflux_add_test(test_placement test_placement.cpp)
-target_link_libraries(test_placement PRIVATE hitflux)
+target_link_libraries(test_placement PRIVATE hitflux hitflux_test_allocation_counter)
 if(HITFLUX_TEST_REFERENCES)
   # The recursive calibration against NLopt's batch minimiser (HITFLUX_NLOPT_* found above).
   hitflux_add_test(test_calibration_nlopt test_calibration_nlopt.cpp)
@@ -104,4 +110,5 @@ endif()
 hitflux_add_test(test_feasibility test_feasibility.cpp)
 hitflux_add_test(test_feasibility_no_alloc test_feasibility_no_alloc.cpp)
 target_link_libraries(test_feasibility PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet)
-target_link_libraries(test_feasibility_no_alloc PRIVATE hitflux_iiwa14_pybullet)
+target_link_libraries(test_feasibility_no_alloc PRIVATE hitflux_iiwa14_pybullet
+                      hitflux_test_allocation_counter)

@@ -9,28 +9,7 @@
 
 #include "hitflux/feasibility.hpp"
 #include "iiwa14_pybullet.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "support/allocation_counter.hpp"
 
 TEST_CASE("max_speed_along, max_flux, solve_position and both refinements allocate nothing") {
   using Robot = hitflux::robots::iiwa14_pybullet::Robot;
@@ -45,7 +24,7 @@ TEST_CASE("max_speed_along, max_flux, solve_position and both refinements alloca
   Robot::JointVector seed;
   seed << 0.4, 0.8, 0.1, -1.2, 0.3, 0.9, 0.2;
   int reached = 0;
-  const long before = g_allocations.load();
+  const long before = hitflux::test::allocation_count();
   Eigen::internal::set_is_malloc_allowed(false);
   for (int k = 0; k < 20; ++k) {
     Robot::JointVector q = seed;
@@ -65,5 +44,5 @@ TEST_CASE("max_speed_along, max_flux, solve_position and both refinements alloca
   }
   Eigen::internal::set_is_malloc_allowed(true);
   CHECK(reached > 0);
-  CHECK(g_allocations.load() - before == 0);
+  CHECK(hitflux::test::allocation_count() - before == 0);
 }

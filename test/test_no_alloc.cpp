@@ -14,31 +14,8 @@
 #include "hitflux/inertia_qp.hpp"
 #include "hitflux/manipulability.hpp"
 #include "hitflux/model.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/robots.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// GCC 12 flags free() in a replaced operator delete as mismatched with the
-// replaced operator new once both are inlined; they are a matched pair here.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL_ROBOTS) {
   constexpr int N = Robot::kDof;
@@ -55,7 +32,7 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
   typename Robot::JointVector stein_gradient;
 
   Eigen::internal::set_is_malloc_allowed(false);
-  const long before = g_allocations.load();
+  const long before = hitflux::test::allocation_count();
   for (int i = 0; i < 10000; ++i) {
     const auto& q = qs[static_cast<std::size_t>(i) % qs.size()];
     failures += !hitflux::ok(hitflux::compute_translational_task_inertia(model, data, q));
@@ -96,7 +73,7 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
   Robot::tool_pose(qs[0], R, x);
   failures += !hitflux::ok(hitflux::maximise_manipulability(model, qs[1], x, h, {}, qm));
   checksum += qm.manipulability;
-  const long after = g_allocations.load();
+  const long after = hitflux::test::allocation_count();
   Eigen::internal::set_is_malloc_allowed(true);
 
   CHECK(after - before == 0);
@@ -121,13 +98,13 @@ TEST_CASE("10,000 controller steps in every mode allocate nothing") {
     hitflux::RobotState<Robot> state;
     hitflux::JointCommand<Robot> command;
     Eigen::internal::set_is_malloc_allowed(false);
-    const long before = g_allocations.load();
+    const long before = hitflux::test::allocation_count();
     for (int i = 0; i < 10000; ++i) {
       state.q = qs[static_cast<std::size_t>(i) % qs.size()];
       failures += !hitflux::ok(controller.step(state, 1e-3, command));
       checksum += command.velocity(0);
     }
-    allocations += g_allocations.load() - before;
+    allocations += hitflux::test::allocation_count() - before;
     Eigen::internal::set_is_malloc_allowed(true);
   }
   CHECK(allocations == 0);
@@ -136,10 +113,10 @@ TEST_CASE("10,000 controller steps in every mode allocate nothing") {
 }
 
 TEST_CASE("the allocation counter itself counts") {
-  const long before = g_allocations.load();
+  const long before = hitflux::test::allocation_count();
   // A direct call of the allocation function, which (unlike a new-expression)
   // the compiler may not elide.
   void* p = ::operator new(sizeof(int));
   ::operator delete(p);
-  CHECK(g_allocations.load() - before == 1);
+  CHECK(hitflux::test::allocation_count() - before == 1);
 }

@@ -16,31 +16,7 @@
 
 #include "hitflux/calibration.hpp"
 #include "hitflux/placement.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Counting global operator new (this test is its own executable). GCC 12 flags free() in a
-// replaced operator delete as mismatched with the replaced operator new once both are inlined;
-// they are a matched pair here.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "support/allocation_counter.hpp"
 
 namespace {
 
@@ -342,7 +318,7 @@ TEST_CASE("calibration and planning perform no heap allocation after constructio
   hitflux::HitGeometry geometry;
   int failures = 0;
   double sink = 0.0;
-  const long before = g_allocations.load();
+  const long before = hitflux::test::allocation_count();
   for (int k = 0; k < 1000; ++k) {
     const double target = 0.5 + 0.0005 * k;
     const hitflux::FluxRequirement plan = calibration.plan(target, 5.0);
@@ -357,11 +333,11 @@ TEST_CASE("calibration and planning perform no heap allocation after constructio
         hitflux::required_flux(target, hitflux::SlidingContact{1.5, 0.3, 9.81}, 2.0).needed_flux +
         geometry.hit_point.x();
   }
-  const long after = g_allocations.load();
+  const long after = hitflux::test::allocation_count();
   CHECK(failures == 0);
   CHECK(std::isfinite(sink));
   CHECK(after == before);
   // The counter itself counts.
   const std::string allocating(100, 'x');
-  CHECK(g_allocations.load() > after);
+  CHECK(hitflux::test::allocation_count() > after);
 }

@@ -86,18 +86,9 @@ Status maximise_manipulability(const Model<Robot>& model, const typename Robot::
     Vec step = Vec::Zero();
     Vec null_gradient = Vec::Zero();
     for (int pass = 0; pass < 2; ++pass) {
-      Eigen::Matrix<double, 3, N> Jv = J.template topRows<3>();
-      Vec g = gradient;
-      for (int i = 0; i < N; ++i) {
-        if (locked[static_cast<std::size_t>(i)]) {
-          Jv.col(i).setZero();
-          g(i) = 0.0;
-        }
-      }
-      if (!damped_pseudo_inverse<N>(Jv, 1e-3, 1e-2, pinv)) return Status::kSingularConfiguration;
-      null_gradient = null_space_projector<N>(Jv, pinv) * g;
-      for (int i = 0; i < N; ++i) {
-        if (locked[static_cast<std::size_t>(i)]) null_gradient(i) = 0.0;
+      if (!locked_null_space_gradient<N>(J.template topRows<3>(), gradient, locked, 1e-3, 1e-2,
+                                         pinv, null_gradient)) {
+        return Status::kSingularConfiguration;
       }
       step = pinv * error + options.ascent_step * null_gradient;
       bool changed = false;

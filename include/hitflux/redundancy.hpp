@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <array>
 #include <cmath>
 
 #include "hitflux/linalg.hpp"
@@ -40,6 +41,33 @@ template <int N>
 Eigen::Matrix<double, N, N> null_space_projector(const Eigen::Matrix<double, 3, N>& J,
                                                  const Eigen::Matrix<double, N, 3>& pinv) noexcept {
   return Eigen::Matrix<double, N, N>::Identity() - pinv * J;
+}
+
+/// Projected gradient with joints locked at their limits: `gradient` (N)
+/// projected onto the null space of J_v (3 x N) with the `locked` joints'
+/// columns removed, their components zeroed. `pinv` (N x 3) receives the damped
+/// pseudo-inverse of the reduced Jacobian. False (outputs partly written) when
+/// that pseudo-inverse fails.
+template <int N>
+bool locked_null_space_gradient(const Eigen::Matrix<double, 3, N>& Jv,
+                                const Eigen::Matrix<double, N, 1>& gradient,
+                                const std::array<bool, N>& locked, double threshold,
+                                double max_damping, Eigen::Matrix<double, N, 3>& pinv,
+                                Eigen::Matrix<double, N, 1>& null_gradient) noexcept {
+  Eigen::Matrix<double, 3, N> reduced = Jv;
+  Eigen::Matrix<double, N, 1> g = gradient;
+  for (int i = 0; i < N; ++i) {
+    if (locked[static_cast<std::size_t>(i)]) {
+      reduced.col(i).setZero();
+      g(i) = 0.0;
+    }
+  }
+  if (!damped_pseudo_inverse<N>(reduced, threshold, max_damping, pinv)) return false;
+  null_gradient = null_space_projector<N>(reduced, pinv) * g;
+  for (int i = 0; i < N; ++i) {
+    if (locked[static_cast<std::size_t>(i)]) null_gradient(i) = 0.0;
+  }
+  return true;
 }
 
 /// Saturation in the null space (Flacco, De Luca and Khatib, ICRA 2012), at

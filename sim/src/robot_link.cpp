@@ -60,7 +60,7 @@ int run_client(const Scenario& s, const LinkOptions& o, int fd) {
   constexpr int N = Robot::kDof;
   const Model<Robot> model;
   HittingController<Robot> controller(model);
-  controller.configure(controller_config<Robot>(s));
+  configure_controller(controller, s);
   port::ControllerCycleConfig cycle_config;
   cycle_config.velocity_gain = s.velocity_gain;
   port::ControllerCycle<Robot> cycle(
@@ -98,11 +98,7 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
     // Validate before forking, so a bad scenario fails here with its message.
     const Model<Robot> model;
     HittingController<Robot> probe(model);
-    try {
-      probe.configure(controller_config<Robot>(s));
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(s.source + ": controller: " + e.what());
-    }
+    configure_controller(probe, s);
   }
   int pipe_fd[2];
   if (::pipe(pipe_fd) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));

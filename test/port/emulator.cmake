@@ -11,5 +11,6 @@ endif()
 # No heap on the emulator's cycle (own executable: it replaces the global operator new).
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   hitflux_add_test(test_emulator_no_alloc test_emulator_no_alloc.cpp)
-  target_link_libraries(test_emulator_no_alloc PRIVATE hitflux_port_emulator)
+  target_link_libraries(test_emulator_no_alloc PRIVATE hitflux_port_emulator
+                        hitflux_test_allocation_counter)
 endif()

@@ -9,5 +9,6 @@ target_link_libraries(test_link_faults PRIVATE hitflux_port hitflux_port_emulato
 if(TARGET hitflux_port_rt)
   hitflux_add_test(test_controller_cycle_no_alloc test_controller_cycle_no_alloc.cpp)
   target_link_libraries(test_controller_cycle_no_alloc
-                        PRIVATE hitflux_port hitflux_port_emulator hitflux_port_rt hitflux_iiwa7)
+                        PRIVATE hitflux_port hitflux_port_emulator hitflux_port_rt hitflux_iiwa7
+                                hitflux_test_allocation_counter)
 endif()

@@ -23,30 +23,7 @@
 #include "hitflux/port/virtual_link.hpp"
 #include "hitflux/port/wire.hpp"
 #include "iiwa7.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// GCC 12 flags free() in a replaced operator delete as mismatched with the
-// replaced operator new once both are inlined; they are a matched pair here.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "support/allocation_counter.hpp"
 
 namespace {
 using namespace hitflux::port;
@@ -214,7 +191,7 @@ TEST_CASE("ControllerCycle under RtRunner::run: no heap allocation after start")
   // The cycles: faults and motion up to the state jump's latch, then the
   // operator's reset and motion again.
   Eigen::internal::set_is_malloc_allowed(false);
-  const long before = g_allocations.load();
+  const long before = hitflux::test::allocation_count();
   StopCondition first;
   first.max_samples = 7000;
   const RunEnd end1 = runner.run(*link, handler, first);
@@ -224,7 +201,7 @@ TEST_CASE("ControllerCycle under RtRunner::run: no heap allocation after start")
   StopCondition second;
   second.max_samples = 5000;
   const RunEnd end2 = runner.run(*link, handler, second);
-  const long after = g_allocations.load();
+  const long after = hitflux::test::allocation_count();
   Eigen::internal::set_is_malloc_allowed(true);
 
   CHECK(after - before == 0);
@@ -249,6 +226,6 @@ TEST_CASE("ControllerCycle under RtRunner::run: no heap allocation after start")
 
   // The counter counts.
   auto probe = std::make_unique<int>(42);
-  CHECK(g_allocations.load() > after);
+  CHECK(hitflux::test::allocation_count() > after);
   CHECK(*probe == 42);
 }

@@ -15,28 +15,7 @@
 #include "hitflux/port/fault_injection.hpp"
 #include "hitflux/port/udp.hpp"
 #include "hitflux/port/virtual_link.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "support/allocation_counter.hpp"
 
 using namespace hitflux::port;
 
@@ -85,7 +64,7 @@ TEST_CASE("robot cycle and virtual link: no heap allocation per cycle") {
   std::uint64_t samples = 0;
 
   Eigen::internal::set_is_malloc_allowed(false);
-  const long before = g_allocations.load();
+  const long before = hitflux::test::allocation_count();
   for (int c = 0; c < 3000; ++c) {
     const std::int64_t k = robot.cycle();
     const std::int64_t t = k * ts;
@@ -113,7 +92,7 @@ TEST_CASE("robot cycle and virtual link: no heap allocation per cycle") {
     }
     static_cast<void>(robot.end_cycle());
   }
-  const long after = g_allocations.load();
+  const long after = hitflux::test::allocation_count();
   Eigen::internal::set_is_malloc_allowed(true);
   CHECK(after - before == 0);
   CHECK(samples > 2500);  // the loop really ran the link
@@ -133,7 +112,7 @@ TEST_CASE("UDP ends: no heap allocation per cycle") {
   int steps = 0;
 
   Eigen::internal::set_is_malloc_allowed(false);
-  const long before = g_allocations.load();
+  const long before = hitflux::test::allocation_count();
   for (int c = 0; c < 300; ++c) {
     static_cast<void>(endpoint.begin_cycle(robot));
     // Same thread: the client handles what arrived, then the robot reads.
@@ -142,7 +121,7 @@ TEST_CASE("UDP ends: no heap allocation per cycle") {
     static_cast<void>(endpoint.receive_until(robot, monotonic_ns() + 200'000));
     static_cast<void>(endpoint.end_cycle(robot));
   }
-  const long after = g_allocations.load();
+  const long after = hitflux::test::allocation_count();
   Eigen::internal::set_is_malloc_allowed(true);
   CHECK(after - before == 0);
   CHECK(steps > 200);

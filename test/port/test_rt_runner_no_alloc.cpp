@@ -11,30 +11,7 @@
 
 #include "hitflux/port/rt_runner.hpp"
 #include "port/rt_test_support.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// GCC 12 flags free() in a replaced operator delete as mismatched with the
-// replaced operator new once both are inlined; they are a matched pair here.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "support/allocation_counter.hpp"
 
 TEST_CASE("run() of 10,000 cycles allocates nothing after prepare()") {
   using namespace hitflux::port;
@@ -57,9 +34,9 @@ TEST_CASE("run() of 10,000 cycles allocates nothing after prepare()") {
   StopCondition stop;
   stop.max_samples = 10'000;
 
-  const long before = g_allocations.load();
+  const long before = hitflux::test::allocation_count();
   const RunEnd end = runner.run<kN>(connection, handler, stop);
-  const long during = g_allocations.load() - before;
+  const long during = hitflux::test::allocation_count() - before;
 
   CHECK(end == RunEnd::kSampleLimit);
   CHECK(handler.cycles == 10'000);
@@ -68,6 +45,6 @@ TEST_CASE("run() of 10,000 cycles allocates nothing after prepare()") {
 
   // The counter sees allocations (so a zero above means something).
   auto* probe = new std::vector<int>(3);
-  CHECK(g_allocations.load() > before);
+  CHECK(hitflux::test::allocation_count() > before);
   delete probe;
 }

@@ -480,6 +480,17 @@ class HitWorld {
   std::FILE* progress_ = nullptr;
 };
 
+/// Configures `controller` from scenario `s`. Throws std::invalid_argument with
+/// the controller's message, prefixed by the scenario's source.
+template <class Robot>
+void configure_controller(HittingController<Robot>& controller, const Scenario& s) {
+  try {
+    controller.configure(controller_config<Robot>(s));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(s.source + ": controller: " + e.what());
+  }
+}
+
 /// Runs scenario `s` (whose robot must be Robot). Progress lines go to
 /// `progress` when it is not null. Throws std::invalid_argument when the
 /// controller rejects the scenario's parameters, std::runtime_error on an ODE
@@ -492,11 +503,7 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
   }
   const Model<Robot> model;
   HittingController<Robot> controller(model);
-  try {
-    controller.configure(controller_config<Robot>(s));
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(s.source + ": controller: " + e.what());
-  }
+  configure_controller(controller, s);
   HitWorld<Robot> world(s);
   world.set_progress(progress);
   world.reserve(static_cast<std::size_t>(world.steps()));
