@@ -27,6 +27,7 @@ install(TARGETS hitflux-sim)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hitflux/scenarios)
 
 # --- Issue 6: hitflux-plan (hit feasibility) ---
-add_executable(hitflux-plan hitflux_plan.cpp)
+add_executable(hitflux-plan hitflux_plan.cpp plan_place.cpp)
+target_compile_definitions(hitflux-plan PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
 target_link_libraries(hitflux-plan PRIVATE hitflux_sim hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_warnings)
 install(TARGETS hitflux-plan)

@@ -23,6 +23,7 @@
 #include "hitflux/sim/experiment.hpp"
 #include "iiwa14_pybullet.hpp"
 #include "iiwa7.hpp"
+#include "plan_commands.hpp"
 
 namespace {
 
@@ -30,9 +31,11 @@ constexpr const char* kUsage =
     "usage: hitflux-plan feasibility [--robot iiwa7|iiwa14_pybullet] [--point X,Y,Z]\n"
     "                    [--direction X,Y,Z] [--mass KG] [--seeds N] [--random-seed S]\n"
     "                    [--impact-inertia effective|directional] [--velocity-fraction F]\n"
+    "                    [--speed-capacity lp|min-norm]\n"
     "                    [--output DIR]\n"
     "       hitflux-plan map [the same options but --point] [--x MIN,MAX,COUNT]\n"
     "                    [--y MIN,MAX,COUNT] [--z Z]\n"
+    "       hitflux-plan place --help | hitflux-plan calibrate --help\n"
     "defaults: iiwa7, point 0.5,0.5,0.5, direction 1,0,0, mass 0.4 kg, 100 seeds (map: 20),\n"
     "          seed 1, effective mass m_h, full velocity limits, output hitflux-out/plan;\n"
     "          map grid x 0.2..0.8 m, y -0.6..0.6 m, 13 x 13, z 0.5 m\n";
@@ -95,6 +98,14 @@ Arguments parse(int argc, char** argv, bool map) {
       a.options.random_seed = static_cast<std::uint64_t>(parse_number(flag, value));
     } else if (flag == "--velocity-fraction") {
       a.options.velocity_fraction = parse_number(flag, value);
+    } else if (flag == "--speed-capacity") {
+      if (value == "lp") {
+        a.options.speed_capacity = hitflux::SpeedCapacity::kJointVelocityLp;
+      } else if (value == "min-norm") {
+        a.options.speed_capacity = hitflux::SpeedCapacity::kMinimumNormResolution;
+      } else {
+        throw std::invalid_argument("--speed-capacity '" + value + "' is not one of lp, min-norm");
+      }
     } else if (flag == "--impact-inertia") {
       if (value == "effective") {
         a.options.impact_inertia = hitflux::ImpactInertia::kEffectiveMass;
@@ -287,10 +298,12 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   try {
+    if (std::strcmp(argv[1], "place") == 0) return hitflux::sim::place_command(argc, argv);
+    if (std::strcmp(argv[1], "calibrate") == 0) return hitflux::sim::calibrate_command(argc, argv);
     const bool is_map = std::strcmp(argv[1], "map") == 0;
     if (!is_map && std::strcmp(argv[1], "feasibility") != 0) {
       throw std::invalid_argument(std::string("unknown command '") + argv[1] +
-                                  "' (one of feasibility, map)");
+                                  "' (one of feasibility, map, place, calibrate)");
     }
     const Arguments a = parse(argc, argv, is_map);
     return hitflux::sim::with_robot(a.robot, [&]<class Robot>(std::type_identity<Robot>) {

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <limits>
 #include <new>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -136,8 +137,29 @@ TEST_CASE("placement: hit direction, hit point on the far face and travel distan
     CHECK(g.travel_distance == doctest::Approx(0.5).epsilon(1e-14));
     CHECK((g.hit_point - Eigen::Vector3d(0.6 + 0.0375, 0.1 - 0.05, 0.05)).norm() < 1e-15);
   }
+  SUBCASE("a box turned to face the target is hit on a face normal") {
+    const Eigen::Vector3d target = centre + Eigen::Vector3d(-0.3, 0.4, 0.0);
+    REQUIRE(hitflux::plan_hit_geometry(centre, Eigen::Vector3d(0.1, 0.05, 0.03),
+                                       std::atan2(0.8, -0.6), target, g) == hitflux::Status::kOk);
+    CHECK((g.hit_point - (centre - 0.1 * Eigen::Vector3d(-0.6, 0.8, 0.0))).norm() < 1e-15);
+    CHECK((g.face_normal - Eigen::Vector3d(-0.6, 0.8, 0.0)).norm() < 1e-15);
+    CHECK(g.face_normal_angle < 1e-7);
+  }
+  SUBCASE("a box turned by 30 degrees is struck 60 degrees off its face normal") {
+    // h = +x in box axes is (cos 30, -sin 30): the ray along -h leaves through the box's +y face
+    // (0.05 / 0.5 = 0.1 m < 0.1 / 0.866 m), whose inward normal is (sin 30, -cos 30).
+    REQUIRE(hitflux::plan_hit_geometry(
+                centre, Eigen::Vector3d(0.1, 0.05, 0.03), std::numbers::pi / 6.0,
+                centre + Eigen::Vector3d(1.0, 0.0, 0.0), g) == hitflux::Status::kOk);
+    CHECK((g.hit_point - (centre - Eigen::Vector3d(0.1, 0.0, 0.0))).norm() < 1e-15);
+    CHECK((g.face_normal - Eigen::Vector3d(0.5, -std::sqrt(0.75), 0.0)).norm() < 1e-15);
+    CHECK(g.face_normal_angle == doctest::Approx(std::numbers::pi / 3.0).epsilon(1e-12));
+  }
   SUBCASE("bad input leaves the result unchanged") {
     g.travel_distance = 42.0;
+    CHECK(hitflux::plan_hit_geometry(centre, Eigen::Vector3d(0.05, 0.05, 0.05), NAN,
+                                     Eigen::Vector3d(1.6, 0.1, 0.0),
+                                     g) == hitflux::Status::kNonFiniteInput);
     CHECK(hitflux::plan_hit_geometry(centre, Eigen::Vector3d(0.05, 0.05, 0.05),
                                      Eigen::Vector3d(0.6, 0.1, 0.9), g) ==
           hitflux::Status::kInvalidArgument);  // directly above: no horizontal direction

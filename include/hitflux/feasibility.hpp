@@ -153,14 +153,50 @@ struct FluxCapacity {
   Eigen::Matrix<double, N, 1> joint_velocity = Eigen::Matrix<double, N, 1>::Zero();  ///< rad/s
 };
 
+/// Which joint velocities count as achievable when the largest speed along h is
+/// computed.
+enum class SpeedCapacity : std::uint8_t {
+  /// Any qd within the bounds (max_speed_along): what the arm can physically do.
+  kJointVelocityLp,
+  /// Only the minimum-norm resolution qd = s J_v^+ h that the eq. 13 controller
+  /// commands (damped pseudo-inverse as in HittingControllerConfig's defaults),
+  /// scaled until a joint reaches its bound: what that controller can deliver.
+  kMinimumNormResolution,
+};
+
+/// Largest s with lo <= s J_v^+ h <= hi (N each, rad/s; lo <= 0 <= hi) and the
+/// speed along h it gives, (J_v s J_v^+ h) . h, written to `speed` and
+/// `joint_velocity` (untouched on failure). J_v: 3 x N; h (3) unit. Fails with
+/// kSingularConfiguration when J_v^+ h vanishes.
+template <int N>
+Status max_speed_minimum_norm(const Eigen::Matrix<double, 3, N>& Jv, const Eigen::Vector3d& h,
+                              const Eigen::Matrix<double, N, 1>& lo,
+                              const Eigen::Matrix<double, N, 1>& hi, double& speed,
+                              Eigen::Matrix<double, N, 1>& joint_velocity) noexcept {
+  Eigen::Matrix<double, N, 3> pinv;
+  if (!damped_pseudo_inverse<N>(Jv, 0.02, 0.05, pinv)) return Status::kSingularConfiguration;
+  const Eigen::Matrix<double, N, 1> unit_rate = pinv * h;
+  double scale = INFINITY;
+  for (int i = 0; i < N; ++i) {
+    if (unit_rate(i) > 0.0) scale = std::fmin(scale, hi(i) / unit_rate(i));
+    if (unit_rate(i) < 0.0) scale = std::fmin(scale, lo(i) / unit_rate(i));
+  }
+  if (!std::isfinite(scale)) return Status::kSingularConfiguration;
+  joint_velocity = scale * unit_rate;
+  speed = (Jv * joint_velocity).dot(h);
+  return Status::kOk;
+}
+
 /// Eq. 7 at the largest speed along h (3, non-zero) that lo <= qd <= hi (N each,
 /// rad/s) allows at q (N, rad), for an object of mass object_mass (kg, >= 0),
-/// with the impact inertia `inertia`. Result in `out` (untouched on failure).
+/// with the impact inertia `inertia`, counting the joint velocities `capacity`
+/// admits. Result in `out` (untouched on failure).
 template <class Robot>
 Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Robot::JointVector& q,
                 const Eigen::Vector3d& h, double object_mass, ImpactInertia inertia,
                 const typename Robot::JointVector& lo, const typename Robot::JointVector& hi,
-                FluxCapacity<Robot::kDof>& out) noexcept {
+                FluxCapacity<Robot::kDof>& out,
+                SpeedCapacity capacity = SpeedCapacity::kJointVelocityLp) noexcept {
   constexpr int N = Robot::kDof;
   if (!std::isfinite(object_mass) || !h.allFinite()) return Status::kNonFiniteInput;
   if (object_mass < 0.0 || !(h.norm() > 0.0)) return Status::kInvalidArgument;
@@ -176,7 +212,10 @@ Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Rob
   result.impact_inertia =
       inertia == ImpactInertia::kEffectiveMass ? result.effective_mass : result.directional_inertia;
   const Eigen::Matrix<double, 3, N> Jv = data.jacobian.template topRows<3>();
-  const Status lp = max_speed_along<N>(Jv, unit, lo, hi, result.speed, result.joint_velocity);
+  const Status lp =
+      capacity == SpeedCapacity::kJointVelocityLp
+          ? max_speed_along<N>(Jv, unit, lo, hi, result.speed, result.joint_velocity)
+          : max_speed_minimum_norm<N>(Jv, unit, lo, hi, result.speed, result.joint_velocity);
   if (!ok(lp)) return lp;
   result.flux = hitting_flux(result.impact_inertia, object_mass, result.speed);
   out = result;
@@ -198,6 +237,8 @@ struct FeasibilityOptions {
   double velocity_fraction = 1.0;  ///< of the model's velocity limits used in the speed LP (0, 1]
   /// Impact inertia of eq. 7 and the quantity the refinement maximises.
   ImpactInertia impact_inertia = ImpactInertia::kEffectiveMass;
+  /// Joint velocities counted in the largest speed (and flux) of a configuration.
+  SpeedCapacity speed_capacity = SpeedCapacity::kJointVelocityLp;
   bool keep_samples = false;  ///< store every evaluated configuration in the result
 };
 
@@ -391,16 +432,17 @@ Status refine_flux(const Model<Robot>& model, Data<Robot>& data, const Eigen::Ve
       model, target, options, options.refine_flux_iterations,
       [&](const Vec& at, double& value, Vec& gradient) noexcept {
         FluxCapacity<Robot::kDof> capacity;
-        const Status s =
-            max_flux(model, data, at, h, object_mass, options.impact_inertia, lo, hi, capacity);
+        const Status s = max_flux(model, data, at, h, object_mass, options.impact_inertia, lo, hi,
+                                  capacity, options.speed_capacity);
         if (!ok(s)) return s;
         value = capacity.flux;
         constexpr double kStep = 1e-6;
         for (int k = 0; k < Robot::kDof; ++k) {
           Vec shifted = at;
           shifted(k) += kStep;
-          if (const Status sk = max_flux(model, data, shifted, h, object_mass,
-                                         options.impact_inertia, lo, hi, capacity);
+          if (const Status sk =
+                  max_flux(model, data, shifted, h, object_mass, options.impact_inertia, lo, hi,
+                           capacity, options.speed_capacity);
               !ok(sk)) {
             return sk;
           }
@@ -482,7 +524,7 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
   const auto record = [&](const Vec& q, typename FeasibilitySample<N>::Origin origin) {
     FluxCapacity<N> capacity;
     if (!ok(max_flux(model, data, q, h, object_mass, options.impact_inertia, lo_velocity,
-                     hi_velocity, capacity))) {
+                     hi_velocity, capacity, options.speed_capacity))) {
       return;
     }
     if (!any || capacity.directional_inertia < out.min_directional_inertia) {

@@ -73,6 +73,11 @@ struct HittingControllerConfig {
   double post_impact_distance = 0.05;  ///< m travelled along h after contact before stopping
   /// Seed of the q_m search (eq. 14); q_m is computed at configure.
   JointVector q_m_seed = JointVector::Zero();
+  /// q_m given directly (N, rad), e.g. the impact configuration of a hit plan
+  /// (hit_plan.hpp): the eq. 14 search is skipped. Finite and within the
+  /// position limits; a null-space attractor only (the task still moves the
+  /// tool to hit_point).
+  std::optional<JointVector> null_space_posture;
 };
 
 template <class Robot>
@@ -143,12 +148,26 @@ class HittingController {
       target.emplace(*config.desired_inertia_matrix);
     }
     ManipulabilityResult<N> qm;
-    const Status s = maximise_manipulability(model_, config.q_m_seed, config.hit_point,
-                                             config.direction.normalized(), {}, qm);
-    require(ok(s) || s == Status::kIterationLimit,
-            "no manipulability-maximising configuration for hit_point: " + std::string(message(s)));
-    require(qm.position_error < 1e-3, "hit_point is not reachable within joint limits (closest " +
-                                          std::to_string(qm.position_error) + " m away)");
+    if (config.null_space_posture) {
+      const JointVector& posture = *config.null_space_posture;
+      for (int i = 0; i < N; ++i) {
+        require(std::isfinite(posture(i)) && posture(i) >= model_.lower_limits()(i) &&
+                    posture(i) <= model_.upper_limits()(i),
+                "null_space_posture joint " + std::to_string(i + 1) + " = " +
+                    std::to_string(posture(i)) + " rad is not finite or outside [" +
+                    std::to_string(model_.lower_limits()(i)) + ", " +
+                    std::to_string(model_.upper_limits()(i)) + "] rad");
+      }
+      qm.q = posture;
+    } else {
+      const Status s = maximise_manipulability(model_, config.q_m_seed, config.hit_point,
+                                               config.direction.normalized(), {}, qm);
+      require(
+          ok(s) || s == Status::kIterationLimit,
+          "no manipulability-maximising configuration for hit_point: " + std::string(message(s)));
+      require(qm.position_error < 1e-3, "hit_point is not reachable within joint limits (closest " +
+                                            std::to_string(qm.position_error) + " m away)");
+    }
     config_ = config;
     config_.direction = config.direction.normalized();
     target_ = target;

@@ -127,26 +127,31 @@ inline std::string describe(const FluxRequirement& r) {
   return buffer;
 }
 
-/// Where and along which direction to hit an axis-aligned box so that it slides to a target.
+/// Where and along which direction to hit a box so that it slides to a target.
 struct HitGeometry {
-  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  ///< h: unit, horizontal, toward target
-  Eigen::Vector3d hit_point = Eigen::Vector3d::Zero();  ///< m, on the face facing away from it
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();    ///< h: unit, horizontal, toward target
+  Eigen::Vector3d hit_point = Eigen::Vector3d::Zero();    ///< m, on the face facing away from it
+  Eigen::Vector3d face_normal = Eigen::Vector3d::Zero();  ///< unit inward normal of that face
+  /// rad, between h and face_normal: eq. 6 (a central impact along h) needs 0.
+  double face_normal_angle = 0.0;
   double travel_distance = 0.0;  ///< m, horizontal distance the box centre must travel
 };
 
-/// Hit geometry for a box with centre c (3, m) and half-sizes (3, m, > 0) along the world axes,
-/// and a target point (3, m) for the box centre on the horizontal table plane (its z is
-/// ignored). Assumptions: the table is the plane z = const with z up; the box is axis-aligned;
-/// h = the horizontal unit vector from c toward the target; the hit point is where the ray from c
-/// along -h leaves the box, at the height of c (for h along a face normal: c - half_size h).
-/// Eq. 6 holds for an impact normal along h, i.e. when h is a face normal; otherwise the box also
-/// turns and the sliding model is only approximate. Fails (out left unchanged) on non-finite
+/// Hit geometry for a box with centre c (3, m), half-sizes (3, m, > 0) along its own axes and
+/// yaw (rad, rotation about the world z axis; 0: axis-aligned), and a target point (3, m) for
+/// the box centre on the horizontal table plane (its z is ignored). Assumptions: the table is
+/// the plane z = const with z up; h = the horizontal unit vector from c toward the target; the
+/// hit point is where the ray from c along -h leaves the box, at the height of c (for h along a
+/// face normal: c - half_size h). Eq. 6 holds for an impact normal along h, i.e. when h is a face
+/// normal (face_normal_angle = 0); otherwise the box also turns and leaves along the face
+/// normal, and the sliding model is only approximate. Fails (out left unchanged) on non-finite
 /// input, a non-positive half-size, or a target less than 1e-9 m from c horizontally.
 [[nodiscard]] inline Status plan_hit_geometry(const Eigen::Vector3d& box_centre,
-                                              const Eigen::Vector3d& box_half_size,
+                                              const Eigen::Vector3d& box_half_size, double box_yaw,
                                               const Eigen::Vector3d& target,
                                               HitGeometry& out) noexcept {
-  if (!box_centre.allFinite() || !box_half_size.allFinite() || !target.allFinite()) {
+  if (!box_centre.allFinite() || !box_half_size.allFinite() || !target.allFinite() ||
+      !std::isfinite(box_yaw)) {
     return Status::kNonFiniteInput;
   }
   if (!(box_half_size.minCoeff() > 0.0)) return Status::kInvalidArgument;
@@ -155,16 +160,33 @@ struct HitGeometry {
   const double travel = horizontal.norm();
   if (!(travel > 1e-9)) return Status::kInvalidArgument;
   const Eigen::Vector3d h = horizontal / travel;
+  const double c = std::cos(box_yaw), s = std::sin(box_yaw);
+  const Eigen::Vector2d h_box(c * h.x() + s * h.y(), -s * h.x() + c * h.y());  // h in box axes
   double exit_parameter = INFINITY;
+  int exit_axis = 0;
   for (int axis = 0; axis < 2; ++axis) {
-    if (h(axis) != 0.0) {
-      exit_parameter = std::fmin(exit_parameter, box_half_size(axis) / std::fabs(h(axis)));
+    if (h_box(axis) != 0.0 && box_half_size(axis) / std::fabs(h_box(axis)) < exit_parameter) {
+      exit_parameter = box_half_size(axis) / std::fabs(h_box(axis));
+      exit_axis = axis;
     }
   }
+  const double sign = h_box(exit_axis) > 0.0 ? 1.0 : -1.0;
+  const Eigen::Vector3d normal = exit_axis == 0 ? Eigen::Vector3d(sign * c, sign * s, 0.0)
+                                                : Eigen::Vector3d(-sign * s, sign * c, 0.0);
   out.direction = h;
   out.hit_point = box_centre - exit_parameter * h;
+  out.face_normal = normal;
+  out.face_normal_angle = std::acos(std::fmin(1.0, normal.dot(h)));
   out.travel_distance = travel;
   return Status::kOk;
+}
+
+/// plan_hit_geometry for an axis-aligned box (yaw 0).
+[[nodiscard]] inline Status plan_hit_geometry(const Eigen::Vector3d& box_centre,
+                                              const Eigen::Vector3d& box_half_size,
+                                              const Eigen::Vector3d& target,
+                                              HitGeometry& out) noexcept {
+  return plan_hit_geometry(box_centre, box_half_size, 0.0, target, out);
 }
 
 }  // namespace hitflux

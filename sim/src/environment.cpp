@@ -120,6 +120,9 @@ int Environment::add_box(const BoxSpec& spec) {
   dMassSetBoxTotal(&m, spec.mass, spec.size.x(), spec.size.y(), spec.size.z());
   dBodySetMass(box.body, &m);
   dBodySetPosition(box.body, spec.position.x(), spec.position.y(), spec.position.z());
+  dMatrix3 rotation;
+  dRFromAxisAndAngle(rotation, 0.0, 0.0, 1.0, spec.yaw);
+  dBodySetRotation(box.body, rotation);
   dBodySetAutoDisableFlag(box.body, 0);
   dGeomSetBody(box.geom, box.body);
   dGeomSetData(box.geom, encode(kBox, index));

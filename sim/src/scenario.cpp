@@ -187,6 +187,7 @@ void check_robot_fields(const Scenario& s) {
   };
   check_joints(s.controller.initial_q, "initial_q", true);
   check_joints(s.controller.q_m_seed, "q_m_seed", false);
+  if (!s.controller.posture.empty()) check_joints(s.controller.posture, "posture", true);
   // Reach sphere about the first joint's origin: the joint offsets' lengths
   // plus the tool offset (a bound; the controller checks true reachability).
   double reach = 0.0;
@@ -316,6 +317,11 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
         fail(source,
              r.field("restitution") + " must be in [0, 1], got " + number_text(b.restitution));
       }
+      b.yaw = r.number("yaw", b.yaw);
+      if (!std::isfinite(b.yaw) || std::fabs(b.yaw) > 4.0 * std::acos(-1.0)) {
+        fail(source, r.field("yaw") + " must be a finite angle in [-4 pi, 4 pi] rad, got " +
+                         number_text(b.yaw));
+      }
       b.launch_velocity = r.vector3("launch_velocity", b.launch_velocity);
       b.launch_time = r.number("launch_time", b.launch_time);
       if (!(b.launch_time >= 0.0)) {
@@ -394,6 +400,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     non_negative("post_impact_distance", c.post_impact_distance, "m");
     c.q_m_seed = r.numbers("q_m_seed", {});
     c.initial_q = r.numbers("initial_q", {});
+    c.posture = r.numbers("posture", {});
     r.finish();
   } else {
     fail(source, "controller: the [controller] table is required (initial_q, q_m_seed at least)");

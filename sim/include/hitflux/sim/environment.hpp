@@ -39,6 +39,7 @@ struct TableSpec {
 struct BoxSpec {
   Eigen::Vector3d size{0.1, 0.1, 0.1};       ///< m
   Eigen::Vector3d position{0.6, 0.0, 0.25};  ///< m, centre
+  double yaw = 0.0;                          ///< rad, rotation about the world z axis
   double mass = 0.4;                         ///< kg
   double friction = 0.3;                     ///< Coulomb mu against the table
   double restitution = 0.5;                  ///< e against the striker (eq. 29)

@@ -152,6 +152,7 @@ HittingControllerConfig<Robot> controller_config(const Scenario& s) {
   config.beta2 = c.beta2;
   config.post_impact_distance = c.post_impact_distance;
   config.q_m_seed = joint_vector<Robot>(c.q_m_seed);
+  if (!c.posture.empty()) config.null_space_posture = joint_vector<Robot>(c.posture);
   return config;
 }
 

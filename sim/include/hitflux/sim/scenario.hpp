@@ -50,6 +50,9 @@ struct ControllerSpec {
   double post_impact_distance = 0.05;
   std::vector<double> q_m_seed;   ///< rad, one per joint
   std::vector<double> initial_q;  ///< rad, the arm's start (at rest)
+  /// rad, one per joint or empty: q_m given directly (the null-space
+  /// attractor; a hit plan's impact configuration), skipping eq. 14.
+  std::vector<double> posture;
 };
 
 struct Scenario {
