@@ -76,7 +76,7 @@ void face_target(Scenario& s, const Eigen::Vector3d& target) {
 constexpr const char* kPlaceUsage =
     "usage: hitflux-plan place [--scenario FILE] [--target X,Y] [--restitution E]\n"
     "                    [--friction MU] [--box-yaw RAD] [--seeds N] [--output DIR]\n"
-    "defaults: sim/scenarios/place_default.toml, target 1.75,0.6 m, e and mu: the scenario's\n"
+    "defaults: sim/scenarios/place_default.toml, target 1.55,0.5 m, e and mu: the scenario's\n"
     "          (known contact), box turned to face the target, 100 seeds, hitflux-out/place\n";
 
 template <class Robot>
@@ -152,7 +152,7 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
   write_trajectory_csv(outcome.run, plan.geometry.direction, csv);
   const std::filesystem::path png = output / "place.png";
   const std::string script =
-      "set datafile separator ','\nset key autotitle columnhead\nset size ratio -1\nset grid\nset "
+      "set datafile separator ','\nset key autotitle columnhead\nset grid\nset "
       "key outside bottom\n"
       "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset title 'placement: box path (top view)'\n"
       "set object 1 circle at " +
@@ -258,14 +258,13 @@ int calibrate(const Scenario& base, const CalibrateArgs& a) {
 
   Table per_hit{
       {"target", "target_x_m", "target_y_m", "beyond_reach_m", "hit", "theta_prior_s2pm",
-       "planned_flux_mps", "clipped", "achieved_flux_mps", "travel_m", "rest_x_m", "rest_y_m",
+       "planned_flux_mps", "exploratory", "achieved_flux_mps", "travel_m", "rest_x_m", "rest_y_m",
        "measured_travel_m", "error_m", "error_along_m", "error_across_m", "theta_post_s2pm"},
       {}};
   std::vector<std::vector<double>> errors(static_cast<std::size_t>(a.hits));
   int infeasible = 0, failed_runs = 0;
   PlacementPlanOptions options;
   options.feasibility.seeds = a.seeds;
-  options.clip_to_achievable = true;
   for (int k = 0; k < a.targets; ++k) {
     // Stratified distance beyond the reach, uniform polar angle.
     const double beyond =
@@ -279,11 +278,9 @@ int calibrate(const Scenario& base, const CalibrateArgs& a) {
     PlacementCalibration calibration(prior);
     // Is the target within one hit's reach with the true parameters? (Reported, not used.)
     PlacementPlan<Robot> truth_plan;
-    PlacementPlanOptions truth_options = options;
-    truth_options.clip_to_achievable = false;
     const bool truth_feasible =
         ok(plan_placement(model, placement_request<Robot>(scenario, target, placement_gain(truth)),
-                          truth_options, truth_plan));
+                          options, truth_plan));
     infeasible += !truth_feasible;
     std::printf(
         "target %2d at (%.3f, %.3f) m, %.3f m beyond reach: %s\n", k + 1, target.x(), target.y(),
@@ -291,41 +288,28 @@ int calibrate(const Scenario& base, const CalibrateArgs& a) {
         truth_feasible
             ? "feasible with the true parameters"
             : ("beyond one hit even with the true parameters: " + describe(truth_plan)).c_str());
-    double log_execution = 0.0;  // mean log(achieved / desired flux) over the hits so far
-    int executed = 0;
+    FluxExecution execution;
     for (int hit = 1; hit <= a.hits; ++hit) {
-      double theta_prior = calibration.gain().median();
-      PlacementRequest<Robot::kDof> request =
-          placement_request<Robot>(scenario, target, theta_prior);
-      request.flux_execution_ratio = std::exp(log_execution);
-      PlacementPlan<Robot> plan;
-      Status s = plan_placement(model, request, options, plan);
-      if (ok(s) && plan.clipped) {
-        // The belief puts the target beyond one hit: an exploratory hit that, even if theta is
-        // two standard deviations above the median, stops the box short of the target.
-        theta_prior *= std::exp(2.0 * calibration.gain().log_std());
-        request.placement_gain = theta_prior;
-        s = plan_placement(model, request, options, plan);
-      }
-      if (!ok(s)) {
+      const CalibratedHit<Robot> result = calibrated_hit(
+          model, scenario, target, options, calibration, execution, [&](double travel) {
+            return travel * std::exp(a.measurement_noise * noise(measurement_generator));
+          });
+      const PlacementPlan<Robot>& plan = result.plan;
+      if (!ok(result.status)) {
         std::printf("  hit %d: %s\n", hit, describe(plan).c_str());
         ++failed_runs;
         continue;
       }
-      const PlacementOutcome outcome = run_placement(scenario, plan, target);
+      const PlacementOutcome& outcome = result.outcome;
       const HitSummary& r = outcome.run.summary;
-      const double measured =
-          outcome.travel * std::exp(a.measurement_noise * noise(measurement_generator));
-      const bool observed = r.contact && ok(calibration.observe_hit(r.achieved_flux, measured));
+      const double theta_prior = result.planned_gain;
+      const double measured = result.measured_travel;
+      const bool observed = result.observed;
       if (!observed) ++failed_runs;
-      if (observed) {
-        log_execution +=
-            (std::log(r.achieved_flux / plan.desired_flux) - log_execution) / ++executed;
-      }
       errors[static_cast<std::size_t>(hit - 1)].push_back(outcome.error);
       per_hit.rows.push_back({std::to_string(k + 1), cell(target.x()), cell(target.y()),
                               cell(beyond), std::to_string(hit), cell(theta_prior),
-                              cell(plan.desired_flux), plan.clipped ? "1" : "0",
+                              cell(plan.desired_flux), result.exploratory ? "1" : "0",
                               cell(r.achieved_flux), cell(outcome.travel), cell(outcome.rest.x()),
                               cell(outcome.rest.y()), cell(measured), cell(outcome.error),
                               cell(outcome.error_along), cell(outcome.error_across),
@@ -333,8 +317,9 @@ int calibrate(const Scenario& base, const CalibrateArgs& a) {
       std::printf(
           "  hit %d: theta %.4f s^2/m -> flux %.4f m/s%s, achieved %.4f; travel %.3f m; error %.4f "
           "m (along %+.4f)%s\n",
-          hit, theta_prior, plan.desired_flux, plan.clipped ? " (clipped)" : "", r.achieved_flux,
-          outcome.travel, outcome.error, outcome.error_along, observed ? "" : "  [no update]");
+          hit, theta_prior, plan.desired_flux, result.exploratory ? " (exploratory)" : "",
+          r.achieved_flux, outcome.travel, outcome.error, outcome.error_along,
+          observed ? "" : "  [no update]");
       std::fflush(stdout);
     }
   }
@@ -392,7 +377,7 @@ int place_command(int argc, char** argv) {
   }
   try {
     std::filesystem::path scenario_path = default_scenario();
-    Eigen::Vector3d target(1.75, 0.6, 0.0);
+    Eigen::Vector3d target(1.55, 0.5, 0.0);
     std::optional<double> restitution, friction, yaw;
     int seeds = 100;
     std::filesystem::path output = "hitflux-out/place";

@@ -112,3 +112,7 @@ hitflux_add_test(test_feasibility_no_alloc test_feasibility_no_alloc.cpp)
 target_link_libraries(test_feasibility PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet)
 target_link_libraries(test_feasibility_no_alloc PRIVATE hitflux_iiwa14_pybullet
                       hitflux_test_allocation_counter)
+
+# --- Issue 6: planning one placing hit (hit_plan.hpp) ---
+hitflux_add_test(test_hit_plan test_hit_plan.cpp)
+target_link_libraries(test_hit_plan PRIVATE hitflux_iiwa7)

@@ -12,7 +12,8 @@
 // - The impact configuration is handed to the controller as its null-space attractor q_m
 //   (HittingControllerConfig::null_space_posture) of eq. 18, whose speed along h is the
 //   flux-regulated one of eq. 22, so the arm arrives near it.
-// - The ready point lies run_up behind the contact along -h and `lift` above, so eq. 34 has a
+// - The ready point lies behind the contact along -h and above the hitting line (candidates from
+//   run_up and lift, the one closest in joint space to the impact configuration), so eq. 34 has a
 //   finite bound: sigma is sigma_fraction times it (capped), then halved until the DS form in use
 //   is guaranteed to align before the contact (aligns_before_target).
 #pragma once
@@ -214,7 +215,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
   if (request.start_q) {
     out.start_q = *request.start_q;
   } else {
-    // Candidate ready points (run_up x {1, 0.5, 1.5} behind, lift x {1, 2, 0} above), each
+    // Candidate ready points (run_up x {1, 0.5, 1.5} behind, lift x {1, 2} above), each
     // reached by marching back from the impact configuration in 1 cm steps of position IK with
     // self-motion toward it after each step, so the ready configuration stays on the impact
     // configuration's branch. The reachable one closest to it in joint space is kept.
@@ -258,7 +259,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
     s = Status::kIterationLimit;
     double closest = INFINITY;
     for (const double run_up : {1.0, 0.5, 1.5}) {
-      for (const double lift : {1.0, 2.0, 0.0}) {
+      for (const double lift : {1.0, 2.0}) {
         const Eigen::Vector3d ready = out.contact_tool_point - run_up * options.run_up * h +
                                       lift * options.lift * Eigen::Vector3d::UnitZ();
         JointVector q;

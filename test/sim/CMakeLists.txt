@@ -3,7 +3,7 @@ if(NOT TARGET hitflux_sim)
   return()  # HITFLUX_BUILD_SIM=OFF
 endif()
 hitflux_add_test(test_sim test_sim_physics.cpp test_sim_scenario.cpp test_sim_hit.cpp
-                 test_sim_experiments.cpp)
+                 test_sim_experiments.cpp test_sim_place.cpp)
 target_link_libraries(test_sim PRIVATE hitflux_sim hitflux_iiwa7 hitflux_iiwa14_pybullet)
 target_compile_definitions(test_sim PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
 
@@ -27,3 +27,14 @@ set_tests_properties(hitflux_plan_map PROPERTIES
 add_test(NAME hitflux_plan_rejects_bad_mass COMMAND hitflux-plan feasibility --mass -2)
 set_tests_properties(hitflux_plan_rejects_bad_mass PROPERTIES
                      PASS_REGULAR_EXPRESSION "object mass -2 kg must be finite and >= 0")
+add_test(NAME hitflux_plan_place COMMAND hitflux-plan place --seeds 30
+         --output ${HITFLUX_TEST_SCRATCH_DIR}/place)
+set_tests_properties(hitflux_plan_place PROPERTIES
+                     PASS_REGULAR_EXPRESSION "placement error \\(m\\) \\| 0\\.0[0-2].*wrote .*place_trajectory.csv")
+add_test(NAME hitflux_plan_place_out_of_reach COMMAND hitflux-plan place --target 2.6,0.6 --seeds 30)
+set_tests_properties(hitflux_plan_place_out_of_reach PROPERTIES
+                     PASS_REGULAR_EXPRESSION "needs flux [0-9.]+ m/s, but at most [0-9.]+ m/s is achievable")
+add_test(NAME hitflux_plan_calibrate COMMAND hitflux-plan calibrate --targets 2 --hits 3 --seeds 30
+         --output ${HITFLUX_TEST_SCRATCH_DIR}/calibrate)
+set_tests_properties(hitflux_plan_calibrate PROPERTIES
+                     PASS_REGULAR_EXPRESSION "\\| 3 \\| 2 \\| 0\\.0[0-2][0-9]* \\|.*wrote .*calibrate_hits.csv")

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "hitflux/calibration.hpp"
 #include "hitflux/hit_plan.hpp"
 #include "hitflux/sim/hit_run.hpp"
 #include "hitflux/sim/scenario.hpp"
@@ -92,6 +94,63 @@ PlacementOutcome run_placement(const Scenario& base, const PlacementPlan<Robot>&
   const Eigen::Vector3d& h = plan.geometry.direction;
   out.error_along = miss.dot(h);
   out.error_across = (miss - out.error_along * h).norm();
+  return out;
+}
+
+/// Running mean of log(achieved / desired flux) of the controller over past hits: its inverse
+/// scales the next desired flux (PlacementRequest::flux_execution_ratio).
+struct FluxExecution {
+  double log_ratio = 0.0;
+  int hits = 0;
+  [[nodiscard]] double ratio() const { return std::exp(log_ratio); }
+  void observe(double achieved_flux, double desired_flux) {
+    log_ratio += (std::log(achieved_flux / desired_flux) - log_ratio) / ++hits;
+  }
+};
+
+/// One hit of a calibrated placement sequence.
+template <class Robot>
+struct CalibratedHit {
+  Status status = Status::kInvalidArgument;  ///< the plan's
+  PlacementPlan<Robot> plan;
+  PlacementOutcome outcome;      ///< when status is ok
+  double planned_gain = 0.0;     ///< theta the plan used, s^2/m
+  double measured_travel = 0.0;  ///< m, what the calibration was given
+  bool observed = false;         ///< the calibration accepted the hit
+  /// The median belief put the target beyond one hit: planned with the cautious theta.
+  bool exploratory = false;
+};
+
+/// Plans the next hit of scenario `scenario`'s box to `target` from the calibration's median
+/// theta and the execution ratio, runs it, and updates both with the achieved flux and
+/// `measure(travel)` (the observed travel, m). When the belief puts the target beyond one hit,
+/// the hit is exploratory: planned with theta two standard deviations above the median, so the
+/// box stops short of the target even if theta is that much larger (never blasts it past).
+template <class Robot, class Measure>
+CalibratedHit<Robot> calibrated_hit(const Model<Robot>& model, const Scenario& scenario,
+                                    const Eigen::Vector3d& target, PlacementPlanOptions options,
+                                    PlacementCalibration& calibration, FluxExecution& execution,
+                                    Measure&& measure) {
+  CalibratedHit<Robot> out;
+  options.clip_to_achievable = true;
+  out.planned_gain = calibration.gain().median();
+  PlacementRequest<Robot::kDof> request =
+      placement_request<Robot>(scenario, target, out.planned_gain);
+  request.flux_execution_ratio = execution.ratio();
+  out.status = plan_placement(model, request, options, out.plan);
+  if (ok(out.status) && out.plan.clipped) {
+    out.exploratory = true;
+    out.exploratory = true;
+    out.planned_gain *= std::exp(2.0 * calibration.gain().log_std());
+    request.placement_gain = out.planned_gain;
+    out.status = plan_placement(model, request, options, out.plan);
+  }
+  if (!ok(out.status)) return out;
+  out.outcome = run_placement(scenario, out.plan, target);
+  const HitSummary& r = out.outcome.run.summary;
+  out.measured_travel = measure(out.outcome.travel);
+  out.observed = r.contact && ok(calibration.observe_hit(r.achieved_flux, out.measured_travel));
+  if (out.observed) execution.observe(r.achieved_flux, out.plan.desired_flux);
   return out;
 }
 
