@@ -13,12 +13,16 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "hitflux/flux.hpp"
 #include "hitflux/model.hpp"
 #include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/hit_run.hpp"
+#include "hitflux/sim/replay.hpp"
 #include "hitflux/sim/report.hpp"
 #include "hitflux/sim/robot_link.hpp"
 #include "hitflux/sim/scenario.hpp"
@@ -85,7 +89,16 @@ int hit(const hitflux::sim::Scenario& scenario, const std::filesystem::path& out
   hitflux::sim::write_trajectory_csv(run, scenario.controller.direction, csv);
   const std::string plot_error = hitflux::sim::plot_trajectory(csv, run.summary, png);
   hitflux::sim::print_summary(stdout, scenario, run.summary);
+  const std::filesystem::path replay = output / "hit.replay.json";
+  hitflux::sim::write_replay(scenario, run, replay);
   std::printf("\ntrajectory CSV: %s\n", csv.c_str());
+  std::printf("replay        : %s\n", replay.c_str());
+  if (hitflux::sim::viewer_available()) {
+    const std::filesystem::path html = output / "hit_viewer.html";
+    std::ofstream(html, std::ios::binary) << hitflux::sim::viewer_html(
+        {hitflux::sim::replay_json(hitflux::sim::make_replay<Robot>(scenario, run))});
+    std::printf("viewer (HTML) : %s (open it in a browser; works offline)\n", html.c_str());
+  }
   if (plot_error.empty()) {
     std::printf("plot (PNG)    : %s\n", png.c_str());
   } else {
@@ -116,6 +129,62 @@ int hit_command(int argc, char** argv) {
     return hit<hitflux::robots::iiwa14_pybullet::Robot>(scenario, output);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hitflux-sim hit: %s\n", e.what());
+    return 1;
+  }
+}
+
+/// `view`: the offline HTML viewer for one or two replay files (side by side).
+int view_command(int argc, char** argv) {
+  std::vector<std::filesystem::path> replays;
+  std::filesystem::path output;
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--output" && i + 1 < argc) {
+      output = argv[++i];
+    } else if (!arg.empty() && arg[0] != '-') {
+      replays.emplace_back(arg);
+    } else {
+      std::fprintf(stderr, "hitflux-sim view: unknown or incomplete option '%s' (try --help)\n",
+                   arg.c_str());
+      return 2;
+    }
+  }
+  if (replays.empty() || replays.size() > 2) {
+    std::fprintf(stderr,
+                 "hitflux-sim view: give one replay file, or two for side by side (got %zu)\n",
+                 replays.size());
+    return 2;
+  }
+  try {
+    std::vector<std::string> texts;
+    for (const std::filesystem::path& path : replays) {
+      std::ifstream in(path, std::ios::binary);
+      if (!in) throw std::runtime_error("cannot read replay " + path.string());
+      std::ostringstream text;
+      text << in.rdbuf();
+      if (text.str().find("\"format\": \"hitflux-replay\"") == std::string::npos) {
+        throw std::runtime_error(path.string() +
+                                 " is not a hitflux replay file (no \"format\": "
+                                 "\"hitflux-replay\")");
+      }
+      texts.push_back(text.str());
+    }
+    if (output.empty()) {
+      output = replays.front();
+      output.replace_extension(".html");
+      if (replays.size() == 2) {
+        output.replace_filename(replays[0].stem().string() + "_vs_" + replays[1].stem().string() +
+                                ".html");
+      }
+    }
+    const std::string page = hitflux::sim::viewer_html(texts);
+    std::ofstream out(output, std::ios::binary);
+    out << page;
+    if (!out) throw std::runtime_error("cannot write " + output.string());
+    std::printf("%s\n", std::filesystem::absolute(output).c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hitflux-sim view: %s\n", e.what());
     return 1;
   }
 }
@@ -317,6 +386,7 @@ int main(int argc, char** argv) {
   }
   if (command == "hit") return hit_command(argc, argv);
   if (command == "link") return link_command(argc, argv);
+  if (command == "view") return view_command(argc, argv);
   if (command == "experiments") return experiment_command(argc, argv);
   for (const auto& e : hitflux::sim::experiments()) {
     if (command == e.name) return experiment_command(argc, argv);

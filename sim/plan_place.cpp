@@ -120,7 +120,7 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
   t.rows.push_back({"tool point at contact (m)", vec3(plan.contact_tool_point)});
   t.rows.push_back({"box travel to the target (m)", fixed(plan.flux.target_distance, 4)});
   t.rows.push_back({"needed flux, planner's model (m/s)", fixed(plan.flux.needed_flux, 4)});
-  t.rows.push_back({"achievable flux, eq. 13 controller at 90 % limits (m/s)",
+  t.rows.push_back({"achievable flux, speed LP at 90 % of the limits (m/s)",
                     fixed(plan.flux.achievable_flux, 4)});
   t.rows.push_back({"achievable flux, arm's LP at full limits (m/s)",
                     arm_ok ? fixed(arm.best_flux.flux, 4) : "unreachable"});

@@ -153,7 +153,7 @@ TEST_CASE("placement plan: geometry, flux, impact and start configurations, sigm
 TEST_CASE(
     "placement plan: a target beyond one hit is rejected with the needed and achievable flux") {
   const hitflux::Model<Robot> model;
-  const Eigen::Vector3d target(2.6, 0.6, 0.0);
+  const Eigen::Vector3d target(3.6, 0.6, 0.0);
   const hitflux::PlacementRequest<7> request = request_for(target);
   hitflux::PlacementPlan<Robot> plan;
   REQUIRE(hitflux::plan_placement(model, request, fast_options(), plan) ==

@@ -5,21 +5,25 @@
 // hitting controller's configuration, handed over unchanged.
 //
 // Choices (a demanding user's, documented in the issue note):
-// - The flux a configuration can deliver is, by default, what the eq. 13 controller that executes
-//   the plan can command (SpeedCapacity::kMinimumNormResolution) at 90 % of the velocity limits,
-//   not the arm's LP optimum (about 20 % higher on the iiwa7): the plan promises only what it
-//   can execute.
+// - The flux a configuration can deliver is the speed LP's (SpeedCapacity::kJointVelocityLp) at
+//   90 % of the velocity limits: the controller's saturation-aware resolution (joints at a bound
+//   held, the task re-solved with the others) reaches speeds close to the LP optimum (measured:
+//   0.77 to 0.81 m/s on iiwa14_pybullet where the plain pseudo-inverse direction gives 0.58), and
+//   the 10 % margin leaves room for the arm not being exactly at the planned configuration.
+//   SpeedCapacity::kMinimumNormResolution is the conservative alternative.
 // - The impact configuration is handed to the controller as its null-space attractor q_m
 //   (HittingControllerConfig::null_space_posture) of eq. 18, whose speed along h is the
 //   flux-regulated one of eq. 22, so the arm arrives near it.
-// - The ready point lies behind the contact along -h and above the hitting line (candidates from
-//   run_up and lift, the one closest in joint space to the impact configuration), so eq. 34 has a
-//   finite bound: sigma is sigma_fraction times it (capped), then halved until the DS form in use
-//   is guaranteed to align before the contact (aligns_before_target).
+// - The ready point lies behind the contact along -h and off the hitting line, sideways (so the
+//   DS does not press a box on a table into it at the contact) or else above (candidates from
+//   run_up and offset, the one closest in joint space to the impact configuration), so eq. 34
+//   has a finite bound: sigma is sigma_fraction times it (capped), then halved until the DS form in
+//   use is guaranteed to align before the contact (aligns_before_target).
 #pragma once
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -49,6 +53,10 @@ struct PlacementRequest {
   /// theta = (1 + e)^2 / (2 mu g), s^2/m, > 0: the placement model's gain (placement_gain of
   /// known contact parameters, or a calibration's estimate).
   double placement_gain = 0.0;
+  /// m/s, > 0, if set: the flux to command, given directly (a flux experiment), instead of the
+  /// one the target's distance needs; the target then only sets the direction, and
+  /// placement_gain and flux_execution_ratio are not used.
+  std::optional<double> flux;
   /// Achieved / desired flux of the controller in past hits (> 0; 1 when unknown): the desired
   /// flux handed to the controller is the needed one divided by it.
   double flux_execution_ratio = 1.0;
@@ -59,20 +67,22 @@ struct PlacementRequest {
 
 struct PlacementPlanOptions {
   PlacementPlanOptions() {
-    feasibility.speed_capacity = SpeedCapacity::kMinimumNormResolution;
+    feasibility.speed_capacity = SpeedCapacity::kJointVelocityLp;
     feasibility.velocity_fraction = 0.9;
     feasibility.limit_margin = 0.05;
   }
-  /// Sampling of the self-motion manifold at the contact point; by default the controller's
-  /// deliverable flux at 90 % of the velocity limits, 0.05 rad from the position limits.
+  /// Sampling of the self-motion manifold at the contact point; by default the speed LP at 90 %
+  /// of the velocity limits, 0.05 rad from the position limits.
   FeasibilityOptions feasibility;
   double max_face_normal_angle =
       0.035;  ///< rad, largest angle between h and the struck face normal
   /// m, ready point behind the contact point along -h (no start_q; also tried: x 0.5, x 1.5)
   double run_up = 0.2;
-  double lift = 0.05;      ///< m, ready point above the hitting line (no start_q; also: x 2, 0)
-  double ds_rate = 6.0;    ///< k of the DS, 1/s
-  double ds_tube = 0.005;  ///< m, the DS's exact-speed tube
+  /// m, ready point off the hitting line (no start_q; also x 2): sideways (horizontal, across
+  /// h), or above the line when neither side is reachable.
+  double offset = 0.05;
+  double ds_rate = 6.0;                ///< k of the DS, 1/s
+  double ds_tube = 0.005;              ///< m, the DS's exact-speed tube
   double alignment_tolerance = 0.005;  ///< m, epsilon of eq. 34
   double sigma_fraction = 0.9;         ///< sigma = this times the eq. 34 bound, in (0, 1)
   double max_sigma = 0.1;              ///< sqrt(m), cap on sigma
@@ -135,7 +145,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
   detail::require_plan(options.max_face_normal_angle >= 0.0, "max_face_normal_angle",
                        options.max_face_normal_angle, "must be >= 0 rad");
   detail::require_plan(options.run_up > 0.0, "run_up", options.run_up, "must be > 0 m");
-  detail::require_plan(options.lift >= 0.0, "lift", options.lift, "must be >= 0 m");
+  detail::require_plan(options.offset >= 0.0, "offset", options.offset, "must be >= 0 m");
   detail::require_plan(options.ds_rate > 0.0, "ds_rate", options.ds_rate, "must be > 0 1/s");
   detail::require_plan(options.ds_tube >= 0.0, "ds_tube", options.ds_tube, "must be >= 0 m");
   detail::require_plan(options.alignment_tolerance > 0.0, "alignment_tolerance",
@@ -159,7 +169,11 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
         "PlacementRequest.striker_radius = " + std::to_string(request.striker_radius) +
         " m: must be finite and >= 0");
   }
-  if (!(std::isfinite(request.placement_gain) && request.placement_gain > 0.0)) {
+  if (request.flux && !(std::isfinite(*request.flux) && *request.flux > 0.0)) {
+    throw std::invalid_argument("PlacementRequest.flux = " + std::to_string(*request.flux) +
+                                " m/s: must be finite and > 0");
+  }
+  if (!request.flux && !(std::isfinite(request.placement_gain) && request.placement_gain > 0.0)) {
     throw std::invalid_argument(
         "PlacementRequest.placement_gain = " + std::to_string(request.placement_gain) +
         " s^2/m: must be finite and > 0");
@@ -193,11 +207,19 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
                        out.feasibility);
   if (!ok(s))
     return finish(s, "no configuration within the joint limits reaches the contact point");
-  // The requirement is on the flux commanded: the needed flux over the execution ratio.
-  out.flux = required_flux(
-      out.geometry.travel_distance,
-      request.placement_gain * request.flux_execution_ratio * request.flux_execution_ratio,
-      out.feasibility.best_flux.flux);
+  if (request.flux) {
+    out.flux.target_distance = out.geometry.travel_distance;
+    out.flux.needed_flux = *request.flux;
+    out.flux.achievable_flux = out.feasibility.best_flux.flux;
+    out.flux.status =
+        out.flux.needed_flux <= out.flux.achievable_flux ? Status::kOk : Status::kTargetOutOfReach;
+  } else {
+    // The requirement is on the flux commanded: the needed flux over the execution ratio.
+    out.flux = required_flux(
+        out.geometry.travel_distance,
+        request.placement_gain * request.flux_execution_ratio * request.flux_execution_ratio,
+        out.feasibility.best_flux.flux);
+  }
   if (out.flux.status == Status::kTargetOutOfReach && !options.clip_to_achievable) {
     return finish(out.flux.status,
                   "the target needs more flux than achievable from this hit point");
@@ -215,7 +237,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
   if (request.start_q) {
     out.start_q = *request.start_q;
   } else {
-    // Candidate ready points (run_up x {1, 0.5, 1.5} behind, lift x {1, 2} above), each
+    // Candidate ready points (run_up x {1, 0.5, 1.5} behind, offset x {1, 2} off the line), each
     // reached by marching back from the impact configuration in 1 cm steps of position IK with
     // self-motion toward it after each step, so the ready configuration stays on the impact
     // configuration's branch. The reachable one closest to it in joint space is kept.
@@ -256,19 +278,31 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
       }
       return m;
     };
+    // Offsets sideways first (horizontal, across h, either side): the DS then converges onto
+    // the line horizontally and does not press a box on a table into it at the contact; above
+    // the line only when neither side is reachable.
+    Eigen::Vector3d side = h.cross(Eigen::Vector3d::UnitZ());
+    side = side.norm() > 1e-6 ? Eigen::Vector3d(side.normalized()) : h.unitOrthogonal();
     s = Status::kIterationLimit;
-    double closest = INFINITY;
-    for (const double run_up : {1.0, 0.5, 1.5}) {
-      for (const double lift : {1.0, 2.0}) {
-        const Eigen::Vector3d ready = out.contact_tool_point - run_up * options.run_up * h +
-                                      lift * options.lift * Eigen::Vector3d::UnitZ();
-        JointVector q;
-        if (ok(march(ready, q)) && (q - out.impact_q).norm() < closest) {
-          closest = (q - out.impact_q).norm();
-          out.start_q = q;
-          s = Status::kOk;
+    const std::array<std::array<Eigen::Vector3d, 2>, 2> offsets{
+        {{side, -side}, {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ()}}};
+    for (const auto& directions : offsets) {
+      double closest = INFINITY;
+      for (const Eigen::Vector3d& across : directions) {
+        for (const double run_up : {1.0, 0.5, 1.5}) {
+          for (const double offset : {1.0, 2.0}) {
+            const Eigen::Vector3d ready = out.contact_tool_point - run_up * options.run_up * h +
+                                          offset * options.offset * across;
+            JointVector q;
+            if (ok(march(ready, q)) && (q - out.impact_q).norm() < closest) {
+              closest = (q - out.impact_q).norm();
+              out.start_q = q;
+              s = Status::kOk;
+            }
+          }
         }
       }
+      if (ok(s)) break;
     }
     if (!ok(s))
       return finish(s, "no configuration within the joint limits reaches the ready point");

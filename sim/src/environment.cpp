@@ -137,8 +137,9 @@ void Environment::set_striker(dGeomID geom) {
 
 BoxState Environment::box_state(int index) const {
   const dBodyID b = boxes_.at(static_cast<std::size_t>(index)).body;
+  const dReal* q = dBodyGetQuaternion(b);  // ODE order: w, x, y, z
   return {from_ode(dBodyGetPosition(b)), from_ode(dBodyGetLinearVel(b)),
-          from_ode(dBodyGetAngularVel(b))};
+          from_ode(dBodyGetAngularVel(b)), Eigen::Quaterniond(q[0], q[1], q[2], q[3])};
 }
 
 void Environment::set_box_velocity(int index, const Eigen::Vector3d& v) {

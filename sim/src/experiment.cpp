@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "hitflux/sim/replay.hpp"
+
 namespace hitflux::sim {
 
 const std::vector<ExperimentEntry>& experiments() {
@@ -38,7 +40,8 @@ unsigned worker_count(unsigned requested) {
 }
 
 std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
-                                  const ExperimentOptions& options, bool keep_samples) {
+                                  const ExperimentOptions& options, bool keep_samples,
+                                  const std::filesystem::path& replays) {
   std::atomic<std::size_t> done{0};
   return parallel_map(scenarios.size(), options.threads, [&](std::size_t i) {
     HitRun run;
@@ -50,6 +53,10 @@ std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
       // An ODE error ends this run only; the experiment reports it.
       run = HitRun{};
       run.summary.simulator_error = e.what();
+    }
+    if (!replays.empty() && !run.samples.empty()) {
+      write_replay(scenarios[i], run,
+                   replays / (replay_file_name(scenarios[i].source) + ".replay.json"));
     }
     if (!keep_samples) {
       run.samples.clear();

@@ -188,6 +188,18 @@ void check_robot_fields(const Scenario& s) {
   check_joints(s.controller.initial_q, "initial_q", true);
   check_joints(s.controller.q_m_seed, "q_m_seed", false);
   if (!s.controller.posture.empty()) check_joints(s.controller.posture, "posture", true);
+  // ready_q: one or more approach waypoints, N entries each, concatenated.
+  const std::vector<double>& ready = s.controller.ready_q;
+  if (ready.size() % static_cast<std::size_t>(N) != 0) {
+    fail(s.source, "controller.ready_q must have a multiple of " + std::to_string(N) +
+                       " entries (waypoints of " + std::string(Robot::kName) + "), got " +
+                       std::to_string(ready.size()));
+  }
+  for (std::size_t w = 0; w < ready.size(); w += static_cast<std::size_t>(N)) {
+    check_joints(std::vector<double>(ready.begin() + static_cast<std::ptrdiff_t>(w),
+                                     ready.begin() + static_cast<std::ptrdiff_t>(w) + N),
+                 "ready_q", true);
+  }
   // Reach sphere about the first joint's origin: the joint offsets' lengths
   // plus the tool offset (a bound; the controller checks true reachability).
   double reach = 0.0;
@@ -401,6 +413,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     c.q_m_seed = r.numbers("q_m_seed", {});
     c.initial_q = r.numbers("initial_q", {});
     c.posture = r.numbers("posture", {});
+    c.ready_q = r.numbers("ready_q", {});
     r.finish();
   } else {
     fail(source, "controller: the [controller] table is required (initial_q, q_m_seed at least)");

@@ -31,7 +31,7 @@ add_test(NAME hitflux_plan_place COMMAND hitflux-plan place --seeds 30
          --output ${HITFLUX_TEST_SCRATCH_DIR}/place)
 set_tests_properties(hitflux_plan_place PROPERTIES
                      PASS_REGULAR_EXPRESSION "placement error \\(m\\) \\| 0\\.0[0-2].*wrote .*place_trajectory.csv")
-add_test(NAME hitflux_plan_place_out_of_reach COMMAND hitflux-plan place --target 2.6,0.6 --seeds 30)
+add_test(NAME hitflux_plan_place_out_of_reach COMMAND hitflux-plan place --target 3.6,0.6 --seeds 30)
 set_tests_properties(hitflux_plan_place_out_of_reach PROPERTIES
                      PASS_REGULAR_EXPRESSION "needs flux [0-9.]+ m/s, but at most [0-9.]+ m/s is achievable")
 add_test(NAME hitflux_plan_calibrate COMMAND hitflux-plan calibrate --targets 2 --hits 3 --seeds 30

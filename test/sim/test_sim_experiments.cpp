@@ -115,23 +115,27 @@ TEST_CASE("experiment 3 (same flux, subset): mean within 1 % of 0.6 m/s, sd <= 0
   const auto report = hitflux::sim::run_same_flux_many_places(options);
   check_plots(report);
   const auto rows = read_csv(report.directory / "same_flux.csv");
-  REQUIRE(rows.size() == 16);  // 4 boxes x 2 starts x 2 robots
+  REQUIRE(rows.size() == 32);  // 4 boxes x 2 starts x 2 robots x 2 variants
   for (const std::string robot : {"iiwa7", "iiwa14_pybullet"}) {
-    std::vector<double> flux;
-    for (const Row& r : rows) {
-      if (r.at("robot") == robot && r.at("feasible") == "1") {
-        flux.push_back(number(r, "achieved_flux_mps"));
+    for (const std::string variant : {"ds", "planned"}) {
+      std::vector<double> flux;
+      for (const Row& r : rows) {
+        if (r.at("robot") == robot && r.at("variant") == variant && r.at("feasible") == "1") {
+          flux.push_back(number(r, "achieved_flux_mps"));
+        }
       }
+      CAPTURE(robot);
+      CAPTURE(variant);
+      // Planned: every trajectory of the subset is feasible.
+      REQUIRE(flux.size() >= (variant == "planned" ? 8u : 4u));
+      const double mean = std::accumulate(flux.begin(), flux.end(), 0.0) / flux.size();
+      double ss = 0.0;
+      for (const double f : flux) ss += (f - mean) * (f - mean);
+      const double sd = std::sqrt(ss / (flux.size() - 1));
+      MESSAGE(robot << ": " << flux.size() << " feasible, mean " << mean << ", sd " << sd);
+      CHECK(std::fabs(mean - 0.6) < 0.006);
+      CHECK(sd <= 0.01);
     }
-    CAPTURE(robot);
-    REQUIRE(flux.size() >= 4);
-    const double mean = std::accumulate(flux.begin(), flux.end(), 0.0) / flux.size();
-    double ss = 0.0;
-    for (const double f : flux) ss += (f - mean) * (f - mean);
-    const double sd = std::sqrt(ss / (flux.size() - 1));
-    MESSAGE(robot << ": " << flux.size() << " feasible, mean " << mean << ", sd " << sd);
-    CHECK(std::fabs(mean - 0.6) < 0.006);
-    CHECK(sd <= 0.01);
   }
 }
 

@@ -106,8 +106,8 @@ TEST_CASE("placement: calibration from e = 0 and mu x 2 places within 3 cm by th
       REQUIRE(result.observed);
       errors[hit] = result.outcome.error;
       if (hit == 0) {
-        // The prior (theta 5x too small) asks for more than the arm can do: the first hit is
-        // exploratory and stops short of the target.
+        // The prior is wide (theta 5x too small, log-sd log 3): the first hit is exploratory
+        // and stops short of the target.
         CHECK(result.exploratory);
         CHECK(result.outcome.error_along < 0.0);
       }

@@ -68,7 +68,8 @@ ExperimentReport run_controller_comparison(const ExperimentOptions& options) {
     std::fprintf(options.progress, "  %s: %zu reaching runs\n", report.name.c_str(),
                  scenarios.size());
   }
-  const std::vector<HitRun> runs = run_scenarios(scenarios, options, true);
+  const std::vector<HitRun> runs =
+      run_scenarios(scenarios, options, true, report.directory / "replays");
 
   Table series{
       {"robot", "controller", "time_s", "lambda_h_kg", "effective_mass_kg", "distance_to_goal_m"},

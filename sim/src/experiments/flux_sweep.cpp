@@ -45,7 +45,8 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
   if (options.progress) {
     std::fprintf(options.progress, "  %s: %zu hits\n", report.name.c_str(), scenarios.size());
   }
-  const std::vector<HitRun> runs = run_scenarios(scenarios, options);
+  const std::vector<HitRun> runs =
+      run_scenarios(scenarios, options, false, report.directory / "replays");
 
   Table csv{{"robot", "desired_flux_mps", "achieved_flux_mps", "flux_error_pct",
              "effective_mass_kg", "lambda_h_kg", "tool_speed_mps", "predicted_box_speed_mps",

@@ -76,7 +76,8 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
     std::fprintf(options.progress, "  %s: %zu reaching runs\n", report.name.c_str(),
                  scenarios.size());
   }
-  const std::vector<HitRun> runs = run_scenarios(scenarios, options, true);
+  const std::vector<HitRun> runs =
+      run_scenarios(scenarios, options, true, report.directory / "replays");
 
   Table series{{"robot", "target", "controller", "time_s", "stein_divergence", "tool_y_m"}, {}};
   Table summary{{"robot", "target", "controller", "initial_stein_divergence",

@@ -80,7 +80,7 @@ ExperimentReport run_interception(const ExperimentOptions& options) {
     std::fprintf(options.progress, "  %s: %zu interceptions\n", report.name.c_str(),
                  scenarios.size());
   }
-  std::vector<HitRun> runs = run_scenarios(scenarios, options, true);
+  std::vector<HitRun> runs = run_scenarios(scenarios, options, true, report.directory / "replays");
   // The box's speed along h at the last control step before contact, and the
   // tool's distance from x* then (has the arm settled?).
   std::vector<double> u_measured(runs.size(), std::nan(""));

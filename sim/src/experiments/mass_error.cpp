@@ -118,7 +118,8 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
       }
     }
   }
-  const std::vector<HitRun> runs = run_scenarios(scenarios, options);
+  const std::vector<HitRun> runs =
+      run_scenarios(scenarios, options, false, report.directory / "replays");
 
   Table csv{{"robot",
              "true_mass_kg",

@@ -63,7 +63,8 @@ ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
     std::fprintf(options.progress, "  %s: %zu hits (flux search)\n", report.name.c_str(),
                  hits.size());
   }
-  const std::vector<HitRun> hit_runs = run_scenarios(hits, options, true);
+  const std::vector<HitRun> hit_runs =
+      run_scenarios(hits, options, true, report.directory / "replays");
   std::vector<std::size_t> chosen;  // per robot, index into hits
   std::vector<bool> paper_flux_reached;
   for (std::size_t r = 0; r < options.robots.size(); ++r) {
@@ -97,7 +98,8 @@ ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
     check_scenario(s);
     pushes.push_back(s);
   }
-  const std::vector<HitRun> push_runs = run_scenarios(pushes, options, true);
+  const std::vector<HitRun> push_runs =
+      run_scenarios(pushes, options, true, report.directory / "replays");
 
   Table csv{{"robot", "case", "desired_flux_mps", "achieved_flux_mps", "effective_mass_kg",
              "lambda_h_kg", "tool_speed_mps", "box_speed_mps", "closed_form_box_speed_mps",

@@ -5,10 +5,19 @@
 // leaves the workspace), or when its flux misses by more than 1 % while the
 // joint limits bind at impact; the paper's footnote 5 leaves this
 // feasibility question to sampling the self-motion manifold.
+//
+// Two variants of every trajectory: "ds", the paper's (the hitting DS from the start), and
+// "planned" (issue 6): the hit planned at the contact point (hit_plan.hpp: the impact
+// configuration with the largest flux the controller can command, the ready configuration 0.2 m
+// behind the contact, sigma from eq. 34), reached from the start by a joint-space approach, then
+// the hitting DS with the impact configuration as its eq. 18 posture. A planned trajectory is
+// infeasible when its hit point cannot deliver 0.6 m/s (the plan says by how much).
 #include <cmath>
+#include <map>
 #include <numeric>
 
 #include "hitflux/sim/experiment.hpp"
+#include "hitflux/sim/placement.hpp"
 
 namespace hitflux::sim {
 
@@ -17,8 +26,34 @@ namespace {
 struct Trajectory {
   Eigen::Vector3d box = Eigen::Vector3d::Zero();
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  bool planned = false;    ///< variant: false "ds" (the paper's), true "planned"
   std::string infeasible;  ///< why, or empty
 };
+
+/// The planned variant of scenario `s` (box, start set): the plan's controller and posture,
+/// the joint-space approach to its ready configuration from the start, and time for both.
+/// Throws std::invalid_argument with the plan's verdict when there is no plan.
+Scenario planned_scenario(const Scenario& s, double desired_flux) {
+  return with_robot(s.robot, [&]<class Robot>(std::type_identity<Robot>) {
+    const Model<Robot> model;
+    PlacementRequest<Robot::kDof> request =
+        placement_request<Robot>(s, s.target_box().position + Eigen::Vector3d::UnitX(), 1.0);
+    request.flux = desired_flux;
+    PlacementPlanOptions options;
+    options.feasibility.seeds = 60;
+    options.post_impact_distance = s.controller.post_impact_distance;
+    PlacementPlan<Robot> plan;
+    if (!ok(plan_placement(model, request, options, plan))) {
+      throw std::invalid_argument(describe(plan));
+    }
+    Scenario out = placement_scenario(s, plan);
+    out.controller.initial_q = s.controller.initial_q;
+    out.controller.ready_q.assign(plan.start_q.data(), plan.start_q.data() + Robot::kDof);
+    out.duration = s.duration + 6.0;
+    check_scenario(out);
+    return out;
+  });
+}
 
 /// "1, 2, 4": the joints (1-based) within 1e-3 rad of a position limit.
 std::string joints_at_limits(const std::string& robot, const std::vector<double>& q) {
@@ -33,6 +68,21 @@ std::string joints_at_limits(const std::string& robot, const std::vector<double>
       }
     }
     return out;
+  });
+}
+
+/// Routes the approach of planned scenario `s` from its initial_q to its ready configuration
+/// around the boxes and above the table (clear_approach): ready_q becomes the waypoints.
+void route_approach(Scenario& s) {
+  with_robot(s.robot, [&]<class Robot>(std::type_identity<Robot>) {
+    constexpr int N = Robot::kDof;
+    const typename Robot::JointVector start = joint_vector<Robot>(s.controller.initial_q);
+    const typename Robot::JointVector ready = Eigen::Map<const typename Robot::JointVector>(
+        s.controller.ready_q.data() + s.controller.ready_q.size() - N);
+    s.controller.ready_q.clear();
+    for (const typename Robot::JointVector& q : clear_approach<Robot>(s, start, ready)) {
+      s.controller.ready_q.insert(s.controller.ready_q.end(), q.data(), q.data() + N);
+    }
   });
 }
 
@@ -59,7 +109,8 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
     for (const double bz : box_z) {
       for (const double sy : start_y) {
         for (const double sz : start_z) {
-          plan.push_back({{0.5, by, bz}, {-0.2, sy, sz}, {}});
+          plan.push_back({{0.5, by, bz}, {-0.2, sy, sz}, false, {}});
+          plan.push_back({{0.5, by, bz}, {-0.2, sy, sz}, true, {}});
         }
       }
     }
@@ -68,6 +119,7 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   std::vector<Scenario> scenarios;
   std::vector<std::size_t> scenario_of;  // per (robot, trajectory): index or npos
   std::vector<std::vector<Trajectory>> plans;
+  std::map<std::string, std::pair<std::optional<Scenario>, std::string>> plans_by_box;
   for (const std::string& robot : options.robots) {
     plans.push_back(plan);
     for (Trajectory& t : plans.back()) {
@@ -81,7 +133,8 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       // (measured: 162 / 125 feasible trajectories, against 143 / 98 at 0.05).
       s.controller.sigma = 0.2;
       s.source = robot + " box (" + cell(t.box.y(), 3) + ", " + cell(t.box.z(), 3) + ") start (" +
-                 cell(t.start.y(), 3) + ", " + cell(t.start.z(), 3) + ")";
+                 cell(t.start.y(), 3) + ", " + cell(t.start.z(), 3) + ")" +
+                 (t.planned ? " planned" : "");
       try {
         place_tool(s, t.start);
         check_scenario(s);
@@ -90,6 +143,31 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
         scenario_of.push_back(std::string::npos);
         continue;
       }
+      if (t.planned) {
+        // One plan per box (it does not depend on the start): cached.
+        const std::string key = robot + cell(t.box.y()) + "," + cell(t.box.z());
+        auto cached = plans_by_box.find(key);
+        if (cached == plans_by_box.end()) {
+          std::string verdict;
+          std::optional<Scenario> planned;
+          try {
+            planned = planned_scenario(s, desired_flux);
+          } catch (const std::invalid_argument& e) {
+            verdict = e.what();
+          }
+          cached = plans_by_box.emplace(key, std::make_pair(planned, verdict)).first;
+        }
+        if (!cached->second.first) {
+          t.infeasible = "plan: " + cached->second.second;
+          scenario_of.push_back(std::string::npos);
+          continue;
+        }
+        Scenario planned = *cached->second.first;
+        planned.controller.initial_q = s.controller.initial_q;
+        planned.source = s.source;
+        route_approach(planned);
+        s = planned;
+      }
       scenario_of.push_back(scenarios.size());
       scenarios.push_back(s);
     }
@@ -97,86 +175,97 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   if (options.progress) {
     std::fprintf(options.progress, "  %s: %zu hits\n", report.name.c_str(), scenarios.size());
   }
-  const std::vector<HitRun> runs = run_scenarios(scenarios, options);
+  const std::vector<HitRun> runs =
+      run_scenarios(scenarios, options, false, report.directory / "replays");
 
   Table csv{
-      {"robot", "box_y_m", "box_z_m", "start_y_m", "start_z_m", "achieved_flux_mps",
+      {"robot", "variant", "box_y_m", "box_z_m", "start_y_m", "start_z_m", "achieved_flux_mps",
        "flux_error_pct", "effective_mass_kg", "lambda_h_kg", "tool_speed_mps", "required_speed_mps",
        "saturated_at_impact", "contact_offset_mm", "feasible", "infeasible_reason"},
       {}};
-  Table md{{"robot", "feasible", "mean flux (m/s)", "sd (m/s)", "worst (m/s)", "within 1 % / 5 %",
-            "all 192: mean, sd, < 0.5 m/s", "paper (PyBullet)"},
+  Table md{{"robot", "variant", "feasible", "mean flux (m/s)", "sd (m/s)", "worst (m/s)",
+            "within 1 % / 5 %", "all 192: mean, sd, < 0.5 m/s", "paper (PyBullet)"},
            {}};
-  std::size_t k = 0;
-  for (std::size_t r = 0; r < options.robots.size(); ++r) {
-    const std::string& robot = options.robots[r];
-    std::vector<double> feasible_flux, all_flux;
-    int within_1 = 0, within_5 = 0, below_half = 0;
-    for (Trajectory& t : plans[r]) {
-      const std::size_t index = scenario_of[k++];
-      HitSummary h;
-      if (index != std::string::npos) {
-        h = runs[index].summary;
-        const double error = (h.achieved_flux - desired_flux) / desired_flux;
-        if (!h.simulator_error.empty()) {
-          t.infeasible = "simulator: " + h.simulator_error;
-        } else if (!h.contact) {
-          const std::string at_limits = joints_at_limits(robot, h.final_q);
-          if (!at_limits.empty()) {
-            t.infeasible = "stalled with joints " + at_limits +
-                           " at their position limits: the DS path leaves the workspace";
+  for (const bool planned_variant : {false, true}) {
+    std::size_t k = 0;
+    for (std::size_t r = 0; r < options.robots.size(); ++r) {
+      const std::string& robot = options.robots[r];
+      std::vector<double> feasible_flux, all_flux;
+      int within_1 = 0, within_5 = 0, below_half = 0;
+      for (Trajectory& t : plans[r]) {
+        const std::size_t index = scenario_of[k++];
+        if (t.planned != planned_variant) continue;
+        HitSummary h;
+        if (index != std::string::npos) {
+          h = runs[index].summary;
+          const double error = (h.achieved_flux - desired_flux) / desired_flux;
+          if (!h.simulator_error.empty()) {
+            t.infeasible = "simulator: " + h.simulator_error;
+          } else if (t.planned && !h.approach_completed) {
+            t.infeasible =
+                "the joint-space approach did not come to rest at the ready configuration";
+          } else if (!h.contact) {
+            const std::string at_limits = joints_at_limits(robot, h.final_q);
+            if (!at_limits.empty()) {
+              t.infeasible = "stalled with joints " + at_limits +
+                             " at their position limits: the DS path leaves the workspace";
+            }
+          } else if (std::fabs(error) > 0.01 && h.saturated_at_impact) {
+            t.infeasible = "joint limits bind at impact (the flux needs " +
+                           fixed(h.required_speed, 3) + " m/s along h)";
           }
-        } else if (std::fabs(error) > 0.01 && h.saturated_at_impact) {
-          t.infeasible = "joint limits bind at impact (the flux needs " +
-                         fixed(h.required_speed, 3) + " m/s along h)";
+          all_flux.push_back(h.achieved_flux);
+          if (h.achieved_flux < 0.5) ++below_half;
         }
-        all_flux.push_back(h.achieved_flux);
-        if (h.achieved_flux < 0.5) ++below_half;
+        const double error = (h.achieved_flux - desired_flux) / desired_flux;
+        if (t.infeasible.empty()) {
+          feasible_flux.push_back(h.achieved_flux);
+          if (std::fabs(error) <= 0.01) ++within_1;
+          if (std::fabs(error) <= 0.05) ++within_5;
+        }
+        csv.rows.push_back({robot, t.planned ? "planned" : "ds", cell(t.box.y(), 4),
+                            cell(t.box.z(), 4), cell(t.start.y(), 4), cell(t.start.z(), 4),
+                            cell(h.achieved_flux), cell(100 * error), cell(h.normal_effective_mass),
+                            cell(h.directional_inertia), cell(h.tool_speed_along_h),
+                            cell(h.required_speed), h.saturated_at_impact ? "1" : "0",
+                            cell(1e3 * h.contact_offset), t.infeasible.empty() ? "1" : "0",
+                            "\"" + t.infeasible + "\""});
       }
-      const double error = (h.achieved_flux - desired_flux) / desired_flux;
-      if (t.infeasible.empty()) {
-        feasible_flux.push_back(h.achieved_flux);
-        if (std::fabs(error) <= 0.01) ++within_1;
-        if (std::fabs(error) <= 0.05) ++within_5;
-      }
-      csv.rows.push_back({robot, cell(t.box.y(), 4), cell(t.box.z(), 4), cell(t.start.y(), 4),
-                          cell(t.start.z(), 4), cell(h.achieved_flux), cell(100 * error),
-                          cell(h.normal_effective_mass), cell(h.directional_inertia),
-                          cell(h.tool_speed_along_h), cell(h.required_speed),
-                          h.saturated_at_impact ? "1" : "0", cell(1e3 * h.contact_offset),
-                          t.infeasible.empty() ? "1" : "0", "\"" + t.infeasible + "\""});
+      const auto stats = [](const std::vector<double>& v, double& mean, double& sd, double& worst) {
+        mean = v.empty() ? std::nan("") : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+        double ss = 0.0;
+        worst = mean;
+        for (const double x : v) {
+          ss += (x - mean) * (x - mean);
+          if (std::fabs(x - 0.6) > std::fabs(worst - 0.6)) worst = x;
+        }
+        sd = v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0.0;
+      };
+      double mean, sd, worst, all_mean, all_sd, all_worst;
+      stats(feasible_flux, mean, sd, worst);
+      stats(all_flux, all_mean, all_sd, all_worst);
+      const std::size_t total = plan.size() / 2;
+      const std::string variant = planned_variant ? "planned" : "ds";
+      md.rows.push_back(
+          {robot, variant, std::to_string(feasible_flux.size()) + " / " + std::to_string(total),
+           fixed(mean, 4), fixed(sd, 4), fixed(worst, 4),
+           std::to_string(within_1) + " / " + std::to_string(within_5),
+           fixed(all_mean, 4) + ", " + fixed(all_sd, 4) + ", " + std::to_string(below_half),
+           "0.579 +/- 0.038, 10 of 192 below 0.5"});
+      if (!planned_variant) continue;  // the targets are the planned variant's
+      const std::size_t needed = options.quick ? total : 180;
+      report.targets.push_back({robot,
+                                "planned: feasible trajectories >= " + std::to_string(needed) +
+                                    " of " + std::to_string(total),
+                                std::to_string(feasible_flux.size()),
+                                feasible_flux.size() >= needed});
+      report.targets.push_back(
+          {robot, "planned: mean achieved flux of the feasible ones within 1 % of 0.6 m/s",
+           fixed(mean, 4) + " m/s (" + fixed(100 * (mean - 0.6) / 0.6, 2) + " %)",
+           std::fabs(mean - 0.6) <= 0.006});
+      report.targets.push_back(
+          {robot, "planned: standard deviation <= 0.01 m/s", fixed(sd, 4) + " m/s", sd <= 0.01});
     }
-    const auto stats = [](const std::vector<double>& v, double& mean, double& sd, double& worst) {
-      mean = v.empty() ? std::nan("") : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
-      double ss = 0.0;
-      worst = mean;
-      for (const double x : v) {
-        ss += (x - mean) * (x - mean);
-        if (std::fabs(x - 0.6) > std::fabs(worst - 0.6)) worst = x;
-      }
-      sd = v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0.0;
-    };
-    double mean, sd, worst, all_mean, all_sd, all_worst;
-    stats(feasible_flux, mean, sd, worst);
-    stats(all_flux, all_mean, all_sd, all_worst);
-    const std::size_t total = plan.size();
-    md.rows.push_back(
-        {robot, std::to_string(feasible_flux.size()) + " / " + std::to_string(total),
-         fixed(mean, 4), fixed(sd, 4), fixed(worst, 4),
-         std::to_string(within_1) + " / " + std::to_string(within_5),
-         fixed(all_mean, 4) + ", " + fixed(all_sd, 4) + ", " + std::to_string(below_half),
-         "0.579 +/- 0.038, 10 of 192 below 0.5"});
-    const std::size_t needed = options.quick ? total : 180;
-    report.targets.push_back(
-        {robot,
-         "feasible trajectories >= " + std::to_string(needed) + " of " + std::to_string(total),
-         std::to_string(feasible_flux.size()), feasible_flux.size() >= needed});
-    report.targets.push_back(
-        {robot, "mean achieved flux of the feasible ones within 1 % of 0.6 m/s",
-         fixed(mean, 4) + " m/s (" + fixed(100 * (mean - 0.6) / 0.6, 2) + " %)",
-         std::fabs(mean - 0.6) <= 0.006});
-    report.targets.push_back(
-        {robot, "standard deviation <= 0.01 m/s", fixed(sd, 4) + " m/s", sd <= 0.01});
   }
   const std::filesystem::path csv_path = report.directory / "same_flux.csv";
   write_csv(csv, csv_path);
@@ -185,21 +274,24 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   // Fig. 8c: achieved flux at each box position (mean over the starts), and
   // every trajectory coloured by its error.
   for (const std::string& robot : options.robots) {
-    const std::string data = "'" + csv_path.string() + "' skip 1";
-    const std::string script =
-        "set title 'Achieved flux for desired 0.6 m/s, " + robot +
-        ": each point a trajectory (box position, offset by start)'\n"
-        "set xlabel 'box y (m), start y shown as a small offset'\nset ylabel 'box z (m)'\n"
-        "set cblabel 'flux error (%)'\nset cbrange [-5:5]\nset palette defined (-5 'blue', 0 "
-        "'light-grey', 5 'red')\n"
-        "plot " +
-        data + " using (strcol(1) eq '" + robot +
-        "' ? $2 + 0.04 * $4 : 1/0):($3 + 0.05 * ($5 - 0.4)):7 with points pointtype 7 pointsize "
-        "1.2 palette notitle, " +
-        data + " using (strcol(1) eq '" + robot +
-        "' && $14 == 0 ? $2 + 0.04 * $4 : 1/0):($3 + 0.05 * ($5 - 0.4)) with points pointtype 6 "
-        "pointsize 2 linecolor 'black' title 'infeasible'\n";
-    add_plot(report, report.directory / ("same_flux_" + robot + ".png"), script);
+    for (const std::string variant : {"ds", "planned"}) {
+      const std::string data = "'" + csv_path.string() + "' skip 1";
+      const std::string mine = "strcol(1) eq '" + robot + "' && strcol(2) eq '" + variant + "'";
+      const std::string script =
+          "set title 'Achieved flux for desired 0.6 m/s, " + robot + ", " + variant +
+          ": each point a trajectory (box position, offset by start)'\n"
+          "set xlabel 'box y (m), start y shown as a small offset'\nset ylabel 'box z (m)'\n"
+          "set cblabel 'flux error (%)'\nset cbrange [-5:5]\nset palette defined (-5 'blue', 0 "
+          "'light-grey', 5 'red')\n"
+          "plot " +
+          data + " using (" + mine +
+          " ? $3 + 0.04 * $5 : 1/0):($4 + 0.05 * ($6 - 0.4)):8 with points pointtype 7 "
+          "pointsize 1.2 palette notitle, " +
+          data + " using (" + mine +
+          " && $15 == 0 ? $3 + 0.04 * $5 : 1/0):($4 + 0.05 * ($6 - 0.4)) with points pointtype 6 "
+          "pointsize 2 linecolor 'black' title 'infeasible'\n";
+      add_plot(report, report.directory / ("same_flux_" + robot + "_" + variant + ".png"), script);
+    }
   }
 
   report.markdown =
@@ -216,7 +308,12 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       "Cartesian DS path from a start on one side to a box on the other runs through the "
       "region around the base the arm cannot reach), or when its flux is off by more than 1 % "
       "while the joint limits were binding at impact (saturated command); every other "
-      "trajectory counts, misses included. The CSV lists each with its reason.\n\n" +
+      "trajectory counts, misses included. Variant 'planned' (issue 6) plans each box's hit "
+      "(the impact configuration with the largest flux the controller can command at 90 % of "
+      "the velocity limits, a ready configuration 0.2 m behind the contact, sigma from eq. 34), "
+      "moves from the start to the ready configuration in joint space, then hits with the "
+      "impact configuration as the eq. 18 posture; the targets are checked on it. The CSV lists "
+      "each trajectory with its reason.\n\n" +
       markdown(md);
   finish_report(report);
   return report;

@@ -119,9 +119,11 @@ decltype(auto) with_robot(const std::string& name, F&& f) {
 /// Runs every scenario (each names its robot) on the worker pool; results in
 /// order. Without `keep_samples` only the summaries are kept. A progress line
 /// per finished run goes to options.progress. A run that ODE stops with an
-/// error comes back empty with summary.simulator_error set.
+/// error comes back empty with summary.simulator_error set. With `replays` set, each run's
+/// replay (replay.hpp) is written there, named after its scenario's source.
 std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
-                                  const ExperimentOptions& options, bool keep_samples = false);
+                                  const ExperimentOptions& options, bool keep_samples = false,
+                                  const std::filesystem::path& replays = {});
 
 /// The shipped base scenario of `robot` (sim/scenarios/hit_default.toml for
 /// iiwa7, hit_<robot>.toml otherwise) that the experiments edit.

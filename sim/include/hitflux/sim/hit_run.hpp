@@ -18,6 +18,7 @@
 #include "hitflux/flux.hpp"
 #include "hitflux/hitting_controller.hpp"
 #include "hitflux/inertia_metrics.hpp"
+#include "hitflux/joint_approach.hpp"
 #include "hitflux/model.hpp"
 #include "hitflux/sim/arm.hpp"
 #include "hitflux/sim/environment.hpp"
@@ -41,6 +42,8 @@ struct HitSample {
   double stein_divergence = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d box = Eigen::Vector3d::Zero();           ///< target box centre, m
   Eigen::Vector3d box_velocity = Eigen::Vector3d::Zero();  ///< m/s
+  /// Every box's pose: x, y, z (m), orientation quaternion w, x, y, z.
+  std::vector<Eigen::Matrix<double, 7, 1>> boxes;
   double max_effort_ratio = 0.0;  ///< max_i |tau_i| / effort_i (torque mode)
   bool saturated = false;         ///< joints held at bounds, or the command scaled / clipped
   bool after_contact = false;
@@ -102,6 +105,9 @@ struct HitSummary {
   double release_box_speed = 0.0;   ///< along h, m/s
   /// Largest |v_ee| in the 0.2 s after the first contact (interception), m/s.
   double post_impact_tool_speed = 0.0;
+  // Joint-space approach to the scenario's ready_q before the hit (when set):
+  bool approach_completed = false;
+  double approach_time = 0.0;  ///< s until the arm was at rest at ready_q
   // At the end of the run:
   Eigen::Vector3d final_tool = Eigen::Vector3d::Zero();  ///< m
   double final_position_error = 0.0;                     ///< |tool - x*|, m
@@ -284,6 +290,12 @@ class HitWorld {
     const BoxState box_now = env_.box_state(target_);
     sample.box = box_now.position;
     sample.box_velocity = box_now.velocity;
+    sample.boxes.resize(s_.boxes.size());
+    for (std::size_t b = 0; b < s_.boxes.size(); ++b) {
+      const BoxState pose = env_.box_state(static_cast<int>(b));
+      sample.boxes[b] << pose.position, pose.orientation.w(), pose.orientation.x(),
+          pose.orientation.y(), pose.orientation.z();
+    }
     sample.after_contact = out.contact;
     if (!out.contact) pre_impact_ = sample;
     time_ = t;
@@ -359,6 +371,11 @@ class HitWorld {
   }
 
   void set_progress(std::FILE* progress) { progress_ = progress; }
+  /// Records that the joint-space approach ended at time t (s).
+  void approach_done(double t) {
+    run_.summary.approach_completed = true;
+    run_.summary.approach_time = t;
+  }
   /// Room for `periods` trajectory samples, so that stepping does not
   /// reallocate (and copy) the trajectory on the way.
   void reserve(std::size_t periods) { run_.samples.reserve(periods); }
@@ -512,20 +529,59 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
   const int steps = world.steps();
   const bool release = s.controller.release_point.has_value();
   JointCommand<Robot> command;
-  for (int k = 0; k < steps; ++k) {
-    const double t = k * dt;
-    world.launch_boxes(t);
-    const RobotState<Robot> state = world.state();
-    const Status status = controller.step(state, dt, command);
-    world.count_status(status);
-    const bool saturated = command.saturated_joints > 0 || status == Status::kCommandLimited;
-    if (const auto released = world.observe(t, state, command.hitting_speed, saturated)) {
-      controller.notify_contact(*released);
+  // Joint-space approach to ready_q first (joint_approach.hpp), then the hit.
+  std::optional<JointApproach<Robot>> approach;
+  std::size_t waypoint = 0;
+  const std::size_t waypoints = s.controller.ready_q.size() / Robot::kDof;
+  const auto next_waypoint = [&] {
+    approach.emplace();
+    approach->goal = Eigen::Map<const typename Robot::JointVector>(s.controller.ready_q.data() +
+                                                                   waypoint * Robot::kDof);
+    if (waypoint + 1 < waypoints) {
+      approach->position_tolerance = 0.02;
+      approach->speed_tolerance = INFINITY;
     }
-    world.actuate(command.velocity, [&](const Eigen::Vector3d& point) {
-      if (!release) controller.notify_contact(point);
-    });
-    if (!world.end_step(k)) break;
+  };
+  if (waypoints > 0) next_waypoint();
+  double t = 0.0;
+  try {
+    for (int k = 0; k < steps; ++k) {
+      t = k * dt;
+      world.launch_boxes(t);
+      const RobotState<Robot> state = world.state();
+      if (approach) {
+        if (approach->arrived(state.q, state.qd) && ++waypoint < waypoints) next_waypoint();
+        if (waypoint == waypoints) {
+          approach.reset();
+          world.approach_done(t);
+          controller.activate();
+        } else {
+          typename Robot::JointVector qd = Robot::JointVector::Zero();
+          world.count_status(approach->command(model, state.q, qd));
+          static_cast<void>(world.observe(t, state, 0.0, false));
+          world.actuate(qd, [](const Eigen::Vector3d&) {});
+          if (!world.end_step(k)) break;
+          continue;
+        }
+      }
+      const Status status = controller.step(state, dt, command);
+      world.count_status(status);
+      const bool saturated = command.saturated_joints > 0 || status == Status::kCommandLimited;
+      if (const auto released = world.observe(t, state, command.hitting_speed, saturated)) {
+        controller.notify_contact(*released);
+      }
+      world.actuate(command.velocity, [&](const Eigen::Vector3d& point) {
+        if (!release) controller.notify_contact(point);
+      });
+      if (!world.end_step(k)) break;
+    }
+  } catch (const std::runtime_error& e) {
+    char when[96];
+    std::snprintf(when, sizeof when, " (at t = %.3f s, %s)", t,
+                  approach                  ? "joint-space approach"
+                  : world.summary().contact ? "after the contact"
+                                            : "hitting DS");
+    throw std::runtime_error(e.what() + std::string(when));
   }
   return world.finish();
 }

@@ -4,9 +4,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "hitflux/calibration.hpp"
 #include "hitflux/hit_plan.hpp"
@@ -117,20 +121,22 @@ struct CalibratedHit {
   double planned_gain = 0.0;     ///< theta the plan used, s^2/m
   double measured_travel = 0.0;  ///< m, what the calibration was given
   bool observed = false;         ///< the calibration accepted the hit
-  /// The median belief put the target beyond one hit: planned with the cautious theta.
+  /// Planned with the cautious theta (wide belief, or the target beyond one hit at the median).
   bool exploratory = false;
 };
 
 /// Plans the next hit of scenario `scenario`'s box to `target` from the calibration's median
 /// theta and the execution ratio, runs it, and updates both with the achieved flux and
-/// `measure(travel)` (the observed travel, m). When the belief puts the target beyond one hit,
-/// the hit is exploratory: planned with theta two standard deviations above the median, so the
-/// box stops short of the target even if theta is that much larger (never blasts it past).
+/// `measure(travel)` (the observed travel, m; a box that did not come to rest on the table is not
+/// observed). While the belief is wide (log-sd of theta above `cautious_log_std`: before the
+/// first observation with the defaults) or puts the target beyond one hit, the hit is
+/// exploratory: planned with theta two standard deviations above the median, so that the box
+/// stops short of the target even if theta is that much larger, instead of flying past it.
 template <class Robot, class Measure>
 CalibratedHit<Robot> calibrated_hit(const Model<Robot>& model, const Scenario& scenario,
                                     const Eigen::Vector3d& target, PlacementPlanOptions options,
                                     PlacementCalibration& calibration, FluxExecution& execution,
-                                    Measure&& measure) {
+                                    Measure&& measure, double cautious_log_std = 0.25) {
   CalibratedHit<Robot> out;
   options.clip_to_achievable = true;
   out.planned_gain = calibration.gain().median();
@@ -138,7 +144,7 @@ CalibratedHit<Robot> calibrated_hit(const Model<Robot>& model, const Scenario& s
       placement_request<Robot>(scenario, target, out.planned_gain);
   request.flux_execution_ratio = execution.ratio();
   out.status = plan_placement(model, request, options, out.plan);
-  if (ok(out.status) && out.plan.clipped) {
+  if (ok(out.status) && (out.plan.clipped || calibration.gain().log_std() > cautious_log_std)) {
     out.exploratory = true;
     out.exploratory = true;
     out.planned_gain *= std::exp(2.0 * calibration.gain().log_std());
@@ -149,9 +155,94 @@ CalibratedHit<Robot> calibrated_hit(const Model<Robot>& model, const Scenario& s
   out.outcome = run_placement(scenario, out.plan, target);
   const HitSummary& r = out.outcome.run.summary;
   out.measured_travel = measure(out.outcome.travel);
-  out.observed = r.contact && ok(calibration.observe_hit(r.achieved_flux, out.measured_travel));
+  // The sliding model holds only for a box that came to rest on the table.
+  out.observed = r.contact && r.box_stopped && !r.box_left_table &&
+                 ok(calibration.observe_hit(r.achieved_flux, out.measured_travel));
   if (out.observed) execution.observe(r.achieved_flux, out.plan.desired_flux);
   return out;
+}
+
+/// Smallest clearance (m) between the striker (a sphere of `radius` about the tool point) and the
+/// scenario's boxes and table top along the straight joint-space segment from q0 to q1 (N each,
+/// rad), sampled every 0.01 rad of the largest joint change.
+template <class Robot>
+double approach_clearance(const Scenario& s, const typename Robot::JointVector& q0,
+                          const typename Robot::JointVector& q1, double radius) {
+  const int samples =
+      std::max(2, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / 0.01)) + 1);
+  double clearance = INFINITY;
+  for (int k = 0; k < samples; ++k) {
+    const typename Robot::JointVector q = q0 + (q1 - q0) * (static_cast<double>(k) / (samples - 1));
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    typename Robot::Jacobian J;
+    Robot::tool_pose_and_jacobian(q, R, x, J);
+    for (const BoxSpec& b : s.boxes) {
+      const Eigen::Vector3d d =
+          Eigen::AngleAxisd(-b.yaw, Eigen::Vector3d::UnitZ()) * (x - b.position);
+      const Eigen::Vector3d outside = (d.cwiseAbs() - 0.5 * b.size).cwiseMax(0.0);
+      clearance = std::fmin(clearance, outside.norm() - radius);
+    }
+    const Eigen::Vector3d lo = s.table.position - 0.5 * s.table.size;
+    const Eigen::Vector3d hi = s.table.position + 0.5 * s.table.size;
+    if (x.x() > lo.x() && x.x() < hi.x() && x.y() > lo.y() && x.y() < hi.y()) {
+      clearance = std::fmin(clearance, x.z() - s.table.top() - radius);
+    }
+  }
+  return clearance;
+}
+
+/// Waypoints (rad, N each) of a joint-space approach from `start` to `ready` along which the
+/// striker clears the boxes and the table by `margin` (m): straight when that segment is clear,
+/// otherwise through configurations 0.25 or 0.45 m above the ready point, the start point or
+/// both (position IK). The last waypoint is always `ready`; when no candidate is clear the
+/// one with the largest clearance is returned.
+template <class Robot>
+std::vector<typename Robot::JointVector> clear_approach(const Scenario& s,
+                                                        const typename Robot::JointVector& start,
+                                                        const typename Robot::JointVector& ready,
+                                                        double margin = 0.02) {
+  using JointVector = typename Robot::JointVector;
+  const Model<Robot> model;
+  const double radius = s.striker.shape == StrikerSpec::Shape::kSphere
+                            ? s.striker.radius
+                            : 0.5 * s.striker.size.norm();
+  const auto raised = [&](const JointVector& q, double height) -> std::optional<JointVector> {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    typename Robot::Jacobian J;
+    Robot::tool_pose_and_jacobian(q, R, x, J);
+    JointVector up = q;
+    if (ok(solve_position(model, Eigen::Vector3d(x + height * Eigen::Vector3d::UnitZ()), 500, 1e-6,
+                          0.05, up))) {
+      return up;
+    }
+    return std::nullopt;
+  };
+  std::vector<std::vector<JointVector>> candidates{{ready}};
+  for (const double height : {0.25, 0.45}) {
+    const std::optional<JointVector> above_ready = raised(ready, height);
+    const std::optional<JointVector> above_start = raised(start, height);
+    if (above_ready) candidates.push_back({*above_ready, ready});
+    if (above_start) candidates.push_back({*above_start, ready});
+    if (above_ready && above_start) candidates.push_back({*above_start, *above_ready, ready});
+  }
+  std::vector<JointVector> best;
+  double best_clearance = -INFINITY;
+  for (const std::vector<JointVector>& path : candidates) {
+    double clearance = INFINITY;
+    JointVector from = start;
+    for (const JointVector& to : path) {
+      clearance = std::fmin(clearance, approach_clearance<Robot>(s, from, to, radius));
+      from = to;
+    }
+    if (clearance >= margin) return path;
+    if (clearance > best_clearance) {
+      best_clearance = clearance;
+      best = path;
+    }
+  }
+  return best;
 }
 
 }  // namespace hitflux::sim

@@ -53,6 +53,10 @@ struct ControllerSpec {
   /// rad, one per joint or empty: q_m given directly (the null-space
   /// attractor; a hit plan's impact configuration), skipping eq. 14.
   std::vector<double> posture;
+  /// rad, empty or waypoints of one entry per joint each, concatenated: a joint-space approach
+  /// from initial_q through them (JointApproach; within 0.02 rad of each intermediate one, to
+  /// rest at the last) precedes the hit, e.g. a hit plan's ready configuration.
+  std::vector<double> ready_q;
 };
 
 struct Scenario {

@@ -1,0 +1,246 @@
+#include "hitflux/sim/replay.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "hitflux/sim/experiment.hpp"
+
+namespace hitflux::sim {
+
+namespace {
+
+/// JSON number (%.7g, deterministic), null for NaN/Inf.
+void number(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.7g", v == 0.0 ? 0.0 : v);
+  out += buffer;
+}
+
+void vector(std::string& out, const double* v, int n) {
+  out += '[';
+  for (int i = 0; i < n; ++i) {
+    if (i) out += ',';
+    number(out, v[i]);
+  }
+  out += ']';
+}
+
+void vector3(std::string& out, const Eigen::Vector3d& v) { vector(out, v.data(), 3); }
+
+void string(std::string& out, const std::string& s) {
+  out += '"';
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
+      out += buffer;
+    } else {
+      out += c;
+    }
+  }
+  out += '"';
+}
+
+template <class F>
+void series(std::string& out, const char* name, const std::vector<ReplayData::Frame>& frames,
+            F&& value) {
+  out += ",\n    \"";
+  out += name;
+  out += "\": [";
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    if (k) out += ',';
+    value(out, frames[k]);
+  }
+  out += ']';
+}
+
+std::string file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("viewer: cannot read " + path.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// Replaces the line holding exactly `placeholder` (with surrounding blanks) by `text`.
+void substitute(std::string& page, const std::string& placeholder, const std::string& text) {
+  const std::size_t at = page.find(placeholder);
+  if (at == std::string::npos) {
+    throw std::runtime_error("viewer: the template has no " + placeholder + " placeholder");
+  }
+  page.replace(at, placeholder.size(), text);
+}
+
+}  // namespace
+
+std::string replay_json(const ReplayData& r) {
+  std::string out;
+  out.reserve(256 * 1024);
+  out += "{\"format\": \"hitflux-replay\", \"version\": 1,\n  \"robot\": ";
+  string(out, r.robot);
+  out += ", \"title\": ";
+  string(out, r.title);
+  out += ", \"frame_rate\": ";
+  number(out, kReplayFrameRate);
+  out += ",\n  \"links\": [";
+  for (std::size_t i = 0; i < r.link_names.size(); ++i) {
+    out += i ? ", {\"name\": " : "{\"name\": ";
+    string(out, r.link_names[i]);
+    out += ", \"radius\": ";
+    number(out, r.link_radii[i]);
+    out += '}';
+  }
+  out += "],\n  \"striker\": ";
+  if (r.striker.shape == StrikerSpec::Shape::kSphere) {
+    out += "{\"shape\": \"sphere\", \"radius\": ";
+    number(out, r.striker.radius);
+  } else {
+    out += "{\"shape\": \"block\", \"size\": ";
+    vector3(out, r.striker.size);
+  }
+  out += "},\n  \"table\": {\"size\": ";
+  vector3(out, r.table.size);
+  out += ", \"position\": ";
+  vector3(out, r.table.position);
+  out += "},\n  \"boxes\": [";
+  for (std::size_t b = 0; b < r.box_sizes.size(); ++b) {
+    out += b ? ", {\"size\": " : "{\"size\": ";
+    vector3(out, r.box_sizes[b]);
+    out += '}';
+  }
+  out += "],\n  \"hitting_line\": {\"point\": ";
+  vector3(out, r.line_point);
+  out += ", \"direction\": ";
+  vector3(out, r.line_direction);
+  out += "},\n  \"contact\": ";
+  if (r.contact_frame >= 0) {
+    out += "{\"frame\": " + std::to_string(r.contact_frame) + ", \"time\": ";
+    number(out, r.contact_time);
+    out += '}';
+  } else {
+    out += "null";
+  }
+  out += ",\n  \"frames\": {\n    \"time\": [";
+  for (std::size_t k = 0; k < r.frames.size(); ++k) {
+    if (k) out += ',';
+    number(out, r.frames[k].time);
+  }
+  out += ']';
+  using Frame = ReplayData::Frame;
+  series(out, "link_points", r.frames, [](std::string& o, const Frame& f) {
+    o += '[';
+    for (std::size_t i = 0; i < f.link_points.size(); ++i) {
+      if (i) o += ',';
+      for (int c = 0; c < 3; ++c) {
+        if (c) o += ',';
+        number(o, f.link_points[i](c));
+      }
+    }
+    o += ']';
+  });
+  series(out, "tool_quaternion", r.frames, [](std::string& o, const Frame& f) {
+    const double q[4] = {f.tool.w(), f.tool.x(), f.tool.y(), f.tool.z()};
+    vector(o, q, 4);
+  });
+  series(out, "boxes", r.frames, [](std::string& o, const Frame& f) {
+    o += '[';
+    for (std::size_t b = 0; b < f.boxes.size(); ++b) {
+      if (b) o += ',';
+      vector(o, f.boxes[b].data(), 7);
+    }
+    o += ']';
+  });
+  series(out, "virtual_end_effector", r.frames,
+         [](std::string& o, const Frame& f) { vector3(o, f.virtual_end_effector); });
+  series(out, "lambda_h", r.frames, [](std::string& o, const Frame& f) { number(o, f.lambda_h); });
+  series(out, "effective_mass", r.frames,
+         [](std::string& o, const Frame& f) { number(o, f.effective_mass); });
+  series(out, "speed", r.frames, [](std::string& o, const Frame& f) { number(o, f.speed); });
+  series(out, "flux", r.frames, [](std::string& o, const Frame& f) { number(o, f.flux); });
+  bool any_stein = false;
+  for (const Frame& f : r.frames) any_stein = any_stein || std::isfinite(f.stein);
+  if (any_stein) {
+    series(out, "stein_divergence", r.frames,
+           [](std::string& o, const Frame& f) { number(o, f.stein); });
+  } else {
+    out += ",\n    \"stein_divergence\": null";
+  }
+  out += "\n  }\n}\n";
+  return out;
+}
+
+void write_replay(const ReplayData& replay, const std::filesystem::path& path) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::ofstream out(path, std::ios::binary);
+  out << replay_json(replay);
+  if (!out) throw std::runtime_error("cannot write replay " + path.string());
+}
+
+void write_replay(const Scenario& s, const HitRun& run, const std::filesystem::path& path) {
+  with_robot(s.robot, [&]<class Robot>(std::type_identity<Robot>) {
+    write_replay(make_replay<Robot>(s, run), path);
+  });
+}
+
+std::string replay_file_name(const std::string& source) {
+  std::string out;
+  for (const char c : source) {
+    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '.' || c == '-' || c == '_';
+    if (keep) {
+      out += c;
+    } else if (!out.empty() && out.back() != '_') {
+      out += '_';
+    }
+  }
+  while (!out.empty() && (out.back() == '_' || out.back() == '.')) out.pop_back();
+  return out.empty() ? "run" : out;
+}
+
+bool viewer_available() {
+  return std::filesystem::exists(HITFLUX_VIEWER_THREE_MODULE) &&
+         std::filesystem::exists(HITFLUX_VIEWER_TEMPLATE) &&
+         std::filesystem::exists(HITFLUX_VIEWER_SCRIPT);
+}
+
+std::string viewer_html(const std::vector<std::string>& replay_jsons) {
+  if (replay_jsons.empty() || replay_jsons.size() > 2) {
+    throw std::runtime_error("viewer: one or two replays, got " +
+                             std::to_string(replay_jsons.size()));
+  }
+  if (!std::filesystem::exists(HITFLUX_VIEWER_THREE_MODULE)) {
+    throw std::runtime_error(std::string("viewer: three.js is not vendored (") +
+                             HITFLUX_VIEWER_THREE_MODULE +
+                             " missing): build with npm installed, which runs npm ci in viewer/");
+  }
+  std::string page = file_text(HITFLUX_VIEWER_TEMPLATE);
+  std::string replays = "[";
+  for (std::size_t i = 0; i < replay_jsons.size(); ++i) {
+    if (i) replays += ",\n";
+    replays += replay_jsons[i];
+  }
+  replays += "]";
+  // Inside <script> elements: no "</" may close them early.
+  const auto guard = [](std::string text) {
+    for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3)) {
+      text.replace(at, 2, "<\\/");
+    }
+    return text;
+  };
+  substitute(page, "/*@REPLAYS@*/", guard(replays));
+  substitute(page, "/*@THREE_MODULE@*/", guard(file_text(HITFLUX_VIEWER_THREE_MODULE)));
+  substitute(page, "/*@VIEWER@*/", guard(file_text(HITFLUX_VIEWER_SCRIPT)));
+  return page;
+}
+
+}  // namespace hitflux::sim
