@@ -25,9 +25,9 @@ set(HITFLUX_VIEWER_BUILD ${PROJECT_BINARY_DIR}/viewer CACHE INTERNAL "vendored v
 find_program(HITFLUX_NPM npm)
 if(HITFLUX_NPM AND EXISTS ${HITFLUX_VIEWER_SOURCE}/package-lock.json)
   set(HITFLUX_VIEWER_STAMP ${HITFLUX_VIEWER_BUILD}/node_modules/.package-lock.json)
+  file(MAKE_DIRECTORY ${HITFLUX_VIEWER_BUILD})
   add_custom_command(
     OUTPUT ${HITFLUX_VIEWER_STAMP}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${HITFLUX_VIEWER_BUILD}
     COMMAND ${CMAKE_COMMAND} -E copy ${HITFLUX_VIEWER_SOURCE}/package.json
             ${HITFLUX_VIEWER_SOURCE}/package-lock.json ${HITFLUX_VIEWER_BUILD}
     COMMAND ${HITFLUX_NPM} ci --no-audit --no-fund --loglevel=error
@@ -36,7 +36,17 @@ if(HITFLUX_NPM AND EXISTS ${HITFLUX_VIEWER_SOURCE}/package-lock.json)
     DEPENDS ${HITFLUX_VIEWER_SOURCE}/package.json ${HITFLUX_VIEWER_SOURCE}/package-lock.json
     COMMENT "npm ci: vendoring three.js and playwright-core for the replay viewer"
     VERBATIM)
-  add_custom_target(hitflux_viewer_packages ALL DEPENDS ${HITFLUX_VIEWER_STAMP})
+  # The viewer's node scripts (browser test, screenshot, reference page builder) run from the
+  # build tree, next to the node_modules they import.
+  add_custom_target(hitflux_viewer_packages ALL
+    DEPENDS ${HITFLUX_VIEWER_STAMP}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${HITFLUX_VIEWER_SOURCE}/chromium.mjs
+            ${HITFLUX_VIEWER_SOURCE}/screenshot.mjs ${HITFLUX_VIEWER_SOURCE}/build_html.mjs
+            ${HITFLUX_VIEWER_SOURCE}/viewer.js ${HITFLUX_VIEWER_SOURCE}/viewer.html.in
+            ${HITFLUX_VIEWER_BUILD}
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${HITFLUX_VIEWER_SOURCE}/test
+            ${HITFLUX_VIEWER_BUILD}/test
+    VERBATIM)
   add_dependencies(hitflux_sim hitflux_viewer_packages)
   set(HITFLUX_VIEWER_PACKAGES ON CACHE INTERNAL "")
 else()

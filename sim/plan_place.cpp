@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include "hitflux/hit_plan.hpp"
 #include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/placement.hpp"
+#include "hitflux/sim/replay.hpp"
 #include "hitflux/sim/report.hpp"
 #include "iiwa14_pybullet.hpp"
 #include "iiwa7.hpp"
@@ -164,6 +166,15 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
       "using "
       "(column('tool_x_m')):(column('tool_y_m')) with lines title 'tool point', '+' using (" +
       cell(target.x()) + "):(" + cell(target.y()) + ") with points pt 7 ps 1.5 title 'target'\n";
+  const std::filesystem::path replay = output / "place.replay.json";
+  write_replay(placement_scenario(base, plan), outcome.run, replay);
+  std::printf("replay: %s\n", replay.c_str());
+  if (viewer_available()) {
+    const std::filesystem::path html = output / "place_viewer.html";
+    std::ofstream(html, std::ios::binary) << viewer_html(
+        {replay_json(make_replay<Robot>(placement_scenario(base, plan), outcome.run))});
+    std::printf("viewer: %s\n", html.c_str());
+  }
   const std::string problem = plot(png, script, 900, 800);
   std::printf("\nwrote %s, %s/place_summary.csv%s%s\n", csv.string().c_str(),
               output.string().c_str(), problem.empty() ? ", " : "; no plot: ",
@@ -301,6 +312,10 @@ int calibrate(const Scenario& base, const CalibrateArgs& a) {
         continue;
       }
       const PlacementOutcome& outcome = result.outcome;
+      write_replay(
+          placement_scenario(scenario, plan), outcome.run,
+          a.output / "replays" /
+              ("target_" + std::to_string(k + 1) + "_hit_" + std::to_string(hit) + ".replay.json"));
       const HitSummary& r = outcome.run.summary;
       const double theta_prior = result.planned_gain;
       const double measured = result.measured_travel;

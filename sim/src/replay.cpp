@@ -1,5 +1,6 @@
 #include "hitflux/sim/replay.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -230,16 +231,31 @@ std::string viewer_html(const std::vector<std::string>& replay_jsons) {
     replays += replay_jsons[i];
   }
   replays += "]";
-  // Inside <script> elements: no "</" may close them early.
-  const auto guard = [](std::string text) {
-    for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3)) {
-      text.replace(at, 2, "<\\/");
+  // The texts go into <script> elements, which "</script" would close and "<!--" would
+  // confuse: in the JSON every '<' (only inside strings) becomes \u003c; the modules must not
+  // contain either sequence (the same rules as viewer/build_html.mjs).
+  std::string json;
+  json.reserve(replays.size());
+  for (const char c : replays) {
+    if (c == '<') {
+      json += "\\u003c";
+    } else {
+      json += c;
+    }
+  }
+  const auto module_text = [](const char* path) {
+    std::string text = file_text(path);
+    std::string lower = text;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (lower.find("</script") != std::string::npos || lower.find("<!--") != std::string::npos) {
+      throw std::runtime_error(std::string("viewer: ") + path +
+                               " contains </script or <!--, which cannot be embedded");
     }
     return text;
   };
-  substitute(page, "/*@REPLAYS@*/", guard(replays));
-  substitute(page, "/*@THREE_MODULE@*/", guard(file_text(HITFLUX_VIEWER_THREE_MODULE)));
-  substitute(page, "/*@VIEWER@*/", guard(file_text(HITFLUX_VIEWER_SCRIPT)));
+  substitute(page, "/*@REPLAYS@*/", json);
+  substitute(page, "/*@THREE_MODULE@*/", module_text(HITFLUX_VIEWER_THREE_MODULE));
+  substitute(page, "/*@VIEWER@*/", module_text(HITFLUX_VIEWER_SCRIPT));
   return page;
 }
 

@@ -3,7 +3,7 @@ if(NOT TARGET hitflux_sim)
   return()  # HITFLUX_BUILD_SIM=OFF
 endif()
 hitflux_add_test(test_sim test_sim_physics.cpp test_sim_scenario.cpp test_sim_hit.cpp
-                 test_sim_experiments.cpp test_sim_place.cpp)
+                 test_sim_experiments.cpp test_sim_place.cpp test_sim_replay.cpp)
 target_link_libraries(test_sim PRIVATE hitflux_sim hitflux_iiwa7 hitflux_iiwa14_pybullet)
 target_compile_definitions(test_sim PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
 
@@ -38,3 +38,27 @@ add_test(NAME hitflux_plan_calibrate COMMAND hitflux-plan calibrate --targets 2 
          --output ${HITFLUX_TEST_SCRATCH_DIR}/calibrate)
 set_tests_properties(hitflux_plan_calibrate PROPERTIES
                      PASS_REGULAR_EXPRESSION "\\| 3 \\| 2 \\| 0\\.0[0-2][0-9]* \\|.*wrote .*calibrate_hits.csv")
+
+# --- Issue 7: replays and the offline viewer in a real browser (Debian chromium, playwright-core
+# from viewer/package-lock.json; built only with npm) ---
+find_program(HITFLUX_NODE node)
+if(HITFLUX_VIEWER_PACKAGES AND HITFLUX_NODE)
+  set(HITFLUX_VIEWER_SCRATCH ${HITFLUX_TEST_SCRATCH_DIR}/viewer)
+  # The main job's replay and page: no console errors, every link drawn, the box at its recorded
+  # position on the impact frame, a non-blank screenshot.
+  add_test(NAME hitflux_viewer_browser_hit
+           COMMAND sh -c "$<TARGET_FILE:hitflux-sim> hit --output ${HITFLUX_VIEWER_SCRATCH}/iiwa7 > /dev/null && ${HITFLUX_NODE} ${HITFLUX_VIEWER_BUILD}/test/browser_test.mjs ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit_viewer.html ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/iiwa7/impact.png")
+  set_tests_properties(hitflux_viewer_browser_hit PROPERTIES
+                       PASS_REGULAR_EXPRESSION "browser test passed: 1 replay"
+                       RUN_SERIAL TRUE)
+  # Side by side: iiwa7 against iiwa14_pybullet, through `hitflux-sim view`.
+  add_test(NAME hitflux_viewer_browser_side_by_side
+           COMMAND sh -c "$<TARGET_FILE:hitflux-sim> hit --scenario ${HITFLUX_SIM_SCENARIO_DIR}/hit_iiwa14_pybullet.toml --output ${HITFLUX_VIEWER_SCRATCH}/iiwa14 > /dev/null && $<TARGET_FILE:hitflux-sim> view ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/iiwa14/hit.replay.json --output ${HITFLUX_VIEWER_SCRATCH}/pair.html && ${HITFLUX_NODE} ${HITFLUX_VIEWER_BUILD}/test/browser_test.mjs ${HITFLUX_VIEWER_SCRATCH}/pair.html ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/iiwa14/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/pair.png")
+  set_tests_properties(hitflux_viewer_browser_side_by_side PROPERTIES
+                       PASS_REGULAR_EXPRESSION "browser test passed: 2 replay"
+                       DEPENDS hitflux_viewer_browser_hit RUN_SERIAL TRUE)
+endif()
+add_test(NAME hitflux_view_rejects_other_files
+         COMMAND hitflux-sim view ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+set_tests_properties(hitflux_view_rejects_other_files PROPERTIES
+                     PASS_REGULAR_EXPRESSION "is not a hitflux replay file")

@@ -5,11 +5,12 @@
 // contact instant, and per frame at a fixed display rate (50 frames per simulated second) the
 // link points (base, joint origins, tool point), the tool orientation, the box poses, the DS's
 // virtual end effector (eq. 9), lambda_h, m_h, end-effector speed, flux and Stein divergence.
-// Deterministic bytes for a deterministic run; a 5 s run is about 0.2 MB.
+// Deterministic bytes for a deterministic run; a 5 s run is about 0.11 MB.
 #pragma once
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -53,7 +54,9 @@ ReplayData make_replay(const Scenario& s, const HitRun& run) {
   const auto& chain = Robot::chain();
   ReplayData r;
   r.robot = s.robot;
-  r.title = s.source;
+  char flux[64];
+  std::snprintf(flux, sizeof flux, ", desired flux %.3g m/s", s.controller.desired_flux);
+  r.title = s.robot + ": " + std::filesystem::path(s.source).filename().string() + flux;
   r.link_names.push_back("base");
   r.link_radii.push_back(0.07);
   for (int i = 0; i < N; ++i) {
