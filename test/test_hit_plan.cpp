@@ -171,6 +171,20 @@ TEST_CASE(
   CHECK(text.find(needed_text) != std::string::npos);
   CHECK(text.find(achievable_text) != std::string::npos);
 
+  SUBCASE("a flux given directly is checked the same way") {
+    hitflux::PlacementRequest<7> given = request;
+    given.flux = 2.0 * plan.flux.achievable_flux;
+    hitflux::PlacementPlan<Robot> p;
+    REQUIRE(hitflux::plan_placement(model, given, fast_options(), p) ==
+            hitflux::Status::kTargetOutOfReach);
+    char text_given[64];
+    std::snprintf(text_given, sizeof text_given, "flux %.4g m/s is not achievable: at most %.4g",
+                  *given.flux, p.flux.achievable_flux);
+    CHECK(hitflux::describe(p).find(text_given) != std::string::npos);
+    given.flux = 0.5 * p.flux.achievable_flux;
+    REQUIRE(hitflux::plan_placement(model, given, fast_options(), p) == hitflux::Status::kOk);
+    CHECK(p.desired_flux == *given.flux);
+  }
   SUBCASE("clipped to the achievable flux on request") {
     hitflux::PlacementPlanOptions o = fast_options();
     o.clip_to_achievable = true;

@@ -111,6 +111,7 @@ struct PlacementPlan {
   FluxRequirement flux;
   double desired_flux = 0.0;  ///< handed to the controller, m/s
   bool clipped = false;       ///< desired_flux is the achievable, not the needed, flux
+  bool flux_given = false;    ///< the flux came from PlacementRequest::flux, not a distance
   JointVector impact_q = JointVector::Zero();  ///< rad, feasibility.best_flux_q
   double impact_inertia = 0.0;                 ///< kg, at impact_q (config impact inertia)
   double impact_speed = 0.0;  ///< eq. 22 speed along h for desired_flux at impact_q, m/s
@@ -208,6 +209,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
   if (!ok(s))
     return finish(s, "no configuration within the joint limits reaches the contact point");
   if (request.flux) {
+    out.flux_given = true;
     out.flux.target_distance = out.geometry.travel_distance;
     out.flux.needed_flux = *request.flux;
     out.flux.achievable_flux = out.feasibility.best_flux.flux;
@@ -365,7 +367,15 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
 template <class Robot>
 std::string describe(const PlacementPlan<Robot>& plan) {
   char buffer[512];
-  if (plan.status == Status::kTargetOutOfReach) {
+  if (plan.status == Status::kTargetOutOfReach && plan.flux_given) {
+    std::snprintf(buffer, sizeof buffer,
+                  "flux %.4g m/s is not achievable: at most %.4g m/s from the hit point (%.3f, "
+                  "%.3f, %.3f) m along (%.3f, %.3f, %.3f)",
+                  plan.flux.needed_flux, plan.flux.achievable_flux, plan.contact_tool_point.x(),
+                  plan.contact_tool_point.y(), plan.contact_tool_point.z(),
+                  plan.geometry.direction.x(), plan.geometry.direction.y(),
+                  plan.geometry.direction.z());
+  } else if (plan.status == Status::kTargetOutOfReach) {
     std::snprintf(buffer, sizeof buffer,
                   "target out of reach of one hit: it is %.4g m away and needs flux %.4g m/s, "
                   "but at most %.4g m/s is achievable from the hit point (%.3f, %.3f, %.3f) m "
