@@ -10,6 +10,7 @@
 #include <string>
 
 #include "hitflux/hit_plan.hpp"
+#include "hitflux/joint_approach.hpp"
 #include "iiwa7.hpp"
 
 namespace {
@@ -235,4 +236,37 @@ TEST_CASE("placement plan: bad requests and options are named") {
                          doctest::Contains("null_space_posture joint 4 = -3.0"),
                          std::invalid_argument);
   }
+}
+
+TEST_CASE("joint-space approach: a straight joint-space line within the velocity limits, to rest") {
+  const hitflux::Model<Robot> model;
+  hitflux::JointApproach<Robot> approach;
+  approach.goal << 0.3, 0.6, -0.2, -1.6, 0.4, 0.9, -0.5;
+  JointVector q;
+  q << -1.5, -0.4, 1.2, -0.3, -1.0, -1.2, 2.0;
+  const JointVector start = q;
+  const JointVector direction = (approach.goal - start).normalized();
+  JointVector qd = JointVector::Zero();
+  const double dt = 1e-3;
+  int steps = 0;
+  double worst_ratio = 0.0, worst_off_line = 0.0;
+  while (!approach.arrived(q, qd) && steps < 20000) {
+    REQUIRE(approach.command(model, q, qd) == hitflux::Status::kOk);
+    worst_ratio =
+        std::fmax(worst_ratio, (qd.array().abs() / model.velocity_limits().array()).maxCoeff());
+    q += qd * dt;
+    ++steps;
+    const JointVector from_start = q - start;
+    worst_off_line =
+        std::fmax(worst_off_line, (from_start - from_start.dot(direction) * direction).norm());
+  }
+  MESSAGE("arrived after " << steps * dt << " s, largest |qd| / limit " << worst_ratio);
+  CHECK(approach.arrived(q, qd));
+  CHECK(worst_ratio <= approach.velocity_fraction + 1e-12);
+  CHECK(worst_off_line < 1e-9);  // every joint arrives together: q stays on the segment
+  CHECK(worst_ratio == doctest::Approx(approach.velocity_fraction).epsilon(1e-9));  // saturated
+  JointVector untouched = JointVector::Constant(7.0);
+  q(2) = NAN;
+  CHECK(approach.command(model, q, untouched) == hitflux::Status::kNonFiniteInput);
+  CHECK(untouched == JointVector::Constant(7.0));
 }
