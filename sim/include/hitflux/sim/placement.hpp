@@ -146,7 +146,6 @@ CalibratedHit<Robot> calibrated_hit(const Model<Robot>& model, const Scenario& s
   out.status = plan_placement(model, request, options, out.plan);
   if (ok(out.status) && (out.plan.clipped || calibration.gain().log_std() > cautious_log_std)) {
     out.exploratory = true;
-    out.exploratory = true;
     out.planned_gain *= std::exp(2.0 * calibration.gain().log_std());
     request.placement_gain = out.planned_gain;
     out.status = plan_placement(model, request, options, out.plan);
