@@ -52,25 +52,10 @@ struct Arguments {
   double z = 0.5;  ///< m
 };
 
-double parse_number(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty()) {
-    throw std::invalid_argument(flag + " '" + text + "' is not a number");
-  }
-  return value;
-}
+using hitflux::sim::parse_number;
 
 Eigen::Vector3d parse_vector(const std::string& flag, const std::string& text) {
-  std::vector<double> values;
-  std::stringstream stream(text);
-  std::string part;
-  while (std::getline(stream, part, ',')) values.push_back(parse_number(flag, part));
+  const std::vector<double> values = hitflux::sim::parse_list(flag, text);
   if (values.size() != 3) {
     throw std::invalid_argument(flag + " '" + text + "' must be three comma-separated numbers");
   }

@@ -25,28 +25,6 @@
 namespace hitflux::sim {
 namespace {
 
-double parse_number(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty()) {
-    throw std::invalid_argument(flag + " '" + text + "' is not a number");
-  }
-  return value;
-}
-
-std::vector<double> parse_list(const std::string& flag, const std::string& text) {
-  std::vector<double> values;
-  std::stringstream stream(text);
-  std::string part;
-  while (std::getline(stream, part, ',')) values.push_back(parse_number(flag, part));
-  return values;
-}
-
 int parse_count(const std::string& flag, const std::string& text, int lo, int hi) {
   const double v = parse_number(flag, text);
   if (v != std::floor(v) || v < lo || v > hi) {
