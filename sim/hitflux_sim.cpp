@@ -90,13 +90,14 @@ int hit(const hitflux::sim::Scenario& scenario, const std::filesystem::path& out
   const std::string plot_error = hitflux::sim::plot_trajectory(csv, run.summary, png);
   hitflux::sim::print_summary(stdout, scenario, run.summary);
   const std::filesystem::path replay = output / "hit.replay.json";
-  hitflux::sim::write_replay(scenario, run, replay);
+  const hitflux::sim::ReplayData replay_data = hitflux::sim::make_replay<Robot>(scenario, run);
+  hitflux::sim::write_replay(replay_data, replay);
   std::printf("\ntrajectory CSV: %s\n", csv.c_str());
   std::printf("replay        : %s\n", replay.c_str());
   if (hitflux::sim::viewer_available()) {
     const std::filesystem::path html = output / "hit_viewer.html";
-    std::ofstream(html, std::ios::binary) << hitflux::sim::viewer_html(
-        {hitflux::sim::replay_json(hitflux::sim::make_replay<Robot>(scenario, run))});
+    std::ofstream(html, std::ios::binary)
+        << hitflux::sim::viewer_html({hitflux::sim::replay_json(replay_data)});
     std::printf("viewer (HTML) : %s (open it in a browser; works offline)\n", html.c_str());
   }
   if (plot_error.empty()) {

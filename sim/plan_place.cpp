@@ -145,12 +145,12 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
       "(column('tool_x_m')):(column('tool_y_m')) with lines title 'tool point', '+' using (" +
       cell(target.x()) + "):(" + cell(target.y()) + ") with points pt 7 ps 1.5 title 'target'\n";
   const std::filesystem::path replay = output / "place.replay.json";
-  write_replay(placement_scenario(base, plan), outcome.run, replay);
+  const ReplayData replay_data = make_replay<Robot>(placement_scenario(base, plan), outcome.run);
+  write_replay(replay_data, replay);
   std::printf("replay: %s\n", replay.c_str());
   if (viewer_available()) {
     const std::filesystem::path html = output / "place_viewer.html";
-    std::ofstream(html, std::ios::binary) << viewer_html(
-        {replay_json(make_replay<Robot>(placement_scenario(base, plan), outcome.run))});
+    std::ofstream(html, std::ios::binary) << viewer_html({replay_json(replay_data)});
     std::printf("viewer: %s\n", html.c_str());
   }
   const std::string problem = plot(png, script, 900, 800);
