@@ -21,6 +21,23 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# --- hardening builds (.ci/sanitize, .ci/fuzz) --------------------------------
+# HITFLUX_SANITIZE instruments every target of this build, e.g. "address,undefined"; a
+# sanitizer report aborts the program. HITFLUX_FUZZ (clang only) builds the targets of test/fuzz
+# as libFuzzer binaries; libFuzzer's coverage instrumentation goes into the code they reach
+# (their own translation units, where the header-only library is instantiated, and the URDF
+# front end), not into the tests, which it would slow down severalfold.
+set(HITFLUX_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+option(HITFLUX_FUZZ "Build test/fuzz as libFuzzer binaries (clang)" OFF)
+if(HITFLUX_SANITIZE)
+  add_compile_options(-fsanitize=${HITFLUX_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${HITFLUX_SANITIZE})
+endif()
+if(HITFLUX_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "HITFLUX_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}")
+endif()
+
 # Warnings as errors on our own code only (never exported to users).
 add_library(hitflux_warnings INTERFACE)
 target_compile_options(hitflux_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror
@@ -56,7 +73,8 @@ if(HITFLUX_TARGET_CLONES)
     __attribute__((target("avx2"))) int once(int x) { return x; }
     int main(int argc, char**) { return twice(argc) - once(2 * argc); }
   ]=] HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES)
-  if(HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES)
+  # (GCC only: see include/hitflux/generated_code.hpp for clang.)
+  if(HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     set(HITFLUX_HAVE_TARGET_CLONES ON)
   endif()
 endif()

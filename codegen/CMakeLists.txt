@@ -23,6 +23,12 @@ target_link_libraries(hitflux_codegen
   PUBLIC hitflux Eigen3::Eigen
   PRIVATE ${urdfdom_LIBRARIES} ${console_bridge_LIBRARIES} ${HITFLUX_TINYXML_LIBRARY}
           hitflux_warnings)
+if(HITFLUX_FUZZ)
+  # Coverage feedback for fuzz_urdf_front_end (test/fuzz).
+  set_source_files_properties(src/urdf_chain.cpp src/urdf_rigid_body.cpp
+                              src/urdf_console_capture.cpp PROPERTIES COMPILE_OPTIONS
+                              -fsanitize=fuzzer-no-link)
+endif()
 # emit.cpp instantiates the symbolic algorithms for 1..12 joints; it runs once
 # per robot, so optimise it for build time rather than speed.
 set_source_files_properties(src/emit.cpp PROPERTIES COMPILE_OPTIONS "-O1")
@@ -33,9 +39,25 @@ install(TARGETS hitflux-codegen)
 
 # Drift check: every build regenerates each robot into the build tree and fails
 # when the committed generated/<robot>/ files differ from the generator's output.
+# The committed files are the output of the generator built with GCC. Built with
+# another compiler it emits the same functions in another operation order: C++
+# leaves the evaluation order of operands unspecified, and the symbolic scalar
+# records the order the compiler chose (equal results up to rounding). So the
+# check runs with GCC builds only (clang: the sanitizer build of .ci/sanitize).
 set(HITFLUX_DRIFT_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/check_drift.cmake PARENT_SCOPE)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(HITFLUX_REFERENCE_GENERATOR ON)
+else()
+  set(HITFLUX_REFERENCE_GENERATOR OFF)
+  message(STATUS "hitflux: generator built with ${CMAKE_CXX_COMPILER_ID}: no drift check "
+                 "(generated/ is the GCC-built generator's output)")
+endif()
+set(HITFLUX_REFERENCE_GENERATOR ${HITFLUX_REFERENCE_GENERATOR} PARENT_SCOPE)
 set(drift_stamps)
 foreach(robot IN LISTS HITFLUX_ROBOTS)
+  if(NOT HITFLUX_REFERENCE_GENERATOR)
+    break()
+  endif()
   add_custom_target(hitflux_drift_${robot} ALL
     COMMAND ${CMAKE_COMMAND}
       -DCODEGEN=$<TARGET_FILE:hitflux-codegen>

@@ -66,14 +66,21 @@ endif()
 if(HITFLUX_BUILD_CODEGEN)
   hitflux_add_test(test_codegen test_urdf_chain.cpp test_symbolic.cpp test_codegen_cli.cpp)
   target_link_libraries(test_codegen PRIVATE hitflux_codegen)
-  target_compile_definitions(test_codegen PRIVATE HITFLUX_CODEGEN_EXE="$<TARGET_FILE:hitflux-codegen>")
+  target_compile_definitions(test_codegen PRIVATE HITFLUX_CODEGEN_EXE="$<TARGET_FILE:hitflux-codegen>"
+                             HITFLUX_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
   add_dependencies(test_codegen hitflux-codegen)
+  if(HITFLUX_REFERENCE_GENERATOR)
+    # The generated models are the GCC-built generator's output (codegen/CMakeLists.txt).
+    target_compile_definitions(test_codegen PRIVATE HITFLUX_REFERENCE_GENERATOR=1)
+  endif()
 
-  add_test(NAME drift_check_detects_hand_edit
-           COMMAND ${CMAKE_COMMAND} -DCODEGEN=$<TARGET_FILE:hitflux-codegen>
-                   -DROBOTS=${PROJECT_SOURCE_DIR}/codegen/robots -DGENERATED=${PROJECT_SOURCE_DIR}/generated
-                   -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/drift -DDRIFT_SCRIPT=${HITFLUX_DRIFT_SCRIPT}
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/drift_detects_edit.cmake)
+  if(HITFLUX_REFERENCE_GENERATOR)
+    add_test(NAME drift_check_detects_hand_edit
+             COMMAND ${CMAKE_COMMAND} -DCODEGEN=$<TARGET_FILE:hitflux-codegen>
+                     -DROBOTS=${PROJECT_SOURCE_DIR}/codegen/robots -DGENERATED=${PROJECT_SOURCE_DIR}/generated
+                     -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/drift -DDRIFT_SCRIPT=${HITFLUX_DRIFT_SCRIPT}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/drift_detects_edit.cmake)
+  endif()
 endif()
 
 # Installs the build and configures a separate project against it with the host's tools.
@@ -81,12 +88,14 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME find_package_consumer
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                   -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DSANITIZE=${HITFLUX_SANITIZE}
                    -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 endif()
 
 if(HITFLUX_BUILD_PORT)
   add_subdirectory(port)
 endif()
+add_subdirectory(fuzz)
 if(HITFLUX_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/Cholesky>
+#include <limits>
 #include <random>
 
 #include "hitflux/box_qp.hpp"
@@ -212,4 +213,44 @@ TEST_CASE("box QP hand case: a diagonal Hessian clips the unconstrained minimise
   CHECK(r.state[0] == hitflux::BoundState::kUpper);
   CHECK(r.state[1] == hitflux::BoundState::kLower);
   CHECK(r.state[2] == hitflux::BoundState::kFree);
+}
+
+TEST_CASE("box QP with magnitudes near DBL_MAX: inside the box or a reported overflow") {
+  // Three problems found by fuzz_box_qp (test/fuzz/regressions/fuzz_box_qp), each
+  // written out; diagonal Hessians, so the minimiser is the clipped -g_i / H_ii.
+  constexpr double kMax = std::numeric_limits<double>::max();
+  {
+    // A variable fixed at -DBL_MAX once made every finite step look negligible.
+    const Vec<2> H_diag(1.8786769692216249e-4, 0.07050250056763073);
+    const Vec<2> g(4.3988345922899512, -7.3065367846997775);
+    const Vec<2> l(-3.7348220936802266, -kMax), u(0.75876489881397369, -kMax);
+    hitflux::BoxQpResult<2> r;
+    REQUIRE(hitflux::solve_box_qp<2>(H_diag.asDiagonal(), g, l, u, Vec<2>(3.6, 2.5), r) ==
+            hitflux::Status::kOk);
+    CHECK(r.x(0) == l(0));  // -g0 / H00 = -23414 is below the bound
+    CHECK(r.x(1) == -kMax);
+  }
+  {
+    // From an upper bound at 2.6e151 the ratio test rounded the blocking bound away.
+    Eigen::Matrix<double, 1, 1> H, g, l, u, start;
+    H << 6.3970178643018807;
+    g << 2.2400272974074649e151;
+    l << -1.2745098039215685;
+    u << 2.5673651839074117e151;
+    start << 1.486021930512272e281;
+    hitflux::BoxQpResult<1> r;
+    REQUIRE(hitflux::solve_box_qp<1>(H, g, l, u, start, r) == hitflux::Status::kOk);
+    CHECK(r.x(0) == l(0));
+    CHECK(r.iterations <= hitflux::box_qp_iteration_cap<1>());
+  }
+  {
+    // The subspace minimiser -g / H = -1e310 overflows: reported, the result untouched.
+    const Eigen::Matrix<double, 2, 2> H = 1e-300 * Eigen::Matrix<double, 2, 2>::Identity();
+    hitflux::BoxQpResult<2> r;
+    r.x << 7.0, 7.0;
+    const hitflux::Status s = hitflux::solve_box_qp<2>(H, Vec<2>(1e10, 1e10), Vec<2>(-1.0, -1.0),
+                                                       Vec<2>(1.0, 1.0), Vec<2>(0.5, 0.5), r);
+    CHECK(s == hitflux::Status::kNumericalOverflow);
+    CHECK(r.x == Vec<2>(7.0, 7.0));
+  }
 }

@@ -44,7 +44,9 @@ TEST_CASE("regeneration is byte-identical and matches the committed files") {
       const std::string first = slurp(a / (name + ext));
       CHECK(!first.empty());
       CHECK(first == slurp(b / (name + ext)));
+#if defined(HITFLUX_REFERENCE_GENERATOR)
       CHECK(first == slurp(fs::path(HITFLUX_GENERATED_DIR) / name / (name + ext)));
+#endif
       CHECK(first.find("SHA-256") != std::string::npos);
     }
   }
@@ -68,4 +70,51 @@ TEST_CASE("command-line errors name the option") {
   CHECK(run(urdf + " --output " + out.string() + " --name 9lives") == 1);
   CHECK(run(urdf + " --output " + out.string() + " --tip no_such_link") == 1);
   CHECK((!fs::exists(out) || fs::is_empty(out)));
+}
+
+TEST_CASE("every URDF of the front end's fuzz corpus gives both files or none") {
+  // Inputs of test/fuzz/fuzz_urdf_front_end: a line "BASE TIP", then the URDF.
+  int written = 0, refused = 0;
+  for (const std::string set : {"corpus", "regressions"}) {
+    const fs::path dir = fs::path(HITFLUX_FUZZ_DIR) / set / "fuzz_urdf_front_end";
+    if (!fs::exists(dir)) continue;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string bytes = slurp(entry.path());
+      const std::size_t eol = bytes.find('\n');
+      const std::string header = bytes.substr(0, eol);
+      const std::size_t space = header.find(' ');
+      const std::string base = header.substr(0, space);
+      const std::string tip = space == std::string::npos ? "" : header.substr(space + 1);
+      // Link names go through the shell: only plain ones (the others are the fuzz target's).
+      const auto plain = [](const std::string& s) {
+        return !s.empty() && s.find_first_not_of(
+                                 "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                 "0123456789_-") == std::string::npos;
+      };
+      if (!plain(base) || !plain(tip)) continue;
+      const fs::path work = scratch("all_or_nothing");
+      fs::create_directories(work);
+      {
+        std::ofstream urdf(work / "robot.urdf", std::ios::binary);
+        urdf << (eol == std::string::npos ? "" : bytes.substr(eol + 1));
+      }
+      const fs::path out = work / "out";
+      const int status = run((work / "robot.urdf").string() + " --base " + base + " --tip " + tip +
+                             " --name fuzzed --output " + out.string());
+      INFO(entry.path().string());
+      if (status == 0) {
+        ++written;
+        CHECK(!slurp(out / "fuzzed.hpp").empty());
+        CHECK(slurp(out / "fuzzed.cpp").find("namespace") != std::string::npos);
+        CHECK(std::distance(fs::directory_iterator(out), fs::directory_iterator()) == 2);
+      } else {
+        ++refused;
+        CHECK(status == 1);
+        CHECK((!fs::exists(out) || fs::is_empty(out)));
+      }
+    }
+  }
+  MESSAGE(written << " corpus URDFs generated, " << refused << " refused");
+  CHECK(written > 0);
+  CHECK(refused > 0);
 }

@@ -54,6 +54,23 @@ TEST_CASE("invalid configurations are rejected naming the parameter") {
   c = base_config();
   c.sigma = 0.0;
   expect_rejected(c, "sigma");
+  // Fields configure used to accept with NaN (the NaN then only clipped the command);
+  // fuzz_controller checks that no non-finite field is accepted.
+  c = base_config();
+  c.singular_threshold = NAN;
+  expect_rejected(c, "singular_threshold");
+  c = base_config();
+  c.max_damping = -0.1;
+  expect_rejected(c, "max_damping");
+  c = base_config();
+  c.qp_weights.stein = INFINITY;
+  expect_rejected(c, "qp_weights.stein");
+  c = base_config();
+  c.qp_weights.velocity = 0.0;
+  expect_rejected(c, "qp_weights.velocity");
+  c = base_config();
+  c.q_m_seed(3) = NAN;
+  expect_rejected(c, "q_m_seed");
   c = base_config();
   c.mode = hitflux::ControlMode::kInertiaQp;
   expect_rejected(c, "desired_inertia_matrix is required");

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -281,6 +282,34 @@ TEST_CASE("URDF that is not XML") {
   const std::string message = load_error("not_xml.urdf", "base", "link1");
   const std::string path = bad_fixture("not_xml.urdf");
   check_contains(message, {"'" + path + "' is not a valid URDF: ", "Error document empty"});
+}
+
+TEST_CASE("URDF bytes that are not UTF-8, or hold a NUL, are refused before any XML parser") {
+  // A truncated 4-byte sequence at the end made TinyXML 2.6.2 read past the buffer
+  // (found by fuzz_urdf_front_end); a NUL would end the document early.
+  const std::string good = file_bytes(bad_fixture("../good_lumping.urdf"));
+  const auto error_of = [](const std::string& bytes) {
+    try {
+      static_cast<void>(
+          hitflux::codegen::load_chain_from_text(bytes, "x.urdf", chain_options("base", "tip")));
+    } catch (const ModelError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK(error_of(good + "<!-- \xF4") ==
+        "'x.urdf' is not a valid URDF: byte 0xF4 not UTF-8 at offset " +
+            std::to_string(good.size() + 5) + " (line " +
+            std::to_string(1 + std::count(good.begin(), good.end(), '\n')) + ")");
+  CHECK(error_of("<robot name=\"r\">\n\xC0\xAF</robot>") ==
+        "'x.urdf' is not a valid URDF: byte 0xC0 not UTF-8 at offset 17 (line 2)");  // overlong
+  CHECK(error_of("<robot>\xED\xA0\x80</robot>").find("byte 0xED not UTF-8 at offset 7") !=
+        std::string::npos);  // a surrogate
+  CHECK(error_of(std::string("<robot>\0</robot>", 16)) ==
+        "'x.urdf' is not a valid URDF: NUL byte at offset 7 (line 1)");
+  // Well-formed multi-byte text gets past the check (to urdfdom's own error here).
+  CHECK(error_of("<robot name=\"\xC3\xA9\xE2\x82\xAC\xF0\x9F\x98\x80\"/>").find("UTF-8") ==
+        std::string::npos);
 }
 
 TEST_CASE("no chain from base to tip") {

@@ -74,4 +74,9 @@ inline constexpr int kMaxDof = 12;
 /// options.base_link to options.tip_link. Throws ModelError on any problem.
 ChainDescription load_chain(const std::string& urdf_path, const ChainOptions& options);
 
+/// As load_chain, on the URDF's bytes already in memory; `urdf_path` is only
+/// quoted in messages. The fuzz target of the front end (test/fuzz) enters here.
+ChainDescription load_chain_from_text(const std::string& urdf_xml, const std::string& urdf_path,
+                                      const ChainOptions& options);
+
 }  // namespace hitflux::codegen

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "chain_model_of.hpp"
 #include "hitflux/algorithms/crba.hpp"
 #include "hitflux/algorithms/joint_transforms.hpp"
 #include "hitflux/algorithms/kinematics.hpp"
@@ -219,10 +220,12 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
     bool mixed = false;
     for (int i = 0; i < arity; ++i) {
       const auto uo = static_cast<std::size_t>(in[static_cast<std::size_t>(i)]);
-      if (is_leaf(g.node(in[static_cast<std::size_t>(i)]))) classify_leaf(in[static_cast<std::size_t>(i)]);
+      if (is_leaf(g.node(in[static_cast<std::size_t>(i)])))
+        classify_leaf(in[static_cast<std::size_t>(i)]);
       if (group_of[uo] == kMixed) mixed = true;
       if (group_of[uo] >= 0 &&
-          (anchor < 0 || group_of[uo] > group_of[static_cast<std::size_t>(in[static_cast<std::size_t>(anchor)])]))
+          (anchor < 0 ||
+           group_of[uo] > group_of[static_cast<std::size_t>(in[static_cast<std::size_t>(anchor)])]))
         anchor = i;
     }
     if (!mixed && anchor < 0) continue;  // lane-independent
@@ -351,8 +354,8 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
     if (node_state[uid] == kBusy) throw std::logic_error("hitflux-codegen: cyclic lane groups");
     node_state[uid] = kBusy;
     const Node& n = g.node(id);
-    const std::string rhs = operation_text(n.op, scalar_text(n.a),
-                                           has_second_operand(n.op) ? scalar_text(n.b) : "");
+    const std::string rhs =
+        operation_text(n.op, scalar_text(n.a), has_second_operand(n.op) ? scalar_text(n.b) : "");
     text[uid] = "v" + std::to_string(temporaries++);
     out << "  const double " << text[uid] << " = " << rhs << ";\n";
     ++counts.scalar;
@@ -389,7 +392,8 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
   }
   // All outputs are stored after every input has been read (see emit_statements).
   std::vector<std::string> stores;
-  for (const Output& o : outputs) stores.push_back("  " + o.lhs + " = " + scalar_text(o.node) + ";\n");
+  for (const Output& o : outputs)
+    stores.push_back("  " + o.lhs + " = " + scalar_text(o.node) + ";\n");
   for (const std::string& st : stores) out << st;
   return out.str();
 }
@@ -416,56 +420,6 @@ Eigen::Matrix<Sym, R, C> matrix_inputs(const std::string& group) {
     for (int c = 0; c < C; ++c) m(r, c) = Sym::input(group, r, c);
   }
   return m;
-}
-
-/// URDF rpy angles are usually written with ~11 digits of pi/2, which leaves
-/// entries like 5e-12 where the rotation is meant to be exactly 0 or +-1. They
-/// are snapped (the model changes by < 1e-10 relative) so the symbolic scalar
-/// sees the structural zeros; this removes about a third of the operations of
-/// such robots.
-constexpr double kRotationSnap = 1e-10;
-
-double snap_rotation_entry(double v) {
-  if (std::abs(v) < kRotationSnap) return 0.0;
-  if (std::abs(v - 1.0) < kRotationSnap) return 1.0;
-  if (std::abs(v + 1.0) < kRotationSnap) return -1.0;
-  return v;
-}
-
-template <int N>
-ChainModel<N> to_chain_model(const ChainDescription& d) {
-  ChainModel<N> c;
-  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
-    const ChainJoint& src = d.joints[i];
-    JointData& j = c.joints[i];
-    j.name = src.name;
-    j.child_link = src.child_link;
-    j.type = src.kind == JointKind::kPrismatic ? JointType::kPrismatic : JointType::kRevolute;
-    for (int r = 0; r < 3; ++r) {
-      for (int col = 0; col < 3; ++col) {
-        j.origin.rotation[static_cast<std::size_t>(3 * r + col)] =
-            snap_rotation_entry(src.origin_rotation(r, col));
-      }
-      j.origin.translation[static_cast<std::size_t>(r)] = src.origin_translation(r);
-      j.axis[static_cast<std::size_t>(r)] = src.axis(r);
-      j.com[static_cast<std::size_t>(r)] = src.inertial.com(r);
-    }
-    j.lower = src.lower;
-    j.upper = src.upper;
-    j.velocity = src.velocity;
-    j.effort = src.effort;
-    j.mass = src.inertial.mass;
-    const Eigen::Matrix3d& I = src.inertial.inertia;
-    j.inertia = {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)};
-  }
-  for (int r = 0; r < 3; ++r) {
-    for (int col = 0; col < 3; ++col) {
-      c.tool.rotation[static_cast<std::size_t>(3 * r + col)] =
-          snap_rotation_entry(d.tool_rotation(r, col));
-    }
-    c.tool.translation[static_cast<std::size_t>(r)] = d.tool_translation(r);
-  }
-  return c;
 }
 
 std::string array_literal(const double* v, int n) {
@@ -553,15 +507,15 @@ FunctionText make_function(const std::string& doc, const std::string& name,
   const std::string lane_body = emit_lane_statements(graph, outputs, lane_group, lanes);
   std::string call;
   for (const std::string& p : parameter_names(params)) call += (call.empty() ? "" : ", ") + p;
-  f.definition =
-      "namespace versions {\n\n// " + std::to_string(operations) +
-      " arithmetic operations.\nHITFLUX_BASELINE_VERSION void " + name + "(" + params +
-      ") noexcept {\n" + body + "}\n\n#if HITFLUX_LANE_VERSIONS\n// " +
-      std::to_string(lanes.lanes + lanes.scalar) + " arithmetic operations, " +
-      std::to_string(lanes.lanes) + " of them on the " + std::to_string(kLanes) +
-      " lanes of a LaneVector.\nHITFLUX_LANE_VERSION void " + name + "(" + params +
-      ") noexcept {\n" + lane_body + "}\n#endif\n\n}  // namespace versions\n\nvoid Robot::" +
-      name + "(" + params + ") noexcept { versions::" + name + "(" + call + "); }\n";
+  f.definition = "namespace versions {\n\n// " + std::to_string(operations) +
+                 " arithmetic operations.\nHITFLUX_BASELINE_VERSION void " + name + "(" + params +
+                 ") noexcept {\n" + body + "}\n\n#if HITFLUX_LANE_VERSIONS\n// " +
+                 std::to_string(lanes.lanes + lanes.scalar) + " arithmetic operations, " +
+                 std::to_string(lanes.lanes) + " of them on the " + std::to_string(kLanes) +
+                 " lanes of a LaneVector.\nHITFLUX_LANE_VERSION void " + name + "(" + params +
+                 ") noexcept {\n" + lane_body +
+                 "}\n#endif\n\n}  // namespace versions\n\nvoid Robot::" + name + "(" + params +
+                 ") noexcept { versions::" + name + "(" + call + "); }\n";
   return f;
 }
 
@@ -896,7 +850,8 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
       "  /// position 3, m) that the same forward kinematics computes.\n",
       "pose_jacobian_mass_matrix_and_trig",
       "const JointVector& q, Eigen::Matrix3d& rotation, Eigen::Vector3d& position, "
-      "Jacobian& jacobian, MassMatrix& mass, Eigen::Matrix<double, " + n + ", 2>& trig",
+      "Jacobian& jacobian, MassMatrix& mass, Eigen::Matrix<double, " +
+          n + ", 2>& trig",
       [&] {
         const SymVector<N> q = inputs<N>("q");
         const alg::JointTrig<Sym, N> trig = alg::joint_trig(chain, q);
@@ -994,8 +949,8 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
 
   std::ostringstream s;
   s << banner.str() << "#include \"" << options.name
-    << ".hpp\"\n\n#include <cmath>\n\n#include \"hitflux/generated_code.hpp\"\n\nnamespace "
-    << ns << " {\n\nusing ::hitflux::LaneVector;\n\n"
+    << ".hpp\"\n\n#include <cmath>\n\n#include \"hitflux/generated_code.hpp\"\n\nnamespace " << ns
+    << " {\n\nusing ::hitflux::LaneVector;\n\n"
     << "// The types of Robot's signatures, for the functions in namespace versions.\n"
     << "namespace versions {\nusing JointVector = Robot::JointVector;\nusing Jacobian = "
        "Robot::Jacobian;\nusing MassMatrix = Robot::MassMatrix;\n}  // namespace versions\n\n";

@@ -23,8 +23,10 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -405,6 +407,46 @@ std::string read_file_bytes(const std::string& path) {
   return bytes;
 }
 
+/// Where the text is not UTF-8 (RFC 3629: no overlong forms, surrogates or code
+/// points above U+10FFFF) or holds a NUL byte: the offset of the first bad byte,
+/// or npos. TinyXML 2.6.2 (under urdfdom) trusts a lead byte's length and reads
+/// past the end of the buffer on a truncated sequence (found by
+/// fuzz_urdf_front_end), and a NUL would silently end the document early.
+std::size_t first_invalid_byte(const std::string& text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned char c = p[i];
+    if (c == 0) return i;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t length = 0;
+    unsigned char low = 0x80, high = 0xBF;  // allowed range of the second byte
+    if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3;
+      if (c == 0xE0) low = 0xA0;   // overlong
+      if (c == 0xED) high = 0x9F;  // surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4;
+      if (c == 0xF0) low = 0x90;   // overlong
+      if (c == 0xF4) high = 0x8F;  // above U+10FFFF
+    } else {
+      return i;
+    }
+    if (n - i < length || p[i + 1] < low || p[i + 1] > high) return i;
+    for (std::size_t k = 2; k < length; ++k) {
+      if (p[i + k] < 0x80 || p[i + k] > 0xBF) return i;
+    }
+    i += length;
+  }
+  return std::string::npos;
+}
+
 std::string attribute_or_empty(const TiXmlElement* element, const char* name) {
   if (element == nullptr) return "";
   const char* value = element->Attribute(name);
@@ -481,7 +523,22 @@ std::string describe_kinematic_loops(const std::string& urdf_xml) {
 
 ChainDescription load_chain(const std::string& urdf_path, const ChainOptions& options) {
   validate_chain_options(options);
-  const std::string bytes = read_file_bytes(urdf_path);
+  return load_chain_from_text(read_file_bytes(urdf_path), urdf_path, options);
+}
+
+ChainDescription load_chain_from_text(const std::string& bytes, const std::string& urdf_path,
+                                      const ChainOptions& options) {
+  validate_chain_options(options);
+  const std::size_t bad = first_invalid_byte(bytes);
+  if (bad != std::string::npos) {
+    const auto line = 1 + std::count(bytes.begin(), bytes.begin() + static_cast<long>(bad), '\n');
+    char byte[8];
+    std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(bytes[bad]));
+    fail(single_quoted(urdf_path) + " is not a valid URDF: " +
+         (bytes[bad] == '\0' ? std::string("NUL byte")
+                             : std::string("byte ") + byte + " not UTF-8") +
+         " at offset " + std::to_string(bad) + " (line " + std::to_string(line) + ")");
+  }
 
   // Before urdfdom: on a closed cycle it finds no root and leaks the links it
   // has tied together with shared_ptrs.

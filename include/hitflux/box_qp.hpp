@@ -53,7 +53,10 @@ constexpr long box_qp_iteration_cap() noexcept {
 }
 
 /// Solves the box QP. `start` (N) is a warm start, clipped into the box. On a
-/// failed status `result` is left unchanged.
+/// failed status `result` is left unchanged: kNonFiniteInput, kInfeasibleBounds
+/// (a lower bound above its upper one), kNotPositiveDefinite (H on the free
+/// set), kNumericalOverflow (finite inputs so large, e.g. near DBL_MAX, that
+/// the arithmetic overflows), kIterationLimit (never, by the bound above).
 template <int N>
 Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& g,
                     const Eigen::Matrix<double, N, 1>& lower,
@@ -144,15 +147,18 @@ Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<do
         for (int k = a + 1; k < m; ++k) s -= L(k, a) * target(k);
         target(a) = s;
       }
-
-      double largest_step = 0.0;
-      double largest_x = 0.0;
-      for (int i = 0; i < N; ++i) largest_x = std::fabs(x(i)) > largest_x ? std::fabs(x(i)) : largest_x;
       for (int a = 0; a < m; ++a) {
-        const double d = std::fabs(target(a) - x(free_index[static_cast<std::size_t>(a)]));
-        largest_step = d > largest_step ? d : largest_step;
+        if (!std::isfinite(target(a))) return Status::kNumericalOverflow;
       }
-      if (largest_step > step_tolerance * (1.0 + largest_x)) {
+
+      // A step is negligible relative to each free variable's own magnitude (a
+      // fixed variable at 1e300 must not make a finite step look like zero).
+      bool moves = false;
+      for (int a = 0; a < m; ++a) {
+        const double xi = x(free_index[static_cast<std::size_t>(a)]);
+        moves = moves || std::fabs(target(a) - xi) > step_tolerance * (1.0 + std::fabs(xi));
+      }
+      if (moves) {
         if (iteration == 1) {
           // Project onto the box (see the file comment).
           bool clipped = false;
@@ -169,46 +175,54 @@ Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<do
           continue;
         }
         // Step towards the subspace minimiser, stopping at the first bound(s) hit.
+        // ratio(a): the step fraction at which free variable a reaches the bound
+        // it moves towards (inf: none).
         double alpha = 1.0;
+        Vec ratio;
         for (int a = 0; a < m; ++a) {
           const int i = free_index[static_cast<std::size_t>(a)];
           const double p = target(a) - x(i);
-          if (p < 0.0 && lower(i) > -INFINITY) {
-            const double t = (lower(i) - x(i)) / p;
-            alpha = t < alpha ? t : alpha;
-          }
-          if (p > 0.0 && upper(i) < INFINITY) {
-            const double t = (upper(i) - x(i)) / p;
-            alpha = t < alpha ? t : alpha;
-          }
+          ratio(a) = INFINITY;
+          if (p < 0.0 && lower(i) > -INFINITY) ratio(a) = (lower(i) - x(i)) / p;
+          if (p > 0.0 && upper(i) < INFINITY) ratio(a) = (upper(i) - x(i)) / p;
+          alpha = ratio(a) < alpha ? ratio(a) : alpha;
         }
         bool added = false;
         for (int a = 0; a < m; ++a) {
           const int i = free_index[static_cast<std::size_t>(a)];
           const double p = target(a) - x(i);
-          const double moved = x(i) + alpha * p;
+          // At alpha = 1 the target itself. A blocking variable (its ratio is
+          // alpha) goes exactly onto its bound: x + alpha p can round to either
+          // side of it when |x| is large, and an iterate left just inside would
+          // creep towards the bound one rounding error per iteration.
+          const double moved = alpha == 1.0 ? target(a) : x(i) + alpha * p;
+          const bool blocking = ratio(a) <= alpha;
           if (p < 0.0 && lower(i) > -INFINITY &&
-              moved <= lower(i) + 1e-15 * (1.0 + std::fabs(lower(i)))) {
+              (blocking || moved <= lower(i) + 1e-15 * (1.0 + std::fabs(lower(i))))) {
             x(i) = lower(i);
             state[static_cast<std::size_t>(i)] = BoundState::kLower;
             added = true;
           } else if (p > 0.0 && upper(i) < INFINITY &&
-                     moved >= upper(i) - 1e-15 * (1.0 + std::fabs(upper(i)))) {
+                     (blocking || moved >= upper(i) - 1e-15 * (1.0 + std::fabs(upper(i))))) {
             x(i) = upper(i);
             state[static_cast<std::size_t>(i)] = BoundState::kUpper;
             added = true;
           } else {
-            x(i) = alpha == 1.0 ? target(a) : moved;
+            x(i) = moved < lower(i) ? lower(i) : (moved > upper(i) ? upper(i) : moved);
           }
         }
         at_minimiser = alpha == 1.0 && !added;
         continue;
       }
-      for (int a = 0; a < m; ++a) x(free_index[static_cast<std::size_t>(a)]) = target(a);
+      for (int a = 0; a < m; ++a) {
+        const int i = free_index[static_cast<std::size_t>(a)];
+        x(i) = target(a) < lower(i) ? lower(i) : (target(a) > upper(i) ? upper(i) : target(a));
+      }
     }
     at_minimiser = false;
     // Subspace minimiser: release the bound with the most violated multiplier.
     const Vec gradient = H * x + g;
+    if (!gradient.allFinite()) return Status::kNumericalOverflow;
     int release = -1;
     double worst = multiplier_tolerance;
     for (int i = 0; i < N; ++i) {

@@ -33,9 +33,11 @@ struct LaneVector;
 // (HITFLUX_BASELINE_VERSION), whose 16-byte registers would hold half of one.
 // "avx2" does not enable FMA, so every version does the same IEEE operations
 // and the results are bitwise the same whichever the loader picks. Elsewhere
-// (e.g. ARM cross-compiles) there is one plain scalar version of each.
-#if defined(HITFLUX_TARGET_CLONES) && defined(__x86_64__) && \
-    (defined(__clang__) ? __clang_major__ >= 14 : (defined(__GNUC__) && __GNUC__ >= 12))
+// (e.g. ARM cross-compiles) there is one plain scalar version of each, and so
+// with clang: clang 14 (Debian 12's) names the dispatcher of an out-of-line
+// member "<name>.ifunc", so calls from other translation units do not link.
+#if defined(HITFLUX_TARGET_CLONES) && defined(__x86_64__) && !defined(__clang__) && \
+    defined(__GNUC__) && __GNUC__ >= 12
 #define HITFLUX_GENERATED_FUNCTION __attribute__((target_clones("avx2", "default")))
 #define HITFLUX_LANE_VERSIONS 1
 #define HITFLUX_BASELINE_VERSION __attribute__((target("default")))

@@ -134,6 +134,12 @@ class HittingController {
     require_scalar(config.beta2, "beta2", "", true);
     require_scalar(config.post_impact_distance, "post_impact_distance", "m", true);
     require_scalar(config.ds_tube, "ds_tube", "m", true);
+    require_scalar(config.singular_threshold, "singular_threshold", "", true);
+    require_scalar(config.max_damping, "max_damping", "", true);
+    require_scalar(config.qp_weights.stein, "qp_weights.stein", "", true);
+    require_scalar(config.qp_weights.velocity, "qp_weights.velocity", "", false);
+    require(config.q_m_seed.allFinite() || config.null_space_posture.has_value(),
+            "q_m_seed is not finite");
     const double reach = reach_radius();
     require(config.hit_point.norm() < reach, "hit_point is outside the reachable sphere (|x*| = " +
                                                  std::to_string(config.hit_point.norm()) +

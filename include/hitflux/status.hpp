@@ -25,6 +25,7 @@ enum class [[nodiscard]] Status : std::uint8_t {
   kIterationLimit,         ///< an iteration cap was reached (never, for the box QP's proven cap)
   kCommandLimited,         ///< a command was scaled or clipped into the joint limits
   kTargetOutOfReach,       ///< a placement needs more flux than the hit point allows
+  kNumericalOverflow,      ///< finite inputs whose magnitudes overflow double arithmetic
   kCount
 };
 // clang-format on
@@ -49,6 +50,8 @@ inline constexpr StatusInfo kStatusTable[] = {
      "velocity is not fully achieved"},
     {StatusTier::kFailed,
      "target out of reach: it needs more hitting flux than is achievable from this hit point"},
+    {StatusTier::kFailed,
+     "numerical overflow: the inputs are finite but their magnitudes overflow double arithmetic"},
 };
 static_assert(sizeof(kStatusTable) / sizeof(kStatusTable[0]) ==
               static_cast<std::size_t>(Status::kCount));

@@ -44,6 +44,7 @@ struct OdeLibrary {
 // Geom data word: role in the low two bits, box index above.
 enum Role : std::uintptr_t { kTable = 0, kBox = 1, kStriker = 2 };
 void* encode(Role role, int box = 0) {
+  // NOLINTNEXTLINE(performance-no-int-to-ptr): a tag word in ODE's void* slot, never dereferenced.
   return reinterpret_cast<void*>(static_cast<std::uintptr_t>(box) << 2 | role);
 }
 Role role_of(dGeomID g) {

@@ -9,6 +9,7 @@ foreach(major 1 2)
                    -DFAKE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/fake_fri/v${major} -DMAJOR=${major}
                    -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/fri_v${major}
                    -DCXX=${CMAKE_CXX_COMPILER} -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE}
+                   -DSANITIZE=${HITFLUX_SANITIZE}
                    "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/fri_project/run.cmake)
   set_tests_properties(fri_adapter_fake_sdk_v${major} PROPERTIES TIMEOUT 900)

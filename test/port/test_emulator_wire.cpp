@@ -178,10 +178,11 @@ TEST_CASE("each rejection has its own reason") {
   CHECK(decode(b.data(), b.size(), d) == DecodeStatus::kBadChecksum);
   // Non-canonical values with a valid CRC: enums one past their last value,
   // a flag of 2, a multiplier of 0, a reserved byte set.
-  for (const auto& [offset, value] : std::array<std::pair<int, int>, 7>{
+  for (const auto& change : std::array<std::pair<int, int>, 7>{
            {{12, 5}, {13, 4}, {14, 5}, {15, 0}, {16, 2}, {17, 1}, {7, 1}}}) {
+    const int offset = change.first;
     b = good;
-    b[static_cast<std::size_t>(offset)] = static_cast<std::uint8_t>(value);
+    b[static_cast<std::size_t>(offset)] = static_cast<std::uint8_t>(change.second);
     reseal(b);
     CHECK_MESSAGE(decode(b.data(), b.size(), d) == DecodeStatus::kNonCanonical, offset);
   }

@@ -58,11 +58,12 @@ void fill(fri::LBRState& s, fri::ESessionState session, fri::EClientCommandMode 
   s.sample_time = 0.002;
   s.timestamp_sec = 1234;
   s.timestamp_nanosec = 567'000'000;
+  // Binary fractions: exact however a compiler evaluates them (clang folds a * b + c fused).
   for (int j = 0; j < 7; ++j) {
-    s.measured_position[j] = 0.1 * (j + 1);
+    s.measured_position[j] = 0.125 * (j + 1);
     s.measured_torque[j] = 10.0 + j;
     s.external_torque[j] = -1.0 - j;
-    s.ipo_position[j] = 0.1 * (j + 1) + 0.001;
+    s.ipo_position[j] = 0.125 * (j + 1) + 0.0078125;
   }
 }
 
@@ -105,10 +106,10 @@ TEST_CASE("commanding state converts field by field, IPO included") {
   CHECK(s.receive_multiplier == 1);
   for (int j = 0; j < 7; ++j) {
     CAPTURE(j);
-    CHECK(s.measured_position[j] == 0.1 * (j + 1));
+    CHECK(s.measured_position[j] == 0.125 * (j + 1));
     CHECK(s.measured_torque[j] == 10.0 + j);
     CHECK(s.external_torque[j] == -1.0 - j);
-    CHECK(s.ipo_position[j] == 0.1 * (j + 1) + 0.001);
+    CHECK(s.ipo_position[j] == 0.125 * (j + 1) + 0.0078125);
   }
   CHECK(s.ipo_valid);
   CHECK(s.robot_time_ns == 1234 * 1'000'000'000LL + 567'000'000LL);
@@ -181,7 +182,7 @@ TEST_CASE("position mode writes positions only") {
   const auto& c = a.fake_command();
   CHECK(c.joint_position_calls == 1);
   CHECK(c.torque_calls == 0);
-  for (int j = 0; j < 7; ++j) CHECK(c.joint_position[j] == 0.1 * (j + 1) + 0.25);
+  for (int j = 0; j < 7; ++j) CHECK(c.joint_position[j] == 0.125 * (j + 1) + 0.25);
 }
 
 TEST_CASE("torque mode: torques sent in waitForCommand and command, positions too") {
@@ -203,7 +204,7 @@ TEST_CASE("torque mode: torques sent in waitForCommand and command, positions to
   a.command();
   CHECK(c.torque_calls == 3);
   for (int j = 0; j < 7; ++j) CHECK(c.torque[j] == 0.0);
-  CHECK(c.joint_position[0] == 0.1 + 0.25);
+  CHECK(c.joint_position[0] == 0.125 + 0.25);
   CHECK(a.rejected_commands() == 0);
 }
 
@@ -270,5 +271,5 @@ TEST_CASE("an unreadable state: no handler call, the last command repeated, noth
   CHECK(a.last_status() == CycleStatus::kRejectedState);
   CHECK(a.sdk_exceptions() == 3);
   CHECK(a.fake_command().joint_position_calls == 3);  // first command, then repeated twice
-  CHECK(a.fake_command().joint_position[3] == 0.4 + 0.25);
+  CHECK(a.fake_command().joint_position[3] == 0.5 + 0.25);
 }

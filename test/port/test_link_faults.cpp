@@ -394,8 +394,6 @@ void check_abort_latch_and_recovery(Rig& rig, std::int64_t fault_cycle) {
   check_limits(rig);
 }
 
-constexpr ClientCommandMode kModes[] = {ClientCommandMode::kPosition, ClientCommandMode::kTorque};
-constexpr double kLags[] = {0.0, 0.003};
 /// Cycles of hitting motion before the fault.
 constexpr int kWarmup = 150;
 

@@ -296,6 +296,49 @@ TEST_CASE("sequence numbers wrap around") {
   CHECK(run(guard, s, &kHome).check == SampleCheck::kFresh);
 }
 
+TEST_CASE("a position reported outside the limits is never used and never sent back") {
+  // Found by fuzz_controller: the guard mirrored such a position in its reply.
+  const GuardConfig<N> config = iiwa7_guard();
+  const double step = config.velocity_limit(5) * kTs;  // joint 6: the allowed slack
+  for (const SessionState session : {SessionState::kMonitoringReady, SessionState::kCommandingWait,
+                                     SessionState::kCommandingActive}) {
+    CAPTURE(static_cast<int>(session));
+    SafetyGuard<N> guard;
+    guard.configure(config);
+    // Within one step outside the limit: used, but the mirrored position is clamped.
+    JointVector q = kHome;
+    q(5) = config.upper(5) + 0.5 * step;
+    Cycle c = run(guard, sample_at(1, session, q), &kHome);
+    CHECK(c.check == SampleCheck::kFirst);
+    CHECK(c.command.position(5) <= config.upper(5));
+    // Beyond it: distrusted and latched, the reply stays within the limits.
+    q(5) = config.upper(5) + 2.0 * step;
+    c = run(guard, sample_at(2, session, q), &kHome);
+    CHECK(c.check == SampleCheck::kOutOfLimits);
+    CHECK(guard.latched());
+    CHECK(c.command.position(5) <= config.upper(5));
+    CHECK(c.command.position(5) >= config.lower(5));
+    // Later samples, even normal ones, are not trusted until reset().
+    c = run(guard, sample_at(3, session, kHome), &kHome);
+    CHECK(c.check == SampleCheck::kOutOfLimits);
+    guard.reset();
+    c = run(guard, sample_at(4, session, kHome), nullptr);
+    CHECK(c.check == SampleCheck::kFirst);
+  }
+  // The first sample of all beyond the limits: no command yet, the reply is inside the limits.
+  SafetyGuard<N> guard;
+  guard.configure(config);
+  JointVector far = kHome;
+  far(0) = config.lower(0) - 1.0;
+  const Cycle c = run(guard, sample_at(1, SessionState::kCommandingActive, far), &kHome);
+  CHECK(c.check == SampleCheck::kOutOfLimits);
+  CHECK(c.status == CycleStatus::kRejectedState);
+  for (int i = 0; i < N; ++i) {
+    CHECK(c.command.position(i) >= config.lower(i));
+    CHECK(c.command.position(i) <= config.upper(i));
+  }
+}
+
 TEST_CASE("a jump in the measured position latches until reset") {
   SafetyGuard<N> guard;
   guard.configure(iiwa7_guard());

@@ -1,9 +1,21 @@
-// The replaced global operator new / delete behind allocation_counter.hpp.
+// The allocation counter behind allocation_counter.hpp. Normally a replaced
+// global operator new / delete. Under AddressSanitizer (.ci/sanitize, .ci/fuzz)
+// the sanitizer's own allocator hooks count instead: they see every heap
+// allocation, malloc and Eigen's aligned_malloc included, and replacing
+// operator new there would mismatch the sanitizer's new/delete bookkeeping.
 #include "support/allocation_counter.hpp"
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
+
+#if defined(__SANITIZE_ADDRESS__)
+#define HITFLUX_COUNT_WITH_SANITIZER_HOOKS 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define HITFLUX_COUNT_WITH_SANITIZER_HOOKS 1
+#endif
+#endif
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -13,6 +25,19 @@ long hitflux::test::allocation_count() noexcept {
   return g_allocations.load(std::memory_order_relaxed);
 }
 
+#if defined(HITFLUX_COUNT_WITH_SANITIZER_HOOKS)
+#include <sanitizer/allocator_interface.h>
+
+namespace {
+void count_allocation(const volatile void*, std::size_t) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+void ignore_free(const volatile void*) {}
+[[maybe_unused]] const int g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(count_allocation, ignore_free);
+}  // namespace
+
+#else
 // GCC 12 flags free() in a replaced operator delete as mismatched with the
 // replaced operator new once both are inlined; they are a matched pair here.
 #pragma GCC diagnostic push
@@ -32,3 +57,4 @@ void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 #pragma GCC diagnostic pop
+#endif

@@ -1,5 +1,5 @@
 # cmake -DSOURCE_DIR=<hitflux> -DFAKE_DIR=<fake SDK variant> -DMAJOR=<1|2> -DSCRATCH=<dir>
-#       [-DCXX=<compiler>] [-DEXPECT_CONFIGURE_FAILURE=ON] -P run.cmake
+#       [-DCXX=<compiler>] [-DSANITIZE=<list>] [-DEXPECT_CONFIGURE_FAILURE=ON] -P run.cmake
 # Configures and builds fri_project against FAKE_DIR, runs the adapter test
 # and hitflux-fri-client (which cannot connect with the fake UdpConnection).
 # With EXPECT_CONFIGURE_FAILURE, checks instead that HITFLUX_WITH_FRI=ON
@@ -11,6 +11,11 @@ if(TOOLCHAIN)
   list(APPEND args --toolchain ${TOOLCHAIN})
 elseif(CXX)
   list(APPEND args -DCMAKE_CXX_COMPILER=${CXX})
+endif()
+# SANITIZE: the sanitizer list of the calling build (.ci/sanitize), applied here too.
+if(SANITIZE)
+  list(APPEND args "-DCMAKE_CXX_FLAGS=-fsanitize=${SANITIZE} -fno-sanitize-recover=all"
+                   -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${SANITIZE})
 endif()
 # EMULATOR: a ;-list (e.g. qemu-aarch64;-L;/usr/aarch64-linux-gnu) the programs run under.
 set(run ${EMULATOR})

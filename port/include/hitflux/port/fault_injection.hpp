@@ -171,7 +171,8 @@ class FaultInjector {
     } else if (index == f.burst_at && f.burst_length > 0) {
       start_burst(i, f.burst_length, fate);
     } else if (random_on && u_burst < f.burst_probability) {
-      const auto span = static_cast<std::uint64_t>(f.burst_max - f.burst_min + 1);
+      const std::uint64_t span =
+          static_cast<std::uint64_t>(f.burst_max) - static_cast<std::uint64_t>(f.burst_min) + 1;
       start_burst(i, f.burst_min + static_cast<int>(u_len % span), fate);
     } else if (random_on && u_loss < f.loss_probability) {
       fate.drop = true;

@@ -16,9 +16,13 @@
 //    command in COMMANDING_ACTIVE equals the robot's position;
 //  - a latch: once the session leaves COMMANDING_ACTIVE, or the robot's command
 //    mode differs from the configured one, or the measured position jumps by
-//    more than the velocity limits allow, motion stays stopped (the command
-//    mirrors the robot) until reset() is called; it never resumes by itself.
-//    After a jump no sample is trusted (used) until reset();
+//    more than the velocity limits allow, or the robot reports a position more
+//    than one step (v_max Ts) outside the position limits, motion stays stopped
+//    (the command mirrors the robot) until reset() is called; it never resumes
+//    by itself. After a jump or such a position no sample is trusted (used)
+//    until reset();
+//  - every position sent lies within the hard position limits: where the
+//    command mirrors the robot, the robot's position is clamped into them;
 //  - in torque mode the position sent follows the measured one, at most
 //    v_max Ts per cycle (a small jump in the state is not passed on).
 // configure() validates and throws; everything else is noexcept, bounded and
@@ -59,6 +63,9 @@ enum class SampleCheck : std::uint8_t {
   kNonFinite,  ///< NaN/Inf in a measured quantity or in a valid IPO position
   kJump,       ///< measured position moved faster than the velocity limits allow
   kFirst,      ///< the first sample since reset (nothing to compare with)
+  /// a measured (or valid IPO) position more than v_max Ts outside the
+  /// position limits, where a robot that respects them cannot be
+  kOutOfLimits,
 };
 
 /// Per-cycle report of what the guard changed (for logs and tests).
@@ -138,7 +145,20 @@ class SafetyGuard {
                         (!sample.ipo_valid || sample.ipo_position.allFinite()) &&
                         std::isfinite(sample.sample_time);
     if (!finite) return SampleCheck::kNonFinite;
-    if (jump_latched_) return SampleCheck::kJump;
+    if (jump_latched_) return distrust_reason_;
+    for (int i = 0; i < N; ++i) {
+      const double step = config_.velocity_limit(i) * config_.sample_time;
+      const auto outside = [&](double q) {
+        return q < config_.lower(i) - step || q > config_.upper(i) + step;
+      };
+      if (outside(sample.measured_position(i)) ||
+          (sample.ipo_valid && outside(sample.ipo_position(i)))) {
+        latched_ = true;
+        jump_latched_ = true;
+        distrust_reason_ = SampleCheck::kOutOfLimits;
+        return SampleCheck::kOutOfLimits;
+      }
+    }
     if (!have_sample_) {
       accept(sample);
       return SampleCheck::kFirst;
@@ -155,6 +175,7 @@ class SafetyGuard {
           config_.velocity_limit(i) * config_.sample_time * periods + config_.jump_tolerance) {
         latched_ = true;
         jump_latched_ = true;
+        distrust_reason_ = SampleCheck::kJump;
         return SampleCheck::kJump;
       }
     }
@@ -177,12 +198,13 @@ class SafetyGuard {
       if (was_active_) latched_ = true;
       // Mirror the robot (IPO when valid) so the first active command equals it;
       // after a jump the IPO (the robot's own command) is still mirrored.
-      if (usable || (check == SampleCheck::kJump && sample.ipo_valid)) {
+      const bool distrusted = check == SampleCheck::kJump || check == SampleCheck::kOutOfLimits;
+      if (usable || (distrusted && sample.ipo_valid)) {
         const JointVector& robot =
             sample.ipo_valid ? sample.ipo_position : sample.measured_position;
         set_command(robot);
       } else if (!have_command_) {
-        out.position.setZero();
+        out.position = into_limits(JointVector::Zero());
         report.held = true;
         return CycleStatus::kRejectedState;
       }
@@ -196,7 +218,7 @@ class SafetyGuard {
     if (!have_command_) {
       // Entered COMMANDING_ACTIVE without a COMMANDING_WAIT sample: start from the robot.
       if (!usable) {
-        out.position.setZero();
+        out.position = into_limits(JointVector::Zero());
         report.held = true;
         return CycleStatus::kRejectedState;
       }
@@ -305,8 +327,16 @@ class SafetyGuard {
   }
 
   void set_command(const JointVector& q) noexcept {
-    last_command_ = q;
+    last_command_ = into_limits(q);
     have_command_ = true;
+  }
+
+  /// q (N, rad) clamped into the hard position limits (NaN to the lower one).
+  JointVector into_limits(const JointVector& q) const noexcept {
+    JointVector out;
+    for (int i = 0; i < N; ++i)
+      out(i) = std::fmin(std::fmax(q(i), config_.lower(i)), config_.upper(i));
+    return out;
   }
 
   /// Into [lower + margin, upper - margin]; from a start inside the margin band
@@ -390,6 +420,7 @@ class SafetyGuard {
   bool was_active_ = false;
   bool latched_ = false;
   bool jump_latched_ = false;
+  SampleCheck distrust_reason_ = SampleCheck::kJump;
   bool mode_mismatch_ = false;
 };
 

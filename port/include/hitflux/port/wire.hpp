@@ -152,11 +152,11 @@ inline double get_f64(const std::uint8_t* p) noexcept { return std::bit_cast<dou
 
 template <int N>
 void put_vector(std::uint8_t* p, const Eigen::Matrix<double, N, 1>& v) noexcept {
-  for (int i = 0; i < N; ++i) put_f64(p + 8 * i, v[i]);
+  for (int i = 0; i < N; ++i) put_f64(p + 8 * static_cast<std::ptrdiff_t>(i), v[i]);
 }
 template <int N>
 void get_vector(const std::uint8_t* p, Eigen::Matrix<double, N, 1>& v) noexcept {
-  for (int i = 0; i < N; ++i) v[i] = get_f64(p + 8 * i);
+  for (int i = 0; i < N; ++i) v[i] = get_f64(p + 8 * static_cast<std::ptrdiff_t>(i));
 }
 
 template <int N>
@@ -213,9 +213,9 @@ void encode(const RobotSample<N>& s, std::uint8_t* out) noexcept {
   put_u64(p + 20, static_cast<std::uint64_t>(s.robot_time_ns));
   p += 28;
   put_vector<N>(p, s.measured_position);
-  put_vector<N>(p + 8 * N, s.measured_torque);
-  put_vector<N>(p + 16 * N, s.external_torque);
-  put_vector<N>(p + 24 * N, s.ipo_position);
+  put_vector<N>(p + 8 * std::ptrdiff_t{N}, s.measured_torque);
+  put_vector<N>(p + 16 * std::ptrdiff_t{N}, s.external_torque);
+  put_vector<N>(p + 24 * std::ptrdiff_t{N}, s.ipo_position);
   put_crc(out, total);
 }
 
@@ -233,7 +233,7 @@ void encode(const RobotCommand<N>& c, std::uint8_t* out) noexcept {
   put_u32(p + 4, c.sequence);
   p += 8;
   put_vector<N>(p, c.position);
-  put_vector<N>(p + 8 * N, c.torque);
+  put_vector<N>(p + 8 * std::ptrdiff_t{N}, c.torque);
   put_crc(out, total);
 }
 
@@ -260,9 +260,9 @@ DecodeStatus decode(const std::uint8_t* data, std::size_t size, RobotSample<N>& 
   out.robot_time_ns = static_cast<std::int64_t>(get_u64(p + 20));
   p += 28;
   get_vector<N>(p, out.measured_position);
-  get_vector<N>(p + 8 * N, out.measured_torque);
-  get_vector<N>(p + 16 * N, out.external_torque);
-  get_vector<N>(p + 24 * N, out.ipo_position);
+  get_vector<N>(p + 8 * std::ptrdiff_t{N}, out.measured_torque);
+  get_vector<N>(p + 16 * std::ptrdiff_t{N}, out.external_torque);
+  get_vector<N>(p + 24 * std::ptrdiff_t{N}, out.ipo_position);
   return DecodeStatus::kOk;
 }
 
@@ -278,7 +278,7 @@ DecodeStatus decode(const std::uint8_t* data, std::size_t size, RobotCommand<N>&
   out.sequence = get_u32(p + 4);
   p += 8;
   get_vector<N>(p, out.position);
-  get_vector<N>(p + 8 * N, out.torque);
+  get_vector<N>(p + 8 * std::ptrdiff_t{N}, out.torque);
   return DecodeStatus::kOk;
 }
 

@@ -313,8 +313,7 @@ class HitWorld {
     physics(
         [&](const JointVector& q, const JointVector& qd) {
           double ratio = 0.0;
-          const JointVector tau =
-              tracking_torques(model_, q, qd, qd_command, s_.velocity_gain, ratio);
+          JointVector tau = tracking_torques(model_, q, qd, qd_command, s_.velocity_gain, ratio);
           sample_.max_effort_ratio = std::fmax(sample_.max_effort_ratio, ratio);
           return tau;
         },
