@@ -197,7 +197,7 @@ int link_command(int argc, char** argv) {
       std::filesystem::path(HITFLUX_SIM_SCENARIO_DIR) / "hit_default.toml";
   hitflux::sim::LinkOptions options;
   options.client_rt.lock_memory = true;
-  options.client_rt.stack_prefault_bytes = 256 * 1024;
+  options.client_rt.stack_prefault_bytes = std::size_t{256} * 1024;
   double tolerance = -1.0;
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -358,7 +358,7 @@ int experiment_command(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   const std::string command = argc > 1 ? argv[1] : "model";
   if (command == "--help" || command == "-h") {
     std::printf(
@@ -404,4 +404,13 @@ int main(int argc, char** argv) {
   q << 0.0, 0.7, 0.0, -1.4, 0.0, 0.9, 0.0;
   return report<hitflux::robots::iiwa7::Robot>(q, object_mass, desired_flux) |
          report<hitflux::robots::iiwa14_pybullet::Robot>(q, object_mass, desired_flux);
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hitflux-sim: error: %s\n", e.what());
+    return 1;
+  }
 }

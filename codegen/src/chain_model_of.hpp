@@ -36,7 +36,7 @@ ChainModel<N> to_chain_model(const ChainDescription& d) {
     j.type = src.kind == JointKind::kPrismatic ? JointType::kPrismatic : JointType::kRevolute;
     for (int r = 0; r < 3; ++r) {
       for (int col = 0; col < 3; ++col) {
-        j.origin.rotation[static_cast<std::size_t>(3 * r + col)] =
+        j.origin.rotation[3 * static_cast<std::size_t>(r) + static_cast<std::size_t>(col)] =
             snap_rotation_entry(src.origin_rotation(r, col));
       }
       j.origin.translation[static_cast<std::size_t>(r)] = src.origin_translation(r);
@@ -53,7 +53,7 @@ ChainModel<N> to_chain_model(const ChainDescription& d) {
   }
   for (int r = 0; r < 3; ++r) {
     for (int col = 0; col < 3; ++col) {
-      c.tool.rotation[static_cast<std::size_t>(3 * r + col)] =
+      c.tool.rotation[3 * static_cast<std::size_t>(r) + static_cast<std::size_t>(col)] =
           snap_rotation_entry(d.tool_rotation(r, col));
     }
     c.tool.translation[static_cast<std::size_t>(r)] = d.tool_translation(r);

@@ -461,7 +461,7 @@ std::vector<std::string> parameter_names(const std::string& params) {
   int depth = 0;
   std::string current;
   auto finish = [&] {
-    const std::size_t end = current.find_last_not_of(" ");
+    const std::size_t end = current.find_last_not_of(' ');
     const std::size_t begin = current.find_last_of(" &*", end) + 1;
     names.push_back(current.substr(begin, end + 1 - begin));
     current.clear();

@@ -214,8 +214,7 @@ std::int32_t ExpressionGraph::derivative(std::int32_t id, std::int32_t variable)
     stack.pop_back();
     std::int32_t d = zero_;
     switch (n.op) {
-      case Op::kConst:
-        d = zero_;
+      case Op::kConst:  // d stays zero_
         break;
       case Op::kInput:
         d = cur == variable ? one_ : zero_;

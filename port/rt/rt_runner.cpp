@@ -260,7 +260,7 @@ const RtReport& RtRunner::prepare() {
       pthread_attr_destroy(&attr);
     }
     // Keep 64 KiB for the frames above and the ones this call makes.
-    const std::size_t margin = 64 * 1024;
+    const std::size_t margin = std::size_t{64} * 1024;
     if (stack_size <= margin || options_.stack_prefault_bytes > stack_size - margin) {
       stack.detail = what + " refused (the thread's stack is " + std::to_string(stack_size) +
                      " bytes; at most that minus 64 KiB)";

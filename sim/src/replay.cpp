@@ -86,7 +86,7 @@ void substitute(std::string& page, const std::string& placeholder, const std::st
 
 std::string replay_json(const ReplayData& r) {
   std::string out;
-  out.reserve(256 * 1024);
+  out.reserve(std::size_t{256} * 1024);
   out += "{\"format\": \"hitflux-replay\", \"version\": 1,\n  \"robot\": ";
   string(out, r.robot);
   out += ", \"title\": ";

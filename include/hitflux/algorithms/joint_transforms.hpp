@@ -22,7 +22,9 @@ template <typename S>
 Mat3<S> constant_rotation(const std::array<double, 9>& r) {
   Mat3<S> out;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) out(i, j) = S(r[static_cast<std::size_t>(3 * i + j)]);
+    for (int j = 0; j < 3; ++j) {
+      out(i, j) = S(r[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(j)]);
+    }
   }
   return out;
 }
