@@ -312,6 +312,35 @@ TEST_CASE("URDF bytes that are not UTF-8, or hold a NUL, are refused before any 
         std::string::npos);
 }
 
+TEST_CASE("finite values beyond a robot's magnitudes are refused, naming joint or link") {
+  // A joint origin at 1e308 m gave a non-finite M(q) (found by fuzz_urdf_front_end).
+  const auto urdf = [](const std::string& origin, const std::string& mass) {
+    return "<robot name=\"r\"><link name=\"base\"/>"
+           "<link name=\"tip\"><inertial><mass value=\"" +
+           mass +
+           "\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/>"
+           "</inertial></link><joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/>"
+           "<child link=\"tip\"/><origin xyz=\"" +
+           origin +
+           "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\" "
+           "effort=\"1\"/></joint></robot>";
+  };
+  const auto error_of = [](const std::string& bytes) {
+    try {
+      static_cast<void>(
+          hitflux::codegen::load_chain_from_text(bytes, "x.urdf", chain_options("base", "tip")));
+    } catch (const ModelError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK(error_of(urdf("0 0 0.1", "1")) == "accepted");
+  check_contains(error_of(urdf("1e308 0.081 0", "1")),
+                 {"joint 'j1' origin xyz", "is beyond 1e+06 m"});
+  check_contains(error_of(urdf("0 0 0.1", "1e7")), {"link 'tip' mass", "is outside"});
+  check_contains(error_of(urdf("0 0 0.1", "1e-12")), {"link 'tip' mass", "is outside"});
+}
+
 TEST_CASE("no chain from base to tip") {
   check_contains(load_error("no_chain.urdf", "link1", "link2"),
                  {"no kinematic chain from base link 'link1' to tip link 'link2'"});

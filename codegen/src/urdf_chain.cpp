@@ -107,6 +107,20 @@ bool is_movable(const urdf::Joint& joint) {
          joint.type == urdf::Joint::PRISMATIC;
 }
 
+/// Largest magnitude accepted for any length (m), mass (kg), inertia (kg m^2),
+/// joint limit, velocity or effort; smallest accepted mass (kg) and principal
+/// moment of inertia (kg m^2). Finite values beyond them are not a robot, and
+/// they overflow or underflow the double arithmetic of M(q) (found by
+/// fuzz_urdf_front_end: a joint origin at 1e308 m gave a non-finite M).
+constexpr double kMaxMagnitude = 1e6;
+constexpr double kMinMass = 1e-9;
+constexpr double kMinMoment = 1e-24;
+
+bool beyond_magnitude(const urdf::Vector3& v) {
+  return std::fabs(v.x) > kMaxMagnitude || std::fabs(v.y) > kMaxMagnitude ||
+         std::fabs(v.z) > kMaxMagnitude;
+}
+
 bool is_finite(const urdf::Vector3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
@@ -274,6 +288,11 @@ class ChainExtractor {
     if (!is_finite(joint.parent_to_joint_origin_transform)) {
       fail("joint " + single_quoted(joint.name) + " origin has a non-finite value");
     }
+    const urdf::Vector3& p = joint.parent_to_joint_origin_transform.position;
+    if (beyond_magnitude(p)) {
+      fail("joint " + single_quoted(joint.name) + " origin xyz " + format_vector(p.x, p.y, p.z) +
+           " is beyond " + format_number(kMaxMagnitude) + " m");
+    }
   }
 
   static ChainJoint make_chain_joint(const urdf::Joint& joint) {
@@ -310,6 +329,12 @@ class ChainExtractor {
         !std::isfinite(limits->velocity) || !std::isfinite(limits->effort)) {
       fail("joint " + name + " limit has a non-finite value");
     }
+    for (const double v : {limits->lower, limits->upper, limits->velocity, limits->effort}) {
+      if (std::fabs(v) > kMaxMagnitude) {
+        fail("joint " + name + " limit value " + format_number(v) + " is beyond " +
+             format_number(kMaxMagnitude));
+      }
+    }
     if (out.kind == JointKind::kContinuous) {
       out.lower = -std::numeric_limits<double>::infinity();
       out.upper = std::numeric_limits<double>::infinity();
@@ -343,6 +368,19 @@ class ChainExtractor {
       fail("link " + name + " inertial has a non-finite value");
     }
     if (in.mass <= 0.0) fail("link " + name + " has non-positive mass " + format_number(in.mass));
+    if (in.mass < kMinMass || in.mass > kMaxMagnitude) {
+      fail("link " + name + " mass " + format_number(in.mass) + " kg is outside [" +
+           format_number(kMinMass) + ", " + format_number(kMaxMagnitude) + "] kg");
+    }
+    if (beyond_magnitude(in.origin.position)) {
+      fail("link " + name + " inertial origin is beyond " + format_number(kMaxMagnitude) + " m");
+    }
+    for (const double v : {in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz}) {
+      if (std::fabs(v) > kMaxMagnitude) {
+        fail("link " + name + " inertia entry " + format_number(v) + " is beyond " +
+             format_number(kMaxMagnitude) + " kg m^2");
+      }
+    }
 
     Eigen::Matrix3d inertia;
     inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
@@ -351,6 +389,10 @@ class ChainExtractor {
                                      ", " + format_moment(moments[2]);
     if (!(moments[0] > 0.0 && moments[0] > kSingularInertiaRatio * moments[2])) {
       fail("link " + name + " inertia is not positive definite: principal moments " + moments_text);
+    }
+    if (moments[0] < kMinMoment) {
+      fail("link " + name + " inertia has a principal moment below " + format_number(kMinMoment) +
+           " kg m^2: principal moments " + moments_text);
     }
     if (moments[0] + moments[1] - moments[2] < -kTriangleRelativeTolerance * moments[2]) {
       fail("link " + name + " inertia violates the triangle inequality: principal moments " +
@@ -462,6 +504,10 @@ void validate_chain_options(const ChainOptions& options) {
   if (!xyz.allFinite()) {
     fail("chain option tool_xyz " + format_vector(xyz.x(), xyz.y(), xyz.z()) +
          " has a non-finite value");
+  }
+  if (xyz.cwiseAbs().maxCoeff() > kMaxMagnitude) {
+    fail("chain option tool_xyz " + format_vector(xyz.x(), xyz.y(), xyz.z()) + " is beyond " +
+         format_number(kMaxMagnitude) + " m");
   }
   const Eigen::Vector3d& rpy = options.tool_rpy;
   if (!rpy.allFinite()) {
