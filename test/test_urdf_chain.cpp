@@ -68,6 +68,17 @@ ChainOptions chain_options(const std::string& base, const std::string& tip) {
   return options;
 }
 
+/// load_chain_from_text's message for `bytes` as "x.urdf" from 'base' to 'tip', or "accepted".
+std::string text_error(const std::string& bytes) {
+  try {
+    static_cast<void>(
+        hitflux::codegen::load_chain_from_text(bytes, "x.urdf", chain_options("base", "tip")));
+  } catch (const ModelError& e) {
+    return std::string(e.what());
+  }
+  return "accepted";
+}
+
 /// The ModelError message of loading `path` (the test fails if nothing is thrown).
 std::string load_error(const std::string& path, const ChainOptions& options) {
   try {
@@ -288,27 +299,18 @@ TEST_CASE("URDF bytes that are not UTF-8, or hold a NUL, are refused before any 
   // A truncated 4-byte sequence at the end made TinyXML 2.6.2 read past the buffer
   // (found by fuzz_urdf_front_end); a NUL would end the document early.
   const std::string good = file_bytes(bad_fixture("../good_lumping.urdf"));
-  const auto error_of = [](const std::string& bytes) {
-    try {
-      static_cast<void>(
-          hitflux::codegen::load_chain_from_text(bytes, "x.urdf", chain_options("base", "tip")));
-    } catch (const ModelError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
-  CHECK(error_of(good + "<!-- \xF4") ==
+  CHECK(text_error(good + "<!-- \xF4") ==
         "'x.urdf' is not a valid URDF: byte 0xF4 not UTF-8 at offset " +
             std::to_string(good.size() + 5) + " (line " +
             std::to_string(1 + std::count(good.begin(), good.end(), '\n')) + ")");
-  CHECK(error_of("<robot name=\"r\">\n\xC0\xAF</robot>") ==
+  CHECK(text_error("<robot name=\"r\">\n\xC0\xAF</robot>") ==
         "'x.urdf' is not a valid URDF: byte 0xC0 not UTF-8 at offset 17 (line 2)");  // overlong
-  CHECK(error_of("<robot>\xED\xA0\x80</robot>").find("byte 0xED not UTF-8 at offset 7") !=
+  CHECK(text_error("<robot>\xED\xA0\x80</robot>").find("byte 0xED not UTF-8 at offset 7") !=
         std::string::npos);  // a surrogate
-  CHECK(error_of(std::string("<robot>\0</robot>", 16)) ==
+  CHECK(text_error(std::string("<robot>\0</robot>", 16)) ==
         "'x.urdf' is not a valid URDF: NUL byte at offset 7 (line 1)");
   // Well-formed multi-byte text gets past the check (to urdfdom's own error here).
-  CHECK(error_of("<robot name=\"\xC3\xA9\xE2\x82\xAC\xF0\x9F\x98\x80\"/>").find("UTF-8") ==
+  CHECK(text_error("<robot name=\"\xC3\xA9\xE2\x82\xAC\xF0\x9F\x98\x80\"/>").find("UTF-8") ==
         std::string::npos);
 }
 
@@ -325,20 +327,11 @@ TEST_CASE("finite values beyond a robot's magnitudes are refused, naming joint o
            "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\" "
            "effort=\"1\"/></joint></robot>";
   };
-  const auto error_of = [](const std::string& bytes) {
-    try {
-      static_cast<void>(
-          hitflux::codegen::load_chain_from_text(bytes, "x.urdf", chain_options("base", "tip")));
-    } catch (const ModelError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
-  CHECK(error_of(urdf("0 0 0.1", "1")) == "accepted");
-  check_contains(error_of(urdf("1e308 0.081 0", "1")),
+  CHECK(text_error(urdf("0 0 0.1", "1")) == "accepted");
+  check_contains(text_error(urdf("1e308 0.081 0", "1")),
                  {"joint 'j1' origin xyz", "is beyond 1e+06 m"});
-  check_contains(error_of(urdf("0 0 0.1", "1e7")), {"link 'tip' mass", "is outside"});
-  check_contains(error_of(urdf("0 0 0.1", "1e-12")), {"link 'tip' mass", "is outside"});
+  check_contains(text_error(urdf("0 0 0.1", "1e7")), {"link 'tip' mass", "is outside"});
+  check_contains(text_error(urdf("0 0 0.1", "1e-12")), {"link 'tip' mass", "is outside"});
 }
 
 TEST_CASE("no chain from base to tip") {
