@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates the README's viewer screenshot (docs/viewer_impact.png): the main job's hit
+# Regenerates the README's viewer screenshot (docs/viewer_impact.png): the main demo's hit
 # (hit_default.toml) beside the same hit on iiwa14_pybullet, at the impact frame, in headless
 # Chromium. Usage: bash docs/make_viewer_screenshot.sh [BUILD_DIR] [OUT.png]
 set -euo pipefail
