@@ -2,12 +2,6 @@ cmake_minimum_required(VERSION 3.25)
 project(hitflux VERSION 0.1.0 DESCRIPTION "Impact-aware hitting control for redundant arms"
         LANGUAGES CXX)
 
-# The controller library and the generated models need Eigen only, so they
-# cross-compile alone (HITFLUX_BUILD_CODEGEN=OFF, HITFLUX_BUILD_TESTS as wanted).
-option(HITFLUX_BUILD_CODEGEN "Build hitflux-codegen and check generated/ for drift (urdfdom)" ON)
-option(HITFLUX_BUILD_TESTS "Build the doctest suite and the benchmarks" ON)
-option(HITFLUX_BUILD_BENCHMARKS "Build the Google Benchmark programs in test/bench" ON)
-
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -19,6 +13,10 @@ set(HITFLUX_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
+# The controller library and the generated models need Eigen only, so they cross-compile alone.
+# Every option, its default and what it needs: cmake/hitfluxOptions.cmake.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/hitfluxOptions.cmake)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # --- hardening builds (.ci/sanitize, .ci/fuzz) --------------------------------
@@ -27,20 +25,16 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # as libFuzzer binaries; libFuzzer's coverage instrumentation goes into the code they reach
 # (their own translation units, where the header-only library is instantiated, and the URDF
 # front end), not into the tests, which it would slow down severalfold.
-set(HITFLUX_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
-option(HITFLUX_FUZZ "Build test/fuzz as libFuzzer binaries (clang)" OFF)
 if(HITFLUX_SANITIZE)
   add_compile_options(-fsanitize=${HITFLUX_SANITIZE} -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${HITFLUX_SANITIZE})
 endif()
-if(HITFLUX_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  message(FATAL_ERROR "HITFLUX_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}")
-endif()
 
-# Warnings as errors on our own code only (never exported to users).
+# Warnings on our own code only (never exported to users); errors with HITFLUX_WERROR.
 add_library(hitflux_warnings INTERFACE)
-target_compile_options(hitflux_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror
+target_compile_options(hitflux_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${HITFLUX_WERROR}>:-Werror>
   # GCC 12 reports std::string concatenation at -O2 as overlapping memcpy
   # (false positive, GCC bug 105329, fixed in GCC 13).
   $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
@@ -59,40 +53,39 @@ target_link_libraries(hitflux PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:hit
 # on x86-64 toolchains with ifunc support each generated function is also
 # compiled for AVX2, and the loader picks the version per process. The results
 # are bitwise the same either way; no -march flag is involved, so binaries run
-# on any x86-64 and cross-compiles (e.g. ARM) get plain functions.
-option(HITFLUX_TARGET_CLONES "Multiversion the generated models for AVX2 where supported" ON)
+# on any x86-64 and cross-compiles (e.g. ARM) get plain functions. The check
+# (hitflux_check_target_clones) is the one hitflux_add_robot applies in user projects.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/hitfluxAddRobot.cmake)
 set(HITFLUX_HAVE_TARGET_CLONES OFF)
 if(HITFLUX_TARGET_CLONES)
-  include(CheckCXXSourceCompiles)
-  check_cxx_source_compiles([=[
-    #if !defined(__x86_64__)
-    #error not x86-64
-    #endif
-    __attribute__((target_clones("avx2", "default"))) int twice(int x) { return 2 * x; }
-    __attribute__((target("default"))) int once(int x) { return x; }
-    __attribute__((target("avx2"))) int once(int x) { return x; }
-    int main(int argc, char**) { return twice(argc) - once(2 * argc); }
-  ]=] HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES)
-  # (GCC only: see include/hitflux/generated_code.hpp for clang.)
-  if(HITFLUX_TOOLCHAIN_HAS_TARGET_CLONES AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    set(HITFLUX_HAVE_TARGET_CLONES ON)
-  endif()
+  hitflux_check_target_clones(HITFLUX_HAVE_TARGET_CLONES)
 endif()
 message(STATUS "hitflux: AVX2 versions of the generated models: ${HITFLUX_HAVE_TARGET_CLONES}")
 
+# Each robot's header is <hitflux/robots/NAME.hpp> once installed; in generated/NAME/ it sits
+# either there (generated/NAME/hitflux/robots/NAME.hpp) or flat (generated/NAME/NAME.hpp).
 set(HITFLUX_ROBOTS iiwa7 iiwa14_pybullet testarm6)
 foreach(robot IN LISTS HITFLUX_ROBOTS)
-  add_library(hitflux_${robot} STATIC generated/${robot}/${robot}.cpp)
+  set(robot_dir ${CMAKE_CURRENT_SOURCE_DIR}/generated/${robot})
+  if(EXISTS ${robot_dir}/hitflux/robots/${robot}.hpp)
+    set(robot_header ${robot_dir}/hitflux/robots/${robot}.hpp)
+  else()
+    set(robot_header ${robot_dir}/${robot}.hpp)
+  endif()
+  file(GLOB_RECURSE robot_source LIST_DIRECTORIES false ${robot_dir}/${robot}.cpp)
+  add_library(hitflux_${robot} STATIC ${robot_source})
   add_library(hitflux::${robot} ALIAS hitflux_${robot})
   set_target_properties(hitflux_${robot} PROPERTIES EXPORT_NAME ${robot})
+  get_filename_component(robot_header_dir ${robot_header} DIRECTORY)
   target_include_directories(hitflux_${robot} PUBLIC
-    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/generated/${robot}>
+    $<BUILD_INTERFACE:${robot_dir}> $<BUILD_INTERFACE:${robot_header_dir}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots>)
   target_link_libraries(hitflux_${robot} PUBLIC hitflux PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
   if(HITFLUX_HAVE_TARGET_CLONES)
     target_compile_definitions(hitflux_${robot} PRIVATE HITFLUX_TARGET_CLONES)
   endif()
-  install(FILES generated/${robot}/${robot}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots)
+  install(FILES ${robot_header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots)
 endforeach()
 
 # --- generator and drift check ----------------------------------------------
@@ -101,13 +94,11 @@ if(HITFLUX_BUILD_CODEGEN)
 endif()
 
 # --- real-time ports (port/) -------------------------------------------------
-option(HITFLUX_BUILD_PORT "Build the port layer: robot-link emulator, RT runner, FRI adapter" ON)
 if(HITFLUX_BUILD_PORT)
   add_subdirectory(port)
 endif()
 
-# --- main job -----------------------------------------------------------------
-option(HITFLUX_BUILD_SIM "Build hitflux-sim (the main job)" ON)
+# --- the simulator, the planner and the replay viewer (sim/) -----------------
 if(HITFLUX_BUILD_SIM)
   add_subdirectory(sim)
 endif()
@@ -118,15 +109,28 @@ foreach(robot IN LISTS HITFLUX_ROBOTS)
   install(TARGETS hitflux_${robot} EXPORT hitfluxTargets)
 endforeach()
 install(DIRECTORY include/hitflux DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT hitfluxTargets NAMESPACE hitflux:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hitflux)
+set(HITFLUX_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hitflux)
+install(EXPORT hitfluxTargets NAMESPACE hitflux:: DESTINATION ${HITFLUX_CMAKE_INSTALL_DIR})
+# The configuration the package was built for, which the config file compares with the
+# consumer's (an aarch64 package in an x86-64 build is refused, and the reverse).
+set(HITFLUX_PACKAGE_SYSTEM_NAME ${CMAKE_SYSTEM_NAME})
+set(HITFLUX_PACKAGE_SYSTEM_PROCESSOR ${CMAKE_SYSTEM_PROCESSOR})
+set(HITFLUX_PACKAGE_SIZEOF_VOID_P ${CMAKE_SIZEOF_VOID_P})
+set(HITFLUX_PACKAGE_TARGET_CLONES ${HITFLUX_HAVE_TARGET_CLONES})
 configure_package_config_file(src/hitfluxConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/hitfluxConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hitflux)
+  INSTALL_DESTINATION ${HITFLUX_CMAKE_INSTALL_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hitfluxConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hitfluxConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/hitfluxConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hitflux)
+              cmake/hitfluxAddRobot.cmake cmake/hitfluxRunCodegen.cmake
+        DESTINATION ${HITFLUX_CMAKE_INSTALL_DIR})
+# The cross toolchain of the RT box, for user projects (docs/new-robot.md).
+install(FILES port/toolchains/aarch64-linux-gnu.cmake
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/hitflux/toolchains)
+install(FILES port/toolchains/header-only/doctestConfig.cmake
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/hitflux/toolchains/header-only)
 
 # --- tests and benchmarks ---------------------------------------------------
 if(HITFLUX_BUILD_TESTS)

@@ -35,7 +35,8 @@ set_source_files_properties(src/emit.cpp PROPERTIES COMPILE_OPTIONS "-O1")
 
 add_executable(hitflux-codegen src/main.cpp)
 target_link_libraries(hitflux-codegen PRIVATE hitflux_codegen hitflux_warnings)
-install(TARGETS hitflux-codegen)
+set_target_properties(hitflux-codegen PROPERTIES EXPORT_NAME codegen)
+install(TARGETS hitflux-codegen EXPORT hitfluxTargets)
 
 # Drift check: every build regenerates each robot into the build tree and fails
 # when the committed generated/<robot>/ files differ from the generator's output.

@@ -11,4 +11,8 @@ target_link_libraries(hitflux_port INTERFACE hitflux)
 include(${CMAKE_CURRENT_SOURCE_DIR}/emulator/part.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/rt/part.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/fri/part.cmake OPTIONAL)
-include(${CMAKE_CURRENT_SOURCE_DIR}/tools/part.cmake OPTIONAL)
+
+# Installed as hitflux::port (session types, safety guard, controller cycle, wire format, links),
+# hitflux::port_rt (the Linux RT runner) and hitflux::port_testing (emulator, fault injection).
+install(TARGETS hitflux_port EXPORT hitfluxTargets)
+install(DIRECTORY include/hitflux/port DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hitflux)

@@ -22,8 +22,9 @@ set(HITFLUX_SIM_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNA
 # a page is opened; without npm the simulator still writes replays and `view` says what is missing.
 set(HITFLUX_VIEWER_SOURCE ${PROJECT_SOURCE_DIR}/viewer)
 set(HITFLUX_VIEWER_BUILD ${PROJECT_BINARY_DIR}/viewer CACHE INTERNAL "vendored viewer packages")
-find_program(HITFLUX_NPM npm)
-if(HITFLUX_NPM AND EXISTS ${HITFLUX_VIEWER_SOURCE}/package-lock.json)
+# Only with HITFLUX_BUILD_VIEWER=ON (cmake/hitfluxOptions.cmake checks for npm): npm ci is the one
+# step of the build that uses the network.
+if(HITFLUX_BUILD_VIEWER AND EXISTS ${HITFLUX_VIEWER_SOURCE}/package-lock.json)
   set(HITFLUX_VIEWER_STAMP ${HITFLUX_VIEWER_BUILD}/node_modules/.package-lock.json)
   file(MAKE_DIRECTORY ${HITFLUX_VIEWER_BUILD})
   add_custom_command(
@@ -50,7 +51,7 @@ if(HITFLUX_NPM AND EXISTS ${HITFLUX_VIEWER_SOURCE}/package-lock.json)
   add_dependencies(hitflux_sim hitflux_viewer_packages)
   set(HITFLUX_VIEWER_PACKAGES ON CACHE INTERNAL "")
 else()
-  message(STATUS "hitflux: npm or viewer/package-lock.json not found: the replay viewer is not built")
+  message(STATUS "hitflux: the replay viewer's packages are not vendored (HITFLUX_BUILD_VIEWER=${HITFLUX_BUILD_VIEWER})")
   set(HITFLUX_VIEWER_PACKAGES OFF CACHE INTERNAL "")
 endif()
 target_compile_definitions(hitflux_sim PRIVATE

@@ -3,7 +3,7 @@ find_package(doctest REQUIRED)
 # The independent references (orocos-KDL, kdl_parser with urdfdom, NLopt) are host packages the
 # cross build (port/toolchains/) does without: with this option OFF, every test that does not
 # need them still builds and runs. The benchmarks compare against KDL, so they need it too.
-option(HITFLUX_TEST_REFERENCES "Build the tests against KDL and NLopt (test_model_kdl, test_manipulability)" ON)
+# (HITFLUX_TEST_REFERENCES: cmake/hitfluxOptions.cmake.)
 if(HITFLUX_TEST_REFERENCES OR HITFLUX_BUILD_BENCHMARKS)
   include(${PROJECT_SOURCE_DIR}/test/support/kdl.cmake)
   target_link_libraries(hitflux_kdl_reference PRIVATE hitflux_warnings)
