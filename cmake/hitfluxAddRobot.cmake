@@ -3,7 +3,7 @@
 #
 # Generates the model of a serial chain from its URDF with hitflux-codegen at build time (again
 # whenever the URDF, the config file or the generator changes) into the build tree, and defines
-# the static library target NAME: its header is <hitflux/robots/NAME.hpp>, its types are in
+# the static library target NAME (and NAME_codegen, the generation step alone): its header is <hitflux/robots/NAME.hpp>, its types are in
 # namespace hitflux::robots::NAME, and it links hitflux::hitflux.
 #
 #   URDF      the robot description (relative paths: from the calling CMakeLists.txt)
@@ -191,7 +191,10 @@ set(HITFLUX_ROBOT_SOURCE [==[${source}]==])
     DEPENDS ${depends} "${request}" "${CMAKE_CURRENT_FUNCTION_LIST_DIR}/hitfluxRunCodegen.cmake"
     COMMENT "hitflux-codegen: ${robot} from ${urdf}"
     VERBATIM)
+  # NAME_codegen: the generation step alone (cmake --build . --target NAME_codegen).
+  add_custom_target(${robot}_codegen DEPENDS "${header}" "${source}")
   add_library(${robot} STATIC "${source}" "${header}")
+  add_dependencies(${robot} ${robot}_codegen)
   target_include_directories(${robot} PUBLIC "$<BUILD_INTERFACE:${root}/include>")
   target_link_libraries(${robot} PUBLIC hitflux::hitflux)
 

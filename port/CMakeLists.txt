@@ -14,5 +14,6 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/fri/part.cmake OPTIONAL)
 
 # Installed as hitflux::port (session types, safety guard, controller cycle, wire format, links),
 # hitflux::port_rt (the Linux RT runner) and hitflux::port_testing (emulator, fault injection).
+set_target_properties(hitflux_port PROPERTIES EXPORT_NAME port)
 install(TARGETS hitflux_port EXPORT hitfluxTargets)
 install(DIRECTORY include/hitflux/port DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hitflux)

@@ -92,6 +92,9 @@ if(NOT CMAKE_CROSSCOMPILING)
                    -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 endif()
 
+if(NOT CMAKE_CROSSCOMPILING AND HITFLUX_BUILD_CODEGEN AND CMAKE_SYSTEM_PROCESSOR STREQUAL "x86_64")
+  add_subdirectory(package)  # the installed package's refusals
+endif()
 if(HITFLUX_BUILD_PORT)
   add_subdirectory(port)
 endif()

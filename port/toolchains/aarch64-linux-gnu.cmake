@@ -4,7 +4,8 @@
 #   cmake -S . -B build-aarch64 --toolchain port/toolchains/aarch64-linux-gnu.cmake \
 #         -DHITFLUX_BUILD_CODEGEN=OFF -DHITFLUX_BUILD_SIM=OFF -DHITFLUX_BUILD_BENCHMARKS=OFF \
 #         -DHITFLUX_TEST_REFERENCES=OFF
-# (.ci/cross-aarch64 does this, builds and runs ctest.)
+# (.ci/cross-aarch64 does this, builds and runs ctest.) An install of that build carries this file
+# as share/hitflux/toolchains/aarch64-linux-gnu.cmake, for projects that use it (docs/new-robot.md).
 #
 # Libraries come from the target sysroot only (/usr/aarch64-linux-gnu). Eigen and doctest are
 # header-only, and Debian installs them for the host only: Eigen's package is used as it is
@@ -26,6 +27,18 @@ set(CMAKE_C_FLAGS_INIT -ffp-contract=off)
 set(CMAKE_CXX_FLAGS_INIT -ffp-contract=off)
 
 set(CMAKE_FIND_ROOT_PATH ${HITFLUX_CROSS_SYSROOT})
+# Packages built with this file and installed outside the sysroot, e.g. hitflux for the RT box:
+# -DHITFLUX_AARCH64_PREFIX=dir[;dir...] (or the environment variable of that name). The find root
+# rules below search the sysroot only, which would hide such a prefix even when it is in
+# CMAKE_PREFIX_PATH; each of these directories becomes a find root and a package prefix.
+if(NOT DEFINED HITFLUX_AARCH64_PREFIX AND DEFINED ENV{HITFLUX_AARCH64_PREFIX})
+  set(HITFLUX_AARCH64_PREFIX "$ENV{HITFLUX_AARCH64_PREFIX}")
+endif()
+if(HITFLUX_AARCH64_PREFIX)
+  list(APPEND CMAKE_FIND_ROOT_PATH ${HITFLUX_AARCH64_PREFIX})
+  list(APPEND CMAKE_PREFIX_PATH ${HITFLUX_AARCH64_PREFIX})
+endif()
+list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES HITFLUX_AARCH64_PREFIX)
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
