@@ -61,6 +61,7 @@ if(HITFLUX_TARGET_CLONES)
   hitflux_check_target_clones(HITFLUX_HAVE_TARGET_CLONES)
 endif()
 message(STATUS "hitflux: AVX2 versions of the generated models: ${HITFLUX_HAVE_TARGET_CLONES}")
+set_property(GLOBAL PROPERTY HITFLUX_HAVE_TARGET_CLONES ${HITFLUX_HAVE_TARGET_CLONES})
 
 # Each robot's header is <hitflux/robots/NAME.hpp> once installed; in generated/NAME/ it sits
 # either there (generated/NAME/hitflux/robots/NAME.hpp) or flat (generated/NAME/NAME.hpp).

@@ -199,9 +199,10 @@ set(HITFLUX_ROBOT_SOURCE [==[${source}]==])
   target_link_libraries(${robot} PUBLIC hitflux::hitflux)
 
   set(clones OFF)
-  if(TARGET hitflux-codegen OR TARGET hitflux_warnings)
-    # Inside hitflux's own build: the setting of the shipped robots.
-    set(clones ${HITFLUX_HAVE_TARGET_CLONES})
+  get_property(in_hitflux_build GLOBAL PROPERTY HITFLUX_HAVE_TARGET_CLONES SET)
+  if(in_hitflux_build)
+    # In hitflux's own build (or a project that adds it as a subdirectory): the shipped robots'.
+    get_property(clones GLOBAL PROPERTY HITFLUX_HAVE_TARGET_CLONES)
   elseif(hitflux_TARGET_CLONES AND (NOT DEFINED HITFLUX_TARGET_CLONES OR HITFLUX_TARGET_CLONES))
     hitflux_check_target_clones(clones)
   endif()
