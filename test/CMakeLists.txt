@@ -3,7 +3,7 @@ find_package(doctest REQUIRED)
 # The independent references (orocos-KDL, kdl_parser with urdfdom, NLopt) are host packages the
 # cross build (port/toolchains/) does without: with this option OFF, every test that does not
 # need them still builds and runs. The benchmarks compare against KDL, so they need it too.
-option(HITFLUX_TEST_REFERENCES "Build the tests against KDL and NLopt (test_model_kdl, test_manipulability)" ON)
+# (HITFLUX_TEST_REFERENCES: cmake/hitfluxOptions.cmake.)
 if(HITFLUX_TEST_REFERENCES OR HITFLUX_BUILD_BENCHMARKS)
   include(${PROJECT_SOURCE_DIR}/test/support/kdl.cmake)
   target_link_libraries(hitflux_kdl_reference PRIVATE hitflux_warnings)
@@ -92,6 +92,9 @@ if(NOT CMAKE_CROSSCOMPILING)
                    -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 endif()
 
+if(NOT CMAKE_CROSSCOMPILING AND HITFLUX_BUILD_CODEGEN AND CMAKE_SYSTEM_PROCESSOR STREQUAL "x86_64")
+  add_subdirectory(package)  # the installed package's refusals
+endif()
 if(HITFLUX_BUILD_PORT)
   add_subdirectory(port)
 endif()
