@@ -38,9 +38,13 @@ hitflux_add_test(test_model test_derivatives.cpp test_model_status.cpp test_iner
                  test_inertia_qp.cpp test_hitting_controller.cpp)
 target_link_libraries(test_model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6)
 
-# Multiversioned generated code against a baseline-only copy of it, bitwise.
-hitflux_add_test(test_versions test_versions.cpp support/baseline_models.cpp)
-target_link_libraries(test_versions PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6)
+# Multiversioned generated code against a baseline-only copy of it, bitwise. Only where the
+# generated models are multiversioned: elsewhere both sides would be the same plain code.
+if(HITFLUX_HAVE_TARGET_CLONES)
+  hitflux_add_test(test_versions test_versions.cpp support/baseline_models.cpp)
+  target_link_libraries(test_versions PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
+                        hitflux_testarm6)
+endif()
 
 # No heap on the model path (own executable: it replaces the global operator new).
 hitflux_add_test(test_no_alloc test_no_alloc.cpp)
