@@ -199,6 +199,7 @@ int link_command(int argc, char** argv) {
   options.client_rt.lock_memory = true;
   options.client_rt.stack_prefault_bytes = std::size_t{256} * 1024;
   double tolerance = -1.0;
+  bool virtual_clock = false;
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
@@ -230,6 +231,8 @@ int link_command(int argc, char** argv) {
         options.robot_cpu = static_cast<int>(number(-1, 1023));
       } else if (arg == "--torque") {
         options.mode = hitflux::port::ClientCommandMode::kTorque;
+      } else if (arg == "--virtual") {
+        virtual_clock = true;
       } else if (arg == "--no-direct") {
         options.direct = false;
       } else if (arg == "--no-quality-abort") {
@@ -248,11 +251,14 @@ int link_command(int argc, char** argv) {
   }
   try {
     const hitflux::sim::Scenario scenario = hitflux::sim::load_scenario(scenario_path);
-    std::printf(
-        "hitflux-sim link: %s through the robot-link emulator (UDP, %g Hz) and the RT client\n",
-        scenario_path.string().c_str(), 1.0 / scenario.control_period());
+    std::printf("hitflux-sim link: %s through the robot-link emulator (%s, %g Hz) and the %s\n",
+                scenario_path.string().c_str(), virtual_clock ? "virtual clock" : "UDP",
+                1.0 / scenario.control_period(),
+                virtual_clock ? "controller cycle in this process" : "RT client");
     std::fflush(stdout);
-    const hitflux::sim::LinkResult r = hitflux::sim::run_link(scenario, options);
+    const hitflux::sim::LinkResult r = virtual_clock
+                                           ? hitflux::sim::run_virtual_link(scenario, options)
+                                           : hitflux::sim::run_link(scenario, options);
     hitflux::sim::print_link_result(stdout, scenario, options, r);
     if (r.client_exit != 0) {
       std::fprintf(stderr, "hitflux-sim link: the client exited with %d\n", r.client_exit);
@@ -377,11 +383,13 @@ static int run(int argc, char** argv) {
         "  link   [--scenario FILE] [--cycles K] [--port P] [--priority P] [--cpu C]\n"
         "         [--robot-priority P] [--robot-cpu C] [--torque] [--no-direct]\n"
         "         [--no-quality-abort]\n"
-        "         [--require-flux-within FRACTION]\n"
+        "         [--require-flux-within FRACTION] [--virtual]\n"
         "         the hit through the robot-link emulator (this process, ODE at the control\n"
         "         rate) and the RT client (a forked process: controller + safety guard under\n"
         "         the real-time runner) over loopback UDP, against the same scenario\n"
-        "         in-process; prints both and the client's latency statistics\n",
+        "         in-process; prints both and the client's latency statistics. --virtual:\n"
+        "         emulator, link and controller cycle in this process on a virtual clock\n"
+        "         (deterministic, no latency figures)\n",
         HITFLUX_SIM_SCENARIO_DIR);
     return 0;
   }

@@ -20,6 +20,15 @@ add_library(hitflux_test_allocation_counter OBJECT support/allocation_counter.cp
 target_include_directories(hitflux_test_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hitflux_test_allocation_counter PRIVATE hitflux_warnings)
 
+# hitflux_add_test(executable sources...): a doctest executable with one ctest entry per source
+# file that holds test cases (doctest's --source-file filter), so that `ctest -j` can spread an
+# executable's files over the cores. The entry is named after the executable when it has one such
+# file, <executable>:<file name without .cpp> otherwise. Each entry fails when its filter selects
+# no test case. Labels: unit (test/), integration (test/port/), sim (test/sim/) by default;
+# hitflux_test_labels() replaces them.
+set(HITFLUX_TEST_LABELS_test unit)
+set(HITFLUX_TEST_LABELS_port integration)
+set(HITFLUX_TEST_LABELS_sim sim)
 function(hitflux_add_test name)
   add_executable(${name} ${ARGN} $<TARGET_OBJECTS:hitflux_test_main>)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -29,7 +38,40 @@ function(hitflux_add_test name)
     HITFLUX_GENERATED_DIR="${PROJECT_SOURCE_DIR}/generated"
     HITFLUX_TEST_SCRATCH_DIR="${HITFLUX_TEST_SCRATCH_DIR}")
   target_link_libraries(${name} PRIVATE doctest::doctest hitflux_warnings)
-  add_test(NAME ${name} COMMAND ${name})
+  set(files)
+  foreach(source IN LISTS ARGN)
+    file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/${source} cases REGEX "^[ \t]*TEST_CASE")
+    if(cases)
+      list(APPEND files ${source})
+    endif()
+  endforeach()
+  if(NOT files)
+    message(FATAL_ERROR "hitflux_add_test(${name}): no source file holds a TEST_CASE")
+  endif()
+  list(LENGTH files count)
+  get_filename_component(group ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  set(entries)
+  foreach(source IN LISTS files)
+    get_filename_component(stem ${source} NAME_WE)
+    if(count EQUAL 1)
+      set(entry ${name})
+    else()
+      set(entry ${name}:${stem})
+    endif()
+    get_filename_component(file_name ${source} NAME)
+    add_test(NAME ${entry} COMMAND ${name} --source-file=*/${file_name})
+    set_tests_properties(${entry} PROPERTIES LABELS "${HITFLUX_TEST_LABELS_${group}}"
+                         FAIL_REGULAR_EXPRESSION "test cases: +0 \\|")
+    list(APPEND entries ${entry})
+  endforeach()
+  set_property(TARGET ${name} PROPERTY HITFLUX_TEST_ENTRIES ${entries})
+endfunction()
+
+# hitflux_test_labels(executable labels...): the labels of every ctest entry of the executable
+# (unit, integration, sim, browser, build, slow).
+function(hitflux_test_labels name)
+  get_property(entries TARGET ${name} PROPERTY HITFLUX_TEST_ENTRIES)
+  set_tests_properties(${entries} PROPERTIES LABELS "${ARGN}")
 endfunction()
 
 # Model layer and controller: finite differences, properties, status handling.
@@ -84,6 +126,7 @@ if(HITFLUX_BUILD_CODEGEN)
                      -DROBOTS=${PROJECT_SOURCE_DIR}/codegen/robots -DGENERATED=${PROJECT_SOURCE_DIR}/generated
                      -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/drift -DDRIFT_SCRIPT=${HITFLUX_DRIFT_SCRIPT}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/drift_detects_edit.cmake)
+    set_tests_properties(drift_check_detects_hand_edit PROPERTIES LABELS build)
   endif()
 endif()
 
@@ -94,6 +137,7 @@ if(NOT CMAKE_CROSSCOMPILING)
                    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                    -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DSANITIZE=${HITFLUX_SANITIZE}
                    -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+  set_tests_properties(find_package_consumer PROPERTIES LABELS build)
 endif()
 
 if(HITFLUX_BUILD_PORT)
@@ -107,7 +151,7 @@ if(HITFLUX_BUILD_SIM)
   add_subdirectory(sim)
 endif()
 
-# --- Issue 6, placement physics and online calibration (wt-calib) ---
+# --- Placement physics and online calibration ---
 # Object motion after impact, its inversion, hit geometry, and the log-normal calibration of the
 # placement gain against closed forms and a synthetic noisy plant.
 hitflux_add_test(test_placement test_placement.cpp)
@@ -119,13 +163,26 @@ if(HITFLUX_TEST_REFERENCES)
   target_link_libraries(test_calibration_nlopt PRIVATE hitflux ${HITFLUX_NLOPT_CXX_LIBRARY})
 endif()
 
-# --- Issue 6: hit feasibility (speed LP, max flux, self-motion sampling) ---
+# --- Hit feasibility (speed LP, max flux, self-motion sampling) ---
 hitflux_add_test(test_feasibility test_feasibility.cpp)
+# test_feasibility reads its 10,000-seed random IK reference from
+# test/data/feasibility_reference_iiwa14_pybullet.csv. After a change to the model, the IK or the
+# case, recompute it (opt-in, about 10 s in a Release build) and commit the file:
+#   cmake --build build --target hitflux_feasibility_reference
+add_executable(hitflux-feasibility-reference EXCLUDE_FROM_ALL feasibility_reference.cpp)
+target_include_directories(hitflux-feasibility-reference PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hitflux-feasibility-reference PRIVATE hitflux_iiwa14_pybullet
+                      hitflux_warnings)
+add_custom_target(hitflux_feasibility_reference
+  COMMAND hitflux-feasibility-reference
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/feasibility_reference_iiwa14_pybullet.csv
+  COMMENT "Recomputing test/data/feasibility_reference_iiwa14_pybullet.csv (10,000 IK seeds)"
+  VERBATIM)
 hitflux_add_test(test_feasibility_no_alloc test_feasibility_no_alloc.cpp)
 target_link_libraries(test_feasibility PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet)
 target_link_libraries(test_feasibility_no_alloc PRIVATE hitflux_iiwa14_pybullet
                       hitflux_test_allocation_counter)
 
-# --- Issue 6: planning one placing hit (hit_plan.hpp) ---
+# --- Planning one placing hit (hit_plan.hpp) ---
 hitflux_add_test(test_hit_plan test_hit_plan.cpp)
 target_link_libraries(test_hit_plan PRIVATE hitflux_iiwa7)

@@ -1,6 +1,7 @@
 // Hit feasibility: the speed LP against an independent basis enumeration, closed
 // forms and degenerate / infeasible inputs; max flux monotone in the object mass;
-// the self-motion sampling against plain random-seed IK (issue 6's reference).
+// the self-motion sampling against plain random-seed IK (the stored reference of
+// test/data/feasibility_reference_iiwa14_pybullet.csv, checked against the model here).
 #include <doctest/doctest.h>
 
 #include <Eigen/Dense>
@@ -12,6 +13,7 @@
 #include "hitflux/feasibility.hpp"
 #include "iiwa14_pybullet.hpp"
 #include "iiwa7.hpp"
+#include "support/random_seed_ik.hpp"
 
 namespace {
 
@@ -99,26 +101,6 @@ void check_random_lps(std::mt19937_64& rng, int cases) {
     CHECK(((qd - lo).minCoeff() >= 0.0));
     CHECK(((hi - qd).minCoeff() >= 0.0));
   }
-}
-
-// Plain damped least-squares IK, no refinement, for the reference sampling.
-template <class Robot>
-bool plain_ik(const hitflux::Model<Robot>& model, const Eigen::Vector3d& target,
-              typename Robot::JointVector& q) {
-  for (int k = 0; k < 500; ++k) {
-    Eigen::Matrix3d R;
-    Eigen::Vector3d x;
-    typename Robot::Jacobian J;
-    Robot::tool_pose_and_jacobian(q, R, x, J);
-    Eigen::Vector3d e = target - x;
-    if (e.norm() < 1e-6) return true;
-    if (e.norm() > 0.05) e *= 0.05 / e.norm();
-    const Eigen::Matrix<double, 3, Robot::kDof> Jv = J.template topRows<3>();
-    const Eigen::Matrix3d JJt = Jv * Jv.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
-    q += Jv.transpose() * JJt.ldlt().solve(e);
-    q = q.cwiseMax(model.lower_limits()).cwiseMin(model.upper_limits());
-  }
-  return false;
 }
 
 }  // namespace
@@ -229,23 +211,30 @@ TEST_CASE("self-motion sampling: monotone in mass, configurations at x* within l
 }
 
 TEST_CASE("iiwa14_pybullet at (0.5, 0.5, 0.5), h = x: planner >= 98 % of 10,000 random IK seeds") {
+  // The reference is stored (the 10,000-seed recomputation is the opt-in build target
+  // hitflux_feasibility_reference); its best configuration is checked against the model here:
+  // at x*, within the joint limits, with the stored lambda_h.
   const hitflux::Model<Iiwa14> model;
   hitflux::Data<Iiwa14> data(model);
-  const Eigen::Vector3d target(0.5, 0.5, 0.5), h = Eigen::Vector3d::UnitX();
-  std::mt19937_64 rng(7);
-  double reference = 0.0;
-  int reached = 0;
-  for (int seed = 0; seed < 10000; ++seed) {
-    Iiwa14::JointVector q;
-    for (int i = 0; i < 7; ++i) {
-      std::uniform_real_distribution<double> d(model.lower_limits()(i), model.upper_limits()(i));
-      q(i) = d(rng);
-    }
-    if (!plain_ik(model, target, q)) continue;
-    ++reached;
-    REQUIRE(hitflux::compute_directional_inertia(model, data, q, h) == hitflux::Status::kOk);
-    reference = std::max(reference, data.directional_inertia);
+  const Eigen::Vector3d target = hitflux::test::kReferenceHitPoint;
+  const Eigen::Vector3d h = hitflux::test::kReferenceDirection;
+  const auto stored = hitflux::test::read_reference<7>(HITFLUX_TEST_DATA_DIR
+                                                       "/data/feasibility_reference_iiwa14_pybullet.csv");
+  REQUIRE(stored.seeds == hitflux::test::kReferenceSeeds);
+  {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    Iiwa14::tool_pose(stored.best_q, R, x);
+    CHECK((x - target).norm() < 1e-6);
+    CHECK((stored.best_q - model.lower_limits()).minCoeff() >= 0.0);
+    CHECK((model.upper_limits() - stored.best_q).minCoeff() >= 0.0);
+    REQUIRE(hitflux::compute_directional_inertia(model, data, stored.best_q, h) ==
+            hitflux::Status::kOk);
+    CHECK(data.directional_inertia ==
+          doctest::Approx(stored.best_directional_inertia).epsilon(1e-9));
   }
+  const int reached = stored.reached;
+  const double reference = stored.best_directional_inertia;
   MESSAGE("reference: " << reached << " of 10000 seeds reached x*, best lambda_h " << reference
                         << " kg");
   hitflux::FeasibilityOptions options;

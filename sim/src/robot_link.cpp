@@ -90,6 +90,91 @@ int run_client(const Scenario& s, const LinkOptions& o, int fd) {
   return 0;
 }
 
+/// The emulator's settings for scenario `s`: its control period (whole ms), the
+/// arm's initial configuration and joint limits, the command mode, and the
+/// quality rule lifted when `o.quality_abort` is false.
+template <class Robot>
+port::EmulatorConfig<Robot::kDof> emulator_config(const Scenario& s, const LinkOptions& o) {
+  const Model<Robot> model;
+  port::EmulatorConfig<Robot::kDof> config;
+  config.period_ms = static_cast<int>(std::lround(s.control_period() * 1000.0));
+  if (config.period_ms < 1 || std::fabs(config.period_ms * 1e-3 - s.control_period()) > 1e-12) {
+    throw std::invalid_argument(s.source +
+                                ": the robot link needs a control period of whole ms, got " +
+                                std::to_string(s.control_period()) + " s");
+  }
+  config.command_mode = o.mode;
+  config.initial_position = joint_vector<Robot>(s.controller.initial_q);
+  config.position_min = model.lower_limits();
+  config.position_max = model.upper_limits();
+  if (!o.quality_abort) {
+    config.good_max_bad = config.quality_window - 2;
+    config.fair_max_bad = config.quality_window - 1;
+  }
+  return config;
+}
+
+/// Robot cycles of a run: `o.cycles`, or the scenario's duration plus 0.4 s.
+long long cycle_limit(const Scenario& s, const LinkOptions& o) {
+  return o.cycles > 0 ? o.cycles
+                      : static_cast<long long>(std::ceil(s.duration / s.control_period())) + 400;
+}
+
+/// Replies missed in the kApproachCycles cycles up to the contact.
+int missed_before(const HitSummary& link, double control_period,
+                  const std::vector<long long>& missed) {
+  if (!link.contact) return 0;
+  const auto contact_cycle = static_cast<long long>(std::floor(link.contact_time / control_period));
+  int count = 0;
+  for (const long long k : missed) {
+    if (k <= contact_cycle && k > contact_cycle - kApproachCycles) ++count;
+  }
+  return count;
+}
+
+template <class Robot>
+LinkResult run_virtual_link_as(const Scenario& s, const LinkOptions& o,
+                               const port::VirtualLinkConfig& link_config) {
+  constexpr int N = Robot::kDof;
+  const Model<Robot> model;
+  HittingController<Robot> controller(model);
+  configure_controller(controller, s);
+  port::ControllerCycleConfig cycle_config;
+  cycle_config.velocity_gain = s.velocity_gain;
+  port::ControllerCycle<Robot> cycle(
+      controller, port::guard_config_from(model, s.control_period(), o.mode), cycle_config);
+  SimulatedRobot<Robot> plant(s);
+  port::RobotEmulator<N> robot(plant);
+  robot.configure(emulator_config<Robot>(s, o));
+  port::VirtualSession<N> session(robot, cycle, link_config);
+  const long long limit = cycle_limit(s, o);
+  plant.reserve(limit + 1);
+  std::vector<long long> missed;  // commanding cycles whose reply missed its deadline
+  LinkResult result;
+  for (long long k = 0; k < limit; ++k) {
+    session.run(1);
+    const port::RobotCycleRecord<N>& record = session.trace().back().robot;
+    if (record.session == port::SessionState::kCommandingActive &&
+        record.reply != port::ReplyOutcome::kOnTime &&
+        record.reply != port::ReplyOutcome::kNotExpected) {
+      missed.push_back(k);
+    }
+    ++result.robot_cycles;
+    if (!plant.error().empty()) throw std::runtime_error("simulator: " + plant.error());
+    if (o.cycles == 0 && plant.finished_at() && k > *plant.finished_at() + 200) break;
+  }
+  result.virtual_clock = true;
+  result.client_exit = 0;
+  result.client_cycles = session.link().client().samples;
+  result.robot_counters = robot.counters();
+  result.final_session = robot.state();
+  result.abort_reason = robot.abort_reason();
+  result.link = plant.finish().summary;
+  result.missed_before_impact = missed_before(result.link, s.control_period(), missed);
+  if (o.direct) result.direct = run_hit<Robot>(s).summary;
+  return result;
+}
+
 template <class Robot>
 LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
   constexpr int N = Robot::kDof;
@@ -100,6 +185,7 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
     HittingController<Robot> probe(model);
     configure_controller(probe, s);
   }
+  const port::EmulatorConfig<N> config = emulator_config<Robot>(s, o);
   int pipe_fd[2];
   if (::pipe(pipe_fd) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   std::fflush(nullptr);
@@ -120,24 +206,8 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
   char ready = 0;
   const bool client_ready = ::read(pipe_fd[0], &ready, 1) == 1 && ready == 'R';
 
-  const Model<Robot> model;
   SimulatedRobot<Robot> plant(s);
   port::RobotEmulator<N> robot(plant);
-  port::EmulatorConfig<N> config;
-  config.period_ms = static_cast<int>(std::lround(s.control_period() * 1000.0));
-  if (std::fabs(config.period_ms * 1e-3 - s.control_period()) > 1e-12) {
-    throw std::invalid_argument(s.source +
-                                ": the robot link needs a control period of whole ms, got " +
-                                std::to_string(s.control_period()) + " s");
-  }
-  config.command_mode = o.mode;
-  config.initial_position = joint_vector<Robot>(s.controller.initial_q);
-  config.position_min = model.lower_limits();
-  config.position_max = model.upper_limits();
-  if (!o.quality_abort) {
-    config.good_max_bad = config.quality_window - 2;
-    config.fair_max_bad = config.quality_window - 1;
-  }
   robot.configure(config);
   port::RtOptions robot_rt;
   robot_rt.fifo_priority = o.robot_priority;
@@ -155,9 +225,7 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
     // and sending the missed cycles back to back would blame the client); each
     // reply is due one period after its cycle's scheduled send.
     std::int64_t t0 = port::monotonic_ns() + 10'000'000;
-    const long long limit =
-        o.cycles > 0 ? o.cycles
-                     : static_cast<long long>(std::ceil(s.duration / s.control_period())) + 400;
+    const long long limit = cycle_limit(s, o);
     plant.reserve(limit + 1);
     missed.reserve(static_cast<std::size_t>(limit));
     for (long long k = 0; client_ready && k < limit; ++k) {
@@ -207,13 +275,7 @@ LinkResult run_link_as(const Scenario& s, const LinkOptions& o) {
   result.final_session = robot.state();
   result.abort_reason = robot.abort_reason();
   result.link = plant.finish().summary;
-  if (result.link.contact) {
-    const auto contact_cycle =
-        static_cast<long long>(std::floor(result.link.contact_time / s.control_period()));
-    for (const long long k : missed) {
-      if (k <= contact_cycle && k > contact_cycle - kApproachCycles) ++result.missed_before_impact;
-    }
-  }
+  result.missed_before_impact = missed_before(result.link, s.control_period(), missed);
   if (o.direct) result.direct = run_hit<Robot>(s).summary;
   return result;
 }
@@ -227,12 +289,25 @@ LinkResult run_link(const Scenario& s, const LinkOptions& options) {
   });
 }
 
+LinkResult run_virtual_link(const Scenario& s, const LinkOptions& options,
+                            const port::VirtualLinkConfig& link) {
+  return with_robot(s.robot, [&](auto tag) {
+    using Robot = typename decltype(tag)::type;
+    return run_virtual_link_as<Robot>(s, options, link);
+  });
+}
+
 void print_link_result(std::FILE* out, const Scenario& s, const LinkOptions& o,
                        const LinkResult& r) {
   const auto us = [](double ns) { return ns / 1000.0; };
-  std::fprintf(out, "\nrobot link: %s, %s mode, emulator on UDP %u, client on UDP %u\n",
-               s.robot.c_str(), std::string(port::name(o.mode)).c_str(), o.robot_port,
-               o.client_port);
+  if (r.virtual_clock) {
+    std::fprintf(out, "\nrobot link: %s, %s mode, on a virtual clock (in-process)\n",
+                 s.robot.c_str(), std::string(port::name(o.mode)).c_str());
+  } else {
+    std::fprintf(out, "\nrobot link: %s, %s mode, emulator on UDP %u, client on UDP %u\n",
+                 s.robot.c_str(), std::string(port::name(o.mode)).c_str(), o.robot_port,
+                 o.client_port);
+  }
   std::fprintf(out,
                "  robot cycles %lld (started > Ts/2 late: %lld), replies on time %llu, late %llu, "
                "missing %llu\n",
@@ -266,6 +341,7 @@ void print_link_result(std::FILE* out, const Scenario& s, const LinkOptions& o,
         out, "\nachieved flux through the link vs in-process: %+.3f %%\n",
         100.0 * (r.link.achieved_flux - r.direct->achieved_flux) / r.direct->achieved_flux);
   }
+  if (r.virtual_clock) return;
   std::fprintf(
       out,
       "\nclient cycle (receive to send) over %llu samples: median %.1f us, p99.9 %.1f us, "

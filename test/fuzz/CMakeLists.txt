@@ -21,6 +21,7 @@ function(hitflux_add_fuzz_target name)
     list(APPEND inputs ${HITFLUX_FUZZ_DIR}/regressions/${name})
   endif()
   add_test(NAME ${name}_corpus COMMAND ${name} ${once} ${inputs})
+  set_tests_properties(${name}_corpus PROPERTIES LABELS unit)
 endfunction()
 
 hitflux_add_fuzz_target(fuzz_box_qp hitflux)

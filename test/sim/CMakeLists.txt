@@ -7,58 +7,65 @@ hitflux_add_test(test_sim test_sim_physics.cpp test_sim_scenario.cpp test_sim_hi
 target_link_libraries(test_sim PRIVATE hitflux_sim hitflux_iiwa7 hitflux_iiwa14_pybullet)
 target_compile_definitions(test_sim PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
 
-# The hit through the robot link: two processes (fork) over loopback UDP.
+# The hit through the robot link on a virtual clock (deterministic, in one process).
 hitflux_add_test(test_sim_link test_sim_link.cpp)
 target_link_libraries(test_sim_link PRIVATE hitflux_sim hitflux_iiwa7)
 target_compile_definitions(test_sim_link PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
-set_tests_properties(test_sim_link PROPERTIES RUN_SERIAL TRUE)
 
-# --- Issue 6: hitflux-plan smoke tests (exit status, output files, error messages) ---
+# The same in real time: two processes (fork) over loopback UDP, alone on the machine's cores;
+# prints the latency figures.
+hitflux_add_test(test_sim_link_realtime test_sim_link_realtime.cpp)
+target_link_libraries(test_sim_link_realtime PRIVATE hitflux_sim hitflux_iiwa7)
+target_compile_definitions(test_sim_link_realtime PRIVATE
+                           HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
+set_tests_properties(test_sim_link_realtime PROPERTIES RUN_SERIAL TRUE)
+
+# --- hitflux-plan smoke tests (exit status, output files, error messages) ---
 add_test(NAME hitflux_plan_feasibility
          COMMAND hitflux-plan feasibility --robot iiwa14_pybullet --seeds 5
                  --output ${HITFLUX_TEST_SCRATCH_DIR}/plan)
-set_tests_properties(hitflux_plan_feasibility PROPERTIES
+set_tests_properties(hitflux_plan_feasibility PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "seeds reaching x\\* \\| [1-5] of 5.*wrote .*feasibility.csv")
 add_test(NAME hitflux_plan_map
          COMMAND hitflux-plan map --seeds 2 --x 0.4,0.6,2 --y 0,0.2,2
                  --output ${HITFLUX_TEST_SCRATCH_DIR}/plan_map)
-set_tests_properties(hitflux_plan_map PROPERTIES
+set_tests_properties(hitflux_plan_map PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "[1-4] of 4 hit points reachable.*wrote .*map.csv")
 add_test(NAME hitflux_plan_rejects_bad_mass COMMAND hitflux-plan feasibility --mass -2)
-set_tests_properties(hitflux_plan_rejects_bad_mass PROPERTIES
+set_tests_properties(hitflux_plan_rejects_bad_mass PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "object mass -2 kg must be finite and >= 0")
 add_test(NAME hitflux_plan_place COMMAND hitflux-plan place --seeds 30
          --output ${HITFLUX_TEST_SCRATCH_DIR}/place)
-set_tests_properties(hitflux_plan_place PROPERTIES
+set_tests_properties(hitflux_plan_place PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "placement error \\(m\\) \\| 0\\.0[0-2].*wrote .*place_trajectory.csv")
 add_test(NAME hitflux_plan_place_out_of_reach COMMAND hitflux-plan place --target 3.6,0.6 --seeds 30)
-set_tests_properties(hitflux_plan_place_out_of_reach PROPERTIES
+set_tests_properties(hitflux_plan_place_out_of_reach PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "needs flux [0-9.]+ m/s, but at most [0-9.]+ m/s is achievable")
 add_test(NAME hitflux_plan_calibrate COMMAND hitflux-plan calibrate --targets 2 --hits 3 --seeds 30
          --output ${HITFLUX_TEST_SCRATCH_DIR}/calibrate)
-set_tests_properties(hitflux_plan_calibrate PROPERTIES
+set_tests_properties(hitflux_plan_calibrate PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "\\| 3 \\| 2 \\| 0\\.0[0-2][0-9]* \\|.*wrote .*calibrate_hits.csv")
 
-# --- Issue 7: replays and the offline viewer in a real browser (Debian chromium, playwright-core
+# --- Replays and the offline viewer in a real browser (Debian chromium, playwright-core
 # from viewer/package-lock.json; built only with npm) ---
 find_program(HITFLUX_NODE node)
 if(HITFLUX_VIEWER_PACKAGES AND HITFLUX_NODE)
   set(HITFLUX_VIEWER_SCRATCH ${HITFLUX_TEST_SCRATCH_DIR}/viewer)
-  # The main job's replay and page: no console errors, every link drawn, the box at its recorded
+  # The hit demo's replay and page: no console errors, every link drawn, the box at its recorded
   # position on the impact frame, a non-blank screenshot.
   add_test(NAME hitflux_viewer_browser_hit
            COMMAND sh -c "$<TARGET_FILE:hitflux-sim> hit --output ${HITFLUX_VIEWER_SCRATCH}/iiwa7 > /dev/null && ${HITFLUX_NODE} ${HITFLUX_VIEWER_BUILD}/test/browser_test.mjs ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit_viewer.html ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/iiwa7/impact.png")
   set_tests_properties(hitflux_viewer_browser_hit PROPERTIES
                        PASS_REGULAR_EXPRESSION "browser test passed: 1 replay"
-                       RUN_SERIAL TRUE)
+                       LABELS browser RUN_SERIAL TRUE)
   # Side by side: iiwa7 against iiwa14_pybullet, through `hitflux-sim view`.
   add_test(NAME hitflux_viewer_browser_side_by_side
            COMMAND sh -c "$<TARGET_FILE:hitflux-sim> hit --scenario ${HITFLUX_SIM_SCENARIO_DIR}/hit_iiwa14_pybullet.toml --output ${HITFLUX_VIEWER_SCRATCH}/iiwa14 > /dev/null && $<TARGET_FILE:hitflux-sim> view ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/iiwa14/hit.replay.json --output ${HITFLUX_VIEWER_SCRATCH}/pair.html && ${HITFLUX_NODE} ${HITFLUX_VIEWER_BUILD}/test/browser_test.mjs ${HITFLUX_VIEWER_SCRATCH}/pair.html ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/iiwa14/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/pair.png")
   set_tests_properties(hitflux_viewer_browser_side_by_side PROPERTIES
                        PASS_REGULAR_EXPRESSION "browser test passed: 2 replay"
-                       DEPENDS hitflux_viewer_browser_hit RUN_SERIAL TRUE)
+                       DEPENDS hitflux_viewer_browser_hit LABELS browser RUN_SERIAL TRUE)
 endif()
 add_test(NAME hitflux_view_rejects_other_files
          COMMAND hitflux-sim view ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
-set_tests_properties(hitflux_view_rejects_other_files PROPERTIES
+set_tests_properties(hitflux_view_rejects_other_files PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "is not a hitflux replay file")

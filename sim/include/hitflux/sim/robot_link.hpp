@@ -1,8 +1,11 @@
-// The simulated robot behind a robot link (issue 5): the ODE world of a
-// scenario as the plant of the robot-link emulator, and the end-to-end run of
-// two processes over loopback UDP: the emulator drives the simulator at the
-// control rate (absolute-deadline sleeping), the client runs the hitting
-// controller through the safety guard under the real-time runner.
+// The simulated robot behind a robot link: the ODE world of a scenario as the
+// plant of the robot-link emulator, and the end-to-end run through the link,
+// either on a virtual clock in one process (deterministic: the emulator, the
+// simulator and the client's controller cycle take turns on simulated time,
+// port/virtual_link.hpp) or as two processes over loopback UDP in real time
+// (the emulator drives the simulator at the control rate with absolute-deadline
+// sleeping, the client runs the hitting controller through the safety guard
+// under the real-time runner).
 #pragma once
 
 #include <cstdint>
@@ -11,6 +14,7 @@
 
 #include "hitflux/port/emulator.hpp"
 #include "hitflux/port/rt_runner.hpp"
+#include "hitflux/port/virtual_link.hpp"
 #include "hitflux/sim/hit_run.hpp"
 
 namespace hitflux::sim {
@@ -141,6 +145,8 @@ struct LinkResult {
   /// cycles up to the impact (the robot then holds for a period: the hit differs
   /// from the in-process one for a reason outside the controller).
   int missed_before_impact = 0;
+  /// Run on the virtual clock (run_virtual_link): no ports, no latency figures.
+  bool virtual_clock = false;
 };
 
 /// Robot cycles before the impact over which missed replies are counted (0.2 s at 1 kHz).
@@ -151,6 +157,18 @@ inline constexpr long long kApproachCycles = 200;
 /// at the scenario's control rate. Throws std::runtime_error when a process or
 /// a socket cannot be set up, std::invalid_argument for a bad scenario.
 LinkResult run_link(const Scenario& s, const LinkOptions& options);
+
+/// The same run on a virtual clock: the emulator with the simulated robot, the
+/// link (port::VirtualLink: the wire encoding, `link.latency_ns` each way, the
+/// client's `link.processing_ns` from receive to send) and the client's
+/// controller cycle (controller + guard) in this process, cycle by cycle on
+/// simulated time, so the result depends on nothing but the scenario and the
+/// options. `options.mode`, `cycles`, `direct` and `quality_abort` apply as in
+/// run_link; the ports, RT settings and the latency figures of LinkResult do
+/// not (the figures stay 0). Throws std::invalid_argument for a bad scenario or
+/// link configuration.
+LinkResult run_virtual_link(const Scenario& s, const LinkOptions& options,
+                            const port::VirtualLinkConfig& link = {});
 
 /// Prints the comparison and the latency table.
 void print_link_result(std::FILE* out, const Scenario& s, const LinkOptions& options,
