@@ -25,7 +25,9 @@ target_link_libraries(hitflux_test_allocation_counter PRIVATE hitflux_warnings)
 # executable's files over the cores. The entry is named after the executable when it has one such
 # file, <executable>:<file name without .cpp> otherwise. Each entry fails when its filter selects
 # no test case. Labels: unit (test/), integration (test/port/), sim (test/sim/) by default;
-# hitflux_test_labels() replaces them.
+# set_tests_properties on an entry replaces them. The other labels: browser (the viewer in
+# Chromium), build (configures or builds a project, or runs the generator), slow (many simulated
+# hits, a project build, real time); `ctest -LE slow` is the quick loop.
 set(HITFLUX_TEST_LABELS_test unit)
 set(HITFLUX_TEST_LABELS_port integration)
 set(HITFLUX_TEST_LABELS_sim sim)
@@ -50,7 +52,6 @@ function(hitflux_add_test name)
   endif()
   list(LENGTH files count)
   get_filename_component(group ${CMAKE_CURRENT_SOURCE_DIR} NAME)
-  set(entries)
   foreach(source IN LISTS files)
     get_filename_component(stem ${source} NAME_WE)
     if(count EQUAL 1)
@@ -62,16 +63,7 @@ function(hitflux_add_test name)
     add_test(NAME ${entry} COMMAND ${name} --source-file=*/${file_name})
     set_tests_properties(${entry} PROPERTIES LABELS "${HITFLUX_TEST_LABELS_${group}}"
                          FAIL_REGULAR_EXPRESSION "test cases: +0 \\|")
-    list(APPEND entries ${entry})
   endforeach()
-  set_property(TARGET ${name} PROPERTY HITFLUX_TEST_ENTRIES ${entries})
-endfunction()
-
-# hitflux_test_labels(executable labels...): the labels of every ctest entry of the executable
-# (unit, integration, sim, browser, build, slow).
-function(hitflux_test_labels name)
-  get_property(entries TARGET ${name} PROPERTY HITFLUX_TEST_ENTRIES)
-  set_tests_properties(${entries} PROPERTIES LABELS "${ARGN}")
 endfunction()
 
 # Model layer and controller: finite differences, properties, status handling.
@@ -137,7 +129,7 @@ if(NOT CMAKE_CROSSCOMPILING)
                    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                    -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DSANITIZE=${HITFLUX_SANITIZE}
                    -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
-  set_tests_properties(find_package_consumer PROPERTIES LABELS build)
+  set_tests_properties(find_package_consumer PROPERTIES LABELS "build;slow")
 endif()
 
 if(HITFLUX_BUILD_PORT)

@@ -6,6 +6,9 @@ hitflux_add_test(test_sim test_sim_physics.cpp test_sim_scenario.cpp test_sim_hi
                  test_sim_experiments.cpp test_sim_place.cpp test_sim_replay.cpp)
 target_link_libraries(test_sim PRIVATE hitflux_sim hitflux_iiwa7 hitflux_iiwa14_pybullet)
 target_compile_definitions(test_sim PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
+# slow: the paper's experiments (short versions) and the placement loops, many simulated hits each.
+set_tests_properties(test_sim:test_sim_experiments test_sim:test_sim_place PROPERTIES
+                     LABELS "sim;slow")
 
 # The hit through the robot link on a virtual clock (deterministic, in one process).
 hitflux_add_test(test_sim_link test_sim_link.cpp)
@@ -18,7 +21,7 @@ hitflux_add_test(test_sim_link_realtime test_sim_link_realtime.cpp)
 target_link_libraries(test_sim_link_realtime PRIVATE hitflux_sim hitflux_iiwa7)
 target_compile_definitions(test_sim_link_realtime PRIVATE
                            HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
-set_tests_properties(test_sim_link_realtime PROPERTIES RUN_SERIAL TRUE)
+set_tests_properties(test_sim_link_realtime PROPERTIES LABELS "sim;slow" RUN_SERIAL TRUE)
 
 # --- hitflux-plan smoke tests (exit status, output files, error messages) ---
 add_test(NAME hitflux_plan_feasibility
@@ -43,7 +46,7 @@ set_tests_properties(hitflux_plan_place_out_of_reach PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "needs flux [0-9.]+ m/s, but at most [0-9.]+ m/s is achievable")
 add_test(NAME hitflux_plan_calibrate COMMAND hitflux-plan calibrate --targets 2 --hits 3 --seeds 30
          --output ${HITFLUX_TEST_SCRATCH_DIR}/calibrate)
-set_tests_properties(hitflux_plan_calibrate PROPERTIES LABELS sim
+set_tests_properties(hitflux_plan_calibrate PROPERTIES LABELS "sim;slow"
                      PASS_REGULAR_EXPRESSION "\\| 3 \\| 2 \\| 0\\.0[0-2][0-9]* \\|.*wrote .*calibrate_hits.csv")
 
 # --- Replays and the offline viewer in a real browser (Debian chromium, playwright-core
@@ -57,13 +60,13 @@ if(HITFLUX_VIEWER_PACKAGES AND HITFLUX_NODE)
            COMMAND sh -c "$<TARGET_FILE:hitflux-sim> hit --output ${HITFLUX_VIEWER_SCRATCH}/iiwa7 > /dev/null && ${HITFLUX_NODE} ${HITFLUX_VIEWER_BUILD}/test/browser_test.mjs ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit_viewer.html ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/iiwa7/impact.png")
   set_tests_properties(hitflux_viewer_browser_hit PROPERTIES
                        PASS_REGULAR_EXPRESSION "browser test passed: 1 replay"
-                       LABELS browser RUN_SERIAL TRUE)
+                       LABELS "browser;slow" RUN_SERIAL TRUE)
   # Side by side: iiwa7 against iiwa14_pybullet, through `hitflux-sim view`.
   add_test(NAME hitflux_viewer_browser_side_by_side
            COMMAND sh -c "$<TARGET_FILE:hitflux-sim> hit --scenario ${HITFLUX_SIM_SCENARIO_DIR}/hit_iiwa14_pybullet.toml --output ${HITFLUX_VIEWER_SCRATCH}/iiwa14 > /dev/null && $<TARGET_FILE:hitflux-sim> view ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/iiwa14/hit.replay.json --output ${HITFLUX_VIEWER_SCRATCH}/pair.html && ${HITFLUX_NODE} ${HITFLUX_VIEWER_BUILD}/test/browser_test.mjs ${HITFLUX_VIEWER_SCRATCH}/pair.html ${HITFLUX_VIEWER_SCRATCH}/iiwa7/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/iiwa14/hit.replay.json ${HITFLUX_VIEWER_SCRATCH}/pair.png")
   set_tests_properties(hitflux_viewer_browser_side_by_side PROPERTIES
                        PASS_REGULAR_EXPRESSION "browser test passed: 2 replay"
-                       DEPENDS hitflux_viewer_browser_hit LABELS browser RUN_SERIAL TRUE)
+                       DEPENDS hitflux_viewer_browser_hit LABELS "browser;slow" RUN_SERIAL TRUE)
 endif()
 add_test(NAME hitflux_view_rejects_other_files
          COMMAND hitflux-sim view ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
