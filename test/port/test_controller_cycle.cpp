@@ -131,3 +131,87 @@ TEST_CASE("contact from the external torque switches the controller to its post-
   cycle.reset();
   CHECK_FALSE(controller.in_contact());
 }
+
+TEST_CASE("the first active command is IPO + the controller's step, whatever came before") {
+  const hitflux::Model<Robot> model;
+  // The robot's interpolator a little off the measured position (tracking lag).
+  const JointVector ipo =
+      kStart + (JointVector() << 0.002, -0.001, 0.0015, 0.001, -0.002, 0.0005, 0.001).finished();
+  enum class Before { kNothing, kMonitoring, kUnusableFirst };
+  for (const Before before : {Before::kNothing, Before::kMonitoring, Before::kUnusableFirst}) {
+    CAPTURE(static_cast<int>(before));
+    hitflux::HittingController<Robot> controller(model), reference(model);
+    controller.configure(hit_config());
+    reference.configure(hit_config());
+    ControllerCycle<Robot> cycle(
+        controller, hitflux::port::guard_config_from(model, kTs, ClientCommandMode::kPosition));
+    RobotCommand<7> cmd;
+    std::uint32_t seq = 1;
+    if (before == Before::kMonitoring) {
+      // Monitoring: no IPO, the guard mirrors the measured position.
+      for (; seq < 4; ++seq) {
+        static_cast<void>(cycle.on_cycle(
+            sample(seq, SessionState::kMonitoringReady, kStart, ClientCommandMode::kPosition),
+            cmd));
+      }
+    } else if (before == Before::kUnusableFirst) {
+      auto bad = sample(seq++, SessionState::kCommandingActive, kStart, ClientCommandMode::kPosition);
+      bad.measured_position(2) = std::nan("");
+      static_cast<void>(cycle.on_cycle(bad, cmd));
+    }
+    auto s = sample(seq, SessionState::kCommandingActive, kStart, ClientCommandMode::kPosition);
+    s.ipo_position = ipo;
+    const CycleStatus status = cycle.on_cycle(s, cmd);
+    hitflux::RobotState<Robot> state;
+    state.q = kStart;
+    hitflux::JointCommand<Robot> direct;
+    REQUIRE(hitflux::ok(reference.step(state, kTs, direct)));
+    // Every joint moves in the controller's direction by the controller's own step.
+    CHECK(status == CycleStatus::kOk);
+    const JointVector step = cmd.position - ipo;
+    for (int j = 0; j < 7; ++j) {
+      CAPTURE(j);
+      CHECK(std::fabs(step(j) - direct.velocity(j) * kTs) < 1e-12);
+    }
+    CHECK(cycle.last_record().guard.step_clamped == 0);
+  }
+}
+
+TEST_CASE("a kinematic run reports no clamps at rounding level") {
+  const hitflux::Model<Robot> model;
+  hitflux::HittingController<Robot> controller(model);
+  controller.configure(hit_config());
+  ControllerCycle<Robot> cycle(
+      controller, hitflux::port::guard_config_from(model, kTs, ClientCommandMode::kPosition));
+  JointVector q = kStart;
+  RobotCommand<7> cmd;
+  static_cast<void>(cycle.on_cycle(
+      sample(1, SessionState::kCommandingWait, q, ClientCommandMode::kPosition), cmd));
+  const JointVector v_max = model.velocity_limits();
+  const double margin = cycle.guard().config().position_margin;
+  int clamped = 0, saturated = 0;
+  for (std::uint32_t k = 2; k < 1500; ++k) {
+    const auto s = sample(k, SessionState::kCommandingActive, q, ClientCommandMode::kPosition);
+    const CycleStatus status = cycle.on_cycle(s, cmd);
+    REQUIRE(hitflux::port::tier(status) != hitflux::StatusTier::kFailed);
+    // A clamp is reported only when the controller asked for more than the limits by more
+    // than rounding: a step beyond v_max Ts, or a position inside the 1 degree margin band,
+    // by over 1e-9 rad.
+    const JointVector asked = cycle.last_record().joint_velocity * kTs;
+    const JointVector wished = q + asked;
+    bool beyond = false;
+    for (int j = 0; j < 7; ++j) {
+      beyond = beyond || std::fabs(asked(j)) > v_max(j) * kTs + 1e-9 ||
+               wished(j) > model.upper_limits()(j) - margin + 1e-9 ||
+               wished(j) < model.lower_limits()(j) + margin - 1e-9;
+    }
+    saturated += (asked.cwiseAbs() - v_max * kTs).maxCoeff() > -1e-12 ? 1 : 0;
+    if (status == CycleStatus::kCommandClamped) {
+      ++clamped;
+      CHECK(beyond);
+    }
+    q = cmd.position;
+  }
+  MESSAGE("cycles at a velocity limit: " << saturated << ", reported clamped: " << clamped);
+  CHECK(saturated > 0);  // the run does reach the velocity limits
+}

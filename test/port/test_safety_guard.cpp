@@ -482,3 +482,47 @@ TEST_CASE("property: whatever arrives, no command leaves the position, step or t
     CHECK(commands == 200000);
   }
 }
+
+TEST_CASE("clamps at rounding level (<= 1e-9 rad) are applied but not reported") {
+  SafetyGuard<N> guard;
+  const GuardConfig<N> config = iiwa7_guard();
+  guard.configure(config);
+  JointVector q = kHome;
+  static_cast<void>(run(guard, sample_at(1, SessionState::kCommandingWait, q), nullptr));
+  const JointVector max_step = config.velocity_limit * kTs;
+  // A step of exactly v_max Ts as the controller writes it, base + v_max Ts, whose
+  // difference from the base rounds a few ulp above v_max Ts.
+  JointVector wish = q + max_step;
+  wish(0) = q(0) + max_step(0) + 4e-16;
+  Cycle c = run(guard, sample_at(2, SessionState::kCommandingActive, q), &wish);
+  CHECK(c.status == CycleStatus::kOk);
+  CHECK(c.report.step_clamped == 0);
+  for (int i = 0; i < N; ++i) {
+    CHECK(std::fabs(c.command.position(i) - q(i)) <= max_step(i) * (1.0 + 1e-12));
+  }
+  wish = q;
+  wish(1) = q(1) + max_step(1) + 1e-6;
+  c = run(guard, sample_at(3, SessionState::kCommandingActive, q), &wish);
+  CHECK(c.status == CycleStatus::kCommandClamped);
+  CHECK(c.report.step_clamped == 1);
+
+  // At the position limit minus the margin plus 1e-12 rad: clamped, not reported.
+  SafetyGuard<N> at_limit;
+  at_limit.configure(config);
+  const double hi = config.upper(3) - config.position_margin;
+  q = kHome;
+  q(3) = hi - 0.5 * max_step(3);
+  static_cast<void>(run(at_limit, sample_at(1, SessionState::kCommandingWait, q), nullptr));
+  wish = q;
+  wish(3) = hi + 1e-12;
+  c = run(at_limit, sample_at(2, SessionState::kCommandingActive, q), &wish);
+  CHECK(c.status == CycleStatus::kOk);
+  CHECK(c.report.position_clamped == 0);
+  CHECK(c.command.position(3) == hi);
+  // Beyond rounding level: reported.
+  wish(3) = hi + 1e-6;
+  c = run(at_limit, sample_at(3, SessionState::kCommandingActive, q), &wish);
+  CHECK(c.status == CycleStatus::kCommandClamped);
+  CHECK(c.report.position_clamped == 1);
+  CHECK(c.command.position(3) == hi);
+}

@@ -39,6 +39,10 @@
 
 namespace hitflux::port {
 
+/// rad: a clamp by at most this much is rounding (the controller asked for the
+/// limit itself) and is applied but not reported as kCommandClamped.
+inline constexpr double kClampReportTolerance = 1e-9;
+
 template <int N>
 struct GuardConfig {
   using JointVector = Eigen::Matrix<double, N, 1>;
@@ -278,7 +282,7 @@ class SafetyGuard {
         const double allowed = max_step * step_periods(sample);
         const double step = next(i) - base(i);
         if (std::fabs(step) > allowed) {
-          ++report.step_clamped;
+          report.step_clamped += std::fabs(step) - allowed > kClampReportTolerance ? 1 : 0;
           next(i) = base(i) + std::copysign(allowed, step);
         }
       }
@@ -292,18 +296,20 @@ class SafetyGuard {
 
   /// What the next position step is measured from: the robot's IPO position
   /// (the last command it accepted) while commanding, else the last command
-  /// sent. After a lost or late reply the robot is a step behind the client;
+  /// sent, or, before any command, the robot's position filter() will start
+  /// from. After a lost or late reply the robot is a step behind the client;
   /// stepping from the IPO keeps every step the robot executes within v_max Ts.
-  const JointVector& step_base(const RobotSample<N>& sample) const noexcept {
-    const bool ipo = sample.ipo_valid && sample.session == SessionState::kCommandingActive &&
-                     sample.ipo_position.allFinite() && have_command_;
-    return ipo ? sample.ipo_position : last_command_;
+  /// A controller computes its wish from this before filter() is called, so the
+  /// first active command is the robot's position plus the controller's step.
+  JointVector step_base(const RobotSample<N>& sample) const noexcept {
+    if (steps_from_ipo(sample)) return sample.ipo_position;
+    if (!have_command_) return into_limits(sample.measured_position);
+    return last_command_;
   }
   /// Periods the next step may span from step_base: the receive multiplier m
   /// from the IPO position (it moves every m-th period), else 1.
   int step_periods(const RobotSample<N>& sample) const noexcept {
-    const bool ipo = &step_base(sample) == &sample.ipo_position;
-    return ipo && sample.receive_multiplier > 1 ? sample.receive_multiplier : 1;
+    return steps_from_ipo(sample) && sample.receive_multiplier > 1 ? sample.receive_multiplier : 1;
   }
 
   bool latched() const noexcept { return latched_; }
@@ -319,6 +325,11 @@ class SafetyGuard {
   const GuardConfig<N>& config() const noexcept { return config_; }
 
  private:
+  bool steps_from_ipo(const RobotSample<N>& sample) const noexcept {
+    return sample.ipo_valid && sample.session == SessionState::kCommandingActive &&
+           sample.ipo_position.allFinite();
+  }
+
   void accept(const RobotSample<N>& sample) noexcept {
     have_sample_ = true;
     last_sequence_ = sample.sequence;
@@ -347,7 +358,7 @@ class SafetyGuard {
       const double lo = config_.lower(i) + config_.position_margin;
       const double hi = config_.upper(i) - config_.position_margin;
       out(i) = std::fmin(std::fmax(q(i), lo), hi);
-      report.position_clamped += out(i) != q(i) ? 1 : 0;
+      report.position_clamped += std::fabs(out(i) - q(i)) > kClampReportTolerance ? 1 : 0;
     }
     return out;
   }
