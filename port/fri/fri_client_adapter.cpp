@@ -99,8 +99,8 @@ bool FriClientAdapter::read_state(bool read_ipo) noexcept {
     sample_.receive_time_ns = monotonic_now_ns();
     sample_.session = from_fri(s.getSessionState());
     sample_.quality = from_fri(s.getConnectionQuality());
-    sample_.command_mode =
-        mode_mismatch_ ? ClientCommandMode::kNoCommand : from_fri(s.getClientCommandMode());
+    robot_mode_ = from_fri(s.getClientCommandMode());
+    sample_.command_mode = mode_mismatch_ ? ClientCommandMode::kNoCommand : robot_mode_;
     sample_.sample_time = s.getSampleTime();
     sample_.receive_multiplier = 1;  // the SDK answers the multiplier itself
     sample_.measured_position = to_vector(s.getMeasuredJointPosition());
@@ -128,25 +128,44 @@ bool FriClientAdapter::read_state(bool read_ipo) noexcept {
   return true;
 }
 
+// SDK 2.x throws from setJointPosition outside JOINT_POSITION, WRENCH and
+// TORQUE, and from setTorque outside TORQUE; 1.x takes both in any mode.
+bool FriClientAdapter::accepts_joint_position() const noexcept {
+#if FRI_CLIENT_VERSION_MAJOR >= 2
+  return robot_mode_ == ClientCommandMode::kPosition || robot_mode_ == ClientCommandMode::kWrench ||
+         robot_mode_ == ClientCommandMode::kTorque;
+#else
+  return true;
+#endif
+}
+bool FriClientAdapter::accepts_torque() const noexcept {
+  return robot_mode_ == ClientCommandMode::kTorque;
+}
+
 void FriClientAdapter::write_command() noexcept {
   double values[kJoints];
   bool refused = false;
-  try {
-    for (int j = 0; j < kJoints; ++j) values[j] = command_.position[j];
-    robotCommand().setJointPosition(values);
-  } catch (...) {
+  if (accepts_joint_position()) {
+    try {
+      for (int j = 0; j < kJoints; ++j) values[j] = command_.position[j];
+      robotCommand().setJointPosition(values);
+    } catch (...) {
+      ++sdk_exceptions_;
+      refused = true;
+    }
+  } else {
     refused = true;
   }
-  if (sample_.command_mode == ClientCommandMode::kTorque) {
+  if (sample_.command_mode == ClientCommandMode::kTorque && accepts_torque()) {
     try {
       for (int j = 0; j < kJoints; ++j) values[j] = command_.has_torque ? command_.torque[j] : 0.0;
       robotCommand().setTorque(values);
     } catch (...) {
+      ++sdk_exceptions_;
       refused = true;
     }
   }
   if (refused) {
-    ++sdk_exceptions_;
     ++rejected_commands_;
     mode_mismatch_ = true;
   }

@@ -1,9 +1,11 @@
 // The handler hitflux-fri-client runs on an iiwa 7: the hitting controller
 // through the safety guard (port::ControllerCycle), configured from
 // --handler-config, a comma-separated list of key=value (vectors as a:b:c):
-//   mode=ik|increasing|specific|qp_free|baseline  (default increasing)
+//   mode=ik|increasing|specific|qp|baseline  (default increasing)
 //   hit_point=x:y:z (m, default 0.75:0:0.25)  direction=x:y:z (default 1:0:0)
 //   flux=F (m/s, 0.6)  mass=M (kg, 0.4)  inertia=L (kg, 6; specific)
+//   inertia_matrix=9 values, row by row (kg; the desired SPD translational
+//     task inertia of the inertia QP, eq. 24; default diag(4, 3, 2))
 //   speed=S (m/s, 1; baseline)  q_m_seed=7 values (rad)  command_mode=position|torque
 //   velocity_gain=K (1/s, torque mode)  contact_torque=T (N m)
 // Every bad key or value is rejected with its name (setup code).
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "hitflux/inertia_metrics.hpp"
 #include "hitflux/port/controller_cycle.hpp"
 #include "hitflux/port/fri_client_handler.hpp"
 #include "iiwa7.hpp"
@@ -75,6 +78,8 @@ std::unique_ptr<CycleHandler<7>> make_fri_client_handler(const FriClientHandlerO
   config.hit_point = Eigen::Vector3d(0.75, 0.0, 0.25);
   config.direction = Eigen::Vector3d::UnitX();
   config.q_m_seed << 0.0, 1.0, 0.0, -1.4, 0.0, -0.8, 0.0;
+  // The inertia QP's default target: a task inertia that grows along the hit direction x.
+  config.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
   ClientCommandMode mode = ClientCommandMode::kPosition;
   ControllerCycleConfig cycle_config;
   std::stringstream in(options.config);
@@ -97,11 +102,13 @@ std::unique_ptr<CycleHandler<7>> make_fri_client_handler(const FriClientHandlerO
         config.mode = ControlMode::kIncreasingInertia;
       else if (value == "specific")
         config.mode = ControlMode::kSpecificInertia;
+      else if (value == "qp")
+        config.mode = ControlMode::kInertiaQp;
       else if (value == "baseline")
         config.mode = ControlMode::kHighSpeedBaseline;
       else
         throw std::invalid_argument("--handler-config mode=" + value +
-                                    ": expected ik, increasing, specific or baseline");
+                                    ": expected ik, increasing, specific, qp or baseline");
     } else if (key == "hit_point") {
       config.hit_point = vector3();
     } else if (key == "direction") {
@@ -112,6 +119,16 @@ std::unique_ptr<CycleHandler<7>> make_fri_client_handler(const FriClientHandlerO
       config.object_mass = scalar();
     } else if (key == "inertia") {
       config.desired_inertia = scalar();
+    } else if (key == "inertia_matrix") {
+      const auto v = numbers(key, value, 9);
+      Eigen::Matrix3d inertia;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) inertia(r, c) = v[static_cast<std::size_t>(3 * r + c)];
+      if (const auto why = spd_violation(inertia)) {
+        throw std::invalid_argument("--handler-config inertia_matrix=" + value +
+                                    ": not a symmetric positive definite inertia (" + *why + ")");
+      }
+      config.desired_inertia_matrix = inertia;
     } else if (key == "speed") {
       config.baseline_speed = scalar();
     } else if (key == "q_m_seed") {

@@ -32,9 +32,23 @@ endif()
 if(NOT TARGET hitflux_port_rt)
   message(FATAL_ERROR "the FRI adapter needs the RT runner (port/rt, Linux only)")
 endif()
-message(STATUS "hitflux: FRI adapter built against FRIClient ${FRIClient_VERSION} (${FRIClient_DIR})")
+# The SDK's own version is in its friClientVersion.h (the CMake package has its own version).
+get_target_property(_hitflux_fri_includes FRIClient::FRIClient INTERFACE_INCLUDE_DIRECTORIES)
+find_file(HITFLUX_FRI_VERSION_HEADER friClientVersion.h PATHS ${_hitflux_fri_includes} NO_DEFAULT_PATH
+          NO_CACHE)
+set(HITFLUX_FRI_SDK_VERSION unknown)
+if(HITFLUX_FRI_VERSION_HEADER)
+  file(STRINGS ${HITFLUX_FRI_VERSION_HEADER} _hitflux_fri_version
+       REGEX "#define FRI_CLIENT_VERSION_(MAJOR|MINOR) ")
+  string(REGEX REPLACE ".*MAJOR ([0-9]+).*" "\\1" _hitflux_fri_major "${_hitflux_fri_version}")
+  string(REGEX REPLACE ".*MINOR ([0-9]+).*" "\\1" _hitflux_fri_minor "${_hitflux_fri_version}")
+  set(HITFLUX_FRI_SDK_VERSION ${_hitflux_fri_major}.${_hitflux_fri_minor})
+endif()
+message(STATUS "hitflux: FRI adapter built against FRI client SDK ${HITFLUX_FRI_SDK_VERSION} "
+               "(${FRIClient_DIR})")
 
-add_library(hitflux_port_fri STATIC ${CMAKE_CURRENT_LIST_DIR}/fri_client_adapter.cpp)
+add_library(hitflux_port_fri STATIC ${CMAKE_CURRENT_LIST_DIR}/fri_client_adapter.cpp
+            ${CMAKE_CURRENT_LIST_DIR}/fri_udp_connection.cpp)
 add_library(hitflux::port_fri ALIAS hitflux_port_fri)
 target_include_directories(hitflux_port_fri PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/include>)

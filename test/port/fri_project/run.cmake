@@ -1,12 +1,21 @@
-# cmake -DSOURCE_DIR=<hitflux> -DFAKE_DIR=<fake SDK variant> -DMAJOR=<1|2> -DSCRATCH=<dir>
-#       [-DCXX=<compiler>] [-DSANITIZE=<list>] [-DEXPECT_CONFIGURE_FAILURE=ON] -P run.cmake
-# Configures and builds fri_project against FAKE_DIR, runs the adapter test
-# and hitflux-fri-client (which cannot connect with the fake UdpConnection).
+# cmake -DSOURCE_DIR=<hitflux> -DFAKE_DIR=<SDK: dir of FRIClientConfig.cmake> -DMAJOR=<1|2>
+#       -DSCRATCH=<dir> -DBUILT=<file naming the built libraries> [-DCXX=<compiler>]
+#       [-DBUILD_TYPE=<type>] [-DSANITIZE=<list>] [-DEXPECT_CONFIGURE_FAILURE=ON] -P run.cmake
+# Configures and builds fri_project against FAKE_DIR, runs the adapter test,
+# hitflux-fri-client's argument checks, its bounded runs with no robot
+# (--cycles, --duration) and the stop check.
 # With EXPECT_CONFIGURE_FAILURE, checks instead that HITFLUX_WITH_FRI=ON
 # without an SDK fails at configure time with a clear message.
 set(build "${SCRATCH}/build")
-set(args -S "${CMAKE_CURRENT_LIST_DIR}" -B "${build}" -DCMAKE_BUILD_TYPE=Release
-         -DHITFLUX_SOURCE_DIR=${SOURCE_DIR} -DHITFLUX_WITH_FRI=ON -DFRIClient_DIR=${FAKE_DIR})
+if(NOT BUILD_TYPE)
+  set(BUILD_TYPE Release)
+endif()
+set(args -S "${CMAKE_CURRENT_LIST_DIR}" -B "${build}" -DCMAKE_BUILD_TYPE=${BUILD_TYPE}
+         -DHITFLUX_SOURCE_DIR=${SOURCE_DIR} -DHITFLUX_BUILT=${BUILT} -DHITFLUX_WITH_FRI=ON
+         -DFRIClient_DIR=${FAKE_DIR})
+if(DEFINED ENV{CMAKE_CXX_COMPILER_LAUNCHER})
+  list(APPEND args -DCMAKE_CXX_COMPILER_LAUNCHER=$ENV{CMAKE_CXX_COMPILER_LAUNCHER})
+endif()
 if(TOOLCHAIN)
   list(APPEND args --toolchain ${TOOLCHAIN})
 elseif(CXX)
@@ -39,9 +48,9 @@ execute_process(COMMAND ${CMAKE_COMMAND} ${args} RESULT_VARIABLE r OUTPUT_VARIAB
 if(NOT r EQUAL 0)
   message(FATAL_ERROR "configuring against ${FAKE_DIR} failed:\n${out}\n${err}")
 endif()
-string(FIND "${out}" "FRI adapter built against FRIClient ${MAJOR}." at)
+string(FIND "${out}" "FRI adapter built against FRI client SDK ${MAJOR}." at)
 if(at EQUAL -1)
-  message(FATAL_ERROR "configure did not report FRIClient ${MAJOR}.x:\n${out}")
+  message(FATAL_ERROR "configure did not report FRI client SDK ${MAJOR}.x:\n${out}")
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} --build "${build}" -j2 RESULT_VARIABLE r
                 OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -55,12 +64,33 @@ if(NOT r EQUAL 0)
   message(FATAL_ERROR "test_fri_adapter failed against ${FAKE_DIR}")
 endif()
 
-execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port 30299 --cycles 1
-                RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err)
+# No robot sends: --cycles counts receive rounds (here 5 ms slices), --duration seconds.
+execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port 30299 --cycles 10
+                        --receive-timeout 5
+                RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
 string(FIND "${out}" "FRI client SDK ${MAJOR}." at_version)
-string(FIND "${err}" "cannot open the FRI connection on port 30299" at_error)
-if(NOT r EQUAL 1 OR at_version EQUAL -1 OR at_error EQUAL -1)
-  message(FATAL_ERROR "hitflux-fri-client with the fake connection: exit ${r}\n${out}\n${err}")
+string(FIND "${out}" "10 receive rounds (10 without a message" at_rounds)
+if(NOT r EQUAL 0 OR at_version EQUAL -1 OR at_rounds EQUAL -1)
+  message(FATAL_ERROR "hitflux-fri-client --cycles 10 with no robot: exit ${r}\n${out}\n${err}")
+endif()
+execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port 30299 --duration 0.3
+                RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+string(FIND "${out}" "0 callbacks" at_end)
+if(NOT r EQUAL 0 OR at_end EQUAL -1)
+  message(FATAL_ERROR "hitflux-fri-client --duration 0.3 with no robot: exit ${r}\n${out}\n${err}")
+endif()
+# SIGTERM and SIGINT with no robot sending: exit 0 within 100 ms (native builds: the check
+# forks the client itself).
+if(EMULATOR)
+  message("stop check skipped: the programs run under ${EMULATOR}")
+else()
+  execute_process(COMMAND "${build}/hitflux-fri-stop-check" "${build}/hitflux-fri-client"
+                          --port 30298
+                  RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+  message("${out}${err}")
+  if(NOT r EQUAL 0)
+    message(FATAL_ERROR "stop check failed: exit ${r}\n${out}\n${err}")
+  endif()
 endif()
 execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port 0
                 RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err)

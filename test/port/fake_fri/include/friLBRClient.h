@@ -1,10 +1,11 @@
 // Fake of the FRI client SDK's LBRClient for hitflux's tests (documented
-// interface only): the four virtual callbacks, robotState()/robotCommand(),
-// and fake_state()/fake_command() for a test to set the state and read the
-// command.
+// interface only): the four virtual callbacks and robotState() /
+// robotCommand(); the state and the reply travel through ClientApplication
+// as messages, as in the SDK, so a test drives it only from the robot side.
 #pragma once
 
 #include <friClientIf.h>
+#include <friFakeWire.h>
 #include <friLBRCommand.h>
 #include <friLBRState.h>
 
@@ -12,8 +13,8 @@ namespace KUKA::FRI {
 
 class LBRClient : public IClient {
  public:
-  LBRClient() { command_.state = &state_; }
-  ~LBRClient() override = default;
+  LBRClient() { command_.state_ = &state_; }
+  ~LBRClient() {}
   LBRClient(const LBRClient&) = delete;
   LBRClient& operator=(const LBRClient&) = delete;
 
@@ -28,10 +29,20 @@ class LBRClient : public IClient {
   const LBRState& robotState() const { return state_; }
   LBRCommand& robotCommand() { return command_; }
 
-  LBRState& fake_state() { return state_; }
-  const LBRCommand& fake_command() const { return command_; }
-
  private:
+  bool fakeDecode(const char* buffer, int size) override {
+    fake::MonitoringMessage m;
+    if (!fake::decode(buffer, size, m)) return false;
+    state_.update(m);
+    command_.message_ = fake::CommandMessage{};
+    command_.message_.sequence = m.sequence;
+    return true;
+  }
+  int fakeEncode(char* buffer, int maxSize) override {
+    return fake::encode(command_.message_, buffer, maxSize);
+  }
+  ESessionState fakeSessionState() const override { return state_.getSessionState(); }
+
   LBRState state_;
   LBRCommand command_;
 };

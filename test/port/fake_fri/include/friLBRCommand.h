@@ -1,9 +1,12 @@
 // Fake of the FRI client SDK's LBRCommand for hitflux's tests (documented
-// interface only). Setters copy into public members; in 2.x they throw when
-// the robot's client command mode does not allow them, as the SDK's 2.x.
+// interface only). Setters write the reply message; in 2.x they throw an
+// FRIException (which prints) when the robot's client command mode does not
+// allow them, as the SDK's 2.x.
 #pragma once
 
 #include <friClientVersion.h>
+#include <friException.h>
+#include <friFakeWire.h>
 #include <friLBRState.h>
 
 namespace KUKA::FRI {
@@ -11,51 +14,37 @@ namespace KUKA::FRI {
 class LBRCommand {
  public:
   void setJointPosition(const double* values) {
-    refuse_if_asked();
 #if FRI_CLIENT_VERSION_MAJOR >= 2
     const EClientCommandMode m = mode();
     if (m != JOINT_POSITION && m != WRENCH && m != TORQUE) {
-      throw FakeFriException("fake 2.x: setJointPosition in the wrong command mode");
+      throw FRIException("setJointPosition: wrong client command mode");
     }
 #endif
-    copy(values, joint_position, 7);
-    ++joint_position_calls;
+    for (int j = 0; j < 7; ++j) message_.joint_position[j] = values[j];
+    message_.has_joint_position = 1;
   }
   void setWrench(const double* values) {
-    refuse_if_asked();
 #if FRI_CLIENT_VERSION_MAJOR >= 2
-    if (mode() != WRENCH) throw FakeFriException("fake 2.x: setWrench outside WRENCH mode");
+    if (mode() != WRENCH) throw FRIException("setWrench: wrong client command mode");
 #endif
-    copy(values, wrench, 6);
-    ++wrench_calls;
+    for (int j = 0; j < 6; ++j) message_.wrench[j] = values[j];
+    message_.has_wrench = 1;
   }
   void setTorque(const double* values) {
-    refuse_if_asked();
 #if FRI_CLIENT_VERSION_MAJOR >= 2
-    if (mode() != TORQUE) throw FakeFriException("fake 2.x: setTorque outside TORQUE mode");
+    if (mode() != TORQUE) throw FRIException("setTorque: wrong client command mode");
 #endif
-    copy(values, torque, 7);
-    ++torque_calls;
+    for (int j = 0; j < 7; ++j) message_.torque[j] = values[j];
+    message_.has_torque = 1;
   }
-
-  // Fake-only.
-  const LBRState* state = nullptr;  ///< whose command mode the 2.x setters check
-  double joint_position[7] = {};
-  double wrench[6] = {};
-  double torque[7] = {};
-  int joint_position_calls = 0;
-  int wrench_calls = 0;
-  int torque_calls = 0;
-  bool throw_on_set = false;  ///< every setter throws (a mode the state does not show)
 
  private:
-  void refuse_if_asked() const {
-    if (throw_on_set) throw FakeFriException("fake: command refused");
+  friend class LBRClient;
+  EClientCommandMode mode() const {
+    return state_ ? state_->getClientCommandMode() : NO_COMMAND_MODE;
   }
-  EClientCommandMode mode() const { return state ? state->command_mode : NO_COMMAND_MODE; }
-  static void copy(const double* from, double* to, int n) {
-    for (int i = 0; i < n; ++i) to[i] = from[i];
-  }
+  const LBRState* state_ = nullptr;
+  fake::CommandMessage message_{};
 };
 
 }  // namespace KUKA::FRI

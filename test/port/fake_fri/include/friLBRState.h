@@ -1,88 +1,73 @@
 // Fake of the FRI client SDK's LBRState for hitflux's tests, written from the
-// documented interface (../shared/reference/fri-notes.md); no SDK code. The
-// getters read plain public members a test sets. FRI_CLIENT_VERSION_MAJOR
-// (friClientVersion.h of the variant) picks 1.x or 2.x naming.
+// documented interface (../shared/reference/fri-notes.md); no SDK code. As
+// the SDK's, the getters return what the last decoded message held: a field
+// the robot did not send leaves the previous (or zero) values, no exception;
+// only getIpoJointPosition throws, when the message has no IPO field.
+// FRI_CLIENT_VERSION_MAJOR (friClientVersion.h of the variant) picks 1.x or
+// 2.x naming.
 #pragma once
 
-#include <friClientVersion.h>
-
-#include <stdexcept>
+#include <friClientIf.h>
+#include <friException.h>
+#include <friFakeWire.h>
 
 namespace KUKA::FRI {
 
-enum ESessionState {
-  IDLE = 0,
-  MONITORING_WAIT = 1,
-  MONITORING_READY = 2,
-  COMMANDING_WAIT = 3,
-  COMMANDING_ACTIVE = 4
-};
-enum EConnectionQuality { POOR = 0, FAIR = 1, GOOD = 2, EXCELLENT = 3 };
-#if FRI_CLIENT_VERSION_MAJOR >= 2
-enum EClientCommandMode {
-  NO_COMMAND_MODE = 0,
-  JOINT_POSITION = 1,
-  WRENCH = 2,
-  TORQUE = 3,
-  CARTESIAN_POSE = 4
-};
-#else
-enum EClientCommandMode { NO_COMMAND_MODE = 0, POSITION = 1, WRENCH = 2, TORQUE = 3 };
-#endif
-
-/// Stands in for the SDK's exception type.
-struct FakeFriException : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 class LBRState {
  public:
-  enum { NUMBER_OF_JOINTS = 7 };
+  enum { CART_DOF = 6, NUMBER_OF_JOINTS = 7 };
 
-  double getSampleTime() const { return read(sample_time); }
-  ESessionState getSessionState() const { return read(session_state); }
-  EConnectionQuality getConnectionQuality() const { return read(quality); }
-  EClientCommandMode getClientCommandMode() const { return read(command_mode); }
-  unsigned int getTimestampSec() const { return read(timestamp_sec); }
-  unsigned int getTimestampNanoSec() const { return read(timestamp_nanosec); }
-  const double* getMeasuredJointPosition() const { return read(measured_position); }
-#if FRI_CLIENT_VERSION_MAJOR < 2
-  const double* getCommandedJointPosition() const { return read(commanded_position); }
-#endif
-  const double* getMeasuredTorque() const { return read(measured_torque); }
-  const double* getCommandedTorque() const { return read(commanded_torque); }
-  const double* getExternalTorque() const { return read(external_torque); }
-  /// Throws outside COMMANDING_WAIT / COMMANDING_ACTIVE, as the SDK.
-  const double* getIpoJointPosition() const {
-    ++ipo_reads;
-    if (session_state != COMMANDING_WAIT && session_state != COMMANDING_ACTIVE) {
-      throw FakeFriException("IPO position is not available while monitoring");
-    }
-    return read(ipo_position);
+  double getSampleTime() const { return 0.001 * message_.send_period_ms; }
+  ESessionState getSessionState() const { return static_cast<ESessionState>(message_.session_state); }
+  EConnectionQuality getConnectionQuality() const {
+    return static_cast<EConnectionQuality>(message_.quality);
   }
-
-  // Fake-only state, set and read by tests.
-  double sample_time = 0.001;
-  ESessionState session_state = IDLE;
-  EConnectionQuality quality = POOR;
-  EClientCommandMode command_mode = NO_COMMAND_MODE;
-  unsigned int timestamp_sec = 0;
-  unsigned int timestamp_nanosec = 0;
-  double measured_position[NUMBER_OF_JOINTS] = {};
-  double commanded_position[NUMBER_OF_JOINTS] = {};
-  double measured_torque[NUMBER_OF_JOINTS] = {};
-  double commanded_torque[NUMBER_OF_JOINTS] = {};
-  double external_torque[NUMBER_OF_JOINTS] = {};
-  double ipo_position[NUMBER_OF_JOINTS] = {};
-  bool throw_on_read = false;  ///< every getter throws (a broken message)
-  mutable int ipo_reads = 0;
+  EClientCommandMode getClientCommandMode() const {
+    return static_cast<EClientCommandMode>(message_.command_mode);
+  }
+  unsigned int getTimestampSec() const { return message_.timestamp_sec; }
+  unsigned int getTimestampNanoSec() const { return message_.timestamp_nanosec; }
+  const double* getMeasuredJointPosition() const { return message_.measured_position; }
+#if FRI_CLIENT_VERSION_MAJOR < 2
+  const double* getCommandedJointPosition() const { return ipo_buffer_; }
+#endif
+  const double* getMeasuredTorque() const { return message_.measured_torque; }
+  const double* getCommandedTorque() const { return message_.commanded_torque; }
+  const double* getExternalTorque() const { return message_.external_torque; }
+  const double* getIpoJointPosition() const {
+    if ((message_.fields & fake::kHasIpoPosition) == 0) {
+      throw FRIException("IPO joint position not available");
+    }
+    return ipo_buffer_;
+  }
 
  private:
-  template <class T>
-  const T& read(const T& v) const {
-    if (throw_on_read) throw FakeFriException("fake: state unreadable");
-    return v;
+  friend class LBRClient;
+  friend class LBRCommand;
+  /// Copies the fields present in `m`; absent ones keep the last values.
+  void update(const fake::MonitoringMessage& m) {
+    fake::MonitoringMessage next = m;
+    auto keep = [&](std::uint32_t flag, double* to, const double* from) {
+      if ((m.fields & flag) == 0) {
+        for (int j = 0; j < NUMBER_OF_JOINTS; ++j) to[j] = from[j];
+      }
+    };
+    keep(fake::kHasMeasuredPosition, next.measured_position, message_.measured_position);
+    keep(fake::kHasMeasuredTorque, next.measured_torque, message_.measured_torque);
+    keep(fake::kHasCommandedTorque, next.commanded_torque, message_.commanded_torque);
+    keep(fake::kHasExternalTorque, next.external_torque, message_.external_torque);
+    if ((m.fields & fake::kHasTimestamp) == 0) {
+      next.timestamp_sec = message_.timestamp_sec;
+      next.timestamp_nanosec = message_.timestamp_nanosec;
+    }
+    if ((m.fields & fake::kHasIpoPosition) != 0) {
+      for (int j = 0; j < NUMBER_OF_JOINTS; ++j) ipo_buffer_[j] = m.ipo_position[j];
+    }
+    message_ = next;
   }
+
+  fake::MonitoringMessage message_{};
+  double ipo_buffer_[NUMBER_OF_JOINTS] = {};
 };
 
 }  // namespace KUKA::FRI

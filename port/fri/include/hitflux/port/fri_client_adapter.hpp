@@ -3,13 +3,17 @@
 // RobotCommand<7> back. Built only with the user's SDK (port/fri/part.cmake);
 // handles SDK 1.x (POSITION, getCommandedJointPosition) and 2.x
 // (JOINT_POSITION, setters that throw on a command-mode mismatch). No SDK
-// exception leaves a callback.
+// exception leaves a callback, and no setter is called in a command mode
+// where the SDK would refuse it (its FRIException prints from its constructor).
 #pragma once
+
+// KUKA's headers are not self-contained (they use NULL and size_t without
+// including their headers): the standard headers come first.
+#include <cstddef>
+#include <cstdint>
 
 #include <friClientVersion.h>
 #include <friLBRClient.h>
-
-#include <cstdint>
 
 #include "hitflux/port/cycle_handler.hpp"
 #include "hitflux/port/session.hpp"
@@ -47,7 +51,8 @@ class FriClientAdapter : public KUKA::FRI::LBRClient {
   [[nodiscard]] std::uint64_t cycles() const noexcept { return cycles_; }
   /// Exceptions the SDK threw inside a callback (all caught).
   [[nodiscard]] std::uint64_t sdk_exceptions() const noexcept { return sdk_exceptions_; }
-  /// Command setters the SDK refused (2.x: a command-mode mismatch).
+  /// Commands not written because the robot's command mode does not take
+  /// them (2.x), or setters the SDK refused.
   [[nodiscard]] std::uint64_t rejected_commands() const noexcept { return rejected_commands_; }
   /// True from a refused setter until the session leaves the commanding states:
   /// meanwhile samples carry command_mode kNoCommand, so the handler sees a
@@ -59,9 +64,12 @@ class FriClientAdapter : public KUKA::FRI::LBRClient {
   void cycle(Phase phase) noexcept;
   bool read_state(bool read_ipo) noexcept;
   void write_command() noexcept;
+  bool accepts_joint_position() const noexcept;
+  bool accepts_torque() const noexcept;
 
   CycleHandler<7>& handler_;
   RobotSample<7> sample_;
+  ClientCommandMode robot_mode_ = ClientCommandMode::kNoCommand;  ///< as the robot reports it
   RobotCommand<7> command_;
   CycleStatus status_ = CycleStatus::kNotCommanding;
   std::int64_t last_robot_time_ns_ = 0;
