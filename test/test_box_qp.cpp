@@ -156,8 +156,60 @@ void check_size(std::mt19937_64& rng, int problems, int& solved, int& max_iterat
     worst_difference = std::max(worst_difference, (r.x - reference).cwiseAbs().maxCoeff() /
                                                       (1.0 + reference.cwiseAbs().maxCoeff()));
     max_iterations = std::max(max_iterations, r.iterations);
-    CHECK(r.iterations <= hitflux::box_qp_iteration_cap<N>());
+    CHECK(r.iterations <= hitflux::box_qp_default_budget<N>());
     ++solved;
+  }
+}
+
+template <int N>
+double objective(const Eigen::Matrix<double, N, N>& H, const Vec<N>& g, const Vec<N>& x) {
+  return 0.5 * x.dot(H * x) + g.dot(x);
+}
+
+/// For every budget below the iterations a problem needs: the degraded status, a feasible
+/// iterate whose reported bound states match it, an objective that never rises with the
+/// budget and never falls below the brute-force minimum; at the needed budget, the minimiser.
+template <int N>
+void check_budgets(std::mt19937_64& rng, int problems, int& truncated) {
+  for (int t = 0; t < problems; ++t) {
+    Eigen::Matrix<double, N, N> H;
+    Vec<N> g, l, u;
+    random_problem<N>(rng, H, g, l, u);
+    // A cold start far from the minimiser, so that the solver needs several iterations.
+    Vec<N> start;
+    for (int i = 0; i < N; ++i) start(i) = (t + i) % 2 == 0 ? 5.0 : -5.0;
+    hitflux::BoxQpResult<N> full;
+    REQUIRE(hitflux::solve_box_qp<N>(H, g, l, u, start, full) == hitflux::Status::kOk);
+    Vec<N> reference = Vec<N>::Zero();
+    REQUIRE(brute_force<N>(H, g, l, u, reference));
+    const double f_min = objective<N>(H, g, reference);
+    const double f_tol = 1e-9 * (1.0 + std::fabs(f_min));
+    double previous = INFINITY;
+    for (int budget = 1; budget < full.iterations; ++budget) {
+      CAPTURE(budget);
+      hitflux::BoxQpResult<N> r;
+      REQUIRE(hitflux::solve_box_qp<N>(H, g, l, u, start, r, budget) ==
+              hitflux::Status::kQpBudgetExhausted);
+      CHECK(r.iterations == budget);
+      for (int i = 0; i < N; ++i) {
+        REQUIRE(r.x(i) >= l(i));
+        REQUIRE(r.x(i) <= u(i));
+        const hitflux::BoundState b = r.state[static_cast<std::size_t>(i)];
+        if (b == hitflux::BoundState::kLower) CHECK(r.x(i) == l(i));
+        if (b == hitflux::BoundState::kUpper) CHECK(r.x(i) == u(i));
+        if (b == hitflux::BoundState::kFixed) CHECK(l(i) == u(i));
+      }
+      const double f = objective<N>(H, g, r.x);
+      CHECK(f >= f_min - f_tol);
+      CHECK(f <= previous + f_tol);
+      previous = f;
+      ++truncated;
+    }
+    hitflux::BoxQpResult<N> exact;
+    REQUIRE(hitflux::solve_box_qp<N>(H, g, l, u, start, exact, full.iterations) ==
+            hitflux::Status::kOk);
+    CHECK(exact.x == full.x);
+    CHECK(kkt_residual<N>(H, g, l, u, exact.x) < 1e-9);
   }
 }
 
@@ -167,16 +219,20 @@ TEST_CASE("box QP equals brute-force KKT enumeration on 10,500 random problems")
   std::mt19937_64 rng(2026);
   int solved = 0, max_iterations = 0;
   double worst_kkt = 0.0, worst_difference = 0.0;
-  check_size<1>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
-  check_size<2>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
-  check_size<3>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
-  check_size<4>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
-  check_size<5>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
-  check_size<6>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
-  check_size<7>(rng, 1500, solved, max_iterations, worst_kkt, worst_difference);
+  int most[8] = {};
+  check_size<1>(rng, 1500, solved, most[1], worst_kkt, worst_difference);
+  check_size<2>(rng, 1500, solved, most[2], worst_kkt, worst_difference);
+  check_size<3>(rng, 1500, solved, most[3], worst_kkt, worst_difference);
+  check_size<4>(rng, 1500, solved, most[4], worst_kkt, worst_difference);
+  check_size<5>(rng, 1500, solved, most[5], worst_kkt, worst_difference);
+  check_size<6>(rng, 1500, solved, most[6], worst_kkt, worst_difference);
+  check_size<7>(rng, 1500, solved, most[7], worst_kkt, worst_difference);
+  for (int n = 1; n <= 7; ++n) max_iterations = std::max(max_iterations, most[n]);
   MESSAGE("box QP: " << solved << " problems, worst KKT residual " << worst_kkt
                      << ", worst difference to enumeration " << worst_difference
-                     << ", most iterations " << max_iterations);
+                     << ", most iterations for N = 1..7: " << most[1] << " " << most[2] << " "
+                     << most[3] << " " << most[4] << " " << most[5] << " " << most[6] << " "
+                     << most[7]);
   CHECK(solved == 10500);
   CHECK(worst_kkt < 1e-9);
   // Ill-conditioned Hessians (shift 1e-6) make the minimiser itself sensitive;
@@ -253,4 +309,22 @@ TEST_CASE("box QP with magnitudes near DBL_MAX: inside the box or a reported ove
     CHECK(s == hitflux::Status::kNumericalOverflow);
     CHECK(r.x == Vec<2>(7.0, 7.0));
   }
+}
+
+TEST_CASE("an exhausted iteration budget gives the degraded status and a feasible iterate") {
+  std::mt19937_64 rng(4242);
+  int truncated = 0;
+  check_budgets<2>(rng, 200, truncated);
+  check_budgets<4>(rng, 200, truncated);
+  check_budgets<7>(rng, 200, truncated);
+  MESSAGE("solves stopped by their budget: " << truncated);
+  CHECK(truncated > 100);
+  CHECK(hitflux::tier(hitflux::Status::kQpBudgetExhausted) == hitflux::StatusTier::kDegraded);
+  // A budget below one iteration is refused and changes nothing.
+  hitflux::BoxQpResult<2> r;
+  r.x << 7.0, 7.0;
+  CHECK(hitflux::solve_box_qp<2>(Eigen::Matrix2d::Identity(), Vec<2>(1.0, 1.0),
+                                 Vec<2>(-1.0, -1.0), Vec<2>(1.0, 1.0), Vec<2>::Zero(), r,
+                                 0) == hitflux::Status::kInvalidArgument);
+  CHECK(r.x == Vec<2>(7.0, 7.0));
 }

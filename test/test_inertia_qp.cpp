@@ -3,6 +3,9 @@
 // joint velocity and position limits.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+
+#include "hitflux/hitting_controller.hpp"
 #include "hitflux/inertia_qp.hpp"
 #include "hitflux/redundancy.hpp"
 #include "support/robots.hpp"
@@ -164,4 +167,55 @@ TEST_CASE("inertia QP rejects bad arguments and reports unrecoverable positions"
                                          1e-3, Robot::JointVector::Zero(),
                                          step) == hitflux::Status::kInfeasibleBounds);
   CHECK(step.joint_velocity == Robot::JointVector::Constant(9.0));
+}
+
+TEST_CASE("inertia QP solves within the box QP's default budget on random and closed-loop states") {
+  using Robot = Iiwa7;
+  constexpr int N = Robot::kDof;
+  using JointVector = Robot::JointVector;
+  constexpr double kDt = 1e-3;
+  const hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  const auto config = sample_controller_config(hitflux::ControlMode::kInertiaQp);
+  const hitflux::SpdInertia target(*config.desired_inertia_matrix);
+  hitflux::HittingController<Robot> controller(model);
+  controller.configure(config);
+  hitflux::JointCommand<Robot> command;
+  hitflux::InertiaQpStep<N> step;
+  int most_random = 0, most_loop = 0, random = 0, loop = 0;
+  // 1,000 random states, cold, with the task velocity the controller asks there.
+  for (const JointVector& q : configurations<Robot>(20261217, 1000)) {
+    hitflux::RobotState<Robot> state;
+    state.q = q;
+    controller.activate();
+    if (!hitflux::ok(controller.step(state, kDt, command))) continue;
+    const hitflux::Status s =
+        hitflux::compute_inertia_qp_step(model, data, q, command.task_velocity, target,
+                                         config.qp_weights, kDt, JointVector::Zero(), step);
+    if (s == hitflux::Status::kSingularConfiguration) continue;
+    REQUIRE(s == hitflux::Status::kOk);
+    most_random = std::max(most_random, step.qp_iterations);
+    ++random;
+  }
+  // 1,000 states along a closed-loop hitting run (q += qd dt), warm-started as in the controller.
+  controller.activate();
+  hitflux::RobotState<Robot> state;
+  state.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+  JointVector warm = JointVector::Zero();
+  for (int t = 0; t < 1000; ++t) {
+    REQUIRE(hitflux::ok(controller.step(state, kDt, command)));
+    REQUIRE(hitflux::compute_inertia_qp_step(model, data, state.q, command.task_velocity, target,
+                                             config.qp_weights, kDt, warm, step) ==
+            hitflux::Status::kOk);
+    warm = step.joint_velocity;
+    most_loop = std::max(most_loop, step.qp_iterations);
+    ++loop;
+    state.q += kDt * command.velocity;
+  }
+  MESSAGE("inertia QP: most iterations " << most_random << " over " << random
+                                         << " random states, " << most_loop << " over " << loop
+                                         << " closed-loop states; budget "
+                                         << hitflux::box_qp_default_budget<N>());
+  CHECK(random > 900);
+  CHECK(std::max(most_random, most_loop) <= hitflux::box_qp_default_budget<N>());
 }

@@ -20,9 +20,17 @@
 // positive length and strictly decreases the objective. Hence no working set is
 // a subspace minimiser twice, and between two subspace minimisers (and before
 // the first, the projection counting as one addition) at most N bounds are
-// added: at most (N + 1) 3^N iterations. That cap is enforced
-// (kIterationLimit); the iteration counts measured in practice are far lower
-// (see the benchmarks).
+// added: at most (N + 1) 3^N iterations (17,496 for N = 7), far too many for a
+// real-time cycle. The solver therefore takes an iteration budget, by default
+// box_qp_default_budget<N>() = 6N: at least 1.5 times the most iterations
+// measured, which are 3, 6, 9, 13, 12, 12, 16 for N = 1..7 over 1,500 random
+// problems per size (test_box_qp), 20 for the inertia QP (N = 7) over 1,000
+// random states from a cold start and 4 over 1,000 closed-loop states
+// (test_inertia_qp), and 4 over the fuzz corpus and regressions (fuzz_box_qp:
+// 9 of their inputs reach a solve, N = 1..5).
+// Every iterate is feasible and, from the second on, the objective decreases
+// strictly, so when the budget runs out the solver returns the better of the
+// last iterate and the clipped start with kQpBudgetExhausted (degraded).
 #pragma once
 
 #include <Eigen/Core>
@@ -52,17 +60,29 @@ constexpr long box_qp_iteration_cap() noexcept {
   return (N + 1) * p;
 }
 
-/// Solves the box QP. `start` (N) is a warm start, clipped into the box. On a
-/// failed status `result` is left unchanged: kNonFiniteInput, kInfeasibleBounds
-/// (a lower bound above its upper one), kNotPositiveDefinite (H on the free
-/// set), kNumericalOverflow (finite inputs so large, e.g. near DBL_MAX, that
-/// the arithmetic overflows), kIterationLimit (never, by the bound above).
+/// Default iteration budget: 6N (see the file comment for the measured worst case).
+template <int N>
+constexpr int box_qp_default_budget() noexcept {
+  return 6 * N;
+}
+
+/// Solves the box QP within `budget` iterations (>= 1; more than the proven cap
+/// is the cap). `start` (N) is a warm start, clipped into the box. kOk: x is
+/// the minimiser. kQpBudgetExhausted (degraded): the budget ran out; x is the
+/// feasible iterate with the lowest objective seen (the last one or the clipped
+/// start), state its active set. On a failed status `result` is left
+/// unchanged: kInvalidArgument (budget < 1), kNonFiniteInput,
+/// kInfeasibleBounds (a lower bound above its upper one), kNotPositiveDefinite
+/// (H on the free set), kNumericalOverflow (finite inputs so large, e.g. near
+/// DBL_MAX, that the arithmetic overflows).
 template <int N>
 Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& g,
                     const Eigen::Matrix<double, N, 1>& lower,
                     const Eigen::Matrix<double, N, 1>& upper,
-                    const Eigen::Matrix<double, N, 1>& start, BoxQpResult<N>& result) noexcept {
+                    const Eigen::Matrix<double, N, 1>& start, BoxQpResult<N>& result,
+                    int budget = box_qp_default_budget<N>()) noexcept {
   using Vec = Eigen::Matrix<double, N, 1>;
+  if (budget < 1) return Status::kInvalidArgument;
   for (int i = 0; i < N; ++i) {
     if (!std::isfinite(g(i)) || !std::isfinite(start(i)) || std::isnan(lower(i)) ||
         std::isnan(upper(i)) || lower(i) == INFINITY || upper(i) == -INFINITY) {
@@ -98,6 +118,9 @@ Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<do
     }
   }
 
+  const Vec start_x = x;
+  const std::array<BoundState, N> start_state = state;
+
   std::array<int, N> free_index{};
   Eigen::Matrix<double, N, N> L;  // unit lower factor of H_FF, leading m x m block
   // (target zeroed only to quiet GCC 12's -Wmaybe-uninitialized at N = 1.)
@@ -106,7 +129,7 @@ Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<do
   // step that added no bound, so that the next iteration goes straight to the
   // multipliers instead of factoring the same H_FF again.
   bool at_minimiser = false;
-  const long cap = box_qp_iteration_cap<N>();
+  const long cap = budget < box_qp_iteration_cap<N>() ? budget : box_qp_iteration_cap<N>();
   for (long iteration = 1; iteration <= cap; ++iteration) {
     if (!at_minimiser) {
       int m = 0;
@@ -243,7 +266,15 @@ Status solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<do
     }
     state[static_cast<std::size_t>(release)] = BoundState::kFree;
   }
-  return Status::kIterationLimit;
+  // Budget exhausted: the better of the last iterate and the clipped start.
+  const auto objective = [&](const Vec& v) { return v.dot(0.5 * (H * v) + g); };
+  const double f_last = objective(x), f_start = objective(start_x);
+  if (!std::isfinite(f_last) || !std::isfinite(f_start)) return Status::kNumericalOverflow;
+  const bool keep_start = f_start < f_last;
+  result.x = keep_start ? start_x : x;
+  result.state = keep_start ? start_state : state;
+  result.iterations = static_cast<int>(cap);
+  return Status::kQpBudgetExhausted;
 }
 
 }  // namespace hitflux

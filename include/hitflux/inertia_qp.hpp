@@ -110,7 +110,7 @@ Status inertia_qp_step_within(const Data<Robot>& data, const typename Data<Robot
   step.joint_velocity = qp.x;
   step.stein_divergence = g;
   step.qp_iterations = qp.iterations;
-  return Status::kOk;
+  return qs;  // kOk, or kQpBudgetExhausted with the best feasible iterate
 }
 
 }  // namespace detail
@@ -118,7 +118,9 @@ Status inertia_qp_step_within(const Data<Robot>& data, const typename Data<Robot
 /// One step of eq. 24 at q (N) for task velocity f (3, m/s) and control period
 /// dt (s, > 0), for data that already holds J, Lambda_t and X_t at q (from
 /// compute_translational_task_inertia). `warm_start` (N) seeds the QP (the
-/// previous step's qd). On a failed status `step` is left unchanged;
+/// previous step's qd). kQpBudgetExhausted (degraded): the box QP ran out of
+/// its default iteration budget and qd is its best feasible iterate. On a
+/// failed status `step` is left unchanged;
 /// kInfeasibleBounds when q lies so far outside its limits that no admissible
 /// qd brings it back within one step.
 template <class Robot>

@@ -22,10 +22,11 @@ enum class [[nodiscard]] Status : std::uint8_t {
   kInvalidArgument,        ///< e.g. a zero direction or a non-positive step
   kInfeasibleBounds,       ///< a lower bound above its upper bound: no feasible point
   kNotPositiveDefinite,    ///< a QP Hessian that is not positive definite on the free set
-  kIterationLimit,         ///< an iteration cap was reached (never, for the box QP's proven cap)
+  kIterationLimit,         ///< an iteration cap was reached
   kCommandLimited,         ///< a command was scaled or clipped into the joint limits
   kTargetOutOfReach,       ///< a placement needs more flux than the hit point allows
   kNumericalOverflow,      ///< finite inputs whose magnitudes overflow double arithmetic
+  kQpBudgetExhausted,      ///< a QP's iteration budget ran out: its best feasible iterate is used
   kCount
 };
 // clang-format on
@@ -52,6 +53,8 @@ inline constexpr StatusInfo kStatusTable[] = {
      "target out of reach: it needs more hitting flux than is achievable from this hit point"},
     {StatusTier::kFailed,
      "numerical overflow: the inputs are finite but their magnitudes overflow double arithmetic"},
+    {StatusTier::kDegraded,
+     "QP iteration budget exhausted: the best feasible iterate is used, not the minimiser"},
 };
 static_assert(sizeof(kStatusTable) / sizeof(kStatusTable[0]) ==
               static_cast<std::size_t>(Status::kCount));

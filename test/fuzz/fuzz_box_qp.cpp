@@ -4,12 +4,13 @@
 // relative, i.e. near-singular, or diagonal with a condition number up to
 // 1e12), then H's entries, g, the bounds (infinite, equal or crossing ones
 // included) and the warm start, hostile values included.
-// Properties: solve_box_qp is allocation-free and returns within its proven
-// iteration cap; on a failed status the result is untouched; on success x is
-// inside the box, every variable's reported bound state matches x, and the KKT
-// conditions hold: the gradient H x + g vanishes on the free variables and has
-// the sign of a non-negative multiplier on the bound ones, to a tolerance
-// relative to |H| |x| + |g|.
+// Properties: solve_box_qp is allocation-free and stops within its default
+// iteration budget (6N); on a failed status the result is untouched; on kOk
+// and on kQpBudgetExhausted x is inside the box and every variable's reported
+// bound state matches x; on kOk the KKT conditions hold: the gradient H x + g
+// vanishes on the free variables and has the sign of a non-negative multiplier
+// on the bound ones, to a tolerance relative to |H| |x| + |g|; on
+// kQpBudgetExhausted the objective is no higher than at the clipped start.
 #include <algorithm>
 #include <cstdlib>
 #include <utility>
@@ -79,35 +80,51 @@ void run(FuzzInput& in) {
     HITFLUX_FUZZ_CHECK(result.x == Vec::Constant(12345.0) && result.iterations == -7,
                        "failed status '%s' changed the result", hitflux::message(status).data());
     HITFLUX_FUZZ_CHECK(status != hitflux::Status::kIterationLimit,
-                       "the proven iteration cap %ld was reached (N = %d)",
-                       hitflux::box_qp_iteration_cap<N>(), N);
+                       "kIterationLimit from a budgeted solve (N = %d)", N);
     return;
   }
-  HITFLUX_FUZZ_CHECK(
-      result.iterations >= 1 && result.iterations <= hitflux::box_qp_iteration_cap<N>(),
-      "%d iterations, cap %ld", result.iterations, hitflux::box_qp_iteration_cap<N>());
+  const int budget = hitflux::box_qp_default_budget<N>();
+  HITFLUX_FUZZ_CHECK(result.iterations >= 1 && result.iterations <= budget,
+                     "%d iterations, budget %d", result.iterations, budget);
+  const bool exhausted = status == hitflux::Status::kQpBudgetExhausted;
+  HITFLUX_FUZZ_CHECK(status == hitflux::Status::kOk || exhausted, "unexpected status '%s'",
+                     hitflux::message(status).data());
+  HITFLUX_FUZZ_CHECK(!exhausted || result.iterations == budget,
+                     "budget exhausted after %d of %d iterations", result.iterations, budget);
+  if (std::getenv("HITFLUX_FUZZ_VERBOSE") != nullptr) {
+    std::fprintf(stderr, "N = %d: %d iterations%s\n", N, result.iterations,
+                 exhausted ? ", budget exhausted" : "");
+  }
   const Vec& x = result.x;
   HITFLUX_FUZZ_CHECK(x.allFinite(), "non-finite minimiser");
   const Vec gradient = H * x + g;
   const double tolerance =
       1e-9 * N * (H.cwiseAbs().maxCoeff() * x.cwiseAbs().maxCoeff() + g.cwiseAbs().maxCoeff()) +
       1e-12 * (1.0 + H.diagonal().cwiseAbs().maxCoeff());
+  if (exhausted) {
+    const Vec clipped = start.cwiseMax(lower).cwiseMin(upper);
+    const auto objective = [&](const Vec& v) { return v.dot(0.5 * (H * v) + g); };
+    const double f_start = objective(clipped), f = objective(x);
+    HITFLUX_FUZZ_CHECK(f <= f_start + 1e-12 * (1.0 + std::fabs(f_start)),
+                       "best iterate's objective %g above the clipped start's %g", f, f_start);
+  }
   for (int i = 0; i < N; ++i) {
     HITFLUX_FUZZ_CHECK(x(i) >= lower(i) && x(i) <= upper(i), "x(%d) = %g outside [%g, %g]", i, x(i),
                        lower(i), upper(i));
     switch (result.state[static_cast<std::size_t>(i)]) {
       case BoundState::kFree:
+        if (exhausted) break;  // not a subspace minimiser: no stationarity to check
         HITFLUX_FUZZ_CHECK(std::fabs(gradient(i)) <= tolerance,
                            "free x(%d): gradient %g, tolerance %g (N = %d, form %d)", i,
                            gradient(i), tolerance, N, form);
         break;
       case BoundState::kLower:
-        HITFLUX_FUZZ_CHECK(x(i) == lower(i) && gradient(i) >= -tolerance,
+        HITFLUX_FUZZ_CHECK(x(i) == lower(i) && (exhausted || gradient(i) >= -tolerance),
                            "x(%d) at its lower bound with gradient %g (tolerance %g)", i,
                            gradient(i), tolerance);
         break;
       case BoundState::kUpper:
-        HITFLUX_FUZZ_CHECK(x(i) == upper(i) && gradient(i) <= tolerance,
+        HITFLUX_FUZZ_CHECK(x(i) == upper(i) && (exhausted || gradient(i) <= tolerance),
                            "x(%d) at its upper bound with gradient %g (tolerance %g)", i,
                            gradient(i), tolerance);
         break;
