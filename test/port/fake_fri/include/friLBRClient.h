@@ -30,7 +30,7 @@ class LBRClient : public IClient {
   LBRCommand& robotCommand() { return command_; }
 
  private:
-  bool fakeDecode(const char* buffer, int size) override {
+  bool fakeDecode(const char* buffer, int size) {
     fake::MonitoringMessage m;
     if (!fake::decode(buffer, size, m)) return false;
     state_.update(m);
@@ -38,10 +38,10 @@ class LBRClient : public IClient {
     command_.message_.sequence = m.sequence;
     return true;
   }
-  int fakeEncode(char* buffer, int maxSize) override {
+  int fakeEncode(char* buffer, int maxSize) {
     return fake::encode(command_.message_, buffer, maxSize);
   }
-  ESessionState fakeSessionState() const override { return state_.getSessionState(); }
+  ESessionState fakeSessionState() const { return state_.getSessionState(); }
 
   LBRState state_;
   LBRCommand command_;
