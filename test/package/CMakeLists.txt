@@ -5,7 +5,7 @@ set(package_scratch ${HITFLUX_TEST_SCRATCH_DIR}/package)
 set(package_prefix ${package_scratch}/prefix)
 add_test(NAME package_install
          COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${package_prefix})
-set_tests_properties(package_install PROPERTIES FIXTURES_SETUP hitflux_package)
+set_tests_properties(package_install PROPERTIES FIXTURES_SETUP hitflux_package LABELS build)
 
 function(hitflux_package_case name stage expect)
   add_test(NAME package_${name}
@@ -14,7 +14,7 @@ function(hitflux_package_case name stage expect)
                    -DURDF=${PROJECT_SOURCE_DIR}/examples/new_robot/hoop7.urdf
                    -DSCRATCH=${package_scratch}/${name} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_case.cmake)
-  set_tests_properties(package_${name} PROPERTIES FIXTURES_REQUIRED hitflux_package)
+  set_tests_properties(package_${name} PROPERTIES FIXTURES_REQUIRED hitflux_package LABELS build)
 endfunction()
 
 hitflux_package_case(missing_urdf configure

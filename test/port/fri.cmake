@@ -24,7 +24,7 @@ foreach(major 1 2)
                    -DSANITIZE=${HITFLUX_SANITIZE} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
                    "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/fri_project/run.cmake)
-  set_tests_properties(fri_adapter_fake_sdk_v${major} PROPERTIES TIMEOUT 900)
+  set_tests_properties(fri_adapter_fake_sdk_v${major} PROPERTIES TIMEOUT 900 LABELS "build;slow")
 endforeach()
 add_test(NAME fri_with_fri_on_without_sdk_fails
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
@@ -32,3 +32,4 @@ add_test(NAME fri_with_fri_on_without_sdk_fails
                  -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/fri_missing -DCXX=${CMAKE_CXX_COMPILER}
                  -DBUILT=${_hitflux_fri_built} -DEXPECT_CONFIGURE_FAILURE=ON
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/fri_project/run.cmake)
+set_tests_properties(fri_with_fri_on_without_sdk_fails PROPERTIES LABELS build)
