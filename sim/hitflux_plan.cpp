@@ -21,14 +21,12 @@
 
 #include "hitflux/feasibility.hpp"
 #include "hitflux/sim/experiment.hpp"
-#include "iiwa14_pybullet.hpp"
-#include "iiwa7.hpp"
 #include "plan_commands.hpp"
 
 namespace {
 
 constexpr const char* kUsage =
-    "usage: hitflux-plan feasibility [--robot iiwa7|iiwa14_pybullet] [--point X,Y,Z]\n"
+    "usage: hitflux-plan feasibility [--robot NAME] [--point X,Y,Z]\n"
     "                    [--direction X,Y,Z] [--mass KG] [--seeds N] [--random-seed S]\n"
     "                    [--impact-inertia effective|directional] [--velocity-fraction F]\n"
     "                    [--speed-capacity lp|min-norm]\n"
@@ -279,7 +277,9 @@ int map(const Arguments& a) {
 
 int main(int argc, char** argv) {
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0) {
-    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    std::FILE* out = argc < 2 ? stderr : stdout;
+    std::fputs(kUsage, out);
+    std::fprintf(out, "robots (NAME): %s\n", hitflux::sim::ShippedRobots::names().c_str());
     return argc < 2 ? 2 : 0;
   }
   try {
@@ -295,7 +295,8 @@ int main(int argc, char** argv) {
       return is_map ? map<Robot>(a) : feasibility<Robot>(a);
     });
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hitflux-plan: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "hitflux-plan: %s\n%srobots (NAME): %s\n", e.what(), kUsage,
+                 hitflux::sim::ShippedRobots::names().c_str());
     return 2;
   }
 }

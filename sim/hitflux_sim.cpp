@@ -8,6 +8,7 @@
 //   tool point, translational task-space inertia Lambda_t (eq. 12),
 //   directional inertia lambda_h along +x (eq. 3), its gradient, and the
 //   end-effector speed that gives a desired hitting flux (eq. 22).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -26,11 +27,32 @@
 #include "hitflux/sim/report.hpp"
 #include "hitflux/sim/robot_link.hpp"
 #include "hitflux/sim/scenario.hpp"
+#include "hitflux/sim/data_files.hpp"
+#include "hitflux/sim/shipped_robots.hpp"
 #include "hitflux/version.hpp"
-#include "iiwa14_pybullet.hpp"
-#include "iiwa7.hpp"
 
 namespace {
+
+/// The sample configuration of `model`: (0, 0.7, 0, -1.4, 0, 0.9, 0) rad, as many entries as the
+/// robot has joints (zeros past the seventh), each clamped into its joint's limits.
+template <class Robot>
+typename Robot::JointVector sample_configuration() {
+  const double sample[7] = {0.0, 0.7, 0.0, -1.4, 0.0, 0.9, 0.0};
+  typename Robot::JointVector q;
+  for (int i = 0; i < Robot::kDof; ++i) {
+    const auto& joint = Robot::chain().joints[static_cast<std::size_t>(i)];
+    q(i) = std::clamp(i < 7 ? sample[i] : 0.0, joint.lower, joint.upper);
+  }
+  return q;
+}
+
+std::string experiment_robot_names() {
+  std::string out;
+  for (const std::string& robot : hitflux::sim::experiment_robots()) {
+    out += (out.empty() ? "" : ", ") + robot;
+  }
+  return out;
+}
 
 template <class Robot>
 int report(const typename Robot::JointVector& q, double object_mass, double desired_flux) {
@@ -94,12 +116,9 @@ int hit(const hitflux::sim::Scenario& scenario, const std::filesystem::path& out
   hitflux::sim::write_replay(replay_data, replay);
   std::printf("\ntrajectory CSV: %s\n", csv.c_str());
   std::printf("replay        : %s\n", replay.c_str());
-  if (hitflux::sim::viewer_available()) {
-    const std::filesystem::path html = output / "hit_viewer.html";
-    std::ofstream(html, std::ios::binary)
-        << hitflux::sim::viewer_html({hitflux::sim::replay_json(replay_data)});
-    std::printf("viewer (HTML) : %s (open it in a browser; works offline)\n", html.c_str());
-  }
+  const std::filesystem::path html = output / "hit_viewer.html";
+  hitflux::sim::write_viewer_page(html, {hitflux::sim::replay_json(replay_data)});
+  std::printf("viewer (HTML) : %s (open it in a browser; works offline)\n", html.c_str());
   if (plot_error.empty()) {
     std::printf("plot (PNG)    : %s\n", png.c_str());
   } else {
@@ -110,7 +129,7 @@ int hit(const hitflux::sim::Scenario& scenario, const std::filesystem::path& out
 
 int hit_command(int argc, char** argv) {
   std::filesystem::path scenario_path =
-      std::filesystem::path(HITFLUX_SIM_SCENARIO_DIR) / "hit_default.toml";
+      hitflux::sim::scenario_directory() / "hit_default.toml";
   std::filesystem::path output = "hitflux-out";
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -124,10 +143,9 @@ int hit_command(int argc, char** argv) {
   }
   try {
     const hitflux::sim::Scenario scenario = hitflux::sim::load_scenario(scenario_path);
-    if (scenario.robot == hitflux::robots::iiwa7::Robot::kName) {
-      return hit<hitflux::robots::iiwa7::Robot>(scenario, output);
-    }
-    return hit<hitflux::robots::iiwa14_pybullet::Robot>(scenario, output);
+    return hitflux::sim::with_robot(scenario.robot, [&]<class Robot>(std::type_identity<Robot>) {
+      return hit<Robot>(scenario, output);
+    });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hitflux-sim hit: %s\n", e.what());
     return 1;
@@ -178,10 +196,7 @@ int view_command(int argc, char** argv) {
                                 ".html");
       }
     }
-    const std::string page = hitflux::sim::viewer_html(texts);
-    std::ofstream out(output, std::ios::binary);
-    out << page;
-    if (!out) throw std::runtime_error("cannot write " + output.string());
+    hitflux::sim::write_viewer_page(output, texts);
     std::printf("%s\n", std::filesystem::absolute(output).c_str());
     return 0;
   } catch (const std::exception& e) {
@@ -194,7 +209,7 @@ int view_command(int argc, char** argv) {
 /// processes, loopback UDP), against the same scenario in-process.
 int link_command(int argc, char** argv) {
   std::filesystem::path scenario_path =
-      std::filesystem::path(HITFLUX_SIM_SCENARIO_DIR) / "hit_default.toml";
+      hitflux::sim::scenario_directory() / "hit_default.toml";
   hitflux::sim::LinkOptions options;
   options.client_rt.lock_memory = true;
   options.client_rt.stack_prefault_bytes = std::size_t{256} * 1024;
@@ -309,13 +324,15 @@ int experiment_command(int argc, char** argv) {
     } else {
       selected.push_back(&hitflux::sim::find_experiment(command));
     }
+    std::string robot_names;
     for (const std::string& robot : options.robots) {
       hitflux::sim::with_robot(robot, [](auto) { return 0; });
+      robot_names += (robot_names.empty() ? "" : ", ") + robot;
     }
     std::printf(
         "hitflux %s: %zu experiment(s) on %s, %u worker thread(s), output %s%s\n",
         hitflux::version().data(), selected.size(),
-        options.robots.size() == 1 ? options.robots[0].c_str() : "iiwa7 and iiwa14_pybullet",
+        robot_names.c_str(),
         hitflux::sim::worker_count(options.threads), options.output.c_str(),
         options.quick ? " (quick)" : "");
     std::string index = "# hitflux experiments\n\n";
@@ -372,7 +389,8 @@ static int run(int argc, char** argv) {
         "push-vs-hit\n"
         "         | mass-error | interception | inertia-qp   [--output DIR] [--robot NAME]\n"
         "         [--threads N] [--quick]\n"
-        "         the paper's experiments (all, or one) on iiwa7 and iiwa14_pybullet: CSV, PNG\n"
+        "         the paper's experiments (all, or one) on each robot with a shipped base scenario\n"
+        "         (%s): CSV, PNG\n"
         "         and a Markdown summary per experiment under hitflux-out/experiments/\n"
         "  link   [--scenario FILE] [--cycles K] [--port P] [--priority P] [--cpu C]\n"
         "         [--robot-priority P] [--robot-cpu C] [--torque] [--no-direct]\n"
@@ -382,7 +400,7 @@ static int run(int argc, char** argv) {
         "         rate) and the RT client (a forked process: controller + safety guard under\n"
         "         the real-time runner) over loopback UDP, against the same scenario\n"
         "         in-process; prints both and the client's latency statistics\n",
-        HITFLUX_SIM_SCENARIO_DIR);
+        hitflux::sim::scenario_directory().c_str(), experiment_robot_names().c_str());
     return 0;
   }
   if (command == "hit") return hit_command(argc, argv);
@@ -400,10 +418,13 @@ static int run(int argc, char** argv) {
   const double desired_flux = 0.6;
   std::printf("hitflux %s: model figures, box %.1f kg, desired flux %.1f m/s along +x\n",
               hitflux::version().data(), object_mass, desired_flux);
-  Eigen::Matrix<double, 7, 1> q;
-  q << 0.0, 0.7, 0.0, -1.4, 0.0, 0.9, 0.0;
-  return report<hitflux::robots::iiwa7::Robot>(q, object_mass, desired_flux) |
-         report<hitflux::robots::iiwa14_pybullet::Robot>(q, object_mass, desired_flux);
+  int status = 0;
+  for (const std::string& name : hitflux::sim::ShippedRobots::name_list()) {
+    status |= hitflux::sim::with_robot(name, [&]<class Robot>(std::type_identity<Robot>) {
+      return report<Robot>(sample_configuration<Robot>(), object_mass, desired_flux);
+    });
+  }
+  return status;
 }
 
 int main(int argc, char** argv) {

@@ -17,9 +17,8 @@
 #include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/placement.hpp"
 #include "hitflux/sim/replay.hpp"
+#include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/report.hpp"
-#include "iiwa14_pybullet.hpp"
-#include "iiwa7.hpp"
 #include "plan_commands.hpp"
 
 namespace hitflux::sim {
@@ -148,11 +147,9 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
   const ReplayData replay_data = make_replay<Robot>(placement_scenario(base, plan), outcome.run);
   write_replay(replay_data, replay);
   std::printf("replay: %s\n", replay.c_str());
-  if (viewer_available()) {
-    const std::filesystem::path html = output / "place_viewer.html";
-    std::ofstream(html, std::ios::binary) << viewer_html({replay_json(replay_data)});
-    std::printf("viewer: %s\n", html.c_str());
-  }
+  const std::filesystem::path html = output / "place_viewer.html";
+  write_viewer_page(html, {replay_json(replay_data)});
+  std::printf("viewer: %s\n", html.c_str());
   const std::string problem = plot(png, script, 900, 800);
   std::printf("\nwrote %s, %s/place_summary.csv%s%s\n", csv.string().c_str(),
               output.string().c_str(), problem.empty() ? ", " : "; no plot: ",
@@ -358,7 +355,7 @@ int calibrate(const Scenario& base, const CalibrateArgs& a) {
 }
 
 std::filesystem::path default_scenario() {
-  return std::filesystem::path(HITFLUX_SIM_SCENARIO_DIR) / "place_default.toml";
+  return scenario_directory() / "place_default.toml";
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/replay.hpp"
 
 namespace hitflux::sim {
@@ -73,11 +74,37 @@ std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
   });
 }
 
+namespace {
+
+std::filesystem::path base_scenario_file(const std::string& robot) {
+  const std::filesystem::path own = scenario_directory() / ("hit_" + robot + ".toml");
+  return std::filesystem::exists(own) ? own : scenario_directory() / "hit_default.toml";
+}
+
+}  // namespace
+
+const std::vector<std::string>& experiment_robots() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    std::string default_robot;
+    try {
+      default_robot = load_scenario(scenario_directory() / "hit_default.toml").robot;
+    } catch (const std::invalid_argument&) {
+      // No default scenario: only robots with their own hit_<robot>.toml.
+    }
+    for (const std::string& name : ShippedRobots::name_list()) {
+      if (name == default_robot ||
+          std::filesystem::exists(scenario_directory() / ("hit_" + name + ".toml"))) {
+        out.push_back(name);
+      }
+    }
+    return out;
+  }();
+  return names;
+}
+
 Scenario base_scenario(const std::string& robot) {
-  const std::filesystem::path dir = HITFLUX_SIM_SCENARIO_DIR;
-  const std::filesystem::path file = robot == robots::iiwa7::Robot::kName
-                                         ? dir / "hit_default.toml"
-                                         : dir / ("hit_" + robot + ".toml");
+  const std::filesystem::path file = base_scenario_file(robot);
   Scenario s = load_scenario(file);
   if (s.robot != robot) {
     throw std::invalid_argument(file.string() + ": robot '" + s.robot + "', expected '" + robot +

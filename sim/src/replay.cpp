@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/experiment.hpp"
 
 namespace hitflux::sim {
@@ -208,10 +209,8 @@ std::string replay_file_name(const std::string& source) {
   return out.empty() ? "run" : out;
 }
 
-bool viewer_available() {
-  return std::filesystem::exists(HITFLUX_VIEWER_THREE_MODULE) &&
-         std::filesystem::exists(HITFLUX_VIEWER_TEMPLATE) &&
-         std::filesystem::exists(HITFLUX_VIEWER_SCRIPT);
+std::filesystem::path viewer_file(std::string_view name) {
+  return data_file(std::filesystem::path("viewer") / name);
 }
 
 std::string viewer_html(const std::vector<std::string>& replay_jsons) {
@@ -219,12 +218,9 @@ std::string viewer_html(const std::vector<std::string>& replay_jsons) {
     throw std::runtime_error("viewer: one or two replays, got " +
                              std::to_string(replay_jsons.size()));
   }
-  if (!std::filesystem::exists(HITFLUX_VIEWER_THREE_MODULE)) {
-    throw std::runtime_error(std::string("viewer: three.js is not vendored (") +
-                             HITFLUX_VIEWER_THREE_MODULE +
-                             " missing): build with npm installed, which runs npm ci in viewer/");
-  }
-  std::string page = file_text(HITFLUX_VIEWER_TEMPLATE);
+  const std::filesystem::path three_module = viewer_file("three.module.min.js");
+  const std::filesystem::path script = viewer_file("viewer.js");
+  std::string page = file_text(viewer_file("viewer.html.in"));
   std::string replays = "[";
   for (std::size_t i = 0; i < replay_jsons.size(); ++i) {
     if (i) replays += ",\n";
@@ -243,20 +239,28 @@ std::string viewer_html(const std::vector<std::string>& replay_jsons) {
       json += c;
     }
   }
-  const auto module_text = [](const char* path) {
+  const auto module_text = [](const std::filesystem::path& path) {
     std::string text = file_text(path);
     std::string lower = text;
     for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (lower.find("</script") != std::string::npos || lower.find("<!--") != std::string::npos) {
-      throw std::runtime_error(std::string("viewer: ") + path +
+      throw std::runtime_error("viewer: " + path.string() +
                                " contains </script or <!--, which cannot be embedded");
     }
     return text;
   };
   substitute(page, "/*@REPLAYS@*/", json);
-  substitute(page, "/*@THREE_MODULE@*/", module_text(HITFLUX_VIEWER_THREE_MODULE));
-  substitute(page, "/*@VIEWER@*/", module_text(HITFLUX_VIEWER_SCRIPT));
+  substitute(page, "/*@THREE_MODULE@*/", module_text(three_module));
+  substitute(page, "/*@VIEWER@*/", module_text(script));
   return page;
+}
+
+void write_viewer_page(const std::filesystem::path& path,
+                       const std::vector<std::string>& replay_jsons) {
+  const std::string page = viewer_html(replay_jsons);
+  std::ofstream out(path, std::ios::binary);
+  out << page;
+  if (!out) throw std::runtime_error("cannot write the viewer page " + path.string());
 }
 
 }  // namespace hitflux::sim

@@ -8,14 +8,13 @@
 #include <stdexcept>
 
 #include "hitflux/inertia_metrics.hpp"
-#include "iiwa14_pybullet.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/sim/shipped_robots.hpp"
 
 namespace hitflux::sim {
 
-namespace {
+namespace detail {
 
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
+void fail(const std::string& source, const std::string& what) {
   throw std::invalid_argument(source + ": " + what);
 }
 
@@ -28,6 +27,14 @@ std::string number_text(double v) {
 std::string vector_text(const Eigen::Vector3d& v) {
   return "(" + number_text(v.x()) + ", " + number_text(v.y()) + ", " + number_text(v.z()) + ")";
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::fail;
+using detail::number_text;
+using detail::vector_text;
 
 /// Reads the keys of one TOML table, remembering which were used, so that
 /// finish() can reject the rest by name.
@@ -165,68 +172,20 @@ ControlMode parse_mode(const std::string& source, const std::string& field,
                    name + "'");
 }
 
-template <class Robot>
-void check_robot_fields(const Scenario& s) {
-  constexpr int N = Robot::kDof;
-  const auto& chain = Robot::chain();
-  auto check_joints = [&](const std::vector<double>& q, const char* field, bool within_limits) {
-    if (q.size() != static_cast<std::size_t>(N)) {
-      fail(s.source, std::string("controller.") + field + " must have " + std::to_string(N) +
-                         " entries (one per joint of " + std::string(Robot::kName) + "), got " +
-                         std::to_string(q.size()));
-    }
-    for (int i = 0; i < N && within_limits; ++i) {
-      const JointData& j = chain.joints[static_cast<std::size_t>(i)];
-      if (q[static_cast<std::size_t>(i)] < j.lower || q[static_cast<std::size_t>(i)] > j.upper) {
-        fail(s.source, std::string("controller.") + field + "[" + std::to_string(i) +
-                           "] = " + number_text(q[static_cast<std::size_t>(i)]) +
-                           " rad is outside joint '" + std::string(j.name) + "' limits [" +
-                           number_text(j.lower) + ", " + number_text(j.upper) + "]");
-      }
-    }
-  };
-  check_joints(s.controller.initial_q, "initial_q", true);
-  check_joints(s.controller.q_m_seed, "q_m_seed", false);
-  if (!s.controller.posture.empty()) check_joints(s.controller.posture, "posture", true);
-  // ready_q: one or more approach waypoints, N entries each, concatenated.
-  const std::vector<double>& ready = s.controller.ready_q;
-  if (ready.size() % static_cast<std::size_t>(N) != 0) {
-    fail(s.source, "controller.ready_q must have a multiple of " + std::to_string(N) +
-                       " entries (waypoints of " + std::string(Robot::kName) + "), got " +
-                       std::to_string(ready.size()));
-  }
-  for (std::size_t w = 0; w < ready.size(); w += static_cast<std::size_t>(N)) {
-    check_joints(std::vector<double>(ready.begin() + static_cast<std::ptrdiff_t>(w),
-                                     ready.begin() + static_cast<std::ptrdiff_t>(w) + N),
-                 "ready_q", true);
-  }
-  // Reach sphere about the first joint's origin: the joint offsets' lengths
-  // plus the tool offset (a bound; the controller checks true reachability).
-  double reach = 0.0;
-  for (const JointData& j : chain.joints) reach += to_vector(j.origin.translation).norm();
-  reach += to_vector(chain.tool.translation).norm();
-  const Eigen::Vector3d shoulder = to_vector(chain.joints[0].origin.translation);
-  const Eigen::Vector3d target = s.hit_point();
-  const double distance = (target - shoulder).norm();
-  if (distance >= reach) {
-    fail(s.source,
-         (s.controller.target ? std::string("controller.target ")
-                              : "box[" + std::to_string(s.controller.target_box) + "].position ") +
-             vector_text(target) + " (the controller's x*) is out of reach of " +
-             std::string(Robot::kName) + ": " + number_text(distance) + " m from the base, reach " +
-             number_text(reach) + " m");
-  }
-}
-
 }  // namespace
 
 const std::vector<std::string>& known_robots() {
-  static const std::vector<std::string> names{std::string(robots::iiwa7::Robot::kName),
-                                              std::string(robots::iiwa14_pybullet::Robot::kName)};
+  static const std::vector<std::string> names = ShippedRobots::name_list();
   return names;
 }
 
 Scenario parse_scenario(std::string_view text, const std::string& source) {
+  Scenario s = parse_scenario_fields(text, source);
+  check_scenario(s);
+  return s;
+}
+
+Scenario parse_scenario_fields(std::string_view text, const std::string& source) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -419,11 +378,10 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     fail(source, "controller: the [controller] table is required (initial_q, q_m_seed at least)");
   }
   top.finish();
-  check_scenario(s);
   return s;
 }
 
-void check_scenario(const Scenario& s) {
+void detail::check_scenario_layout(const Scenario& s) {
   const std::string& source = s.source;
   // On the table: a box may not reach into it (resting on it is fine).
   const Eigen::Vector3d tlo = s.table.position - 0.5 * s.table.size,
@@ -443,21 +401,30 @@ void check_scenario(const Scenario& s) {
     fail(source, "controller.target_box = " + std::to_string(s.controller.target_box) +
                      " names no box (there are " + std::to_string(s.boxes.size()) + ")");
   }
-  if (s.robot == robots::iiwa7::Robot::kName) {
-    check_robot_fields<robots::iiwa7::Robot>(s);
-  } else if (s.robot == robots::iiwa14_pybullet::Robot::kName) {
-    check_robot_fields<robots::iiwa14_pybullet::Robot>(s);
-  } else {
-    fail(source, "robot '" + s.robot + "' is not one of iiwa7, iiwa14_pybullet");
-  }
 }
 
-Scenario load_scenario(const std::filesystem::path& path) {
+void check_scenario(const Scenario& s) {
+  detail::check_scenario_layout(s);
+  if (!ShippedRobots::contains(s.robot)) {
+    fail(s.source, "robot '" + s.robot + "' is not one of " + ShippedRobots::names() +
+                       " (a program simulating another robot reads the scenario with "
+                       "parse_scenario<Robot> or load_scenario<Robot>)");
+  }
+  ShippedRobots::visit(s.robot, [&]<class Robot>(std::type_identity<Robot>) {
+    detail::check_robot_fields<Robot>(s);
+  });
+}
+
+std::string detail::scenario_text(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(path.string() + ": cannot open the scenario file");
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_scenario(text.str(), path.string());
+  return text.str();
+}
+
+Scenario load_scenario(const std::filesystem::path& path) {
+  return parse_scenario(detail::scenario_text(path), path.string());
 }
 
 }  // namespace hitflux::sim

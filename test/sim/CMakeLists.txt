@@ -3,9 +3,10 @@ if(NOT TARGET hitflux_sim)
   return()  # HITFLUX_BUILD_SIM=OFF
 endif()
 hitflux_add_test(test_sim test_sim_physics.cpp test_sim_scenario.cpp test_sim_hit.cpp
-                 test_sim_experiments.cpp test_sim_place.cpp test_sim_replay.cpp)
-target_link_libraries(test_sim PRIVATE hitflux_sim hitflux_iiwa7 hitflux_iiwa14_pybullet)
-target_compile_definitions(test_sim PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}")
+                 test_sim_experiments.cpp test_sim_place.cpp test_sim_replay.cpp staged_data.cpp)
+target_link_libraries(test_sim PRIVATE hitflux_sim)
+target_compile_definitions(test_sim PRIVATE HITFLUX_SIM_SCENARIO_DIR="${HITFLUX_SIM_SCENARIO_DIR}"
+                           HITFLUX_SIM_DATA_BUILD="${HITFLUX_SIM_DATA_BUILD}")
 
 # The hit through the robot link: two processes (fork) over loopback UDP.
 hitflux_add_test(test_sim_link test_sim_link.cpp)
@@ -62,3 +63,11 @@ add_test(NAME hitflux_view_rejects_other_files
          COMMAND hitflux-sim view ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
 set_tests_properties(hitflux_view_rejects_other_files PROPERTIES
                      PASS_REGULAR_EXPRESSION "is not a hitflux replay file")
+
+# An installed prefix copied elsewhere runs without the source and build trees.
+add_test(NAME hitflux_sim_relocated_install
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/relocated
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/relocated_install.cmake)
+set_tests_properties(hitflux_sim_relocated_install PROPERTIES
+                     PASS_REGULAR_EXPRESSION "relocated install: hit, place and both missing-file errors as expected")

@@ -50,9 +50,15 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
                           {"paper_IX-C_nearest_spd", nearest_spd(section_ix_c, 0.05)}};
     t.push_back({"feasible_other_configuration",
                  with_robot(robot, [&]<class Robot>(std::type_identity<Robot>) {
-                   typename Robot::JointVector seed;
-                   seed << 1.2, 0.5, -1.0, -1.6, 0.8, 1.1, 0.3;
-                   return inertia_at<Robot>(goal, seed);
+                   if constexpr (Robot::kDof != 7) {
+                     throw std::invalid_argument("inertia-qp: the other configuration's seed is "
+                                                 "for 7-joint arms, not " + robot);
+                     return Eigen::Matrix3d();
+                   } else {
+                     typename Robot::JointVector seed;
+                     seed << 1.2, 0.5, -1.0, -1.6, 0.8, 1.1, 0.3;
+                     return inertia_at<Robot>(goal, seed);
+                   }
                  })});
     if (options.quick) t.resize(1);
     for (const Target& target : t) {

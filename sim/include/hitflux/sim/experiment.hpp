@@ -23,14 +23,16 @@
 #include "hitflux/redundancy.hpp"
 #include "hitflux/sim/hit_run.hpp"
 #include "hitflux/sim/scenario.hpp"
-#include "iiwa14_pybullet.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/sim/shipped_robots.hpp"
 
 namespace hitflux::sim {
 
+/// The shipped robots that have a base scenario (base_scenario), in ShippedRobots' order.
+const std::vector<std::string>& experiment_robots();
+
 struct ExperimentOptions {
   std::filesystem::path output = "hitflux-out/experiments";  ///< one folder per experiment below
-  std::vector<std::string> robots{"iiwa7", "iiwa14_pybullet"};
+  std::vector<std::string> robots = experiment_robots();
   unsigned threads = 0;  ///< workers for independent trajectories; 0: all cores
   bool quick = false;    ///< the test suite's short version (fewer trajectories)
   std::FILE* progress = nullptr;
@@ -106,14 +108,11 @@ auto parallel_map(std::size_t n, unsigned threads, Job job)
   return out;
 }
 
-/// Calls f(std::type_identity<Robot>{}) for the robot named `name`.
-template <class F>
+/// Calls f(std::type_identity<Robot>{}) for the robot named `name` in `Robots` (the shipped ones
+/// unless given); std::invalid_argument listing the names when there is none.
+template <class Robots = ShippedRobots, class F>
 decltype(auto) with_robot(const std::string& name, F&& f) {
-  if (name == robots::iiwa7::Robot::kName) return f(std::type_identity<robots::iiwa7::Robot>{});
-  if (name == robots::iiwa14_pybullet::Robot::kName) {
-    return f(std::type_identity<robots::iiwa14_pybullet::Robot>{});
-  }
-  throw std::invalid_argument("robot '" + name + "' is not one of iiwa7, iiwa14_pybullet");
+  return Robots::visit(name, std::forward<F>(f));
 }
 
 /// Runs every scenario (each names its robot) on the worker pool; results in
@@ -125,8 +124,8 @@ std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
                                   const ExperimentOptions& options, bool keep_samples = false,
                                   const std::filesystem::path& replays = {});
 
-/// The shipped base scenario of `robot` (sim/scenarios/hit_default.toml for
-/// iiwa7, hit_<robot>.toml otherwise) that the experiments edit.
+/// The shipped base scenario of `robot` that the experiments edit: scenario_directory()'s
+/// hit_<robot>.toml, or hit_default.toml when that names `robot`.
 Scenario base_scenario(const std::string& robot);
 
 /// A table under `box` (its top at the box's bottom face), starting `behind`

@@ -43,7 +43,7 @@ PlacementRequest<Robot::kDof> placement_request(const Scenario& base, const Eige
 }
 
 /// Scenario `base` with the plan's controller configuration and start configuration (the arm at
-/// rest at plan.start_q). Checked with check_scenario (std::invalid_argument).
+/// rest at plan.start_q). Checked with check_scenario<Robot> (std::invalid_argument).
 template <class Robot>
 Scenario placement_scenario(const Scenario& base, const PlacementPlan<Robot>& plan) {
   Scenario s = base;
@@ -69,7 +69,7 @@ Scenario placement_scenario(const Scenario& base, const PlacementPlan<Robot>& pl
   spec.q_m_seed = to_std(c.q_m_seed);
   spec.posture = c.null_space_posture ? to_std(*c.null_space_posture) : std::vector<double>{};
   spec.initial_q = to_std(plan.start_q);
-  check_scenario(s);
+  check_scenario<Robot>(s);
   return s;
 }
 

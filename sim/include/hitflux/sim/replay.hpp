@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hitflux/sim/arm.hpp"
@@ -115,11 +116,17 @@ void write_replay(const Scenario& s, const HitRun& run, const std::filesystem::p
 /// "iiwa7_box_0.2_0.3").
 std::string replay_file_name(const std::string& source);
 
-/// Whether the viewer can be built: the build vendored three.js (npm ci in viewer/).
-bool viewer_available();
+/// A file of the replay viewer (data_directory() / "viewer" / name: viewer.html.in, viewer.js,
+/// three.module.min.js); throws std::runtime_error naming the path when it is missing.
+std::filesystem::path viewer_file(std::string_view name);
 
 /// The self-contained offline viewer page for one or two replay JSON texts (side by side), from
-/// the template and the vendored three.js. Throws std::runtime_error naming a missing file.
+/// the template and the installed three.js. Throws std::runtime_error naming a missing file.
 std::string viewer_html(const std::vector<std::string>& replay_jsons);
+
+/// viewer_html written to `path`; throws std::runtime_error naming a missing data file or a file
+/// that cannot be written.
+void write_viewer_page(const std::filesystem::path& path,
+                       const std::vector<std::string>& replay_jsons);
 
 }  // namespace hitflux::sim

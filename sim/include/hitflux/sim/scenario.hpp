@@ -85,16 +85,109 @@ struct Scenario {
 };
 
 /// Parses TOML text; `source` names it in messages. Checks every field, the
-/// robot-specific ones too (joint counts, limits, reach of the hit point).
+/// robot-specific ones too (joint counts, limits, reach of the hit point), for the robot the
+/// scenario names among the shipped ones (ShippedRobots).
 Scenario parse_scenario(std::string_view text, const std::string& source);
 Scenario load_scenario(const std::filesystem::path& path);
 
+/// The fields of a scenario file, each checked on its own; none of the checks that need the
+/// robot (check_scenario does those).
+Scenario parse_scenario_fields(std::string_view text, const std::string& source);
+
 /// The checks parse_scenario makes once the fields are read (boxes not inside
 /// the table, joint vectors and limits, reach of x*), for scenarios built or
-/// edited in code; throws std::invalid_argument naming the field.
+/// edited in code; throws std::invalid_argument naming the field. The robot must be a shipped one.
 void check_scenario(const Scenario& s);
 
 /// Robots the simulator knows, by Robot::kName.
 const std::vector<std::string>& known_robots();
+
+namespace detail {
+[[noreturn]] void fail(const std::string& source, const std::string& what);
+std::string number_text(double v);
+std::string vector_text(const Eigen::Vector3d& v);
+/// Boxes against the table and the target box index.
+void check_scenario_layout(const Scenario& s);
+/// The file's text; std::invalid_argument naming a file that cannot be read.
+std::string scenario_text(const std::filesystem::path& path);
+
+template <class Robot>
+void check_robot_fields(const Scenario& s) {
+  constexpr int N = Robot::kDof;
+  const auto& chain = Robot::chain();
+  auto check_joints = [&](const std::vector<double>& q, const char* field, bool within_limits) {
+    if (q.size() != static_cast<std::size_t>(N)) {
+      detail::fail(s.source, std::string("controller.") + field + " must have " + std::to_string(N) +
+                         " entries (one per joint of " + std::string(Robot::kName) + "), got " +
+                         std::to_string(q.size()));
+    }
+    for (int i = 0; i < N && within_limits; ++i) {
+      const JointData& j = chain.joints[static_cast<std::size_t>(i)];
+      if (q[static_cast<std::size_t>(i)] < j.lower || q[static_cast<std::size_t>(i)] > j.upper) {
+        detail::fail(s.source, std::string("controller.") + field + "[" + std::to_string(i) +
+                           "] = " + detail::number_text(q[static_cast<std::size_t>(i)]) +
+                           " rad is outside joint '" + std::string(j.name) + "' limits [" +
+                           detail::number_text(j.lower) + ", " + detail::number_text(j.upper) + "]");
+      }
+    }
+  };
+  check_joints(s.controller.initial_q, "initial_q", true);
+  check_joints(s.controller.q_m_seed, "q_m_seed", false);
+  if (!s.controller.posture.empty()) check_joints(s.controller.posture, "posture", true);
+  // ready_q: one or more approach waypoints, N entries each, concatenated.
+  const std::vector<double>& ready = s.controller.ready_q;
+  if (ready.size() % static_cast<std::size_t>(N) != 0) {
+    detail::fail(s.source, "controller.ready_q must have a multiple of " + std::to_string(N) +
+                       " entries (waypoints of " + std::string(Robot::kName) + "), got " +
+                       std::to_string(ready.size()));
+  }
+  for (std::size_t w = 0; w < ready.size(); w += static_cast<std::size_t>(N)) {
+    check_joints(std::vector<double>(ready.begin() + static_cast<std::ptrdiff_t>(w),
+                                     ready.begin() + static_cast<std::ptrdiff_t>(w) + N),
+                 "ready_q", true);
+  }
+  // Reach sphere about the first joint's origin: the joint offsets' lengths
+  // plus the tool offset (a bound; the controller checks true reachability).
+  double reach = 0.0;
+  for (const JointData& j : chain.joints) reach += to_vector(j.origin.translation).norm();
+  reach += to_vector(chain.tool.translation).norm();
+  const Eigen::Vector3d shoulder = to_vector(chain.joints[0].origin.translation);
+  const Eigen::Vector3d target = s.hit_point();
+  const double distance = (target - shoulder).norm();
+  if (distance >= reach) {
+    detail::fail(s.source,
+         (s.controller.target ? std::string("controller.target ")
+                              : "box[" + std::to_string(s.controller.target_box) + "].position ") +
+             detail::vector_text(target) + " (the controller's x*) is out of reach of " +
+             std::string(Robot::kName) + ": " + detail::number_text(distance) + " m from the base, reach " +
+             detail::number_text(reach) + " m");
+  }
+}
+
+}  // namespace detail
+
+/// check_scenario for a scenario of `Robot` (any generated robot): s.robot must be Robot::kName.
+template <class Robot>
+void check_scenario(const Scenario& s) {
+  if (s.robot != Robot::kName) {
+    detail::fail(s.source, "robot '" + s.robot + "' where " + std::string(Robot::kName) +
+                               " was expected");
+  }
+  detail::check_scenario_layout(s);
+  detail::check_robot_fields<Robot>(s);
+}
+
+/// parse_scenario and load_scenario for a scenario of `Robot` (any generated robot: the file's
+/// `robot` must be Robot::kName).
+template <class Robot>
+Scenario parse_scenario(std::string_view text, const std::string& source) {
+  Scenario s = parse_scenario_fields(text, source);
+  check_scenario<Robot>(s);
+  return s;
+}
+template <class Robot>
+Scenario load_scenario(const std::filesystem::path& path) {
+  return parse_scenario<Robot>(detail::scenario_text(path), path.string());
+}
 
 }  // namespace hitflux::sim
