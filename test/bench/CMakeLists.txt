@@ -29,3 +29,17 @@ target_compile_definitions(hitflux-cycle-spread PRIVATE
   HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
 target_link_libraries(hitflux-cycle-spread PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
                       hitflux_testarm6 hitflux_warnings)
+
+# The per-robot timing tool of the installed package (cmake/hitfluxTiming.cmake) for a robot
+# other than iiwa7: testarm6 (6 DoF, a prismatic joint), on 10 states per mode in the test.
+include(${PROJECT_SOURCE_DIR}/cmake/hitfluxTiming.cmake)
+hitflux_add_timing_test(TARGET hitflux_testarm6 NAME testarm6 STATES 1000)
+find_program(HITFLUX_TEST_VALGRIND valgrind)
+if(HITFLUX_TEST_VALGRIND)
+  add_test(NAME hitflux_timing_testarm6
+           COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:testarm6-timing-step> -DSTATES=10
+                   -DVALGRIND=${HITFLUX_TEST_VALGRIND}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/timing_table.cmake)
+  set_tests_properties(hitflux_timing_testarm6 PROPERTIES PASS_REGULAR_EXPRESSION
+    "baseline +[0-9]+ +[0-9]+ +[0-9]+ +[0-9]+\\.[0-9][0-9][0-9].*baseline +[0-9.]+ +[0-9.]+")
+endif()
