@@ -1,17 +1,20 @@
 find_package(benchmark REQUIRED)
+set(HITFLUX_BENCH_ROBOT_TARGETS "")
+foreach(robot IN LISTS HITFLUX_ROBOTS)
+  list(APPEND HITFLUX_BENCH_ROBOT_TARGETS hitflux_${robot})
+endforeach()
 add_executable(hitflux-bench-model bench_model.cpp)
 target_include_directories(hitflux-bench-model PRIVATE ${PROJECT_SOURCE_DIR}/test)
 target_compile_definitions(hitflux-bench-model PRIVATE
   HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
-target_link_libraries(hitflux-bench-model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6
+target_link_libraries(hitflux-bench-model PRIVATE ${HITFLUX_BENCH_ROBOT_TARGETS}
                       hitflux_kdl_reference benchmark::benchmark hitflux_warnings)
 
 add_executable(hitflux-instruction-counts instruction_counts.cpp)
 target_include_directories(hitflux-instruction-counts PRIVATE ${PROJECT_SOURCE_DIR}/test)
 target_compile_definitions(hitflux-instruction-counts PRIVATE
   HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
-target_link_libraries(hitflux-instruction-counts PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
-                      hitflux_testarm6 hitflux_kdl_reference hitflux_warnings)
+target_link_libraries(hitflux-instruction-counts PRIVATE ${HITFLUX_BENCH_ROBOT_TARGETS} hitflux_kdl_reference hitflux_warnings)
 
 # Controller-step latency percentiles, QP iteration counts and the inertia-QP
 # step against KDL dynamics with a finite-difference Stein gradient.
@@ -19,16 +22,14 @@ add_executable(hitflux-bench-controller bench_controller.cpp)
 target_include_directories(hitflux-bench-controller PRIVATE ${PROJECT_SOURCE_DIR}/test)
 target_compile_definitions(hitflux-bench-controller PRIVATE
   HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
-target_link_libraries(hitflux-bench-controller PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
-                      hitflux_testarm6 hitflux_kdl_reference benchmark::benchmark hitflux_warnings)
+target_link_libraries(hitflux-bench-controller PRIVATE ${HITFLUX_BENCH_ROBOT_TARGETS} hitflux_kdl_reference benchmark::benchmark hitflux_warnings)
 
 # Instruction count of one controller cycle per state, under callgrind (instruction_counts.sh).
 add_executable(hitflux-cycle-spread cycle_spread.cpp)
 target_include_directories(hitflux-cycle-spread PRIVATE ${PROJECT_SOURCE_DIR}/test)
 target_compile_definitions(hitflux-cycle-spread PRIVATE
   HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
-target_link_libraries(hitflux-cycle-spread PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet
-                      hitflux_testarm6 hitflux_warnings)
+target_link_libraries(hitflux-cycle-spread PRIVATE ${HITFLUX_BENCH_ROBOT_TARGETS} hitflux_warnings)
 
 # The per-robot timing tool of the installed package (cmake/hitfluxTiming.cmake) for a robot
 # other than iiwa7: testarm6 (6 DoF, a prismatic joint), on 10 states per mode in the test.
