@@ -21,13 +21,13 @@
 
 #include "hitflux/flux.hpp"
 #include "hitflux/model.hpp"
+#include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/hit_run.hpp"
 #include "hitflux/sim/replay.hpp"
 #include "hitflux/sim/report.hpp"
 #include "hitflux/sim/robot_link.hpp"
 #include "hitflux/sim/scenario.hpp"
-#include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/shipped_robots.hpp"
 #include "hitflux/version.hpp"
 
@@ -128,8 +128,7 @@ int hit(const hitflux::sim::Scenario& scenario, const std::filesystem::path& out
 }
 
 int hit_command(int argc, char** argv) {
-  std::filesystem::path scenario_path =
-      hitflux::sim::scenario_directory() / "hit_default.toml";
+  std::filesystem::path scenario_path = hitflux::sim::scenario_directory() / "hit_default.toml";
   std::filesystem::path output = "hitflux-out";
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -208,8 +207,7 @@ int view_command(int argc, char** argv) {
 /// `link`: the hit through the robot-link emulator and the RT client (two
 /// processes, loopback UDP), against the same scenario in-process.
 int link_command(int argc, char** argv) {
-  std::filesystem::path scenario_path =
-      hitflux::sim::scenario_directory() / "hit_default.toml";
+  std::filesystem::path scenario_path = hitflux::sim::scenario_directory() / "hit_default.toml";
   hitflux::sim::LinkOptions options;
   options.client_rt.lock_memory = true;
   options.client_rt.stack_prefault_bytes = std::size_t{256} * 1024;
@@ -329,12 +327,10 @@ int experiment_command(int argc, char** argv) {
       hitflux::sim::with_robot(robot, [](auto) { return 0; });
       robot_names += (robot_names.empty() ? "" : ", ") + robot;
     }
-    std::printf(
-        "hitflux %s: %zu experiment(s) on %s, %u worker thread(s), output %s%s\n",
-        hitflux::version().data(), selected.size(),
-        robot_names.c_str(),
-        hitflux::sim::worker_count(options.threads), options.output.c_str(),
-        options.quick ? " (quick)" : "");
+    std::printf("hitflux %s: %zu experiment(s) on %s, %u worker thread(s), output %s%s\n",
+                hitflux::version().data(), selected.size(), robot_names.c_str(),
+                hitflux::sim::worker_count(options.threads), options.output.c_str(),
+                options.quick ? " (quick)" : "");
     std::string index = "# hitflux experiments\n\n";
     int unmet = 0;
     const auto start_all = std::chrono::steady_clock::now();
@@ -389,7 +385,8 @@ static int run(int argc, char** argv) {
         "push-vs-hit\n"
         "         | mass-error | interception | inertia-qp   [--output DIR] [--robot NAME]\n"
         "         [--threads N] [--quick]\n"
-        "         the paper's experiments (all, or one) on each robot with a shipped base scenario\n"
+        "         the paper's experiments (all, or one) on each robot with a shipped base "
+        "scenario\n"
         "         (%s): CSV, PNG\n"
         "         and a Markdown summary per experiment under hitflux-out/experiments/\n"
         "  link   [--scenario FILE] [--cycles K] [--port P] [--priority P] [--cpu C]\n"

@@ -14,10 +14,10 @@
 
 #include "hitflux/calibration.hpp"
 #include "hitflux/hit_plan.hpp"
+#include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/placement.hpp"
 #include "hitflux/sim/replay.hpp"
-#include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/report.hpp"
 #include "plan_commands.hpp"
 
@@ -354,9 +354,7 @@ int calibrate(const Scenario& base, const CalibrateArgs& a) {
   return 0;
 }
 
-std::filesystem::path default_scenario() {
-  return scenario_directory() / "place_default.toml";
-}
+std::filesystem::path default_scenario() { return scenario_directory() / "place_default.toml"; }
 
 }  // namespace
 

@@ -51,8 +51,9 @@ std::filesystem::path data_file(const std::filesystem::path& relative) {
   const std::filesystem::path path = data_directory() / relative;
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
-    throw std::runtime_error(path.string() + " is missing (a data file of hitflux-sim, installed "
-                                             "under share/hitflux)");
+    throw std::runtime_error(path.string() +
+                             " is missing (a data file of hitflux-sim, installed "
+                             "under share/hitflux)");
   }
   return path;
 }

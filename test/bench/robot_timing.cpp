@@ -2,7 +2,8 @@
 // two ways:
 //   ROBOT-timing-step MODE STATES     each step in its own counted region and callgrind dump
 //                                     (run under valgrind --tool=callgrind --collect-atstart=no
-//                                     --combine-dumps=yes; outside valgrind the requests do nothing)
+//                                     --combine-dumps=yes; outside valgrind the requests do
+//                                     nothing)
 //   ROBOT-timing-step --wall STATES   every mode, each step timed with steady_clock: p50 and p99
 // MODE: ik increasing specific qp baseline; STATES a multiple of 10. The states: 0.4 STATES
 // random configurations within the joint limits and 0.1 STATES within 0.3 rad (0.3 of the range
@@ -88,9 +89,9 @@ int visit_states(hitflux::HittingController<Robot>& controller,
   }
   for (long k = 0; k < states / 10; ++k) {
     for (int i = 0; i < N; ++i) {
-      state.q(i) = std::clamp(controller.manipulability_configuration()(i) +
-                                  offset_scale(i) * (2.0 * unit(rng) - 1.0),
-                              lower(i), upper(i));
+      state.q(i) = std::clamp(
+          controller.manipulability_configuration()(i) + offset_scale(i) * (2.0 * unit(rng) - 1.0),
+          lower(i), upper(i));
     }
     controller.activate();
     failures += !hitflux::ok(step(state, command, true));
@@ -102,8 +103,8 @@ int visit_states(hitflux::HittingController<Robot>& controller,
   for (long r = 0; r < runs; ++r) {
     hitflux::RobotState<Robot> s;
     for (int i = 0; i < N; ++i) {
-      s.q(i) = std::clamp(mid_range()(i) - offset_scale(i) * (1.0 + 0.2 * r / runs), lower(i),
-                          upper(i));
+      s.q(i) =
+          std::clamp(mid_range()(i) - offset_scale(i) * (1.0 + 0.2 * r / runs), lower(i), upper(i));
     }
     controller.activate();
     bool contact = false;
@@ -185,7 +186,8 @@ int main(int argc, char** argv) {
             const auto start = std::chrono::steady_clock::now();
             const hitflux::Status status = controller.step(s, 1e-3, c);
             const auto end = std::chrono::steady_clock::now();
-            if (count) times.push_back(std::chrono::duration<double, std::micro>(end - start).count());
+            if (count)
+              times.push_back(std::chrono::duration<double, std::micro>(end - start).count());
             return status;
           });
       std::printf("%-11s %10.2f %10.2f\n", kModes[m], percentile(times, 0.5),

@@ -51,8 +51,10 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
     t.push_back({"feasible_other_configuration",
                  with_robot(robot, [&]<class Robot>(std::type_identity<Robot>) {
                    if constexpr (Robot::kDof != 7) {
-                     throw std::invalid_argument("inertia-qp: the other configuration's seed is "
-                                                 "for 7-joint arms, not " + robot);
+                     throw std::invalid_argument(
+                         "inertia-qp: the other configuration's seed is "
+                         "for 7-joint arms, not " +
+                         robot);
                      return Eigen::Matrix3d();
                    } else {
                      typename Robot::JointVector seed;

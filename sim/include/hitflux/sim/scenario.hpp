@@ -117,17 +117,18 @@ void check_robot_fields(const Scenario& s) {
   const auto& chain = Robot::chain();
   auto check_joints = [&](const std::vector<double>& q, const char* field, bool within_limits) {
     if (q.size() != static_cast<std::size_t>(N)) {
-      detail::fail(s.source, std::string("controller.") + field + " must have " + std::to_string(N) +
-                         " entries (one per joint of " + std::string(Robot::kName) + "), got " +
-                         std::to_string(q.size()));
+      detail::fail(s.source, std::string("controller.") + field + " must have " +
+                                 std::to_string(N) + " entries (one per joint of " +
+                                 std::string(Robot::kName) + "), got " + std::to_string(q.size()));
     }
     for (int i = 0; i < N && within_limits; ++i) {
       const JointData& j = chain.joints[static_cast<std::size_t>(i)];
       if (q[static_cast<std::size_t>(i)] < j.lower || q[static_cast<std::size_t>(i)] > j.upper) {
         detail::fail(s.source, std::string("controller.") + field + "[" + std::to_string(i) +
-                           "] = " + detail::number_text(q[static_cast<std::size_t>(i)]) +
-                           " rad is outside joint '" + std::string(j.name) + "' limits [" +
-                           detail::number_text(j.lower) + ", " + detail::number_text(j.upper) + "]");
+                                   "] = " + detail::number_text(q[static_cast<std::size_t>(i)]) +
+                                   " rad is outside joint '" + std::string(j.name) + "' limits [" +
+                                   detail::number_text(j.lower) + ", " +
+                                   detail::number_text(j.upper) + "]");
       }
     }
   };
@@ -138,8 +139,8 @@ void check_robot_fields(const Scenario& s) {
   const std::vector<double>& ready = s.controller.ready_q;
   if (ready.size() % static_cast<std::size_t>(N) != 0) {
     detail::fail(s.source, "controller.ready_q must have a multiple of " + std::to_string(N) +
-                       " entries (waypoints of " + std::string(Robot::kName) + "), got " +
-                       std::to_string(ready.size()));
+                               " entries (waypoints of " + std::string(Robot::kName) + "), got " +
+                               std::to_string(ready.size()));
   }
   for (std::size_t w = 0; w < ready.size(); w += static_cast<std::size_t>(N)) {
     check_joints(std::vector<double>(ready.begin() + static_cast<std::ptrdiff_t>(w),
@@ -155,12 +156,13 @@ void check_robot_fields(const Scenario& s) {
   const Eigen::Vector3d target = s.hit_point();
   const double distance = (target - shoulder).norm();
   if (distance >= reach) {
-    detail::fail(s.source,
-         (s.controller.target ? std::string("controller.target ")
-                              : "box[" + std::to_string(s.controller.target_box) + "].position ") +
-             detail::vector_text(target) + " (the controller's x*) is out of reach of " +
-             std::string(Robot::kName) + ": " + detail::number_text(distance) + " m from the base, reach " +
-             detail::number_text(reach) + " m");
+    detail::fail(
+        s.source,
+        (s.controller.target ? std::string("controller.target ")
+                             : "box[" + std::to_string(s.controller.target_box) + "].position ") +
+            detail::vector_text(target) + " (the controller's x*) is out of reach of " +
+            std::string(Robot::kName) + ": " + detail::number_text(distance) +
+            " m from the base, reach " + detail::number_text(reach) + " m");
   }
 }
 
@@ -170,8 +172,8 @@ void check_robot_fields(const Scenario& s) {
 template <class Robot>
 void check_scenario(const Scenario& s) {
   if (s.robot != Robot::kName) {
-    detail::fail(s.source, "robot '" + s.robot + "' where " + std::string(Robot::kName) +
-                               " was expected");
+    detail::fail(s.source,
+                 "robot '" + s.robot + "' where " + std::string(Robot::kName) + " was expected");
   }
   detail::check_scenario_layout(s);
   detail::check_robot_fields<Robot>(s);
