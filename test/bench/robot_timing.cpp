@@ -10,12 +10,13 @@
 // for prismatic joints) of the hit's manipulability configuration q_m, both after activate()
 // (cold); 0.5 STATES along closed-loop runs (q += qd dt, each step warm-started from the
 // previous one, contact notified when the tool crosses the plane through the hit point normal
-// to h). The hit: x* at the tool point of the mid-range configuration, h = +x, q_m seeded there,
-// Lambda* = diag(4, 3, 2) kg for the QP mode; the runs start 0.3 rad (or 0.3 of the range) below
-// the mid-range configuration on every joint.
+// to h). The hit: x* at the tool point of hit_configuration() (below), h = +x, q_m seeded
+// there, Lambda* = diag(4, 3, 2) kg for the QP mode; the runs start 0.3 rad (or 0.3 of the
+// range; up to 1.2 times that for later runs) below that configuration on every joint.
 #include <valgrind/callgrind.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +25,7 @@
 #include <exception>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -57,16 +59,39 @@ double offset_scale(int i) {
              ? 0.3
              : 0.3 * (upper(i) - lower(i));
 }
-JointVector mid_range() {
-  JointVector q;
-  for (int i = 0; i < N; ++i) q(i) = 0.5 * (lower(i) + upper(i));
+/// The hit's configuration: the first of a fixed sequence of random configurations within the
+/// limits whose tool point lies between 0.4 and 0.8 of the arm's reach (the joint offsets' and
+/// the tool offset's lengths) from the first joint, so that x* is reachable and away from the
+/// boundary of the workspace.
+JointVector hit_configuration() {
+  const auto& chain = Robot::chain();
+  const auto vec = [](const std::array<double, 3>& a) { return Eigen::Vector3d(a[0], a[1], a[2]); };
+  double reach = vec(chain.tool.translation).norm();
+  for (const auto& j : chain.joints) reach += vec(j.origin.translation).norm();
+  const Eigen::Vector3d shoulder = vec(chain.joints[0].origin.translation);
+  std::mt19937_64 rng(20261214);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int k = 0; k < 100000; ++k) {
+    JointVector q;
+    for (int i = 0; i < N; ++i) q(i) = lower(i) + (upper(i) - lower(i)) * unit(rng);
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    Robot::tool_pose(q, R, p);
+    const double d = (p - shoulder).norm();
+    if (d > 0.4 * reach && d < 0.8 * reach) return q;
+  }
+  throw std::runtime_error("no configuration puts the tool between 0.4 and 0.8 of the reach");
+}
+
+const JointVector& hit_q() {
+  static const JointVector q = hit_configuration();
   return q;
 }
 
 hitflux::HittingControllerConfig<Robot> hit_config(hitflux::ControlMode mode) {
   hitflux::HittingControllerConfig<Robot> config;
   config.mode = mode;
-  config.q_m_seed = mid_range();
+  config.q_m_seed = hit_q();
   Eigen::Matrix3d R;
   Robot::tool_pose(config.q_m_seed, R, config.hit_point);
   config.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
@@ -104,7 +129,7 @@ int visit_states(hitflux::HittingController<Robot>& controller,
     hitflux::RobotState<Robot> s;
     for (int i = 0; i < N; ++i) {
       s.q(i) =
-          std::clamp(mid_range()(i) - offset_scale(i) * (1.0 + 0.2 * r / runs), lower(i), upper(i));
+          std::clamp(hit_q()(i) - offset_scale(i) * (1.0 + 0.2 * r / runs), lower(i), upper(i));
     }
     controller.activate();
     bool contact = false;
