@@ -6,6 +6,8 @@
 #include <string>
 
 #include "hitflux/sim/scenario.hpp"
+#include "iiwa7.hpp"
+#include "testarm6.hpp"
 
 using hitflux::sim::parse_scenario;
 
@@ -158,4 +160,25 @@ TEST_CASE("bad scenario files are rejected naming the field") {
   SUBCASE("syntax errors give the line") {
     expect_rejected(edited("mass = 0.4", "mass = = 0.4"), "bad.toml", "line");
   }
+}
+
+TEST_CASE("a scenario names its robot: the shipped set by name, any generated robot by type") {
+  // The shipped set (HITFLUX_ROBOTS) lists its names in the refusal.
+  const std::string other = edited("robot = \"iiwa7\"", "robot = \"panda\"");
+  CHECK_THROWS_WITH_AS(parse_scenario(other, "other.toml"),
+                       doctest::Contains("robot 'panda' is not one of iiwa7, iiwa14_pybullet"),
+                       std::invalid_argument);
+  // By type: the file must name that robot, and the robot's own checks apply.
+  using Iiwa7 = hitflux::robots::iiwa7::Robot;
+  using Testarm6 = hitflux::robots::testarm6::Robot;
+  const hitflux::sim::Scenario s = hitflux::sim::parse_scenario<Iiwa7>(kValid, "typed.toml");
+  CHECK(s.robot == "iiwa7");
+  CHECK_THROWS_WITH_AS(hitflux::sim::parse_scenario<Testarm6>(kValid, "typed.toml"),
+                       doctest::Contains("robot 'iiwa7' where testarm6 was expected"),
+                       std::invalid_argument);
+  // A 6-joint robot reading a 7-joint initial_q: the joint count is named.
+  const std::string six = edited("robot = \"iiwa7\"", "robot = \"testarm6\"");
+  CHECK_THROWS_WITH_AS(hitflux::sim::parse_scenario<Testarm6>(six, "six.toml"),
+                       doctest::Contains("controller.initial_q must have 6 entries"),
+                       std::invalid_argument);
 }
