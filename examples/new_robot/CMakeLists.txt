@@ -34,3 +34,15 @@ add_test(NAME hoop7_hit COMMAND hoop7_hit)
 if(NEW_ROBOT_KDL_CHECK)
   add_test(NAME hoop7_kdl_check COMMAND hoop7_kdl_check)
 endif()
+
+# The same robot hitting a box in ODE through the installed simulation library, and its
+# timing table (instructions per controller step under callgrind, p50 / p99 wall times):
+#   cmake --build build-new-robot --target hoop7-timing
+option(NEW_ROBOT_SIM "Simulate a hit in ODE and add the timing table (hitflux::sim)" ON)
+if(NEW_ROBOT_SIM)
+  set(ROBOT_TARGET hoop7)
+  set(ROBOT_NAME hoop7)
+  set(ROBOT_HEADER hitflux/robots/hoop7.hpp)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/sim_and_timing.cmake)
+  add_test(NAME hoop7_sim_hit COMMAND hoop7_sim_hit)
+endif()
