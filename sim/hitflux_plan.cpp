@@ -138,7 +138,7 @@ int feasibility(const Arguments& a) {
   std::printf("hit feasibility, %s: x* = (%g, %g, %g) m, h = (%g, %g, %g), m = %g kg, %d seeds\n",
               Robot::kName.data(), a.point.x(), a.point.y(), a.point.z(), a.direction.x(),
               a.direction.y(), a.direction.z(), a.mass, a.options.seeds);
-  if (!hitflux::ok(s)) {
+  if (hitflux::failed(s)) {
     std::printf("no seed reached x* (%s): it is most likely outside the workspace\n",
                 hitflux::message(s).data());
     return 1;
@@ -228,7 +228,7 @@ int map(const Arguments& a) {
     for (int iy = 0; iy < ny; ++iy) {
       const Eigen::Vector3d point(grid_value(a.x_grid, ix), grid_value(a.y_grid, iy), a.z);
       hitflux::FeasibilityResult<Robot::kDof> result;
-      const bool ok = hitflux::ok(
+      const bool ok = hitflux::succeeded(
           hitflux::plan_feasibility(model, point, a.direction, a.mass, a.options, result));
       const double nan = std::numeric_limits<double>::quiet_NaN();
       table.rows.push_back(

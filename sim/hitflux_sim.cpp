@@ -40,7 +40,7 @@ int report(const typename Robot::JointVector& q, double object_mass, double desi
   const hitflux::Status s = hitflux::compute_directional_inertia_gradient(model, data, q, h);
   std::printf("\n== %s (%d DoF, URDF SHA-256 %.12s...)\n", Robot::kName.data(), Robot::kDof,
               Robot::kUrdfSha256.data());
-  if (!hitflux::ok(s)) {
+  if (hitflux::failed(s)) {
     std::printf("model evaluation failed: %s\n", hitflux::message(s).data());
     return 1;
   }

@@ -82,14 +82,14 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
               Robot::kName.data(), box.mass, vec3(box.position).c_str(), vec3(target).c_str(),
               restitution, friction);
   std::printf("%s\n", describe(plan).c_str());
-  if (!ok(s)) return 1;
+  if (failed(s)) return 1;
 
   // The arm's own limit for comparison: any joint velocities within the limits (the LP).
   FeasibilityOptions lp = options.feasibility;
   lp.speed_capacity = SpeedCapacity::kJointVelocityLp;
   lp.velocity_fraction = 1.0;
   FeasibilityResult<Robot::kDof> arm;
-  const bool arm_ok = ok(
+  const bool arm_ok = succeeded(
       plan_feasibility(model, plan.contact_tool_point, plan.geometry.direction, box.mass, lp, arm));
 
   const PlacementOutcome outcome = run_placement(base, plan, target);
@@ -184,7 +184,8 @@ double measure_reach(const Model<Robot>& model, double z, double angle, int seed
   const Eigen::Vector3d u(std::cos(angle), std::sin(angle), 0.0);
   const auto reachable = [&](double r) {
     FeasibilityResult<Robot::kDof> result;
-    return ok(plan_feasibility(model, Eigen::Vector3d(r * u.x(), r * u.y(), z), u, 0.4, o, result));
+    return succeeded(
+        plan_feasibility(model, Eigen::Vector3d(r * u.x(), r * u.y(), z), u, 0.4, o, result));
   };
   double lo = 0.3, hi = 2.0;
   if (!reachable(lo)) return 0.0;
@@ -267,9 +268,9 @@ int calibrate(const Scenario& base, const CalibrateArgs& a) {
     PlacementCalibration calibration(prior);
     // Is the target within one hit's reach with the true parameters? (Reported, not used.)
     PlacementPlan<Robot> truth_plan;
-    const bool truth_feasible =
-        ok(plan_placement(model, placement_request<Robot>(scenario, target, placement_gain(truth)),
-                          options, truth_plan));
+    const bool truth_feasible = succeeded(
+        plan_placement(model, placement_request<Robot>(scenario, target, placement_gain(truth)),
+                       options, truth_plan));
     infeasible += !truth_feasible;
     std::printf(
         "target %2d at (%.3f, %.3f) m, %.3f m beyond reach: %s\n", k + 1, target.x(), target.y(),
@@ -284,7 +285,7 @@ int calibrate(const Scenario& base, const CalibrateArgs& a) {
             return travel * std::exp(a.measurement_noise * noise(measurement_generator));
           });
       const PlacementPlan<Robot>& plan = result.plan;
-      if (!ok(result.status)) {
+      if (failed(result.status)) {
         std::printf("  hit %d: %s\n", hit, describe(plan).c_str());
         ++failed_runs;
         continue;

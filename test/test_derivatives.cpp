@@ -136,7 +136,7 @@ TEST_CASE_TEMPLATE("analytic task-inertia gradients match central differences", 
     REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(data.translational_inertia);
     if (eig.eigenvalues().maxCoeff() > 1e4 * eig.eigenvalues().minCoeff()) continue;
-    if (!hitflux::ok(hitflux::compute_task_inertia(model, data, q))) continue;
+    if (hitflux::failed(hitflux::compute_task_inertia(model, data, q))) continue;
     // The full Lambda mixes kg and kg m^2: its condition number is ~3e4 (median
     // over random configurations) even far from singularities, so its bound is wider.
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig6(data.task_inertia);

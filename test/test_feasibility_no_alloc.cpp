@@ -34,8 +34,8 @@ TEST_CASE("max_speed_along, max_flux, solve_position and both refinements alloca
     }
     ++reached;
     hitflux::FluxCapacity<7> capacity;
-    if (!hitflux::ok(hitflux::max_flux(model, data, q, h, 0.4,
-                                       hitflux::ImpactInertia::kEffectiveMass, lo, hi, capacity))) {
+    if (hitflux::failed(hitflux::max_flux(
+            model, data, q, h, 0.4, hitflux::ImpactInertia::kEffectiveMass, lo, hi, capacity))) {
       continue;
     }
     Robot::JointVector a = q, b = q;

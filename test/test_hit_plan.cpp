@@ -139,7 +139,7 @@ TEST_CASE("placement plan: geometry, flux, impact and start configurations, sigm
   REQUIRE(plan.controller.null_space_posture.has_value());
   CHECK(*plan.controller.null_space_posture == plan.impact_q);
   hitflux::HittingController<Robot> controller(model);
-  CHECK_NOTHROW(controller.configure(plan.controller));
+  CHECK(controller.configure(plan.controller).succeeded());
   CHECK(controller.manipulability_configuration() == plan.impact_q);
 
   SUBCASE("an execution ratio scales the commanded flux") {
@@ -232,9 +232,10 @@ TEST_CASE("placement plan: bad requests and options are named") {
     config.null_space_posture = JointVector::Zero();
     (*config.null_space_posture)(3) = -3.0;
     hitflux::HittingController<Robot> controller(model);
-    CHECK_THROWS_WITH_AS(controller.configure(config),
-                         doctest::Contains("null_space_posture joint 4 = -3.0"),
-                         std::invalid_argument);
+    const hitflux::ConfigureResult r = controller.configure(config);
+    CHECK(std::string(r.field) == "null_space_posture");
+    CHECK(r.index == 4);
+    CHECK(r.value == -3.0);
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "hitflux/hitting_controller.hpp"
@@ -28,9 +29,17 @@ Config base_config() {
 void expect_rejected(Config c, const std::string& fragment) {
   hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model);
-  CHECK_THROWS_WITH_AS(controller.configure(c), doctest::Contains(fragment.c_str()),
-                       std::invalid_argument);
+  const hitflux::ConfigureResult r = controller.configure(c);
+  CHECK(hitflux::failed(r.status));
+  CHECK(std::string(r.message()).find(fragment) != std::string::npos);
   CHECK(!controller.configured());
+}
+
+/// Configures and activates `controller` (both must succeed).
+void start(hitflux::HittingController<Robot>& controller, const Config& c) {
+  const hitflux::ConfigureResult r = controller.configure(c);
+  REQUIRE_MESSAGE(r.succeeded(), r.message());
+  REQUIRE(controller.activate() == hitflux::Status::kOk);
 }
 
 }  // namespace
@@ -38,46 +47,49 @@ void expect_rejected(Config c, const std::string& fragment) {
 TEST_CASE("invalid configurations are rejected naming the parameter") {
   Config c = base_config();
   c.direction = Eigen::Vector3d::Zero();
-  expect_rejected(c, "direction");
+  expect_rejected(c, "direction = 0: its norm");
   c = base_config();
   c.object_mass = 0.0;
-  expect_rejected(c, "object_mass");
+  expect_rejected(c, "object_mass = 0: must be > 0 kg");
   c = base_config();
   c.desired_flux = -0.1;
-  expect_rejected(c, "desired_flux");
+  expect_rejected(c, "desired_flux = -0.1: must be > 0 m/s");
   c = base_config();
   c.hit_point = Eigen::Vector3d(3.0, 0.0, 0.5);
   expect_rejected(c, "outside the reachable sphere");
   c = base_config();
   c.hit_point(1) = NAN;
-  expect_rejected(c, "hit_point is not finite");
+  expect_rejected(c, "hit_point = nan: component 1 not finite");
   c = base_config();
   c.sigma = 0.0;
-  expect_rejected(c, "sigma");
+  expect_rejected(c, "sigma = 0: must be > 0 sqrt(m)");
   // Fields configure used to accept with NaN (the NaN then only clipped the command);
   // fuzz_controller checks that no non-finite field is accepted.
   c = base_config();
   c.singular_threshold = NAN;
-  expect_rejected(c, "singular_threshold");
+  expect_rejected(c, "singular_threshold = nan: not finite");
   c = base_config();
   c.max_damping = -0.1;
-  expect_rejected(c, "max_damping");
+  expect_rejected(c, "max_damping = -0.1: must be >= 0");
   c = base_config();
   c.qp_weights.stein = INFINITY;
-  expect_rejected(c, "qp_weights.stein");
-  c = base_config();
-  c.qp_weights.velocity = 0.0;
-  expect_rejected(c, "qp_weights.velocity");
-  c = base_config();
-  c.q_m_seed(3) = NAN;
-  expect_rejected(c, "q_m_seed");
+  expect_rejected(c, "qp_weights.stein = inf: not finite");
   c = base_config();
   c.mode = hitflux::ControlMode::kInertiaQp;
-  expect_rejected(c, "desired_inertia_matrix is required");
+  c.desired_inertia_matrix = Eigen::Matrix3d::Identity();
+  c.qp_weights.velocity = 0.0;
+  expect_rejected(c, "qp_weights.velocity = 0: must be > 0");
+  c = base_config();
+  c.q_m_seed(3) = NAN;
+  expect_rejected(c, "q_m_seed = nan: joint 4 not finite");
+  c = base_config();
+  c.mode = hitflux::ControlMode::kInertiaQp;
+  expect_rejected(c, "desired_inertia_matrix = nan: required in inertia-QP mode");
   Eigen::Matrix3d paper;
   paper << 3.2, 3.07, -0.32, 3.07, 3.0, -0.31, -0.32, -0.31, 0.03;  // Section VIII-C
   c.desired_inertia_matrix = paper;
-  expect_rejected(c, "desired_inertia_matrix: not positive definite");
+  expect_rejected(c, "desired_inertia_matrix = -0.");
+  expect_rejected(c, "not positive definite");
 }
 
 TEST_CASE("every command is finite and within velocity and position limits; bad states hold") {
@@ -94,7 +106,7 @@ TEST_CASE("every command is finite and within velocity and position limits; bad 
       c.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
     }
     hitflux::HittingController<Robot> controller(model);
-    controller.configure(c);
+    start(controller, c);
     std::mt19937_64 rng(static_cast<std::uint64_t>(mode) + 1);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     int commanded = 0;
@@ -110,7 +122,7 @@ TEST_CASE("every command is finite and within velocity and position limits; bad 
       const double dt = 1e-3;
       const hitflux::Status s = controller.step(state, dt, command);
       REQUIRE(command.velocity.allFinite());
-      if (!hitflux::ok(s)) {
+      if (hitflux::failed(s)) {
         CHECK(command.velocity.isZero());
         continue;
       }
@@ -130,21 +142,21 @@ TEST_CASE("every command is finite and within velocity and position limits; bad 
     CHECK(controller.step(bad, 1e-3, command) == hitflux::Status::kNonFiniteInput);
     CHECK(command.velocity.isZero());
     CHECK(controller.step(hitflux::RobotState<Robot>{}, 0.0, command) ==
-          hitflux::Status::kInvalidArgument);
+          hitflux::Status::kInvalidTimeStep);
   }
 }
 
 TEST_CASE("steps are bit-identical for identical inputs") {
   hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> a(model), b(model);
-  a.configure(base_config());
-  b.configure(base_config());
+  start(a, base_config());
+  start(b, base_config());
   hitflux::RobotState<Robot> state;
   state.q << 0.2, 0.5, 0.1, -1.2, 0.2, 0.8, 0.1;
   for (int t = 0; t < 100; ++t) {
     hitflux::JointCommand<Robot> ca, cb;
-    REQUIRE(hitflux::ok(a.step(state, 1e-3, ca)));
-    REQUIRE(hitflux::ok(b.step(state, 1e-3, cb)));
+    REQUIRE(hitflux::succeeded(a.step(state, 1e-3, ca)));
+    REQUIRE(hitflux::succeeded(b.step(state, 1e-3, cb)));
     CHECK(std::memcmp(ca.velocity.data(), cb.velocity.data(), sizeof(double) * 7) == 0);
     state.q += 1e-3 * ca.velocity;
   }
@@ -181,7 +193,7 @@ Crossing closed_loop_hit(hitflux::HittingController<Robot>& controller, const Co
   Crossing out;
   for (int t = 0; t < 10000; ++t) {
     const hitflux::Status s = controller.step(state, dt, command);
-    REQUIRE(hitflux::ok(s));
+    REQUIRE(hitflux::succeeded(s));
     const bool limited = s == hitflux::Status::kCommandLimited;
     out.limited_steps += limited ? 1 : 0;
     out.steps = t + 1;
@@ -208,7 +220,7 @@ Crossing closed_loop_hit(hitflux::HittingController<Robot>& controller, const Co
   if (after_contact != nullptr) {
     controller.notify_contact(x);
     for (int t = 0; t < 3000; ++t) {
-      REQUIRE(hitflux::ok(controller.step(state, dt, command)));
+      REQUIRE(hitflux::succeeded(controller.step(state, dt, command)));
       state.q += dt * command.velocity;
       Robot::tool_pose(state.q, R, x);
       after_contact->push_back(x);
@@ -235,10 +247,11 @@ TEST_CASE("closed-loop kinematic hit: exact-speed DS delivers the desired flux a
       c.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
     }
     hitflux::HittingController<Robot> controller(model);
-    controller.configure(c);
+    start(controller, c);
     const Crossing exact = closed_loop_hit(controller, c, q0, nullptr);
     c.ds_form = hitflux::HittingDsForm::kPaper;
-    controller.configure(c);
+    REQUIRE(controller.deactivate() == hitflux::Status::kOk);
+    start(controller, c);
     const Crossing paper = closed_loop_hit(controller, c, q0, nullptr);
     MESSAGE("mode " << static_cast<int>(mode) << ": exact-speed DS offset " << exact.offset
                     << " m, flux " << exact.flux << "; paper's eq. 8 offset " << paper.offset
@@ -268,7 +281,7 @@ TEST_CASE("after contact the post-impact DS runs on along h, never faster, and s
   q0 << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
   Config c = base_config();
   hitflux::HittingController<Robot> controller(model);
-  controller.configure(c);
+  start(controller, c);
   std::vector<Eigen::Vector3d> path;
   const Crossing hit = closed_loop_hit(controller, c, q0, &path);
   REQUIRE(controller.in_contact());
@@ -290,9 +303,316 @@ TEST_CASE("after contact the post-impact DS runs on along h, never faster, and s
   hitflux::RobotState<Robot> state;
   state.q = q0;
   hitflux::JointCommand<Robot> command;
-  REQUIRE(hitflux::ok(controller.step(state, 1e-3, command)));
+  REQUIRE(hitflux::succeeded(controller.step(state, 1e-3, command)));
   Eigen::Matrix3d R;
   Eigen::Vector3d x;
   Robot::tool_pose(q0, R, x);
   CHECK(command.task_velocity.dot(stop - x) > 0.0);
+}
+
+namespace {
+
+hitflux::RobotState<Robot> approach_state() {
+  hitflux::RobotState<Robot> state;
+  state.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+  return state;
+}
+
+bool same_command(const hitflux::JointCommand<Robot>& a, const hitflux::JointCommand<Robot>& b) {
+  return std::memcmp(a.velocity.data(), b.velocity.data(), sizeof(double) * 7) == 0 &&
+         std::memcmp(a.task_velocity.data(), b.task_velocity.data(), sizeof(double) * 3) == 0 &&
+         std::memcmp(&a.hitting_speed, &b.hitting_speed, sizeof(double)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("lifecycle: each transition from a wrong state is refused with its own status") {
+  using hitflux::LifecycleState;
+  using hitflux::Status;
+  hitflux::Model<Robot> model;
+  hitflux::HittingController<Robot> controller(model);
+  hitflux::JointCommand<Robot> command;
+  const hitflux::RobotState<Robot> state = approach_state();
+
+  // Unconfigured: only configure.
+  CHECK(controller.lifecycle_state() == LifecycleState::kUnconfigured);
+  CHECK(controller.activate() == Status::kNotConfigured);
+  CHECK(controller.deactivate() == Status::kNotActive);
+  CHECK(controller.cleanup() == Status::kNotConfigured);
+  CHECK(controller.step(state, 1e-3, command) == Status::kNotActive);
+  const hitflux::ConfigureResult early =
+      controller.set_target(Eigen::Vector3d(0.5, 0.2, 0.35), Eigen::Vector3d::UnitX(), 0.6);
+  CHECK(early.status == Status::kNotConfigured);
+  CHECK(std::string(early.field).empty());
+  CHECK(controller.lifecycle_state() == LifecycleState::kUnconfigured);
+
+  // configure leaves the controller inactive: step holds with kNotActive.
+  REQUIRE(controller.configure(base_config()).succeeded());
+  CHECK(controller.lifecycle_state() == LifecycleState::kInactive);
+  command.velocity.setConstant(1.0);
+  CHECK(controller.step(state, 1e-3, command) == Status::kNotActive);
+  CHECK(command.velocity.isZero(0.0));
+  CHECK(controller.update(state, 1e-3, command) == Status::kNotActive);
+  CHECK(controller.deactivate() == Status::kNotActive);
+  CHECK(controller.lifecycle_state() == LifecycleState::kInactive);
+
+  // Active: steps; configure, activate and cleanup are refused and change nothing.
+  REQUIRE(controller.activate() == Status::kOk);
+  CHECK(controller.lifecycle_state() == LifecycleState::kActive);
+  hitflux::JointCommand<Robot> first, second;
+  REQUIRE(hitflux::succeeded(controller.step(state, 1e-3, first)));
+  CHECK(first.velocity.norm() > 0.0);
+  Config other = base_config();
+  other.hit_point = Eigen::Vector3d(0.5, -0.2, 0.5);
+  const hitflux::ConfigureResult while_active = controller.configure(other);
+  CHECK(while_active.status == Status::kActive);
+  CHECK(controller.activate() == Status::kActive);
+  CHECK(controller.cleanup() == Status::kActive);
+  CHECK(controller.lifecycle_state() == LifecycleState::kActive);
+  CHECK(controller.config().hit_point == base_config().hit_point);
+  REQUIRE(hitflux::succeeded(controller.step(state, 1e-3, second)));
+  CHECK(same_command(first, second));
+
+  // Bad dt has its own code, distinct from the lifecycle's.
+  CHECK(controller.step(state, 0.0, command) == Status::kInvalidTimeStep);
+  CHECK(controller.step(state, -1e-3, command) == Status::kInvalidTimeStep);
+  CHECK(controller.step(state, NAN, command) == Status::kInvalidTimeStep);
+  CHECK(controller.step(state, INFINITY, command) == Status::kInvalidTimeStep);
+  CHECK(command.velocity.isZero(0.0));
+
+  // Active -> inactive -> unconfigured.
+  REQUIRE(controller.deactivate() == Status::kOk);
+  CHECK(controller.step(state, 1e-3, command) == Status::kNotActive);
+  REQUIRE(controller.cleanup() == Status::kOk);
+  CHECK(controller.lifecycle_state() == LifecycleState::kUnconfigured);
+  CHECK(!controller.configured());
+  CHECK(controller.activate() == Status::kNotConfigured);
+
+  // The lifecycle statuses are failures with messages of their own.
+  for (const Status s :
+       {Status::kNotConfigured, Status::kNotActive, Status::kActive, Status::kInvalidTimeStep}) {
+    CHECK(hitflux::failed(s));
+    CHECK(!hitflux::succeeded(s));
+    CHECK(hitflux::message(s) != hitflux::message(Status::kInvalidArgument));
+  }
+}
+
+TEST_CASE("deactivate clears the contact latch; contacts are ignored unless active") {
+  hitflux::Model<Robot> model;
+  hitflux::HittingController<Robot> controller(model);
+  REQUIRE(controller.configure(base_config()).succeeded());
+  controller.notify_contact(Eigen::Vector3d(0.55, 0.2, 0.35));
+  CHECK(!controller.in_contact());
+  REQUIRE(controller.activate() == hitflux::Status::kOk);
+  controller.notify_contact(Eigen::Vector3d(0.55, 0.2, 0.35));
+  CHECK(controller.in_contact());
+  REQUIRE(controller.deactivate() == hitflux::Status::kOk);
+  CHECK(!controller.in_contact());
+}
+
+TEST_CASE("succeeded, nominal and failed tell the three tiers apart") {
+  using hitflux::Status;
+  CHECK(hitflux::succeeded(Status::kOk));
+  CHECK(hitflux::nominal(Status::kOk));
+  CHECK(!hitflux::failed(Status::kOk));
+  CHECK(hitflux::succeeded(Status::kCommandLimited));
+  CHECK(!hitflux::nominal(Status::kCommandLimited));
+  CHECK(!hitflux::failed(Status::kCommandLimited));
+  CHECK(!hitflux::succeeded(Status::kSingularConfiguration));
+  CHECK(!hitflux::nominal(Status::kSingularConfiguration));
+  CHECK(hitflux::failed(Status::kSingularConfiguration));
+}
+
+TEST_CASE("configure's refusal names the field, its index and the value") {
+  hitflux::Model<Robot> model;
+  hitflux::HittingController<Robot> controller(model);
+  Config c = base_config();
+  c.desired_flux = -0.25;
+  hitflux::ConfigureResult r = controller.configure(c);
+  CHECK(r.status == hitflux::Status::kInvalidArgument);
+  CHECK(std::string(r.field) == "desired_flux");
+  CHECK(r.index == -1);
+  CHECK(r.value == -0.25);
+  CHECK(std::string(r.message()) ==
+        "HittingController::configure: desired_flux = -0.25: must be > 0 m/s");
+
+  c = base_config();
+  Robot::JointVector posture = c.q_m_seed;
+  posture(2) = 4.0;  // joint 3 of the iiwa 7 is limited to +-2.97 rad
+  c.null_space_posture = posture;
+  r = controller.configure(c);
+  CHECK(r.status == hitflux::Status::kInvalidArgument);
+  CHECK(std::string(r.field) == "null_space_posture");
+  CHECK(r.index == 3);
+  CHECK(r.value == 4.0);
+  CHECK(std::string(r.message()).find("joint 3 rad outside its limits") != std::string::npos);
+
+  c = base_config();
+  c.direction(2) = INFINITY;
+  r = controller.configure(c);
+  CHECK(r.status == hitflux::Status::kNonFiniteInput);
+  CHECK(std::string(r.field) == "direction");
+  CHECK(r.index == 2);
+  CHECK(std::isinf(r.value));
+
+  c = base_config();
+  c.mode = hitflux::ControlMode::kInertiaQp;
+  Eigen::Matrix3d asymmetric = Eigen::Matrix3d::Identity();
+  asymmetric(0, 2) = 0.5;
+  c.desired_inertia_matrix = asymmetric;
+  r = controller.configure(c);
+  CHECK(std::string(r.field) == "desired_inertia_matrix");
+  CHECK(r.index == 2);
+  CHECK(r.value == 0.5);
+  CHECK(std::string(r.message()).find("not symmetric: entry (0, 2) differs from (2, 0) = 0") !=
+        std::string::npos);
+  CHECK(!controller.configured());
+}
+
+TEST_CASE("each mode validates only the parameters it uses; non-finite values always refused") {
+  hitflux::Model<Robot> model;
+  hitflux::HittingController<Robot> controller(model);
+  // Baseline mode (eq. 25) runs at baseline_speed: phi*, m_o and beta2 are unused.
+  Config c = base_config();
+  c.mode = hitflux::ControlMode::kHighSpeedBaseline;
+  c.desired_flux = 0.0;
+  c.object_mass = 0.0;
+  c.beta2 = -1.0;
+  c.desired_inertia = 0.0;
+  c.qp_weights.velocity = 0.0;
+  CHECK_MESSAGE(controller.configure(c).succeeded(), controller.configure(c).message());
+  REQUIRE(controller.activate() == hitflux::Status::kOk);
+  hitflux::JointCommand<Robot> command;
+  CHECK(hitflux::succeeded(controller.step(approach_state(), 1e-3, command)));
+  CHECK(command.hitting_speed == c.baseline_speed);
+  REQUIRE(controller.deactivate() == hitflux::Status::kOk);
+  // ... but a NaN there is still a refused configuration.
+  c.desired_flux = NAN;
+  CHECK(controller.configure(c).status == hitflux::Status::kNonFiniteInput);
+  // The flux modes do not use baseline_speed; the QP mode not the eq. 13 damping.
+  c = base_config();
+  c.baseline_speed = 0.0;
+  c.desired_inertia = -1.0;
+  c.qp_weights.velocity = 0.0;
+  CHECK(controller.configure(c).succeeded());
+  c.mode = hitflux::ControlMode::kInertiaQp;
+  c.qp_weights.velocity = 1e-3;
+  c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+  c.singular_threshold = -1.0;
+  c.max_damping = -1.0;
+  c.beta1 = -1.0;
+  c.beta2 = -1.0;
+  CHECK(controller.configure(c).succeeded());
+  // Reaching (linear DS) does not use the hitting DS's shape or the post-impact distance.
+  c = base_config();
+  c.motion = hitflux::TaskMotion::kReach;
+  c.sigma = 0.0;
+  c.ds_tube = -1.0;
+  c.post_impact_distance = -1.0;
+  CHECK(controller.configure(c).succeeded());
+  // The specific mode uses desired_inertia; the inverse-kinematics mode does not use beta1.
+  c = base_config();
+  c.mode = hitflux::ControlMode::kSpecificInertia;
+  c.desired_inertia = 0.0;
+  CHECK(std::string(controller.configure(c).field) == "desired_inertia");
+  c.mode = hitflux::ControlMode::kInverseKinematics;
+  c.beta1 = -1.0;
+  CHECK(controller.configure(c).succeeded());
+  c.mode = hitflux::ControlMode::kIncreasingInertia;
+  CHECK(std::string(controller.configure(c).field) == "beta1");
+}
+
+TEST_CASE("set_target moves the next command toward the new point; a refused one changes nothing") {
+  hitflux::Model<Robot> model;
+  for (const auto mode :
+       {hitflux::ControlMode::kIncreasingInertia, hitflux::ControlMode::kInertiaQp,
+        hitflux::ControlMode::kHighSpeedBaseline}) {
+    CAPTURE(static_cast<int>(mode));
+    Config c = base_config();
+    c.mode = mode;
+    c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+    const hitflux::RobotState<Robot> state = approach_state();
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    Robot::tool_pose(state.q, R, x);
+
+    // Reference: the next command with no set_target call at all.
+    hitflux::HittingController<Robot> reference(model), controller(model);
+    start(reference, c);
+    start(controller, c);
+    hitflux::JointCommand<Robot> expected, command;
+    REQUIRE(hitflux::succeeded(reference.step(state, 1e-3, expected)));
+    REQUIRE(hitflux::succeeded(controller.step(state, 1e-3, command)));
+    REQUIRE(hitflux::succeeded(reference.step(state, 1e-3, expected)));
+
+    // Refused targets, one per rule: the next command is bitwise the reference's.
+    struct Bad {
+      Eigen::Vector3d point, direction;
+      double flux;
+      const char* field;
+      int index;
+      double value;
+    };
+    const Eigen::Vector3d p = c.hit_point, h = c.direction;
+    std::vector<Bad> bad = {
+        {Eigen::Vector3d(p.x(), NAN, p.z()), h, 0.6, "hit_point", 1, NAN},
+        {Eigen::Vector3d(3.0, 0.0, 0.5), h, 0.6, "hit_point", -1,
+         Eigen::Vector3d(3, 0, 0.5).norm()},
+        {p, Eigen::Vector3d::Zero(), 0.6, "direction", -1, 0.0},
+        {p, Eigen::Vector3d(1.0, 0.0, -INFINITY), 0.6, "direction", 2, -INFINITY},
+        {p, h, NAN, "desired_flux", -1, NAN},
+    };
+    if (mode != hitflux::ControlMode::kHighSpeedBaseline)
+      bad.push_back({p, h, -0.5, "desired_flux", -1, -0.5});
+    for (const Bad& b : bad) {
+      const hitflux::ConfigureResult r = controller.set_target(b.point, b.direction, b.flux);
+      CAPTURE(r.message());
+      CHECK(hitflux::failed(r.status));
+      CHECK(std::string(r.field) == b.field);
+      CHECK(r.index == b.index);
+      CHECK((r.value == b.value || (std::isnan(r.value) && std::isnan(b.value))));
+      CHECK(std::string(r.message()).rfind("HittingController::set_target: ", 0) == 0);
+    }
+    CHECK(controller.config().hit_point == c.hit_point);
+    REQUIRE(hitflux::succeeded(controller.step(state, 1e-3, command)));
+    CHECK(same_command(command, expected));
+
+    // A valid target 15 cm to the side: the DS now pulls towards it, q_m stays.
+    const Robot::JointVector q_m = controller.manipulability_configuration();
+    const Eigen::Vector3d moved = c.hit_point + Eigen::Vector3d(0.0, -0.15, 0.05);
+    const Eigen::Vector3d tilted = Eigen::Vector3d(1.0, 0.2, 0.0);
+    const hitflux::ConfigureResult accepted = controller.set_target(moved, tilted, 0.4);
+    REQUIRE_MESSAGE(accepted.succeeded(), accepted.message());
+    CHECK(controller.config().direction.isApprox(tilted.normalized(), 1e-15));
+    CHECK(controller.manipulability_configuration() == q_m);
+    REQUIRE(hitflux::succeeded(controller.step(state, 1e-3, command)));
+    REQUIRE(hitflux::succeeded(reference.step(state, 1e-3, expected)));
+    const Eigen::Vector3d towards = (moved - x).normalized();
+    CHECK(command.task_velocity.normalized().dot(towards) >
+          expected.task_velocity.normalized().dot(towards));
+    // It is the hitting DS (eqs. 8-9, 22) through the new x* along the new h.
+    hitflux::HittingDs ds;
+    ds.target = moved;
+    ds.hitting_velocity = command.hitting_speed * tilted.normalized();
+    ds.gain = -c.ds_rate * Eigen::Matrix3d::Identity();
+    ds.sigma = c.sigma;
+    ds.form = c.ds_form;
+    ds.tube = c.ds_tube;
+    CHECK((command.task_velocity - hitflux::hitting_ds_velocity(ds, x)).norm() < 1e-9);
+    // The tool velocity the joint command produces turns the same way.
+    Robot::Jacobian J;
+    Robot::tool_jacobian(state.q, J);
+    const Eigen::Vector3d v_new = J.topRows<3>() * command.velocity;
+    const Eigen::Vector3d v_old = J.topRows<3>() * expected.velocity;
+    CHECK(v_new.normalized().dot(towards) > v_old.normalized().dot(towards));
+    if (mode != hitflux::ControlMode::kHighSpeedBaseline) {
+      // The hitting speed follows the new phi* (eq. 22).
+      CHECK(command.hitting_speed == doctest::Approx(hitflux::hitting_speed_for_flux(
+                                         command.impact_inertia, c.object_mass, 0.4)));
+    }
+    // Inactive too; the reference controller's target is still the configured one.
+    REQUIRE(controller.deactivate() == hitflux::Status::kOk);
+    CHECK(controller.set_target(c.hit_point, c.direction, 0.6).succeeded());
+    CHECK(reference.config().hit_point == c.hit_point);
+  }
 }

@@ -112,7 +112,7 @@ TEST_CASE_TEMPLATE("Stein-divergence gradient matches finite differences", Robot
     const hitflux::SpdInertia target(random_spd(rng, 3.0));
     double g = 0.0;
     typename Robot::JointVector gradient;
-    if (!hitflux::ok(
+    if (hitflux::failed(
             hitflux::compute_stein_divergence_gradient(model, data, q, target, g, gradient)))
       continue;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(data.translational_inertia);

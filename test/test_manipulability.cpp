@@ -87,7 +87,7 @@ TEST_CASE("q_m agrees with NLopt SLSQP on 20 hit points (iiwa14_pybullet, h = x)
         hitflux::maximise_manipulability(model, start, target, h, options, ours);
     INFO("target " << t << ": " << hitflux::message(s) << " after " << ours.iterations
                    << " iterations, error " << ours.position_error);
-    REQUIRE(hitflux::ok(s));
+    REQUIRE(hitflux::succeeded(s));
     CHECK(ours.position_error < 1e-6);
 
     NloptProblem problem{target, h};

@@ -35,14 +35,15 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
   const long before = hitflux::test::allocation_count();
   for (int i = 0; i < 10000; ++i) {
     const auto& q = qs[static_cast<std::size_t>(i) % qs.size()];
-    failures += !hitflux::ok(hitflux::compute_translational_task_inertia(model, data, q));
-    failures += !hitflux::ok(hitflux::compute_task_inertia(model, data, q));
-    failures += !hitflux::ok(hitflux::compute_directional_inertia_gradient(model, data, q, h));
-    failures += !hitflux::ok(hitflux::compute_translational_task_inertia_gradient(model, data, q));
-    failures += !hitflux::ok(hitflux::compute_task_inertia_gradient(model, data, q));
+    failures += hitflux::failed(hitflux::compute_translational_task_inertia(model, data, q));
+    failures += hitflux::failed(hitflux::compute_task_inertia(model, data, q));
+    failures += hitflux::failed(hitflux::compute_directional_inertia_gradient(model, data, q, h));
     failures +=
-        !hitflux::ok(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
-    failures += !hitflux::ok(hitflux::compute_stein_divergence_gradient(
+        hitflux::failed(hitflux::compute_translational_task_inertia_gradient(model, data, q));
+    failures += hitflux::failed(hitflux::compute_task_inertia_gradient(model, data, q));
+    failures +=
+        hitflux::failed(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
+    failures += hitflux::failed(hitflux::compute_stein_divergence_gradient(
         model, data, q, target, divergence, stein_gradient));
     Robot::gravity_torques(q, g);
     Robot::inverse_dynamics(q, g, g, g);
@@ -54,7 +55,7 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
     const auto& q = qs[static_cast<std::size_t>(i) % qs.size()];
     Robot::mass_matrix(q, data.mass);
     const typename Robot::MassMatrix H = data.mass + Robot::MassMatrix::Identity();
-    failures += !hitflux::ok(
+    failures += hitflux::failed(
         hitflux::solve_box_qp<N>(H, q, -0.1 * q.cwiseAbs(), 0.1 * q.cwiseAbs(), q, qp));
     checksum += qp.x(0);
   }
@@ -62,7 +63,7 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
   hitflux::InertiaQpStep<N> qp_step;
   for (int i = 0; i < 200; ++i) {
     const auto& q = qs[static_cast<std::size_t>(i) % qs.size()];
-    failures += !hitflux::ok(
+    failures += hitflux::failed(
         hitflux::compute_inertia_qp_step(model, data, q, Eigen::Vector3d(0.1, 0.0, -0.1), target,
                                          {}, 1e-3, qp_step.joint_velocity, qp_step));
     checksum += qp_step.joint_velocity(0);
@@ -71,7 +72,7 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
   Eigen::Matrix3d R;
   Eigen::Vector3d x;
   Robot::tool_pose(qs[0], R, x);
-  failures += !hitflux::ok(hitflux::maximise_manipulability(model, qs[1], x, h, {}, qm));
+  failures += hitflux::failed(hitflux::maximise_manipulability(model, qs[1], x, h, {}, qm));
   checksum += qm.manipulability;
   const long after = hitflux::test::allocation_count();
   Eigen::internal::set_is_malloc_allowed(true);
@@ -81,7 +82,8 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
   CHECK(std::isfinite(checksum));
 }
 
-TEST_CASE("10,000 controller steps in every mode allocate nothing") {
+TEST_CASE(
+    "10,000 controller steps in every mode, activate, set_target, deactivate allocate nothing") {
   using Robot = hitflux::test::Iiwa7;
   hitflux::Model<Robot> model;
   const auto qs = hitflux::test::configurations<Robot>(22, 100);
@@ -94,16 +96,25 @@ TEST_CASE("10,000 controller steps in every mode allocate nothing") {
         hitflux::ControlMode::kHighSpeedBaseline}) {
     const auto config = hitflux::test::sample_controller_config(mode);
     hitflux::HittingController<Robot> controller(model);
-    controller.configure(config);  // setup: may allocate
+    REQUIRE(controller.configure(config).succeeded());  // setup: may allocate
     hitflux::RobotState<Robot> state;
     hitflux::JointCommand<Robot> command;
     Eigen::internal::set_is_malloc_allowed(false);
     const long before = hitflux::test::allocation_count();
+    failures += hitflux::failed(controller.activate());
     for (int i = 0; i < 10000; ++i) {
       state.q = qs[static_cast<std::size_t>(i) % qs.size()];
-      failures += !hitflux::ok(controller.step(state, 1e-3, command));
+      if (i % 100 == 50) {
+        // A moving target, and a refused one (direction zero).
+        const Eigen::Vector3d moved = config.hit_point + Eigen::Vector3d(0.0, 1e-4 * (i % 7), 0.0);
+        failures +=
+            !controller.set_target(moved, config.direction, config.desired_flux).succeeded();
+        failures += controller.set_target(moved, Eigen::Vector3d::Zero(), 0.5).succeeded();
+      }
+      failures += hitflux::failed(controller.step(state, 1e-3, command));
       checksum += command.velocity(0);
     }
+    failures += hitflux::failed(controller.deactivate());
     allocations += hitflux::test::allocation_count() - before;
     Eigen::internal::set_is_malloc_allowed(true);
   }

@@ -93,7 +93,7 @@ TEST_CASE("placement: infeasible targets are rejected with the needed and achiev
   // 2 m needs sqrt(2 * 0.5 * 9.81 * 2) = sqrt(19.62) = 4.42944 m/s.
   const hitflux::FluxRequirement r = hitflux::required_flux(2.0, contact, 3.0);
   CHECK(r.status == hitflux::Status::kTargetOutOfReach);
-  CHECK_FALSE(hitflux::ok(r.status));
+  CHECK_FALSE(hitflux::succeeded(r.status));
   CHECK(r.needed_flux == doctest::Approx(std::sqrt(19.62)).epsilon(1e-14));
   CHECK(r.achievable_flux == 3.0);
   const std::string text = hitflux::describe(r);

@@ -47,7 +47,7 @@ TEST_CASE_TEMPLATE("the loaded version of each generated function is bitwise the
     baseline::jacobian_and_mass_matrix(Robot::kName, q, J, M);
     mismatches += !same_bits(J, data.jacobian) || !same_bits(M, data.mass);
 
-    REQUIRE(hitflux::ok(hitflux::compute_translational_task_inertia(model, data, q)));
+    REQUIRE(hitflux::succeeded(hitflux::compute_translational_task_inertia(model, data, q)));
     const Eigen::Matrix<double, N, 3> W =
         data.translational_mobility_solve * data.translational_inertia;
     std::array<Eigen::Matrix3d, N> loaded;

@@ -28,6 +28,7 @@
 #include <string>
 
 #include "hitflux/placement.hpp"
+#include "hitflux/setup_error.hpp"
 #include "hitflux/status.hpp"
 
 namespace hitflux {
@@ -83,9 +84,9 @@ class PlacementCalibration {
     require_positive_finite("nominal.friction_coefficient", prior.nominal.friction_coefficient);
     require_positive_finite("nominal.gravity", prior.nominal.gravity);
     if (!(prior.nominal.restitution_factor >= 1.0 && prior.nominal.restitution_factor <= 2.0)) {
-      throw std::invalid_argument("CalibrationPrior.nominal.restitution_factor = " +
-                                  std::to_string(prior.nominal.restitution_factor) +
-                                  ": must be 1 + e in [1, 2]");
+      throw_invalid_argument("CalibrationPrior.nominal.restitution_factor = " +
+                             std::to_string(prior.nominal.restitution_factor) +
+                             ": must be 1 + e in [1, 2]");
     }
     require_above_one("gain_uncertainty_factor", prior.gain_uncertainty_factor);
     require_above_one("restitution_factor_uncertainty_factor",
@@ -110,10 +111,10 @@ class PlacementCalibration {
   /// log d - 2 log phi. Fails (nothing changed) on non-finite or non-positive input.
   [[nodiscard]] Status observe_hit(double achieved_flux, double travel) noexcept {
     const Status s = check_positive(achieved_flux, travel);
-    if (!ok(s)) return s;
+    if (failed(s)) return s;
     const double r = prior_.travel_log_noise * prior_.travel_log_noise;
     const Status u = update_log_normal(gain_, std::log(travel) - 2.0 * std::log(achieved_flux), r);
-    if (ok(u)) ++hits_;
+    if (succeeded(u)) ++hits_;
     return u;
   }
 
@@ -123,19 +124,19 @@ class PlacementCalibration {
   [[nodiscard]] Status observe_hit(double achieved_flux, double travel,
                                    double object_speed) noexcept {
     Status s = check_positive(achieved_flux, travel);
-    if (ok(s)) s = check_positive(object_speed, 1.0);
-    if (!ok(s)) return s;
+    if (succeeded(s)) s = check_positive(object_speed, 1.0);
+    if (failed(s)) return s;
     const double rv = prior_.speed_log_noise * prior_.speed_log_noise;
     const double rd = prior_.travel_log_noise * prior_.travel_log_noise;
     const double log_v = std::log(object_speed);
     LogNormalBelief gain = gain_;
     LogNormalBelief restitution_factor = restitution_factor_;
     LogNormalBelief friction = friction_;
-    if (!ok(update_log_normal(gain, std::log(travel) - 2.0 * std::log(achieved_flux), rd)) ||
-        !ok(update_log_normal(restitution_factor, log_v - std::log(achieved_flux), rv)) ||
-        !ok(update_log_normal(friction,
-                              2.0 * log_v - std::log(2.0 * prior_.nominal.gravity * travel),
-                              4.0 * rv + rd))) {
+    if (failed(update_log_normal(gain, std::log(travel) - 2.0 * std::log(achieved_flux), rd)) ||
+        failed(update_log_normal(restitution_factor, log_v - std::log(achieved_flux), rv)) ||
+        failed(update_log_normal(friction,
+                                 2.0 * log_v - std::log(2.0 * prior_.nominal.gravity * travel),
+                                 4.0 * rv + rd))) {
       return Status::kNonFiniteInput;
     }
     gain_ = gain;
@@ -176,14 +177,14 @@ class PlacementCalibration {
   }
   static void require_positive_finite(const char* field, double value) {
     if (!(std::isfinite(value) && value > 0.0)) {
-      throw std::invalid_argument(std::string("CalibrationPrior.") + field + " = " +
-                                  std::to_string(value) + ": must be finite and > 0");
+      throw_invalid_argument(std::string("CalibrationPrior.") + field + " = " +
+                             std::to_string(value) + ": must be finite and > 0");
     }
   }
   static void require_above_one(const char* field, double value) {
     if (!(std::isfinite(value) && value > 1.0)) {
-      throw std::invalid_argument(std::string("CalibrationPrior.") + field + " = " +
-                                  std::to_string(value) + ": must be finite and > 1");
+      throw_invalid_argument(std::string("CalibrationPrior.") + field + " = " +
+                             std::to_string(value) + ": must be finite and > 1");
     }
   }
 

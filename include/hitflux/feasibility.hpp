@@ -31,6 +31,7 @@
 #include "hitflux/hitting_controller.hpp"
 #include "hitflux/model.hpp"
 #include "hitflux/redundancy.hpp"
+#include "hitflux/setup_error.hpp"
 #include "hitflux/status.hpp"
 
 namespace hitflux {
@@ -202,7 +203,7 @@ Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Rob
   if (object_mass < 0.0 || !(h.norm() > 0.0)) return Status::kInvalidArgument;
   const Eigen::Vector3d unit = h.normalized();
   const Status s = compute_translational_task_inertia(model, data, q);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   FluxCapacity<N> result;
   result.directional_inertia = directional_inertia(data.translational_inertia, unit);
   result.effective_mass = effective_mass(data, unit);
@@ -216,7 +217,7 @@ Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Rob
       capacity == SpeedCapacity::kJointVelocityLp
           ? max_speed_along<N>(Jv, unit, lo, hi, result.speed, result.joint_velocity)
           : max_speed_minimum_norm<N>(Jv, unit, lo, hi, result.speed, result.joint_velocity);
-  if (!ok(lp)) return lp;
+  if (failed(lp)) return lp;
   result.flux = hitting_flux(result.impact_inertia, object_mass, result.speed);
   out = result;
   return s;
@@ -306,13 +307,13 @@ Status impact_inertia_gradient(const Model<Robot>& model, Data<Robot>& data,
                                typename Robot::JointVector& gradient) noexcept {
   if (inertia == ImpactInertia::kEffectiveMass) {
     const Status s = compute_effective_mass_gradient(model, data, q, unit);
-    if (!ok(s)) return s;
+    if (failed(s)) return s;
     value = data.effective_mass;
     gradient = data.effective_mass_gradient;
     return s;
   }
   const Status s = compute_directional_inertia_gradient(model, data, q, unit);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   value = data.directional_inertia;
   gradient = data.directional_inertia_gradient;
   return s;
@@ -340,7 +341,7 @@ Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& targ
   Vec current = q;
   double value = 0.0;
   Vec gradient;
-  if (const Status s = objective(current, value, gradient); !ok(s)) return s;
+  if (const Status s = objective(current, value, gradient); failed(s)) return s;
   double step_size = options.refine_step;
   Eigen::Matrix3d R;
   Eigen::Vector3d x;
@@ -379,7 +380,8 @@ Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& targ
     Vec candidate_gradient;
     if (solve_position(model, target, 50, options.position_tolerance, options.limit_margin,
                        candidate) == Status::kOk &&
-        ok(objective(candidate, candidate_value, candidate_gradient)) && candidate_value > value) {
+        succeeded(objective(candidate, candidate_value, candidate_gradient)) &&
+        candidate_value > value) {
       current = candidate;
       value = candidate_value;
       gradient = candidate_gradient;
@@ -434,7 +436,7 @@ Status refine_flux(const Model<Robot>& model, Data<Robot>& data, const Eigen::Ve
         FluxCapacity<Robot::kDof> capacity;
         const Status s = max_flux(model, data, at, h, object_mass, options.impact_inertia, lo, hi,
                                   capacity, options.speed_capacity);
-        if (!ok(s)) return s;
+        if (failed(s)) return s;
         value = capacity.flux;
         constexpr double kStep = 1e-6;
         for (int k = 0; k < Robot::kDof; ++k) {
@@ -443,7 +445,7 @@ Status refine_flux(const Model<Robot>& model, Data<Robot>& data, const Eigen::Ve
           if (const Status sk =
                   max_flux(model, data, shifted, h, object_mass, options.impact_inertia, lo, hi,
                            capacity, options.speed_capacity);
-              !ok(sk)) {
+              failed(sk)) {
             return sk;
           }
           gradient(k) = (capacity.flux - value) / kStep;
@@ -459,7 +461,7 @@ inline void require(bool condition, const std::string& field, double value,
   if (!condition) {
     std::ostringstream text;
     text << "FeasibilityOptions." << field << " = " << value << ": " << requirement;
-    throw std::invalid_argument(text.str());
+    throw_invalid_argument(text.str());
   }
 }
 }  // namespace detail
@@ -496,19 +498,19 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
                   options.refine_gradient_tolerance, "must be >= 0 (kg/rad)");
   detail::require(options.velocity_fraction > 0.0 && options.velocity_fraction <= 1.0,
                   "velocity_fraction", options.velocity_fraction, "must be in (0, 1]");
-  if (!target.allFinite()) throw std::invalid_argument("plan_feasibility: hit point is not finite");
+  if (!target.allFinite()) throw_invalid_argument("plan_feasibility: hit point is not finite");
   if (!h.allFinite() || !(h.norm() > 0.0)) {
-    throw std::invalid_argument("plan_feasibility: hit direction must be finite and non-zero");
+    throw_invalid_argument("plan_feasibility: hit direction must be finite and non-zero");
   }
   if (!std::isfinite(object_mass) || object_mass < 0.0) {
     std::ostringstream text;
     text << "plan_feasibility: object mass " << object_mass << " kg must be finite and >= 0";
-    throw std::invalid_argument(text.str());
+    throw_invalid_argument(text.str());
   }
   for (int i = 0; i < N; ++i) {
     if (!std::isfinite(model.lower_limits()(i)) || !std::isfinite(model.upper_limits()(i))) {
-      throw std::invalid_argument("plan_feasibility: joint " + std::to_string(i) +
-                                  " has no finite position limits to sample within");
+      throw_invalid_argument("plan_feasibility: joint " + std::to_string(i) +
+                             " has no finite position limits to sample within");
     }
   }
 
@@ -523,8 +525,8 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
   bool any = false;
   const auto record = [&](const Vec& q, typename FeasibilitySample<N>::Origin origin) {
     FluxCapacity<N> capacity;
-    if (!ok(max_flux(model, data, q, h, object_mass, options.impact_inertia, lo_velocity,
-                     hi_velocity, capacity, options.speed_capacity))) {
+    if (failed(max_flux(model, data, q, h, object_mass, options.impact_inertia, lo_velocity,
+                        hi_velocity, capacity, options.speed_capacity))) {
       return;
     }
     if (!any || capacity.directional_inertia < out.min_directional_inertia) {

@@ -35,6 +35,7 @@
 #include "hitflux/hitting_controller.hpp"
 #include "hitflux/hitting_ds.hpp"
 #include "hitflux/placement.hpp"
+#include "hitflux/setup_error.hpp"
 #include "hitflux/status.hpp"
 
 namespace hitflux {
@@ -126,8 +127,8 @@ struct PlacementPlan {
 namespace detail {
 inline void require_plan(bool condition, const char* field, double value, const char* rule) {
   if (!condition) {
-    throw std::invalid_argument(std::string("PlacementPlanOptions.") + field + " = " +
-                                std::to_string(value) + ": " + rule);
+    throw_invalid_argument(std::string("PlacementPlanOptions.") + field + " = " +
+                           std::to_string(value) + ": " + rule);
   }
 }
 }  // namespace detail
@@ -161,27 +162,25 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
   detail::require_plan(options.post_impact_distance >= 0.0, "post_impact_distance",
                        options.post_impact_distance, "must be >= 0 m");
   if (!(std::isfinite(request.object_mass) && request.object_mass > 0.0)) {
-    throw std::invalid_argument(
-        "PlacementRequest.object_mass = " + std::to_string(request.object_mass) +
-        " kg: must be finite and > 0");
+    throw_invalid_argument("PlacementRequest.object_mass = " + std::to_string(request.object_mass) +
+                           " kg: must be finite and > 0");
   }
   if (!(std::isfinite(request.striker_radius) && request.striker_radius >= 0.0)) {
-    throw std::invalid_argument(
-        "PlacementRequest.striker_radius = " + std::to_string(request.striker_radius) +
-        " m: must be finite and >= 0");
+    throw_invalid_argument("PlacementRequest.striker_radius = " +
+                           std::to_string(request.striker_radius) + " m: must be finite and >= 0");
   }
   if (request.flux && !(std::isfinite(*request.flux) && *request.flux > 0.0)) {
-    throw std::invalid_argument("PlacementRequest.flux = " + std::to_string(*request.flux) +
-                                " m/s: must be finite and > 0");
+    throw_invalid_argument("PlacementRequest.flux = " + std::to_string(*request.flux) +
+                           " m/s: must be finite and > 0");
   }
   if (!request.flux && !(std::isfinite(request.placement_gain) && request.placement_gain > 0.0)) {
-    throw std::invalid_argument(
+    throw_invalid_argument(
         "PlacementRequest.placement_gain = " + std::to_string(request.placement_gain) +
         " s^2/m: must be finite and > 0");
   }
 
   if (!(std::isfinite(request.flux_execution_ratio) && request.flux_execution_ratio > 0.0)) {
-    throw std::invalid_argument(
+    throw_invalid_argument(
         "PlacementRequest.flux_execution_ratio = " + std::to_string(request.flux_execution_ratio) +
         ": must be finite and > 0");
   }
@@ -189,13 +188,13 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
   PlacementPlan<Robot> out;
   const auto finish = [&](Status s, const char* failure) {
     out.status = s;
-    out.failure = ok(s) ? "" : failure;
+    out.failure = succeeded(s) ? "" : failure;
     plan = std::move(out);
     return s;
   };
   Status s = plan_hit_geometry(request.box_centre, request.box_half_size, request.box_yaw,
                                request.target, out.geometry);
-  if (!ok(s)) return finish(s, "no hit geometry (box size, yaw or target)");
+  if (failed(s)) return finish(s, "no hit geometry (box size, yaw or target)");
   const Eigen::Vector3d h = out.geometry.direction;
   if (out.geometry.face_normal_angle > options.max_face_normal_angle) {
     return finish(Status::kInvalidArgument,
@@ -206,7 +205,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
 
   s = plan_feasibility(model, out.contact_tool_point, h, request.object_mass, options.feasibility,
                        out.feasibility);
-  if (!ok(s))
+  if (failed(s))
     return finish(s, "no configuration within the joint limits reaches the contact point");
   if (request.flux) {
     out.flux_given = true;
@@ -226,7 +225,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
     return finish(out.flux.status,
                   "the target needs more flux than achievable from this hit point");
   }
-  if (!ok(out.flux.status) && out.flux.status != Status::kTargetOutOfReach) {
+  if (failed(out.flux.status) && out.flux.status != Status::kTargetOutOfReach) {
     return finish(out.flux.status, "no flux requirement (target distance or gain)");
   }
   out.clipped = out.flux.status == Status::kTargetOutOfReach;
@@ -250,7 +249,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
       const int steps =
           std::max(1, static_cast<int>(std::ceil((ready - out.contact_tool_point).norm() / 0.01)));
       Status m = Status::kOk;
-      for (int i = 1; i <= steps && ok(m); ++i) {
+      for (int i = 1; i <= steps && succeeded(m); ++i) {
         const Eigen::Vector3d point = out.contact_tool_point + (static_cast<double>(i) / steps) *
                                                                    (ready - out.contact_tool_point);
         const auto reach_point = [&] {
@@ -259,7 +258,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
                                 options.feasibility.limit_margin, q);
         };
         m = reach_point();
-        for (int pull = 0; pull < 10 && ok(m); ++pull) {
+        for (int pull = 0; pull < 10 && succeeded(m); ++pull) {
           Eigen::Matrix3d R;
           Eigen::Vector3d x;
           typename Robot::Jacobian J;
@@ -271,7 +270,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
           q = (q + 0.5 * null_space_projector<Robot::kDof>(Jv, pinv) * (out.impact_q - q))
                   .cwiseMax(lo)
                   .cwiseMin(hi);
-          if (!ok(reach_point())) {
+          if (failed(reach_point())) {
             q = before;
             m = reach_point();
             break;
@@ -296,7 +295,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
             const Eigen::Vector3d ready = out.contact_tool_point - run_up * options.run_up * h +
                                           offset * options.offset * across;
             JointVector q;
-            if (ok(march(ready, q)) && (q - out.impact_q).norm() < closest) {
+            if (succeeded(march(ready, q)) && (q - out.impact_q).norm() < closest) {
               closest = (q - out.impact_q).norm();
               out.start_q = q;
               s = Status::kOk;
@@ -304,9 +303,9 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
           }
         }
       }
-      if (ok(s)) break;
+      if (succeeded(s)) break;
     }
-    if (!ok(s))
+    if (failed(s))
       return finish(s, "no configuration within the joint limits reaches the ready point");
   }
   {
@@ -384,7 +383,7 @@ std::string describe(const PlacementPlan<Robot>& plan) {
                   plan.contact_tool_point.x(), plan.contact_tool_point.y(),
                   plan.contact_tool_point.z(), plan.geometry.direction.x(),
                   plan.geometry.direction.y(), plan.geometry.direction.z());
-  } else if (!ok(plan.status)) {
+  } else if (failed(plan.status)) {
     std::snprintf(buffer, sizeof buffer, "no plan: %s (%s)", plan.failure,
                   std::string(message(plan.status)).c_str());
   } else {

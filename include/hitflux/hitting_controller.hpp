@@ -1,13 +1,34 @@
 // The hitting controller (paper Sections V, VI, VII and the Section IX
-// baseline): one object per robot type, configured once, then stepped every
-// control period. Lifecycle as in ros2_control: configure (validates and
-// precomputes; throws std::invalid_argument naming the parameter), activate
-// (resets), step (noexcept, allocation-free, returns a Status), deactivate.
+// baseline): one object per robot type, stepped every control period.
+//
+// Lifecycle (ros2_control's names and states):
+//
+//   unconfigured --configure--> inactive --activate--> active
+//   unconfigured <--cleanup---- inactive <-deactivate- active
+//                               inactive --configure--> inactive (re-configure)
+//
+// - configure (set-up: may run the eq. 14 search for q_m, bounded but not
+//   real-time) validates the configuration and leaves the controller inactive;
+//   it never activates it. Refused: a ConfigureResult naming the field and the
+//   offending value, and nothing changes. Refused while active (kActive).
+// - activate resets the per-run state (contact latch, QP warm start, last task
+//   speed) and starts stepping; kNotConfigured before configure, kActive when
+//   already active.
+// - step (alias update) runs one control period; kNotActive unless active.
+// - deactivate stops stepping (the next step holds with kNotActive) and clears
+//   the contact latch; kNotActive unless active.
+// - cleanup drops the configuration; kNotConfigured when there is none,
+//   kActive while active.
+// - set_target replaces x*, h and phi* between cycles, inactive or active,
+//   validated like configure; q_m stays the one configure computed.
+// Every call except configure is noexcept and allocation-free; a refused call
+// changes nothing. No call throws.
 #pragma once
 
+#include <array>
+#include <cstdarg>
+#include <cstdio>
 #include <optional>
-#include <stdexcept>
-#include <string>
 
 #include "hitflux/flux.hpp"
 #include "hitflux/hitting_ds.hpp"
@@ -71,7 +92,8 @@ struct HittingControllerConfig {
   double singular_threshold = 0.02;  ///< manipulability below which the pseudo-inverse is damped
   double max_damping = 0.05;
   double post_impact_distance = 0.05;  ///< m travelled along h after contact before stopping
-  /// Seed of the q_m search (eq. 14); q_m is computed at configure.
+  /// Seed of the q_m search (eq. 14); q_m is computed at configure (all modes:
+  /// the search also proves hit_point reachable within the joint limits).
   JointVector q_m_seed = JointVector::Zero();
   /// q_m given directly (N, rad), e.g. the impact configuration of a hit plan
   /// (hit_plan.hpp): the eq. 14 search is skipped. Finite and within the
@@ -99,6 +121,33 @@ struct JointCommand {
   int saturated_joints = 0;
 };
 
+/// The controller's lifecycle state (ros2_control's primary states).
+enum class LifecycleState : std::uint8_t {
+  kUnconfigured,  ///< no configuration: only configure is accepted
+  kInactive,      ///< configured, not stepping: activate, set_target, configure, cleanup
+  kActive,        ///< stepping: step, set_target, notify_contact, deactivate
+};
+
+/// Result of configure and set_target: the status and, when refused, the field
+/// of HittingControllerConfig and its offending value. No heap: the field name
+/// is a static string and the message is formatted into a fixed buffer.
+struct [[nodiscard]] ConfigureResult {
+  /// kOk; kInvalidArgument or kNonFiniteInput for a refused field; kActive,
+  /// kNotConfigured for a call in the wrong lifecycle state.
+  Status status = Status::kOk;
+  /// The refused field as written in the configuration ("" when accepted or
+  /// refused for the lifecycle state), e.g. "desired_flux", "null_space_posture".
+  const char* field = "";
+  /// Joint (1-based) of a joint vector, component (0-based) of a 3-vector or
+  /// entry (row-major, 0-based) of a matrix; -1 for a scalar or a whole field.
+  int index = -1;
+  double value = 0.0;            ///< the offending value (of entry `index` for a vector)
+  std::array<char, 200> text{};  ///< NUL-terminated message
+
+  bool succeeded() const noexcept { return hitflux::succeeded(status); }
+  const char* message() const noexcept { return text.data(); }
+};
+
 template <class Robot>
 class HittingController {
  public:
@@ -108,95 +157,197 @@ class HittingController {
   /// Builds the workspace for `model`, which must outlive the controller.
   explicit HittingController(const Model<Robot>& model) : model_(model), data_(model) {}
 
-  /// Validates `config` and precomputes q_m. Throws std::invalid_argument naming
-  /// the offending parameter and value; the controller is unchanged then.
-  void configure(const HittingControllerConfig<Robot>& config) {
-    auto require = [](bool condition, const std::string& what) {
-      if (!condition) throw std::invalid_argument("HittingController::configure: " + what);
+  /// Validates `config` and precomputes q_m (eq. 14, or null_space_posture);
+  /// the controller is then inactive. From unconfigured or inactive (the latter
+  /// replaces the configuration); kActive while active. Every numeric field
+  /// must be finite; the range rules apply to the fields `config.mode` and
+  /// `config.motion` use (docs/controller.md). Refused: nothing changes.
+  ConfigureResult configure(const HittingControllerConfig<Robot>& config) noexcept {
+    static constexpr const char* kWhere = "HittingController::configure";
+    if (state_ == LifecycleState::kActive) return lifecycle_refusal(kWhere, Status::kActive);
+    ConfigureResult r = validate_target(kWhere, config.mode, config.hit_point, config.direction,
+                                        config.desired_flux);
+    if (!r.succeeded()) return r;
+    const bool flux_mode = config.mode != ControlMode::kHighSpeedBaseline;
+    const bool eq13_mode = config.mode != ControlMode::kInertiaQp;
+    const bool hit_motion = config.motion == TaskMotion::kHit;
+    const bool q_m_gain = config.mode == ControlMode::kIncreasingInertia ||
+                          config.mode == ControlMode::kSpecificInertia ||
+                          config.mode == ControlMode::kHighSpeedBaseline;
+    const bool gradient_gain = config.mode == ControlMode::kIncreasingInertia ||
+                               config.mode == ControlMode::kSpecificInertia;
+    struct Rule {
+      const char* field;
+      double value;
+      const char* unit;
+      bool used;          // by this mode and motion: the range rule applies
+      bool zero_allowed;  // >= 0 instead of > 0
     };
-    auto finite3 = [](const Eigen::Vector3d& v) { return v.allFinite(); };
-    require(finite3(config.hit_point), "hit_point is not finite");
-    require(finite3(config.direction) && config.direction.norm() > 1e-9,
-            "direction must be a finite non-zero vector");
-    // Scalar parameters: finite and > 0 (or >= 0 where zero is meaningful).
-    auto require_scalar = [&](double value, const char* name, const char* unit, bool zero_allowed) {
-      require(std::isfinite(value) && (value > 0.0 || (zero_allowed && value == 0.0)),
-              std::string(name) + " must be " + (zero_allowed ? ">= 0 " : "> 0 ") + unit +
-                  ", got " + std::to_string(value));
+    const Rule rules[] = {
+        {"object_mass", config.object_mass, "kg", flux_mode, false},
+        {"baseline_speed", config.baseline_speed, "m/s", !flux_mode, false},
+        {"desired_inertia", config.desired_inertia, "kg",
+         config.mode == ControlMode::kSpecificInertia, false},
+        {"ds_rate", config.ds_rate, "1/s", true, false},
+        {"sigma", config.sigma, "sqrt(m)", hit_motion, false},
+        {"ds_tube", config.ds_tube, "m", hit_motion, true},
+        {"beta1", config.beta1, "1/s", q_m_gain, true},
+        {"beta2", config.beta2, "", gradient_gain, true},
+        {"qp_weights.stein", config.qp_weights.stein, "", !eq13_mode, true},
+        {"qp_weights.velocity", config.qp_weights.velocity, "", !eq13_mode, false},
+        {"singular_threshold", config.singular_threshold, "", eq13_mode, true},
+        {"max_damping", config.max_damping, "", eq13_mode, true},
+        {"post_impact_distance", config.post_impact_distance, "m", hit_motion, true},
     };
-    require_scalar(config.object_mass, "object_mass", "kg", false);
-    require_scalar(config.desired_flux, "desired_flux", "m/s", false);
-    require_scalar(config.baseline_speed, "baseline_speed", "m/s", false);
-    require_scalar(config.desired_inertia, "desired_inertia", "kg", false);
-    require_scalar(config.ds_rate, "ds_rate", "1/s", false);
-    require_scalar(config.sigma, "sigma", "sqrt(m)", false);
-    require_scalar(config.beta1, "beta1", "1/s", true);
-    require_scalar(config.beta2, "beta2", "", true);
-    require_scalar(config.post_impact_distance, "post_impact_distance", "m", true);
-    require_scalar(config.ds_tube, "ds_tube", "m", true);
-    require_scalar(config.singular_threshold, "singular_threshold", "", true);
-    require_scalar(config.max_damping, "max_damping", "", true);
-    require_scalar(config.qp_weights.stein, "qp_weights.stein", "", true);
-    require_scalar(config.qp_weights.velocity, "qp_weights.velocity", "", false);
-    require(config.q_m_seed.allFinite() || config.null_space_posture.has_value(),
-            "q_m_seed is not finite");
-    const double reach = reach_radius();
-    require(config.hit_point.norm() < reach, "hit_point is outside the reachable sphere (|x*| = " +
-                                                 std::to_string(config.hit_point.norm()) +
-                                                 " m, reach " + std::to_string(reach) + " m)");
+    for (const Rule& rule : rules) {
+      if (!std::isfinite(rule.value)) {
+        return refusal(kWhere, Status::kNonFiniteInput, rule.field, -1, rule.value, "not finite");
+      }
+      if (rule.used && !(rule.value > 0.0 || (rule.zero_allowed && rule.value == 0.0))) {
+        return refusal(kWhere, Status::kInvalidArgument, rule.field, -1, rule.value,
+                       "must be %s%s%s", rule.zero_allowed ? ">= 0" : "> 0",
+                       *rule.unit != '\0' ? " " : "", rule.unit);
+      }
+    }
     std::optional<SpdInertia> target;
     if (config.mode == ControlMode::kInertiaQp) {
-      require(config.desired_inertia_matrix.has_value(),
-              "desired_inertia_matrix is required in inertia-QP mode");
-      if (const auto why = spd_violation(*config.desired_inertia_matrix)) {
-        require(false, "desired_inertia_matrix: " + *why);
+      if (!config.desired_inertia_matrix) {
+        return refusal(kWhere, Status::kInvalidArgument, "desired_inertia_matrix", -1, NAN,
+                       "required in inertia-QP mode");
       }
-      target.emplace(*config.desired_inertia_matrix);
+      const Eigen::Matrix3d& A = *config.desired_inertia_matrix;
+      for (int k = 0; k < 9; ++k) {
+        if (!std::isfinite(A(k / 3, k % 3))) {
+          return refusal(kWhere, Status::kNonFiniteInput, "desired_inertia_matrix", k,
+                         A(k / 3, k % 3), "entry (%d, %d) not finite", k / 3, k % 3);
+        }
+      }
+      const SpdCheck spd = check_spd(A);
+      if (spd.kind == SpdCheck::Kind::kNotSymmetric) {
+        return refusal(kWhere, Status::kInvalidArgument, "desired_inertia_matrix",
+                       3 * spd.row + spd.col, spd.value,
+                       "not symmetric: entry (%d, %d) differs from (%d, %d) = %.9g", spd.row,
+                       spd.col, spd.col, spd.row, spd.other);
+      }
+      if (spd.kind == SpdCheck::Kind::kNotPositiveDefinite) {
+        return refusal(kWhere, Status::kInvalidArgument, "desired_inertia_matrix", -1, spd.value,
+                       "not positive definite: smallest eigenvalue (the value)");
+      }
+      target.emplace(A);
     }
     ManipulabilityResult<N> qm;
     if (config.null_space_posture) {
       const JointVector& posture = *config.null_space_posture;
       for (int i = 0; i < N; ++i) {
-        require(std::isfinite(posture(i)) && posture(i) >= model_.lower_limits()(i) &&
-                    posture(i) <= model_.upper_limits()(i),
-                "null_space_posture joint " + std::to_string(i + 1) + " = " +
-                    std::to_string(posture(i)) + " rad is not finite or outside [" +
-                    std::to_string(model_.lower_limits()(i)) + ", " +
-                    std::to_string(model_.upper_limits()(i)) + "] rad");
+        const double lo = model_.lower_limits()(i), hi = model_.upper_limits()(i);
+        if (!std::isfinite(posture(i))) {
+          return refusal(kWhere, Status::kNonFiniteInput, "null_space_posture", i + 1, posture(i),
+                         "joint %d not finite", i + 1);
+        }
+        if (!(posture(i) >= lo && posture(i) <= hi)) {
+          return refusal(kWhere, Status::kInvalidArgument, "null_space_posture", i + 1, posture(i),
+                         "joint %d rad outside its limits [%.9g, %.9g] rad", i + 1, lo, hi);
+        }
       }
       qm.q = posture;
     } else {
+      for (int i = 0; i < N; ++i) {
+        if (!std::isfinite(config.q_m_seed(i))) {
+          return refusal(kWhere, Status::kNonFiniteInput, "q_m_seed", i + 1, config.q_m_seed(i),
+                         "joint %d not finite", i + 1);
+        }
+      }
       const Status s = maximise_manipulability(model_, config.q_m_seed, config.hit_point,
                                                config.direction.normalized(), {}, qm);
-      require(
-          ok(s) || s == Status::kIterationLimit,
-          "no manipulability-maximising configuration for hit_point: " + std::string(message(s)));
-      require(qm.position_error < 1e-3, "hit_point is not reachable within joint limits (closest " +
-                                            std::to_string(qm.position_error) + " m away)");
+      if (failed(s) && s != Status::kIterationLimit) {
+        return refusal(kWhere, s, "hit_point", -1, config.hit_point.norm(),
+                       "no manipulability-maximising configuration (|x*| is the value): %s",
+                       message(s).data());
+      }
+      if (!(qm.position_error < 1e-3)) {
+        return refusal(kWhere, Status::kInvalidArgument, "hit_point", -1, qm.position_error,
+                       "not reachable within the joint limits (the value: closest distance, m)");
+      }
     }
     config_ = config;
     config_.direction = config.direction.normalized();
     target_ = target;
     q_m_ = qm.q;
-    configured_ = true;
-    activate();
+    state_ = LifecycleState::kInactive;
+    reset_run_state();
+    return r;
   }
 
-  /// Resets the per-run state (contact latch, QP warm start).
-  void activate() noexcept {
-    contact_ = false;
-    warm_start_.setZero();
-    last_task_speed_ = 0.0;
+  /// Replaces the target x* (`hit_point`, m), the direction h (`direction`,
+  /// normalised here) and phi* (`desired_flux`, m/s; flux modes only, finite in
+  /// every mode), inactive or active, e.g. between two cycles to follow a
+  /// moving object. Validated like configure; refused: nothing changes. Bounded
+  /// and allocation-free: the eq. 14 search is not re-run, q_m keeps the value
+  /// configure computed for the configured target. It is a null-space
+  /// attractor only (eqs. 18, 21, 25), near-optimal for a target moved by a
+  /// small fraction of the reach, while the task itself goes to the new x*;
+  /// reachability within the joint limits is therefore not re-proven (only the
+  /// reach sphere is checked), and configure is the call for a distant target.
+  /// The post-impact DS of a hit already in contact keeps its stop point.
+  ConfigureResult set_target(const Eigen::Vector3d& hit_point, const Eigen::Vector3d& direction,
+                             double desired_flux) noexcept {
+    static constexpr const char* kWhere = "HittingController::set_target";
+    if (state_ == LifecycleState::kUnconfigured) {
+      return lifecycle_refusal(kWhere, Status::kNotConfigured);
+    }
+    ConfigureResult r = validate_target(kWhere, config_.mode, hit_point, direction, desired_flux);
+    if (!r.succeeded()) return r;
+    config_.hit_point = hit_point;
+    config_.direction = direction.normalized();
+    config_.desired_flux = desired_flux;
+    return r;
   }
-  void deactivate() noexcept { contact_ = false; }
+
+  /// Inactive -> active: resets the per-run state (contact latch, QP warm
+  /// start, last task speed). kNotConfigured before configure, kActive when active.
+  Status activate() noexcept {
+    if (state_ == LifecycleState::kUnconfigured) return Status::kNotConfigured;
+    if (state_ == LifecycleState::kActive) return Status::kActive;
+    reset_run_state();
+    state_ = LifecycleState::kActive;
+    return Status::kOk;
+  }
+
+  /// Active -> inactive: step holds with kNotActive from now on; the contact
+  /// latch is cleared. kNotActive when not active.
+  Status deactivate() noexcept {
+    if (state_ != LifecycleState::kActive) return Status::kNotActive;
+    reset_run_state();
+    state_ = LifecycleState::kInactive;
+    return Status::kOk;
+  }
+
+  /// Inactive -> unconfigured: drops the configuration and q_m. kNotConfigured
+  /// when unconfigured, kActive while active.
+  Status cleanup() noexcept {
+    if (state_ == LifecycleState::kUnconfigured) return Status::kNotConfigured;
+    if (state_ == LifecycleState::kActive) return Status::kActive;
+    config_ = HittingControllerConfig<Robot>{};
+    target_.reset();
+    q_m_.setZero();
+    reset_run_state();
+    state_ = LifecycleState::kUnconfigured;
+    return Status::kOk;
+  }
+
+  LifecycleState lifecycle_state() const noexcept { return state_; }
+  bool configured() const noexcept { return state_ != LifecycleState::kUnconfigured; }
+  bool active() const noexcept { return state_ == LifecycleState::kActive; }
+  /// The configuration in use (direction normalised, target as last set).
+  const HittingControllerConfig<Robot>& config() const noexcept { return config_; }
 
   /// Switches from the hitting DS to the post-impact DS: run on along h for
   /// post_impact_distance from `contact_point` (3, m), never faster than the
-  /// last commanded task speed, and stop. Ignored before configure and after
-  /// the first call (the latch is reset by activate). In TaskMotion::kReach
-  /// only the latch is set: the linear DS keeps holding x*.
+  /// last commanded task speed, and stop. Ignored unless active and after the
+  /// first call (the latch is reset by activate and deactivate). In
+  /// TaskMotion::kReach only the latch is set: the linear DS keeps holding x*.
   void notify_contact(const Eigen::Vector3d& contact_point) noexcept {
-    if (!configured_ || contact_ || !contact_point.allFinite()) return;
+    if (state_ != LifecycleState::kActive || contact_ || !contact_point.allFinite()) return;
     contact_ = true;
     post_impact_ =
         make_post_impact_ds(contact_point, config_.direction, config_.post_impact_distance,
@@ -205,16 +356,16 @@ class HittingController {
   bool in_contact() const noexcept { return contact_; }
 
   const JointVector& manipulability_configuration() const noexcept { return q_m_; }
-  bool configured() const noexcept { return configured_; }
 
-  /// One control period. The command is always finite and within the velocity
-  /// limits, and q + qd dt stays within the position limits; kCommandLimited
-  /// (degraded) when it had to be scaled or clipped for that; on a failed
-  /// status the command is zero (hold).
+  /// One control period of dt (s). The command is always finite and within the
+  /// velocity limits, and q + qd dt stays within the position limits;
+  /// kCommandLimited (degraded) when it had to be scaled or clipped for that; on
+  /// a failed status the command is zero (hold): kNotActive unless active,
+  /// kInvalidTimeStep for a dt that is not finite and > 0.
   Status step(const RobotState<Robot>& state, double dt, JointCommand<Robot>& command) noexcept {
     command.velocity.setZero();
-    if (!configured_) return Status::kInvalidArgument;
-    if (!(dt > 0.0) || !std::isfinite(dt)) return Status::kInvalidArgument;
+    if (state_ != LifecycleState::kActive) return Status::kNotActive;
+    if (!(dt > 0.0) || !std::isfinite(dt)) return Status::kInvalidTimeStep;
     if (!state.q.allFinite() || !state.qd.allFinite()) return Status::kNonFiniteInput;
     // The inertia QP needs Lambda_t only (its Stein gradient replaces the
     // directional one); the other modes need the gradient of the impact inertia.
@@ -225,7 +376,7 @@ class HittingController {
                                                                         config_.direction)
                                       : compute_directional_inertia_gradient(model_, data_, state.q,
                                                                              config_.direction));
-    if (!ok(s)) return s;
+    if (failed(s)) return s;
     const double lambda_h = directional_inertia(data_.translational_inertia, config_.direction);
     // compute_effective_mass_gradient has already stored m_h.
     const double m_h = effective && config_.mode != ControlMode::kInertiaQp
@@ -266,7 +417,7 @@ class HittingController {
       InertiaQpStep<N> qp;
       const Status qs = detail::inertia_qp_step_within(data_, state.q, f, *target_,
                                                        config_.qp_weights, lo, hi, warm_start_, qp);
-      if (!ok(qs)) return qs;
+      if (failed(qs)) return qs;
       qd = qp.joint_velocity;
       warm_start_ = qd;
     } else {
@@ -325,7 +476,89 @@ class HittingController {
     return clipped ? Status::kCommandLimited : Status::kOk;
   }
 
+  /// ros2_control's name for step.
+  Status update(const RobotState<Robot>& state, double dt, JointCommand<Robot>& command) noexcept {
+    return step(state, dt, command);
+  }
+
  private:
+  /// A refusal of `field` = `value` by `where`, the rule formatted after it.
+#if defined(__GNUC__)
+  __attribute__((format(printf, 6, 7)))
+#endif
+  static ConfigureResult
+  refusal(const char* where, Status status, const char* field, int index, double value,
+          const char* rule, ...) noexcept {
+    ConfigureResult r;
+    r.status = status;
+    r.field = field;
+    r.index = index;
+    r.value = value;
+    const int n =
+        std::snprintf(r.text.data(), r.text.size(), "%s: %s = %.9g: ", where, field, value);
+    if (n > 0 && static_cast<std::size_t>(n) < r.text.size()) {
+      std::va_list args;
+      va_start(args, rule);
+      std::vsnprintf(r.text.data() + n, r.text.size() - static_cast<std::size_t>(n), rule, args);
+      va_end(args);
+    }
+    return r;
+  }
+
+  static ConfigureResult lifecycle_refusal(const char* where, Status status) noexcept {
+    ConfigureResult r;
+    r.status = status;
+    std::snprintf(r.text.data(), r.text.size(), "%s: %s", where, message(status).data());
+    return r;
+  }
+
+  /// The rules shared by configure and set_target: x* finite and inside the
+  /// reach sphere, h finite and non-zero, phi* finite and (flux modes) > 0.
+  ConfigureResult validate_target(const char* where, ControlMode mode,
+                                  const Eigen::Vector3d& hit_point,
+                                  const Eigen::Vector3d& direction,
+                                  double desired_flux) const noexcept {
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(hit_point(k))) {
+        return refusal(where, Status::kNonFiniteInput, "hit_point", k, hit_point(k),
+                       "component %d not finite", k);
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(direction(k))) {
+        return refusal(where, Status::kNonFiniteInput, "direction", k, direction(k),
+                       "component %d not finite", k);
+      }
+    }
+    if (!(direction.norm() > 1e-9)) {
+      return refusal(where, Status::kInvalidArgument, "direction", -1, direction.norm(),
+                     "its norm (the value) must be > 1e-9");
+    }
+    const double reach = reach_radius();
+    if (!(hit_point.norm() < reach)) {
+      return refusal(where, Status::kInvalidArgument, "hit_point", -1, hit_point.norm(),
+                     "|x*| (the value, m) is outside the reachable sphere of radius %.9g m", reach);
+    }
+    if (!std::isfinite(desired_flux)) {
+      return refusal(where, Status::kNonFiniteInput, "desired_flux", -1, desired_flux,
+                     "not finite");
+    }
+    if (mode != ControlMode::kHighSpeedBaseline && !(desired_flux > 0.0)) {
+      return refusal(where, Status::kInvalidArgument, "desired_flux", -1, desired_flux,
+                     "must be > 0 m/s");
+    }
+    ConfigureResult accepted;
+    std::snprintf(accepted.text.data(), accepted.text.size(), "%s: %s", where,
+                  message(Status::kOk).data());
+    return accepted;
+  }
+
+  void reset_run_state() noexcept {
+    contact_ = false;
+    warm_start_.setZero();
+    last_task_speed_ = 0.0;
+  }
+
   /// Largest s in [0, 1] with task + s null_motion within [lo, hi] joint by
   /// joint (0 when the task alone leaves the bounds).
   static double null_space_fraction(const JointVector& task, const JointVector& null_motion,
@@ -363,7 +596,7 @@ class HittingController {
   PostImpactDs post_impact_{};
   double last_task_speed_ = 0.0;
   bool contact_ = false;
-  bool configured_ = false;
+  LifecycleState state_ = LifecycleState::kUnconfigured;
 };
 
 }  // namespace hitflux

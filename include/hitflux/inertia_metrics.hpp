@@ -13,16 +13,32 @@
 #include <string>
 
 #include "hitflux/model.hpp"
+#include "hitflux/setup_error.hpp"
 
 namespace hitflux {
 
-/// Why A (3 x 3) is not a valid desired inertia, or nullopt when it is symmetric
-/// (to 1e-12 relative), finite and positive definite. Setup code only (allocates).
-inline std::optional<std::string> spd_violation(const Eigen::Matrix3d& A) {
+/// The first violation of "symmetric (to 1e-12 relative), finite and positive
+/// definite" in A (3 x 3), without allocating: its kind, the entry (row, col)
+/// and its value, with the transposed entry (kNotSymmetric) or the eigenvalues
+/// in ascending order (kNotPositiveDefinite; value is the smallest).
+struct SpdCheck {
+  enum class Kind : std::uint8_t { kSpd, kNotFinite, kNotSymmetric, kNotPositiveDefinite };
+  Kind kind = Kind::kSpd;
+  int row = 0, col = 0;
+  double value = 0.0, other = 0.0;
+  Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero();
+};
+
+inline SpdCheck check_spd(const Eigen::Matrix3d& A) noexcept {
+  SpdCheck out;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       if (!std::isfinite(A(r, c))) {
-        return "entry (" + std::to_string(r) + ", " + std::to_string(c) + ") is not finite";
+        out.kind = SpdCheck::Kind::kNotFinite;
+        out.row = r;
+        out.col = c;
+        out.value = A(r, c);
+        return out;
       }
     }
   }
@@ -30,20 +46,44 @@ inline std::optional<std::string> spd_violation(const Eigen::Matrix3d& A) {
   for (int r = 0; r < 3; ++r) {
     for (int c = r + 1; c < 3; ++c) {
       if (std::abs(A(r, c) - A(c, r)) > 1e-12 * scale) {
-        return "not symmetric: entry (" + std::to_string(r) + ", " + std::to_string(c) +
-               ") = " + std::to_string(A(r, c)) + " but (" + std::to_string(c) + ", " +
-               std::to_string(r) + ") = " + std::to_string(A(c, r));
+        out.kind = SpdCheck::Kind::kNotSymmetric;
+        out.row = r;
+        out.col = c;
+        out.value = A(r, c);
+        out.other = A(c, r);
+        return out;
       }
     }
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(A);
-  const double smallest = eig.eigenvalues()(0);
-  if (!(smallest > 0.0)) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "not positive definite: eigenvalues %.6g, %.6g, %.6g",
-                  eig.eigenvalues()(0), eig.eigenvalues()(1), eig.eigenvalues()(2));
-    return std::string(buf);
+  out.eigenvalues = eig.eigenvalues();
+  if (!(out.eigenvalues(0) > 0.0)) {
+    out.kind = SpdCheck::Kind::kNotPositiveDefinite;
+    out.value = out.eigenvalues(0);
+  }
+  return out;
+}
+
+/// Why A (3 x 3) is not a valid desired inertia, or nullopt when it is symmetric
+/// (to 1e-12 relative), finite and positive definite. Setup code only (allocates).
+inline std::optional<std::string> spd_violation(const Eigen::Matrix3d& A) {
+  const SpdCheck c = check_spd(A);
+  const std::string r = std::to_string(c.row), k = std::to_string(c.col);
+  switch (c.kind) {
+    case SpdCheck::Kind::kNotFinite:
+      return "entry (" + r + ", " + k + ") is not finite";
+    case SpdCheck::Kind::kNotSymmetric:
+      return "not symmetric: entry (" + r + ", " + k + ") = " + std::to_string(c.value) + " but (" +
+             k + ", " + r + ") = " + std::to_string(c.other);
+    case SpdCheck::Kind::kNotPositiveDefinite: {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "not positive definite: eigenvalues %.6g, %.6g, %.6g",
+                    c.eigenvalues(0), c.eigenvalues(1), c.eigenvalues(2));
+      return std::string(buf);
+    }
+    case SpdCheck::Kind::kSpd:
+      break;
   }
   return std::nullopt;
 }
@@ -52,11 +92,11 @@ inline std::optional<std::string> spd_violation(const Eigen::Matrix3d& A) {
 /// needs precomputed. Construct in setup code; using it never fails.
 class SpdInertia {
  public:
-  /// Throws std::invalid_argument naming the violation when A is not SPD.
+  /// Throws std::invalid_argument naming the violation when A is not SPD
+  /// (setup_error.hpp); construct from a matrix check_spd accepted to never fail.
   explicit SpdInertia(const Eigen::Matrix3d& A) : value_(A) {
-    if (const auto why = spd_violation(A)) {
-      throw std::invalid_argument("desired inertia rejected: " + *why);
-    }
+    if (const auto why = spd_violation(A))
+      throw_invalid_argument("desired inertia rejected: " + *why);
     value_ = 0.5 * (A + A.transpose());
     log_det_ = std::log(value_.determinant());
   }
@@ -72,8 +112,7 @@ class SpdInertia {
 /// eigenvalues >= min_eigenvalue (> 0): the symmetric part with its eigenvalues
 /// raised to min_eigenvalue (Higham 1988). Opt-in: callers decide to accept it.
 inline Eigen::Matrix3d nearest_spd(const Eigen::Matrix3d& A, double min_eigenvalue) {
-  if (!(min_eigenvalue > 0.0))
-    throw std::invalid_argument("nearest_spd: min_eigenvalue must be > 0");
+  if (!(min_eigenvalue > 0.0)) throw_invalid_argument("nearest_spd: min_eigenvalue must be > 0");
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(0.5 * (A + A.transpose()));
   const Eigen::Vector3d clipped = eig.eigenvalues().cwiseMax(min_eigenvalue);
@@ -127,7 +166,7 @@ Status compute_stein_divergence_gradient(const Model<Robot>& model, Data<Robot>&
                                          const SpdInertia& target, double& divergence,
                                          typename Data<Robot>::JointVector& gradient) noexcept {
   const Status s = compute_translational_task_inertia(model, data, q);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   return stein_divergence_gradient_at_current_inertia(data, q, target, divergence, gradient);
 }
 

@@ -75,7 +75,7 @@ Status inertia_qp_step_within(const Data<Robot>& data, const typename Data<Robot
   double g = 0.0;
   Vec gradient;
   const Status s = stein_divergence_gradient_at_current_inertia(data, q, target, g, gradient);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   const Eigen::Matrix<double, 3, N> Jv = data.jacobian.template topRows<3>();
   // H = J_v^T B J_v + c I and the linear term, with (task priority)
   // Z = I - J_v^T C J_v, C = (J_v J_v^T)^-1: B = I - 2 k2 C, c = 2 k2 (1 + 1e-3);
@@ -106,7 +106,7 @@ Status inertia_qp_step_within(const Data<Robot>& data, const typename Data<Robot
   }
   BoxQpResult<N> qp;
   const Status qs = solve_box_qp<N>(H, linear, lower, upper, warm_start, qp);
-  if (!ok(qs)) return qs;
+  if (failed(qs)) return qs;
   step.joint_velocity = qp.x;
   step.stein_divergence = g;
   step.qp_iterations = qp.iterations;
@@ -145,7 +145,7 @@ Status compute_inertia_qp_step(const Model<Robot>& model, Data<Robot>& data,
   if (!(dt > 0.0) || !std::isfinite(dt)) return Status::kInvalidArgument;
   if (!detail::all_finite(f)) return Status::kNonFiniteInput;
   const Status s = compute_translational_task_inertia(model, data, q);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   return inertia_qp_step_at_current_inertia(model, data, q, f, target, weights, dt, warm_start,
                                             step);
 }

@@ -138,7 +138,7 @@ Status compute_translational_task_inertia(const Model<Robot>& /*model*/, Data<Ro
   Eigen::Matrix3d inertia;
   Eigen::Matrix<double, Robot::kDof, 3> solve;
   const Status s = detail::translational_inertia_from_terms(data, inertia, solve);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   data.translational_inertia = inertia;
   data.translational_mobility_solve = solve;
   return s;
@@ -189,9 +189,9 @@ Status compute_directional_inertia(const Model<Robot>& model, Data<Robot>& data,
                                    const typename Data<Robot>::JointVector& q,
                                    const Eigen::Vector3d& h) noexcept {
   Eigen::Vector3d unit = Eigen::Vector3d::Zero();
-  if (const Status d = detail::unit_direction(h, unit); !ok(d)) return d;
+  if (const Status d = detail::unit_direction(h, unit); failed(d)) return d;
   const Status s = compute_translational_task_inertia(model, data, q);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   data.directional_inertia = directional_inertia(data.translational_inertia, unit);
   return s;
 }
@@ -206,7 +206,7 @@ Status compute_directional_inertia_gradient(const Model<Robot>& model, Data<Robo
                                             const typename Data<Robot>::JointVector& q,
                                             const Eigen::Vector3d& h) noexcept {
   const Status s = compute_directional_inertia(model, data, q, h);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   const Eigen::Vector3d unit = h.normalized();
   const Eigen::Vector3d u = data.translational_inertia * unit;
   const typename Data<Robot>::JointVector w = data.translational_mobility_solve * u;
@@ -238,9 +238,9 @@ Status compute_effective_mass(const Model<Robot>& model, Data<Robot>& data,
                               const typename Data<Robot>::JointVector& q,
                               const Eigen::Vector3d& h) noexcept {
   Eigen::Vector3d unit = Eigen::Vector3d::Zero();
-  if (const Status d = detail::unit_direction(h, unit); !ok(d)) return d;
+  if (const Status d = detail::unit_direction(h, unit); failed(d)) return d;
   const Status s = compute_translational_task_inertia(model, data, q);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   const double m_h = effective_mass(data, unit);
   if (!(m_h > 0.0)) return Status::kSingularConfiguration;
   data.effective_mass = m_h;
@@ -257,7 +257,7 @@ Status compute_effective_mass_gradient(const Model<Robot>& model, Data<Robot>& d
                                        const typename Data<Robot>::JointVector& q,
                                        const Eigen::Vector3d& h) noexcept {
   const Status s = compute_effective_mass(model, data, q, h);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   const Eigen::Vector3d unit = h.normalized();
   const typename Data<Robot>::JointVector w = data.translational_mobility_solve * unit;
   typename Data<Robot>::JointVector g;
@@ -284,7 +284,7 @@ Status compute_translational_task_inertia_gradient(
   Eigen::Matrix3d inertia;
   Eigen::Matrix<double, N, 3> solve;
   const Status s = detail::translational_inertia_from_terms(data, inertia, solve);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   data.translational_inertia = inertia;
   data.translational_mobility_solve = solve;
   const Eigen::Matrix<double, N, 3> W = solve * inertia;
@@ -301,7 +301,7 @@ Status compute_task_inertia_gradient(const Model<Robot>& model, Data<Robot>& dat
                                      const typename Data<Robot>::JointVector& q) noexcept {
   constexpr int N = Robot::kDof;
   const Status s = compute_task_inertia(model, data, q);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   Robot::jacobian_derivatives(q, data.djacobian);
   Robot::mass_matrix_derivatives(q, data.dmass);
   Eigen::Matrix<double, N, 6> X = data.jacobian.transpose();
@@ -332,7 +332,7 @@ Status translational_task_inertia_gradient_fd(
   constexpr int N = Robot::kDof;
   if (!(step > 0.0) || !std::isfinite(step)) return Status::kInvalidArgument;
   const Status s = compute_translational_task_inertia(model, data, q);
-  if (!ok(s)) return s;
+  if (failed(s)) return s;
   std::array<Eigen::Matrix3d, N> out;
   Eigen::Matrix<double, N, 3> solve;
   for (int k = 0; k < N; ++k) {
@@ -341,7 +341,7 @@ Status translational_task_inertia_gradient_fd(
     Robot::jacobian_and_mass_matrix(qk, data.jacobian, data.mass);
     Eigen::Matrix3d shifted;
     const Status sk = detail::translational_inertia_from_terms(data, shifted, solve);
-    if (!ok(sk)) return sk;
+    if (failed(sk)) return sk;
     out[static_cast<std::size_t>(k)] = (shifted - data.translational_inertia) / step;
   }
   gradient = out;

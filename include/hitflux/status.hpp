@@ -26,6 +26,10 @@ enum class [[nodiscard]] Status : std::uint8_t {
   kCommandLimited,         ///< a command was scaled or clipped into the joint limits
   kTargetOutOfReach,       ///< a placement needs more flux than the hit point allows
   kNumericalOverflow,      ///< finite inputs whose magnitudes overflow double arithmetic
+  kInvalidTimeStep,        ///< a control period dt that is not finite and > 0
+  kNotConfigured,          ///< a lifecycle transition that needs a configuration, before configure
+  kNotActive,              ///< a per-cycle call or deactivate while the controller is not active
+  kActive,                 ///< configure, activate or cleanup while the controller is active
   kCount
 };
 // clang-format on
@@ -52,6 +56,10 @@ inline constexpr StatusInfo kStatusTable[] = {
      "target out of reach: it needs more hitting flux than is achievable from this hit point"},
     {StatusTier::kFailed,
      "numerical overflow: the inputs are finite but their magnitudes overflow double arithmetic"},
+    {StatusTier::kFailed, "invalid time step: the control period dt must be finite and > 0 s"},
+    {StatusTier::kFailed, "not configured: configure must succeed first"},
+    {StatusTier::kFailed, "not active: activate first"},
+    {StatusTier::kFailed, "active: deactivate first"},
 };
 static_assert(sizeof(kStatusTable) / sizeof(kStatusTable[0]) ==
               static_cast<std::size_t>(Status::kCount));
@@ -63,6 +71,11 @@ constexpr StatusTier tier(Status s) noexcept {
 constexpr std::string_view message(Status s) noexcept {
   return detail::kStatusTable[static_cast<std::size_t>(s)].message;
 }
-constexpr bool ok(Status s) noexcept { return tier(s) != StatusTier::kFailed; }
+/// The result is usable: kOk or a degraded code (check nominal() for full accuracy).
+constexpr bool succeeded(Status s) noexcept { return tier(s) != StatusTier::kFailed; }
+/// The result is exact as specified: kOk only.
+constexpr bool nominal(Status s) noexcept { return tier(s) == StatusTier::kOk; }
+/// No result: outputs were left unchanged (or set to their documented safe value).
+constexpr bool failed(Status s) noexcept { return tier(s) == StatusTier::kFailed; }
 
 }  // namespace hitflux

@@ -50,7 +50,9 @@ class HittingHandler final : public CycleHandler<7> {
   HittingHandler(const HittingControllerConfig<Robot>& config, ClientCommandMode mode,
                  const ControllerCycleConfig& cycle_config, double sample_time)
       : controller_(model_) {
-    controller_.configure(config);
+    if (const ConfigureResult r = controller_.configure(config); !r.succeeded()) {
+      throw std::invalid_argument(r.message());
+    }
     cycle_ = std::make_unique<ControllerCycle<Robot>>(
         controller_, guard_config_from(model_, sample_time, mode), cycle_config);
   }

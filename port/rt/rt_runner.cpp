@@ -2,6 +2,7 @@
 // statistics table. Nothing here runs inside the cycle except
 // LatencyHistogram::record (inline in the header).
 #include "hitflux/port/rt_runner.hpp"
+#include "hitflux/setup_error.hpp"
 
 #include <alloca.h>
 #include <pthread.h>
@@ -30,7 +31,7 @@ std::string errno_text(int err) {
 
 void require(bool ok, const char* field, const std::string& value, const char* rule) {
   if (!ok) {
-    throw std::invalid_argument(std::string("RtOptions::") + field + " = " + value + ": " + rule);
+    throw_invalid_argument(std::string("RtOptions::") + field + " = " + value + ": " + rule);
   }
 }
 

@@ -148,7 +148,7 @@ std::vector<ScriptEntry> record_script(hitflux::ControlMode mode) {
   const auto config = hitflux::test::sample_controller_config(mode);
   const Eigen::Vector3d h = config.direction.normalized();
   hitflux::HittingController<Robot> controller(model());
-  controller.configure(config);
+  hitflux::test::start_controller(controller, config);
   std::vector<ScriptEntry> script;
   script.reserve(kTrajectories * kTrajectorySteps + kRandomStates);
   hitflux::JointCommand<Robot> command;
@@ -164,7 +164,8 @@ std::vector<ScriptEntry> record_script(hitflux::ControlMode mode) {
       e.contact_point = contact_point;
       e.state = state;
       e.closed_loop = true;
-      if (event == ScriptEntry::Event::kActivate) controller.activate();
+      if (event == ScriptEntry::Event::kActivate)
+        static_cast<void>(hitflux::test::restart_controller(controller));
       if (event == ScriptEntry::Event::kContact) controller.notify_contact(contact_point);
       event = ScriptEntry::Event::kNone;
       e.status = controller.step(state, kDt, command);
@@ -190,7 +191,7 @@ std::vector<ScriptEntry> record_script(hitflux::ControlMode mode) {
     ScriptEntry e;
     e.event = ScriptEntry::Event::kActivate;
     e.state.q = q;
-    controller.activate();
+    static_cast<void>(hitflux::test::restart_controller(controller));
     e.status = controller.step(e.state, kDt, command);
     e.velocity = command.velocity;
     e.task_velocity = command.task_velocity;
@@ -262,7 +263,7 @@ void set_latency_counters(benchmark::State& state, const LatencySummary& s) {
 void step_latency(benchmark::State& state, hitflux::ControlMode mode) {
   const auto& entries = script(mode);
   hitflux::HittingController<Robot> controller(model());
-  controller.configure(hitflux::test::sample_controller_config(mode));
+  hitflux::test::start_controller(controller, hitflux::test::sample_controller_config(mode));
   hitflux::JointCommand<Robot> command;
   std::vector<double> ns;
   std::vector<bool> closed_loop;
@@ -271,7 +272,8 @@ void step_latency(benchmark::State& state, hitflux::ControlMode mode) {
   std::size_t i = 0, mismatches = 0, failed = 0;
   for (auto _ : state) {
     const ScriptEntry& e = entries[i];
-    if (e.event == ScriptEntry::Event::kActivate) controller.activate();
+    if (e.event == ScriptEntry::Event::kActivate)
+      static_cast<void>(hitflux::test::restart_controller(controller));
     if (e.event == ScriptEntry::Event::kContact) controller.notify_contact(e.contact_point);
     benchmark::ClobberMemory();
     const auto t0 = Clock::now();
@@ -283,7 +285,7 @@ void step_latency(benchmark::State& state, hitflux::ControlMode mode) {
     ns.push_back(
         static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
     closed_loop.push_back(e.closed_loop);
-    failed += !hitflux::ok(s);
+    failed += hitflux::failed(s);
     mismatches += s != e.status || command.velocity != e.velocity;
     i = (i + 1 == entries.size()) ? 0 : i + 1;
   }
@@ -368,7 +370,7 @@ void qp_iterations(benchmark::State& state) {
   const auto config = hitflux::test::sample_controller_config(hitflux::ControlMode::kInertiaQp);
   const hitflux::SpdInertia target(*config.desired_inertia_matrix);
   hitflux::HittingController<Robot> controller(model());
-  controller.configure(config);
+  hitflux::test::start_controller(controller, config);
   hitflux::Data<Robot> data(model());
   QpIterationResults r;
   for (auto _ : state) {
@@ -378,11 +380,11 @@ void qp_iterations(benchmark::State& state) {
     for (const JointVector& q : hitflux::test::configurations<Robot>(11, kQpRandomStates)) {
       hitflux::RobotState<Robot> robot;
       robot.q = q;
-      controller.activate();
-      if (!hitflux::ok(controller.step(robot, kDt, command)) ||
-          !hitflux::ok(hitflux::compute_inertia_qp_step(model(), data, q, command.task_velocity,
-                                                        target, config.qp_weights, kDt,
-                                                        JointVector::Zero(), step))) {
+      static_cast<void>(hitflux::test::restart_controller(controller));
+      if (hitflux::failed(controller.step(robot, kDt, command)) ||
+          hitflux::failed(hitflux::compute_inertia_qp_step(model(), data, q, command.task_velocity,
+                                                           target, config.qp_weights, kDt,
+                                                           JointVector::Zero(), step))) {
         ++r.random.failed;
         continue;
       }
@@ -392,9 +394,9 @@ void qp_iterations(benchmark::State& state) {
     for (const ScriptEntry& e : script(hitflux::ControlMode::kInertiaQp)) {
       if (!e.closed_loop) continue;
       if (e.event == ScriptEntry::Event::kActivate) warm.setZero();
-      if (!hitflux::ok(e.status) || !hitflux::ok(hitflux::compute_inertia_qp_step(
-                                        model(), data, e.state.q, e.task_velocity, target,
-                                        config.qp_weights, kDt, warm, step))) {
+      if (hitflux::failed(e.status) || hitflux::failed(hitflux::compute_inertia_qp_step(
+                                           model(), data, e.state.q, e.task_velocity, target,
+                                           config.qp_weights, kDt, warm, step))) {
         ++r.closed_loop.failed;
         continue;
       }
@@ -432,7 +434,7 @@ const std::vector<QpCase>& comparison_cases() {
       const ScriptEntry& e = entries[i];
       if (e.closed_loop && out.size() >= kComparisonStates / 2) continue;
       if (!e.closed_loop && out.size() < kComparisonStates / 2) continue;
-      if (hitflux::ok(e.status)) out.push_back({e.state.q, e.task_velocity});
+      if (hitflux::succeeded(e.status)) out.push_back({e.state.q, e.task_velocity});
     }
     return out;
   }();
@@ -517,7 +519,7 @@ class KdlFdInertiaQp {
     }
     hitflux::BoxQpResult<N> qp;
     const hitflux::Status s = hitflux::solve_box_qp<N>(H, linear, lower, upper, warm_start, qp);
-    if (!hitflux::ok(s)) return s;
+    if (hitflux::failed(s)) return s;
     out.joint_velocity = qp.x;
     out.stein_divergence = g;
     out.qp_iterations = qp.iterations;
@@ -567,7 +569,7 @@ void check_agreement(const FdScheme& scheme) {
         model(), data, c.q, c.f, qp_target(), kWeights, kDt, JointVector::Zero(), ours);
     const hitflux::Status b =
         reference.step(c.q, c.f, qp_target(), kWeights, kDt, JointVector::Zero(), theirs);
-    if (!hitflux::ok(a) || !hitflux::ok(b)) {
+    if (hitflux::failed(a) || hitflux::failed(b)) {
       fail("inertia-QP comparison: a step failed (hitflux: " + std::string(hitflux::message(a)) +
            ", KDL + " + scheme.name + " FD: " + std::string(hitflux::message(b)) + ")");
     }

@@ -221,7 +221,7 @@ void controller_step(benchmark::State& state, hitflux::ControlMode mode) {
   static const hitflux::Model<Robot> model;
   const auto config = hitflux::test::sample_controller_config(mode);
   hitflux::HittingController<Robot> controller(model);
-  controller.configure(config);
+  hitflux::test::start_controller(controller, config);
   hitflux::RobotState<Robot> robot;
   hitflux::JointCommand<Robot> command;
   loop(state, [&](const Robot::JointVector& q) {

@@ -39,7 +39,7 @@ struct Run {
     const hitflux::Status s = controller.step(state, 1e-3, command);
     CALLGRIND_TOGGLE_COLLECT;
     CALLGRIND_DUMP_STATS;
-    failures += !hitflux::ok(s);
+    failures += hitflux::failed(s);
     if (print) {
       std::printf("%ld %d %d", index, static_cast<int>(s), command.saturated_joints);
       for (int i = 0; i < Robot::kDof; ++i) std::printf(" %a", command.velocity(i));
@@ -75,14 +75,14 @@ int main(int argc, char** argv) {
   const auto config = hitflux::test::sample_controller_config(values[mode]);
   hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model);
-  controller.configure(config);
+  hitflux::test::start_controller(controller, config);
   Run run{controller, print};
   hitflux::RobotState<Robot> state;
   hitflux::JointCommand<Robot> command;
 
   for (const auto& q : hitflux::test::configurations<Robot>(20261215, states * 4 / 10)) {
     state.q = q;
-    controller.activate();
+    static_cast<void>(hitflux::test::restart_controller(controller));
     run.cycle(state, command);
   }
   const auto lower = hitflux::test::sampling_lower<Robot>();
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
       state.q(i) = std::clamp(controller.manipulability_configuration()(i) + offset(rng), lower[j],
                               upper[j]);
     }
-    controller.activate();
+    static_cast<void>(hitflux::test::restart_controller(controller));
     run.cycle(state, command);
   }
   // Closed-loop runs (q += qd dt), the first from the test suite's start configuration, the
@@ -107,13 +107,13 @@ int main(int argc, char** argv) {
     if (r > 0) {
       for (int i = 0; i < Robot::kDof; ++i) s.q(i) += offset(rng);
     }
-    controller.activate();
+    static_cast<void>(hitflux::test::restart_controller(controller));
     bool contact = false;
     for (int t = 0; t < kLoopSteps; ++t) {
       if (t % kLoopStride == 0) {
         run.cycle(s, command);
       } else {
-        run.failures += !hitflux::ok(controller.step(s, 1e-3, command));
+        run.failures += hitflux::failed(controller.step(s, 1e-3, command));
       }
       Eigen::Matrix3d R;
       Eigen::Vector3d before, after;

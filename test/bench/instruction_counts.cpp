@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   const auto config = hitflux::test::sample_controller_config(mode);
   const hitflux::SpdInertia target(*config.desired_inertia_matrix);
   hitflux::HittingController<Robot> controller(model);
-  if (step) controller.configure(config);
+  if (step) hitflux::test::start_controller(controller, config);
   hitflux::RobotState<Robot> state;
   hitflux::JointCommand<Robot> command;
   // The run is recorded here, outside the per-call count (it does not scale with
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     for (std::size_t t = 0; t < static_cast<std::size_t>(kLoopSteps); ++t) {
       if (t == contact_step) controller.notify_contact(contact_point);
       loop_states.push_back(s);
-      failures += !hitflux::ok(controller.step(s, 1e-3, command));
+      failures += hitflux::failed(controller.step(s, 1e-3, command));
       Eigen::Matrix3d R;
       Eigen::Vector3d before, after;
       Robot::tool_pose(s.q, R, before);
@@ -84,40 +84,40 @@ int main(int argc, char** argv) {
       Robot::mass_matrix(q, data.mass);
       sink += data.mass(0, 1);
     } else if (quantity == "lambda") {
-      failures += !hitflux::ok(hitflux::compute_translational_task_inertia(model, data, q));
+      failures += hitflux::failed(hitflux::compute_translational_task_inertia(model, data, q));
       sink += data.translational_inertia(0, 1);
     } else if (quantity == "lambda6") {
-      failures += !hitflux::ok(hitflux::compute_task_inertia(model, data, q));
+      failures += hitflux::failed(hitflux::compute_task_inertia(model, data, q));
       sink += data.task_inertia(0, 1);
     } else if (quantity == "gradient") {
       failures +=
-          !hitflux::ok(hitflux::compute_translational_task_inertia_gradient(model, data, q));
+          hitflux::failed(hitflux::compute_translational_task_inertia_gradient(model, data, q));
       sink += data.translational_inertia_gradient[1](0, 1);
     } else if (quantity == "gradient6") {
-      failures += !hitflux::ok(hitflux::compute_task_inertia_gradient(model, data, q));
+      failures += hitflux::failed(hitflux::compute_task_inertia_gradient(model, data, q));
       sink += data.task_inertia_gradient[1](0, 1);
     } else if (quantity == "gradient_fd") {
       failures +=
-          !hitflux::ok(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
+          hitflux::failed(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
       sink += fd[1](0, 1);
     } else if (quantity == "directional") {
-      failures += !hitflux::ok(hitflux::compute_directional_inertia_gradient(model, data, q, h));
+      failures += hitflux::failed(hitflux::compute_directional_inertia_gradient(model, data, q, h));
       sink += data.directional_inertia_gradient(1);
     } else if (quantity == "stein") {
       double divergence = 0.0;
-      failures += !hitflux::ok(
+      failures += hitflux::failed(
           hitflux::compute_stein_divergence_gradient(model, data, q, target, divergence, stein_gradient));
       sink += stein_gradient(1);
     } else if (loop) {
       const std::size_t t = static_cast<std::size_t>(i % kLoopSteps);
-      if (t == 0) controller.activate();
+      if (t == 0) static_cast<void>(hitflux::test::restart_controller(controller));
       if (t == contact_step) controller.notify_contact(contact_point);
-      failures += !hitflux::ok(controller.step(loop_states[t], 1e-3, command));
+      failures += hitflux::failed(controller.step(loop_states[t], 1e-3, command));
       sink += command.velocity(1);
     } else if (step) {
       state.q = q;
-      if (cold) controller.activate();
-      failures += !hitflux::ok(controller.step(state, 1e-3, command));
+      if (cold) static_cast<void>(hitflux::test::restart_controller(controller));
+      failures += hitflux::failed(controller.step(state, 1e-3, command));
       sink += command.velocity(1);
     } else if (quantity != "none") {
       std::fprintf(stderr, "unknown quantity '%s'\n", quantity.c_str());

@@ -16,7 +16,7 @@ int report() {
       hitflux::compute_directional_inertia(model, data, q, Eigen::Vector3d::UnitX());
   std::printf("%s: lambda_h = %.4f kg (%s)\n", Robot::kName.data(), data.directional_inertia,
               hitflux::message(s).data());
-  return hitflux::ok(s) ? 0 : 1;
+  return hitflux::succeeded(s) ? 0 : 1;
 }
 
 int main() {

@@ -75,7 +75,7 @@ void run(FuzzInput& in) {
   const long allocations = hitflux::test::allocation_count();
   const hitflux::Status status = hitflux::solve_box_qp<N>(H, g, lower, upper, start, result);
   HITFLUX_FUZZ_CHECK(hitflux::test::allocation_count() == allocations, "solve_box_qp allocated");
-  if (!hitflux::ok(status)) {
+  if (hitflux::failed(status)) {
     HITFLUX_FUZZ_CHECK(result.x == Vec::Constant(12345.0) && result.iterations == -7,
                        "failed status '%s' changed the result", hitflux::message(status).data());
     HITFLUX_FUZZ_CHECK(status != hitflux::Status::kIterationLimit,

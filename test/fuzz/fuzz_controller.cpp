@@ -8,8 +8,9 @@
 // and then (NaN, Inf, huge values, random dt, stale or reordered sequence
 // numbers, session changes, contacts).
 // Properties:
-//  - configure either succeeds or throws std::invalid_argument naming the
-//    parameter; after a refused configure the controller steps exactly as before;
+//  - configure either succeeds or returns a refusal naming the field (in its
+//    message too); a configuration with a non-finite field is refused, and after a
+//    refused configure the controller steps exactly as before;
 //  - step never allocates, its command is always finite, zero on a failed
 //    status, within each joint's velocity limit, and q + qd dt stays inside the
 //    position limits for every joint whose q is inside them;
@@ -135,7 +136,7 @@ void check_step(const hitflux::RobotState<Robot>& state, double dt, hitflux::Sta
   const auto& v = command.velocity;
   HITFLUX_FUZZ_CHECK(v.allFinite(), "non-finite velocity command (status '%s')",
                      hitflux::message(status).data());
-  if (!hitflux::ok(status)) {
+  if (hitflux::failed(status)) {
     HITFLUX_FUZZ_CHECK(v.isZero(0.0), "failed status '%s' with a non-zero command",
                        hitflux::message(status).data());
     return;
@@ -202,12 +203,13 @@ void run(FuzzInput& in) {
   good.null_space_posture = middle;
   Eigen::Matrix3d rotation;
   Robot::tool_pose(middle, rotation, good.hit_point);
-  controller.configure(good);
+  HITFLUX_FUZZ_CHECK(controller.configure(good).succeeded(), "the good configuration refused");
+  HITFLUX_FUZZ_CHECK(controller.activate() == hitflux::Status::kOk, "activate refused");
   hitflux::RobotState<Robot> probe;
   probe.q = middle;
   hitflux::JointCommand<Robot> before, after;
   const hitflux::Status status_before = controller.step(probe, 1e-3, before);
-  controller.activate();
+  HITFLUX_FUZZ_CHECK(controller.deactivate() == hitflux::Status::kOk, "deactivate refused");
 
   const hitflux::HittingControllerConfig<Robot> config = fuzzed_config<Robot>(in);
   const double scalars[] = {config.object_mass,
@@ -230,16 +232,19 @@ void run(FuzzInput& in) {
                     (config.mode == hitflux::ControlMode::kInertiaQp &&
                      !config.desired_inertia_matrix->allFinite());
   for (const double v : scalars) non_finite = non_finite || !std::isfinite(v);
-  try {
-    controller.configure(config);
+  const hitflux::ConfigureResult refused = controller.configure(config);
+  if (refused.succeeded()) {
     HITFLUX_FUZZ_CHECK(!non_finite, "configure accepted a configuration with a NaN or Inf");
-  } catch (const std::invalid_argument& refused) {
-    HITFLUX_FUZZ_CHECK(std::string(refused.what()).rfind("HittingController::configure: ", 0) == 0,
-                       "configure refused without naming itself: %s", refused.what());
+    HITFLUX_FUZZ_CHECK(controller.activate() == hitflux::Status::kOk, "activate refused");
+  } else {
+    const std::string text = refused.message();
+    HITFLUX_FUZZ_CHECK(text.rfind("HittingController::configure: ", 0) == 0 &&
+                           *refused.field != '\0' && text.find(refused.field) != std::string::npos,
+                       "configure refused without naming itself and the field: %s", text.c_str());
+    HITFLUX_FUZZ_CHECK(controller.activate() == hitflux::Status::kOk, "activate refused");
     const hitflux::Status status_after = controller.step(probe, 1e-3, after);
     HITFLUX_FUZZ_CHECK(status_after == status_before && after.velocity == before.velocity,
-                       "a refused configure (%s) changed the controller", refused.what());
-    controller.activate();
+                       "a refused configure (%s) changed the controller", text.c_str());
   }
 
   // Up to 255 steps: mostly closed loop (the state integrates the last command), now and then
@@ -263,12 +268,42 @@ void run(FuzzInput& in) {
         controller.notify_contact(contact);
         break;
       }
-      case 1:
-        controller.activate();
+      case 1: {
+        const bool was_active = controller.active();
+        const hitflux::Status s = controller.activate();
+        HITFLUX_FUZZ_CHECK(s == (was_active ? hitflux::Status::kActive : hitflux::Status::kOk),
+                           "activate: '%s'", hitflux::message(s).data());
         break;
-      case 2:
-        controller.deactivate();
+      }
+      case 2: {
+        const bool was_active = controller.active();
+        const hitflux::Status s = controller.deactivate();
+        HITFLUX_FUZZ_CHECK(s == (was_active ? hitflux::Status::kOk : hitflux::Status::kNotActive),
+                           "deactivate: '%s'", hitflux::message(s).data());
         break;
+      }
+      case 3: {
+        // A moving target between two cycles; a refused one changes nothing.
+        const hitflux::HittingControllerConfig<Robot> was = controller.config();
+        Eigen::Vector3d point, direction;
+        for (int j = 0; j < 3; ++j) point(j) = was.hit_point(j) + in.hostile(-0.05, 0.05);
+        for (int j = 0; j < 3; ++j) direction(j) = in.hostile(-1.0, 1.0);
+        const double flux = in.hostile(0.05, 2.0);
+        const hitflux::ConfigureResult r = controller.set_target(point, direction, flux);
+        const auto& now = controller.config();
+        if (r.succeeded()) {
+          HITFLUX_FUZZ_CHECK(point.allFinite() && direction.allFinite() && std::isfinite(flux),
+                             "set_target accepted a NaN or Inf");
+        } else {
+          HITFLUX_FUZZ_CHECK(
+              std::memcmp(now.hit_point.data(), was.hit_point.data(), 3 * sizeof(double)) == 0 &&
+                  std::memcmp(now.direction.data(), was.direction.data(), 3 * sizeof(double)) ==
+                      0 &&
+                  std::memcmp(&now.desired_flux, &was.desired_flux, sizeof(double)) == 0,
+              "a refused set_target (%s) changed the target", r.message());
+        }
+        break;
+      }
       default:
         break;
     }

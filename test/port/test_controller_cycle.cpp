@@ -47,8 +47,9 @@ RobotSample<7> sample(std::uint32_t seq, SessionState s, const JointVector& q,
 TEST_CASE("position mode: the command is q_c + qd Ts of the controller stepped on the same state") {
   const hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model), reference(model);
-  controller.configure(hit_config());
-  reference.configure(hit_config());
+  REQUIRE(controller.configure(hit_config()).succeeded());
+  REQUIRE(reference.configure(hit_config()).succeeded());
+  REQUIRE(reference.activate() == hitflux::Status::kOk);
   ControllerCycle<Robot> cycle(
       controller, hitflux::port::guard_config_from(model, kTs, ClientCommandMode::kPosition));
   JointVector q = kStart;
@@ -65,7 +66,7 @@ TEST_CASE("position mode: the command is q_c + qd Ts of the controller stepped o
     state.q = q;
     state.qd = k == 2 ? JointVector::Zero().eval() : ((q - previous_q) / kTs).eval();
     hitflux::JointCommand<Robot> direct;
-    REQUIRE(hitflux::ok(reference.step(state, kTs, direct)));
+    REQUIRE(hitflux::succeeded(reference.step(state, kTs, direct)));
     if (status == CycleStatus::kOk) {
       // The robot tracks exactly, so q_c = q and the step is the controller's.
       REQUIRE((cmd.position - (q + direct.velocity * kTs)).cwiseAbs().maxCoeff() < 1e-12);
@@ -86,7 +87,7 @@ TEST_CASE(
     "torque mode: tau = M Kv (qd_c - qd) + C qd within the effort limits, positions mirrored") {
   const hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model);
-  controller.configure(hit_config());
+  REQUIRE(controller.configure(hit_config()).succeeded());
   hitflux::port::ControllerCycleConfig cc;
   cc.velocity_gain = 40.0;
   ControllerCycle<Robot> cycle(
@@ -114,7 +115,7 @@ TEST_CASE(
 TEST_CASE("contact from the external torque switches the controller to its post-impact DS") {
   const hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model);
-  controller.configure(hit_config());
+  REQUIRE(controller.configure(hit_config()).succeeded());
   ControllerCycle<Robot> cycle(
       controller, hitflux::port::guard_config_from(model, kTs, ClientCommandMode::kPosition));
   RobotCommand<7> cmd;

@@ -46,7 +46,7 @@ hitflux::HittingControllerConfig<Robot> hit_config() {
 }
 
 hitflux::HittingController<Robot>& configured(hitflux::HittingController<Robot>& c) {
-  c.configure(hit_config());
+  REQUIRE(c.configure(hit_config()).succeeded());
   return c;
 }
 

@@ -182,7 +182,8 @@ TEST_CASE("torque-free arm onto a box: eq. 6 from lambda_h within 3 %") {
       bool hit = false;
       double lambda = 0.0, speed_before = 0.0;
       for (int k = 0; k < 100 && !hit; ++k) {
-        REQUIRE(hitflux::ok(hitflux::compute_directional_inertia(model, data, arm.positions(), h)));
+        REQUIRE(hitflux::succeeded(
+            hitflux::compute_directional_inertia(model, data, arm.positions(), h)));
         lambda = data.directional_inertia;
         speed_before = arm.tool_velocity().dot(h);
         env.step(dt);
@@ -262,7 +263,8 @@ TEST_CASE(
   double speed_before = 0.0;
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
   for (int k = 0; k < 100 && !hit; ++k) {
-    REQUIRE(hitflux::ok(hitflux::compute_translational_task_inertia(model, data, arm.positions())));
+    REQUIRE(hitflux::succeeded(
+        hitflux::compute_translational_task_inertia(model, data, arm.positions())));
     inertia = data.translational_inertia;
     speed_before = arm.tool_velocity().dot(h);
     env.step(dt);

@@ -102,7 +102,7 @@ TEST_CASE("placement: calibration from e = 0 and mu x 2 places within 3 cm by th
     for (int hit = 0; hit < 3; ++hit) {
       const hitflux::sim::CalibratedHit<Iiwa7> result = hitflux::sim::calibrated_hit(
           model, s, target, fast_options(), calibration, execution, [](double d) { return d; });
-      REQUIRE(hitflux::ok(result.status));
+      REQUIRE(hitflux::succeeded(result.status));
       REQUIRE(result.observed);
       errors[hit] = result.outcome.error;
       if (hit == 0) {

@@ -2,6 +2,7 @@
 // namespace hitflux::robots::<name>_baseline (the macros rename the namespace;
 // nothing else in the generated files is spelled like the robot).
 #include "support/baseline_models.hpp"
+#include "hitflux/setup_error.hpp"
 
 #include <stdexcept>
 
@@ -32,7 +33,7 @@ void with_robot(std::string_view name, F&& f) {
   if (!with<robots::iiwa7_baseline::Robot>(name, f) &&
       !with<robots::iiwa14_pybullet_baseline::Robot>(name, f) &&
       !with<robots::testarm6_baseline::Robot>(name, f))
-    throw std::invalid_argument("no baseline copy of this robot");
+    throw_invalid_argument("no baseline copy of this robot");
 }
 
 }  // namespace

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "hitflux/setup_error.hpp"
+
 namespace hitflux::test {
 
 /// Number of configurations the benchmarks use.
@@ -27,9 +29,9 @@ namespace detail {
 inline void check_limits(const double* lower, const double* upper, std::size_t n) {
   for (std::size_t j = 0; j < n; ++j) {
     if (!std::isfinite(lower[j]) || !std::isfinite(upper[j]) || !(lower[j] <= upper[j])) {
-      throw std::invalid_argument("random_configurations: joint " + std::to_string(j) +
-                                  " needs finite limits with lower <= upper, got [" +
-                                  std::to_string(lower[j]) + ", " + std::to_string(upper[j]) + "]");
+      throw_invalid_argument("random_configurations: joint " + std::to_string(j) +
+                             " needs finite limits with lower <= upper, got [" +
+                             std::to_string(lower[j]) + ", " + std::to_string(upper[j]) + "]");
     }
   }
 }
@@ -63,9 +65,8 @@ inline std::vector<Eigen::VectorXd> random_configurations(
     const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, std::uint64_t seed,
     std::size_t count = kDefaultConfigurationCount) {
   if (lower.size() != upper.size()) {
-    throw std::invalid_argument("random_configurations: " + std::to_string(lower.size()) +
-                                " lower limits but " + std::to_string(upper.size()) +
-                                " upper limits");
+    throw_invalid_argument("random_configurations: " + std::to_string(lower.size()) +
+                           " lower limits but " + std::to_string(upper.size()) + " upper limits");
   }
   detail::check_limits(lower.data(), upper.data(), static_cast<std::size_t>(lower.size()));
   std::mt19937_64 rng(seed);

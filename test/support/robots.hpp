@@ -3,6 +3,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <string>
 #include <type_traits>
@@ -88,6 +90,27 @@ inline hitflux::HittingControllerConfig<Iiwa7> sample_controller_config(hitflux:
   config.q_m_seed << 0.3, 0.7, 0.0, -1.4, 0.0, 0.9, 0.0;
   config.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
   return config;
+}
+
+/// Configures and activates `controller`; a refusal of either is a broken test
+/// set-up: its message on stderr, then std::abort().
+template <class Robot>
+void start_controller(hitflux::HittingController<Robot>& controller,
+                      const hitflux::HittingControllerConfig<Robot>& config) {
+  const hitflux::ConfigureResult r = controller.configure(config);
+  const hitflux::Status a = r.succeeded() ? controller.activate() : r.status;
+  if (hitflux::failed(a)) {
+    std::fprintf(stderr, "%s\n", r.succeeded() ? hitflux::message(a).data() : r.message());
+    std::abort();
+  }
+}
+
+/// A new run of an active controller: deactivate, then activate (the per-run
+/// state is reset). The status of activate.
+template <class Robot>
+hitflux::Status restart_controller(hitflux::HittingController<Robot>& controller) noexcept {
+  static_cast<void>(controller.deactivate());
+  return controller.activate();
 }
 
 /// ||a - b||_F / max(||b||_F, floor): relative error in the Frobenius norm.

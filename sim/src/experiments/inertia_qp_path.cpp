@@ -27,7 +27,7 @@ Eigen::Matrix3d inertia_at(const Eigen::Vector3d& x, const typename Robot::Joint
   if (!q) throw std::runtime_error("inertia-qp: no configuration reaches the goal from the seed");
   const Model<Robot> model;
   Data<Robot> data(model);
-  if (!ok(compute_translational_task_inertia(model, data, *q))) {
+  if (failed(compute_translational_task_inertia(model, data, *q))) {
     throw std::runtime_error("inertia-qp: the goal configuration is singular");
   }
   return data.translational_inertia;

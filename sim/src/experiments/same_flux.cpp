@@ -43,7 +43,7 @@ Scenario planned_scenario(const Scenario& s, double desired_flux) {
     options.feasibility.seeds = 60;
     options.post_impact_distance = s.controller.post_impact_distance;
     PlacementPlan<Robot> plan;
-    if (!ok(plan_placement(model, request, options, plan))) {
+    if (failed(plan_placement(model, request, options, plan))) {
       throw std::invalid_argument(describe(plan));
     }
     Scenario out = placement_scenario(s, plan);

@@ -10,6 +10,7 @@
 #include "hitflux/hitting_controller.hpp"
 #include "hitflux/port/cycle_handler.hpp"
 #include "hitflux/port/safety_guard.hpp"
+#include "hitflux/setup_error.hpp"
 
 namespace hitflux::port {
 
@@ -54,25 +55,27 @@ class ControllerCycle final : public CycleHandler<Robot::kDof> {
   static constexpr int N = Robot::kDof;
   using JointVector = typename Robot::JointVector;
 
-  /// `controller` must be configured and outlive this handler. Throws (via the
-  /// guard) on invalid limits.
+  /// `controller` must be configured and outlive this handler; it is activated
+  /// here when inactive. Throws (via the guard) on invalid limits.
   ControllerCycle(HittingController<Robot>& controller, const GuardConfig<N>& guard,
                   const ControllerCycleConfig& config = {})
       : controller_(controller), config_(config) {
     if (!controller.configured()) {
-      throw std::invalid_argument("ControllerCycle: the controller is not configured");
+      throw_invalid_argument("ControllerCycle: the controller is not configured");
     }
     if (!(std::isfinite(config.velocity_gain) && config.velocity_gain > 0.0)) {
-      throw std::invalid_argument("ControllerCycle: velocity_gain must be > 0 1/s, got " +
-                                  std::to_string(config.velocity_gain));
+      throw_invalid_argument("ControllerCycle: velocity_gain must be > 0 1/s, got " +
+                             std::to_string(config.velocity_gain));
     }
     guard_.configure(guard);
+    if (!controller_.active()) static_cast<void>(controller_.activate());
   }
 
   /// The operator's restart: clears the guard's latch and the controller's run state.
   void reset() noexcept {
     guard_.reset();
-    controller_.activate();
+    static_cast<void>(controller_.deactivate());
+    static_cast<void>(controller_.activate());
     have_velocity_reference_ = false;
   }
 
@@ -115,7 +118,7 @@ class ControllerCycle final : public CycleHandler<Robot::kDof> {
       }
       rec.controller_status = controller_.step(state, guard_.config().sample_time, command_);
       rec.controller_ran = true;
-      if (ok(rec.controller_status)) {
+      if (succeeded(rec.controller_status)) {
         rec.joint_velocity = command_.velocity;
         rec.impact_inertia = command_.impact_inertia;
         position = guard_.step_base(sample) +

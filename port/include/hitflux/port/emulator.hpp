@@ -66,6 +66,7 @@
 #include <string_view>
 
 #include "hitflux/port/session.hpp"
+#include "hitflux/setup_error.hpp"
 #include "hitflux/status.hpp"
 
 namespace hitflux::port {
@@ -100,8 +101,8 @@ class KinematicPlant final : public RobotPlant<N> {
   /// `tau`: lag time constant, s (>= 0; throws std::invalid_argument otherwise).
   explicit KinematicPlant(double tau = 0.0) : tau_(tau) {
     if (!(tau >= 0.0) || !std::isfinite(tau)) {
-      throw std::invalid_argument("KinematicPlant tau must be finite and >= 0 (got " +
-                                  std::to_string(tau) + ")");
+      throw_invalid_argument("KinematicPlant tau must be finite and >= 0 (got " +
+                             std::to_string(tau) + ")");
     }
   }
   void reset(const JointVector& q) override {
@@ -252,7 +253,7 @@ class RobotEmulator {
 
   /// Back to cycle 0 with the configured settings (plant reset too).
   void reset() {
-    if (!configured_) throw std::logic_error("RobotEmulator::reset before configure");
+    if (!configured_) throw_logic_error("RobotEmulator::reset before configure");
     plant_.reset(config_.initial_position);
     state_ = SessionState::kIdle;
     quality_ = ConnectionQuality::kPoor;
@@ -429,7 +430,7 @@ class RobotEmulator {
 
  private:
   static void fail(const std::string& field, const std::string& why, const std::string& got) {
-    throw std::invalid_argument("EmulatorConfig." + field + " " + why + " (got " + got + ")");
+    throw_invalid_argument("EmulatorConfig." + field + " " + why + " (got " + got + ")");
   }
   static void validate(const Config& c) {
     if (c.period_ms < 1)

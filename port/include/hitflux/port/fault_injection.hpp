@@ -33,6 +33,7 @@
 #include <string>
 
 #include "hitflux/port/session.hpp"
+#include "hitflux/setup_error.hpp"
 
 namespace hitflux::port {
 
@@ -253,8 +254,8 @@ class FaultInjector {
 
   static void check_probability(double p, const char* field) {
     if (!(p >= 0.0 && p <= 1.0)) {
-      throw std::invalid_argument(std::string("FaultPlan.") + field + " must be in [0, 1] (got " +
-                                  std::to_string(p) + ")");
+      throw_invalid_argument(std::string("FaultPlan.") + field + " must be in [0, 1] (got " +
+                             std::to_string(p) + ")");
     }
   }
   static void check_link(const LinkFaults& f, const std::string& side) {
@@ -265,42 +266,42 @@ class FaultInjector {
     check_probability(f.reorder_probability, (side + ".reorder_probability").c_str());
     check_probability(f.delay_probability, (side + ".delay_probability").c_str());
     if (f.burst_min < 1 || f.burst_max < f.burst_min) {
-      throw std::invalid_argument("FaultPlan." + side + ".burst_min/burst_max must satisfy 1 <= " +
-                                  "burst_min <= burst_max (got " + std::to_string(f.burst_min) +
-                                  ", " + std::to_string(f.burst_max) + ")");
+      throw_invalid_argument("FaultPlan." + side + ".burst_min/burst_max must satisfy 1 <= " +
+                             "burst_min <= burst_max (got " + std::to_string(f.burst_min) + ", " +
+                             std::to_string(f.burst_max) + ")");
     }
     if (f.burst_length < 0) {
-      throw std::invalid_argument("FaultPlan." + side + ".burst_length must be >= 0 (got " +
-                                  std::to_string(f.burst_length) + ")");
+      throw_invalid_argument("FaultPlan." + side + ".burst_length must be >= 0 (got " +
+                             std::to_string(f.burst_length) + ")");
     }
     if (f.delay_ns < 0) {
-      throw std::invalid_argument("FaultPlan." + side + ".delay_ns must be >= 0 (got " +
-                                  std::to_string(f.delay_ns) + ")");
+      throw_invalid_argument("FaultPlan." + side + ".delay_ns must be >= 0 (got " +
+                             std::to_string(f.delay_ns) + ")");
     }
   }
   static const FaultPlan& validated(const FaultPlan& p) {
     check_link(p.to_client, "to_client");
     check_link(p.to_robot, "to_robot");
     if (p.stall_cycles < 0) {
-      throw std::invalid_argument("FaultPlan.stall_cycles must be >= 0 (got " +
-                                  std::to_string(p.stall_cycles) + ")");
+      throw_invalid_argument("FaultPlan.stall_cycles must be >= 0 (got " +
+                             std::to_string(p.stall_cycles) + ")");
     }
     if (p.nan_cycles < 0) {
-      throw std::invalid_argument("FaultPlan.nan_cycles must be >= 0 (got " +
-                                  std::to_string(p.nan_cycles) + ")");
+      throw_invalid_argument("FaultPlan.nan_cycles must be >= 0 (got " +
+                             std::to_string(p.nan_cycles) + ")");
     }
     if (p.nan_joint < 0) {
-      throw std::invalid_argument("FaultPlan.nan_joint must be >= 0 (got " +
-                                  std::to_string(p.nan_joint) + ")");
+      throw_invalid_argument("FaultPlan.nan_joint must be >= 0 (got " +
+                             std::to_string(p.nan_joint) + ")");
     }
     if (!std::isfinite(p.state_jump_rad)) {
-      throw std::invalid_argument("FaultPlan.state_jump_rad must be finite (got " +
-                                  std::to_string(p.state_jump_rad) + ")");
+      throw_invalid_argument("FaultPlan.state_jump_rad must be finite (got " +
+                             std::to_string(p.state_jump_rad) + ")");
     }
     const auto m = static_cast<std::uint8_t>(p.mismatch_mode);
     if (m > static_cast<std::uint8_t>(ClientCommandMode::kCartesianPose)) {
-      throw std::invalid_argument("FaultPlan.mismatch_mode is not a ClientCommandMode (got " +
-                                  std::to_string(m) + ")");
+      throw_invalid_argument("FaultPlan.mismatch_mode is not a ClientCommandMode (got " +
+                             std::to_string(m) + ")");
     }
     return p;
   }

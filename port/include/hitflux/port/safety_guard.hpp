@@ -36,6 +36,7 @@
 
 #include "hitflux/port/cycle_handler.hpp"
 #include "hitflux/port/session.hpp"
+#include "hitflux/setup_error.hpp"
 
 namespace hitflux::port {
 
@@ -85,7 +86,7 @@ class SafetyGuard {
   /// value; the guard is unchanged then) and resets.
   void configure(const GuardConfig<N>& config) {
     auto fail = [](const std::string& what) {
-      throw std::invalid_argument("SafetyGuard::configure: " + what);
+      throw_invalid_argument("SafetyGuard::configure: " + what);
     };
     auto positive = [&](double v, const char* field, const char* unit) {
       if (!(std::isfinite(v) && v > 0.0)) {

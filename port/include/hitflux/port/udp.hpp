@@ -31,6 +31,7 @@
 #include "hitflux/port/fault_injection.hpp"
 #include "hitflux/port/session.hpp"
 #include "hitflux/port/wire.hpp"
+#include "hitflux/setup_error.hpp"
 
 namespace hitflux::port {
 
@@ -48,20 +49,18 @@ class UdpSocket {
   /// `host`:`peer_port`. Throws std::system_error naming the call that failed.
   UdpSocket(std::uint16_t local_port, std::uint16_t peer_port, const char* host = "127.0.0.1") {
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-    if (fd_ < 0) throw std::system_error(errno, std::generic_category(), "UdpSocket: socket()");
+    if (fd_ < 0) throw_system_error(errno, "UdpSocket: socket()");
     sockaddr_in local{};
     local.sin_family = AF_INET;
     local.sin_port = htons(local_port);
     if (::inet_pton(AF_INET, host, &local.sin_addr) != 1) {
       ::close(fd_);
-      throw std::system_error(EINVAL, std::generic_category(),
-                              std::string("UdpSocket: host is not an IPv4 address: ") + host);
+      throw_system_error(EINVAL, std::string("UdpSocket: host is not an IPv4 address: ") + host);
     }
     if (::bind(fd_, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
       const int e = errno;
       ::close(fd_);
-      throw std::system_error(e, std::generic_category(),
-                              "UdpSocket: bind() to port " + std::to_string(local_port));
+      throw_system_error(e, "UdpSocket: bind() to port " + std::to_string(local_port));
     }
     sockaddr_in bound{};
     socklen_t len = sizeof bound;

@@ -28,6 +28,7 @@
 #include "hitflux/port/fault_injection.hpp"
 #include "hitflux/port/session.hpp"
 #include "hitflux/port/wire.hpp"
+#include "hitflux/setup_error.hpp"
 
 namespace hitflux::port {
 
@@ -95,12 +96,12 @@ class VirtualLink {
   explicit VirtualLink(const VirtualLinkConfig& config = {}, FaultInjector* faults = nullptr)
       : config_(config), faults_(faults), client_(*this) {
     if (config.latency_ns < 0) {
-      throw std::invalid_argument("VirtualLinkConfig.latency_ns must be >= 0 (got " +
-                                  std::to_string(config.latency_ns) + ")");
+      throw_invalid_argument("VirtualLinkConfig.latency_ns must be >= 0 (got " +
+                             std::to_string(config.latency_ns) + ")");
     }
     if (config.processing_ns < 0) {
-      throw std::invalid_argument("VirtualLinkConfig.processing_ns must be >= 0 (got " +
-                                  std::to_string(config.processing_ns) + ")");
+      throw_invalid_argument("VirtualLinkConfig.processing_ns must be >= 0 (got " +
+                             std::to_string(config.processing_ns) + ")");
     }
   }
 

@@ -241,7 +241,7 @@ class HitWorld {
 
   /// Counts a controller status in the summary.
   void count_status(Status status) {
-    if (!ok(status)) ++run_.summary.controller_failures;
+    if (failed(status)) ++run_.summary.controller_failures;
     if (status == Status::kCommandLimited) ++run_.summary.command_limited_steps;
   }
 
@@ -261,7 +261,7 @@ class HitWorld {
     Eigen::Matrix3d R;
     Robot::tool_pose_and_jacobian(state.q, R, sample.tool, J);
     sample.tool_velocity = J.template topRows<3>() * state.qd;
-    if (ok(compute_translational_task_inertia(model_, data_, state.q))) {
+    if (succeeded(compute_translational_task_inertia(model_, data_, state.q))) {
       sample.directional_inertia = directional_inertia(data_.translational_inertia, h_);
       sample.effective_mass = effective_mass(data_, h_);
       const double impact = s_.controller.impact_inertia == ImpactInertia::kEffectiveMass
@@ -405,8 +405,8 @@ class HitWorld {
     out.saturated_at_impact = pre_impact.saturated;
     out.achieved_flux = pre_impact.flux;
     out.predicted_box_speed = post_impact_object_speed(out.achieved_flux, box.restitution);
-    if (!pre_impact.q.empty() &&
-        ok(compute_translational_task_inertia(model_, data_, joint_vector<Robot>(pre_impact.q)))) {
+    if (!pre_impact.q.empty() && succeeded(compute_translational_task_inertia(
+                                     model_, data_, joint_vector<Robot>(pre_impact.q)))) {
       out.normal_effective_mass = 1.0 / h.dot(data_.translational_inertia.inverse() * h);
       const double impact = s.controller.impact_inertia == ImpactInertia::kEffectiveMass
                                 ? out.normal_effective_mass
@@ -501,11 +501,8 @@ class HitWorld {
 /// the controller's message, prefixed by the scenario's source.
 template <class Robot>
 void configure_controller(HittingController<Robot>& controller, const Scenario& s) {
-  try {
-    controller.configure(controller_config<Robot>(s));
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(s.source + ": controller: " + e.what());
-  }
+  const ConfigureResult r = controller.configure(controller_config<Robot>(s));
+  if (!r.succeeded()) throw std::invalid_argument(s.source + ": controller: " + r.message());
 }
 
 /// Runs scenario `s` (whose robot must be Robot). Progress lines go to
@@ -542,6 +539,7 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
     }
   };
   if (waypoints > 0) next_waypoint();
+  if (waypoints == 0) static_cast<void>(controller.activate());
   double t = 0.0;
   try {
     for (int k = 0; k < steps; ++k) {
@@ -553,7 +551,7 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
         if (waypoint == waypoints) {
           approach.reset();
           world.approach_done(t);
-          controller.activate();
+          static_cast<void>(controller.activate());
         } else {
           typename Robot::JointVector qd = Robot::JointVector::Zero();
           world.count_status(approach->command(model, state.q, qd));

@@ -144,19 +144,20 @@ CalibratedHit<Robot> calibrated_hit(const Model<Robot>& model, const Scenario& s
       placement_request<Robot>(scenario, target, out.planned_gain);
   request.flux_execution_ratio = execution.ratio();
   out.status = plan_placement(model, request, options, out.plan);
-  if (ok(out.status) && (out.plan.clipped || calibration.gain().log_std() > cautious_log_std)) {
+  if (succeeded(out.status) &&
+      (out.plan.clipped || calibration.gain().log_std() > cautious_log_std)) {
     out.exploratory = true;
     out.planned_gain *= std::exp(2.0 * calibration.gain().log_std());
     request.placement_gain = out.planned_gain;
     out.status = plan_placement(model, request, options, out.plan);
   }
-  if (!ok(out.status)) return out;
+  if (failed(out.status)) return out;
   out.outcome = run_placement(scenario, out.plan, target);
   const HitSummary& r = out.outcome.run.summary;
   out.measured_travel = measure(out.outcome.travel);
   // The sliding model holds only for a box that came to rest on the table.
   out.observed = r.contact && r.box_stopped && !r.box_left_table &&
-                 ok(calibration.observe_hit(r.achieved_flux, out.measured_travel));
+                 succeeded(calibration.observe_hit(r.achieved_flux, out.measured_travel));
   if (out.observed) execution.observe(r.achieved_flux, out.plan.desired_flux);
   return out;
 }
@@ -212,8 +213,8 @@ std::vector<typename Robot::JointVector> clear_approach(const Scenario& s,
     typename Robot::Jacobian J;
     Robot::tool_pose_and_jacobian(q, R, x, J);
     JointVector up = q;
-    if (ok(solve_position(model, Eigen::Vector3d(x + height * Eigen::Vector3d::UnitZ()), 500, 1e-6,
-                          0.05, up))) {
+    if (succeeded(solve_position(model, Eigen::Vector3d(x + height * Eigen::Vector3d::UnitZ()), 500,
+                                 1e-6, 0.05, up))) {
       return up;
     }
     return std::nullopt;
