@@ -38,6 +38,37 @@ if(HITFLUX_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "HITFLUX_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}")
 endif()
 
+# --- real-time build without exceptions and RTTI (.ci/cross-aarch64) ----------
+# HITFLUX_RT_NO_EXCEPTIONS compiles every target with -fno-exceptions -fno-rtti: the core, the
+# generated models, the port layer and their tests. Set-up code then reports a refusal on
+# stderr and aborts (hitflux/setup_error.hpp); the real-time path never throws. doctest runs
+# with all its assertions; its exception assertions (CHECK_THROWS...) compile to nothing there.
+# The targets below keep exceptions and RTTI, because catching is what they do: the command-line
+# programs (argument errors, the FRI SDK's own exceptions), and the tests whose cases check that
+# set-up code refuses by throwing, or that catch a refusal to go on (fuzz_controller: the guard).
+# The generator and the simulator parse files and report by exception: configure them OFF.
+option(HITFLUX_RT_NO_EXCEPTIONS "Build with -fno-exceptions -fno-rtti (needs CODEGEN and SIM OFF)" OFF)
+if(HITFLUX_RT_NO_EXCEPTIONS)
+  if(HITFLUX_BUILD_CODEGEN OR HITFLUX_BUILD_SIM)
+    message(FATAL_ERROR "HITFLUX_RT_NO_EXCEPTIONS needs HITFLUX_BUILD_CODEGEN=OFF and HITFLUX_BUILD_SIM=OFF")
+  endif()
+  add_compile_options(-fno-exceptions -fno-rtti -DDOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
+  set(HITFLUX_TARGETS_WITH_EXCEPTIONS
+    hitflux-robot-emulator hitflux-mirror-client hitflux-rt-selftest hitflux-fri-client
+    hitflux_port_fri test_fri_adapter test_feasibility test_hit_plan test_placement
+    test_calibration_nlopt test_manipulability test_model_kdl test_emulator test_emulator_udp
+    test_rt_runner test_port_guard fuzz_controller)
+  function(hitflux_keep_exceptions)
+    foreach(target IN LISTS HITFLUX_TARGETS_WITH_EXCEPTIONS)
+      if(TARGET ${target})
+        target_compile_options(${target} PRIVATE -fexceptions -frtti
+                               -UDOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
+      endif()
+    endforeach()
+  endfunction()
+  cmake_language(DEFER DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} CALL hitflux_keep_exceptions)
+endif()
+
 # Warnings as errors on our own code only (never exported to users).
 add_library(hitflux_warnings INTERFACE)
 target_compile_options(hitflux_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror

@@ -161,7 +161,7 @@ TEST_CASE("ControllerCycle under RtRunner::run: no heap allocation after start")
   hit.desired_flux = 0.6;
   hit.object_mass = 0.4;
   hit.q_m_seed << 0.0, 1.0, 0.0, -1.4, 0.0, -0.8, 0.0;
-  controller->configure(hit);
+  REQUIRE(controller->configure(hit).succeeded());
   auto cycle = std::make_unique<ControllerCycle<Robot>>(
       *controller, guard_config_from(model, kTs, ClientCommandMode::kPosition));
   Counting handler(*cycle, *controller);

@@ -77,7 +77,7 @@ if(NOT r EQUAL 2 OR at_error EQUAL -1)
 endif()
 execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port 30299 --handler-config "hit_point=5:0:0"
                 RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err)
-string(FIND "${err}" "hit_point is outside the reachable sphere" at_error)
+string(FIND "${err}" "hit_point = 5: |x*| (the value, m) is outside the reachable sphere" at_error)
 if(NOT r EQUAL 2 OR at_error EQUAL -1)
   message(FATAL_ERROR "hitflux-fri-client with an unreachable hit point: exit ${r}\n${out}\n${err}")
 endif()
