@@ -57,7 +57,8 @@ if(HITFLUX_RT_NO_EXCEPTIONS)
     hitflux-robot-emulator hitflux-mirror-client hitflux-rt-selftest hitflux-fri-client
     hitflux_port_fri test_fri_adapter test_feasibility test_hit_plan test_placement
     test_calibration_nlopt test_manipulability test_model_kdl test_emulator test_emulator_udp
-    test_rt_runner test_port_guard fuzz_controller)
+    test_rt_runner test_port_guard fuzz_controller
+    hitflux_test_main)  # doctest's runner, shared by both kinds of test
   function(hitflux_keep_exceptions)
     foreach(target IN LISTS HITFLUX_TARGETS_WITH_EXCEPTIONS)
       if(TARGET ${target})
