@@ -19,6 +19,7 @@
 #   HITFLUX_TARGET_CLONES     ON                   (AVX2 versions where the toolchain allows)
 #   HITFLUX_SANITIZE          ""                   (e.g. address,undefined)
 #   HITFLUX_FUZZ              OFF                  clang (libFuzzer)
+#   HITFLUX_RT_NO_EXCEPTIONS  OFF                  HITFLUX_BUILD_CODEGEN=OFF, HITFLUX_BUILD_SIM=OFF
 #   HITFLUX_WITH_FRI          AUTO                 KUKA's FRI client SDK (port/fri/part.cmake)
 
 # hitflux_option(NAME "doc" DEFAULT): an option that remembers whether the user set it. A value
@@ -73,6 +74,7 @@ option(HITFLUX_WERROR "Treat compiler warnings in hitflux's own code as errors" 
 option(HITFLUX_TARGET_CLONES "Multiversion the generated models for AVX2 where supported" ON)
 set(HITFLUX_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 option(HITFLUX_FUZZ "Build test/fuzz as libFuzzer binaries (clang)" OFF)
+option(HITFLUX_RT_NO_EXCEPTIONS "Build with -fno-exceptions -fno-rtti (needs CODEGEN and SIM OFF)" OFF)
 
 # --- what each part needs -----------------------------------------------------------------------
 if(HITFLUX_ENABLE_HITFLUX_BUILD_CODEGEN)

@@ -188,7 +188,7 @@ TEST_CASE("inertia QP solves within the box QP's default budget on random and cl
     hitflux::RobotState<Robot> state;
     state.q = q;
     controller.activate();
-    if (!hitflux::ok(controller.step(state, kDt, command))) continue;
+    if (hitflux::failed(controller.step(state, kDt, command))) continue;
     const hitflux::Status s =
         hitflux::compute_inertia_qp_step(model, data, q, command.task_velocity, target,
                                          config.qp_weights, kDt, JointVector::Zero(), step);
@@ -203,7 +203,7 @@ TEST_CASE("inertia QP solves within the box QP's default budget on random and cl
   state.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
   JointVector warm = JointVector::Zero();
   for (int t = 0; t < 1000; ++t) {
-    REQUIRE(hitflux::ok(controller.step(state, kDt, command)));
+    REQUIRE(hitflux::succeeded(controller.step(state, kDt, command)));
     REQUIRE(hitflux::compute_inertia_qp_step(model, data, state.q, command.task_velocity, target,
                                              config.qp_weights, kDt, warm, step) ==
             hitflux::Status::kOk);

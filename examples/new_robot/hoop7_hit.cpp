@@ -34,10 +34,12 @@ int main() {
   const hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model);
   const hitflux::HittingControllerConfig<Robot> config = hit_config();
-  try {
-    controller.configure(config);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "configure: %s\n", e.what());
+  if (const hitflux::ConfigureResult r = controller.configure(config); !r.succeeded()) {
+    std::fprintf(stderr, "%s\n", r.message());
+    return 1;
+  }
+  if (const hitflux::Status s = controller.activate(); hitflux::failed(s)) {
+    std::fprintf(stderr, "activate: %s\n", hitflux::message(s).data());
     return 1;
   }
 
@@ -54,7 +56,7 @@ int main() {
   hitflux::JointCommand<Robot> command;
   for (int step = 0; step < 10000; ++step) {
     const hitflux::Status s = controller.step(state, kDt, command);
-    if (!hitflux::ok(s)) {
+    if (hitflux::failed(s)) {
       const std::string_view why = hitflux::message(s);
       std::fprintf(stderr, "step %d: %.*s\n", step, static_cast<int>(why.size()), why.data());
       return 1;

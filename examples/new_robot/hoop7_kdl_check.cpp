@@ -108,7 +108,7 @@ int main() {
 
     // Lambda_t, relative to its largest entry.
     const Eigen::Matrix3d reference = kdl.translational_inertia(q);
-    if (!hitflux::ok(hitflux::compute_translational_task_inertia(model, data, q))) {
+    if (hitflux::failed(hitflux::compute_translational_task_inertia(model, data, q))) {
       std::fprintf(stderr, "sample %d: Lambda_t failed\n", sample);
       return 1;
     }
@@ -117,7 +117,7 @@ int main() {
     check(inertia_error < 1e-9, "Lambda_t", sample, inertia_error, 1e-9);
 
     // d lambda_h / dq: the analytic gradient against KDL's lambda_h differenced.
-    if (!hitflux::ok(hitflux::compute_directional_inertia_gradient(model, data, q, h))) {
+    if (hitflux::failed(hitflux::compute_directional_inertia_gradient(model, data, q, h))) {
       std::fprintf(stderr, "sample %d: the lambda_h gradient failed\n", sample);
       return 1;
     }

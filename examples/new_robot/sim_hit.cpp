@@ -67,7 +67,7 @@ int main() {
     const hitflux::Model<Robot> model;
     hitflux::PlacementPlan<Robot> plan;
     const hitflux::Status status = hitflux::plan_placement(model, request, {}, plan);
-    if (!hitflux::ok(status)) {
+    if (hitflux::failed(status)) {
       std::fprintf(stderr, "%s: no hit plan: %s\n", std::string(Robot::kName).c_str(),
                    std::string(hitflux::message(status)).c_str());
       return 1;

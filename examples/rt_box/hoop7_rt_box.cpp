@@ -48,10 +48,8 @@ int main() {
   const hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model);
   const hitflux::HittingControllerConfig<Robot> config = hit_config();
-  try {
-    controller.configure(config);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "configure: %s\n", e.what());
+  if (const hitflux::ConfigureResult r = controller.configure(config); !r.succeeded()) {
+    std::fprintf(stderr, "%s\n", r.message());
     return 1;
   }
   hitflux::port::ControllerCycle<Robot> cycle(

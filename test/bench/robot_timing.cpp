@@ -98,6 +98,19 @@ hitflux::HittingControllerConfig<Robot> hit_config(hitflux::ControlMode mode) {
   return config;
 }
 
+/// A new run: deactivate (refused when inactive: nothing to stop), then activate.
+void restart(hitflux::HittingController<Robot>& controller) {
+  static_cast<void>(controller.deactivate());
+  if (hitflux::failed(controller.activate())) throw std::runtime_error("activate refused");
+}
+
+/// configure, or a std::runtime_error with the refusal's message.
+void configure(hitflux::HittingController<Robot>& controller,
+               const hitflux::HittingControllerConfig<Robot>& config) {
+  const hitflux::ConfigureResult r = controller.configure(config);
+  if (!r.succeeded()) throw std::runtime_error(r.message());
+}
+
 /// Calls step(state, counted) for each of `states` states (counted: a state of the table).
 template <class Step>
 int visit_states(hitflux::HittingController<Robot>& controller,
@@ -109,8 +122,8 @@ int visit_states(hitflux::HittingController<Robot>& controller,
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (long k = 0; k < states * 4 / 10; ++k) {
     for (int i = 0; i < N; ++i) state.q(i) = lower(i) + (upper(i) - lower(i)) * unit(rng);
-    controller.activate();
-    failures += !hitflux::ok(step(state, command, true));
+    restart(controller);
+    failures += hitflux::failed(step(state, command, true));
   }
   for (long k = 0; k < states / 10; ++k) {
     for (int i = 0; i < N; ++i) {
@@ -118,8 +131,8 @@ int visit_states(hitflux::HittingController<Robot>& controller,
           controller.manipulability_configuration()(i) + offset_scale(i) * (2.0 * unit(rng) - 1.0),
           lower(i), upper(i));
     }
-    controller.activate();
-    failures += !hitflux::ok(step(state, command, true));
+    restart(controller);
+    failures += hitflux::failed(step(state, command, true));
   }
   // Closed-loop runs of kRunSteps steps, one per 1,000 states, their counted steps evenly spaced.
   const long runs = std::max(1L, states / 1000);
@@ -131,13 +144,13 @@ int visit_states(hitflux::HittingController<Robot>& controller,
       s.q(i) =
           std::clamp(hit_q()(i) - offset_scale(i) * (1.0 + 0.2 * r / runs), lower(i), upper(i));
     }
-    controller.activate();
+    restart(controller);
     bool contact = false;
     long counted = 0;
     for (int t = 0; t < kRunSteps; ++t) {
       const bool count = t % stride == 0 && counted < counted_per_run;
       counted += count;
-      failures += !hitflux::ok(step(s, command, count));
+      failures += hitflux::failed(step(s, command, count));
       Eigen::Matrix3d R;
       Eigen::Vector3d before, after;
       Robot::tool_pose(s.q, R, before);
@@ -180,7 +193,7 @@ int main(int argc, char** argv) {
     if (!wall) {
       const auto config = hit_config(kModeValues[mode]);
       hitflux::HittingController<Robot> controller(model);
-      controller.configure(config);
+      configure(controller, config);
       long counted = 0;
       const int failures = visit_states(
           controller, config, states,
@@ -202,7 +215,7 @@ int main(int argc, char** argv) {
     for (int m = 0; m < 5; ++m) {
       const auto config = hit_config(kModeValues[m]);
       hitflux::HittingController<Robot> controller(model);
-      controller.configure(config);
+      configure(controller, config);
       std::vector<double> times;
       times.reserve(static_cast<std::size_t>(states));
       visit_states(
