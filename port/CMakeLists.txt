@@ -1,4 +1,4 @@
-# Real-time ports (issue 5). The port layer depends on the core library and
+# Real-time ports. The port layer depends on the core library and
 # Eigen only, so it cross-compiles with it (port/toolchains/).
 add_library(hitflux_port INTERFACE)
 add_library(hitflux::port ALIAS hitflux_port)

@@ -1,4 +1,4 @@
-// hitflux-plan: hit planning tools of issue 6.
+// hitflux-plan: hit planning tools: feasibility, feasibility maps, placement and calibration.
 // - `feasibility`: for a hit point x*, a hit direction h and an object mass m,
 //   samples the arm's self-motion manifold at x* (hitflux/feasibility.hpp) and
 //   prints the reachable range of lambda_h (eq. 3) and m_h, the largest

@@ -1,4 +1,4 @@
-// hitflux-sim: the project's main job.
+// hitflux-sim: the simulated hitting demo, the paper's experiments, replays and the robot link.
 // - `hit` runs a simulated hit (ODE, sim/scenarios/hit_default.toml unless
 //   --scenario says otherwise): the arm reaches the box on the hitting line
 //   with the flux the controller regulates (eq. 7), the box leaves at the

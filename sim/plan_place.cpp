@@ -1,4 +1,4 @@
-// hitflux-plan place / calibrate (issue 6): plan a placing hit and run it in the ODE simulator;
+// hitflux-plan place / calibrate: plan a placing hit and run it in the ODE simulator;
 // the 5-hit calibration loop over many targets.
 #include <algorithm>
 #include <cmath>

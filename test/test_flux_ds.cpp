@@ -113,7 +113,7 @@ TEST_CASE("eq. 34: from the paper's start region the DS aligns and hits at the d
         // Inside the tube the distance to the line decays only algebraically
         // (d' ~ -k d^2 / sigma^2 as alpha -> 1), so the DS arrives with alpha a
         // little below 1: the velocity is the hitting velocity to within 20 %.
-        // (Reaching it exactly is the controller's job, issue 3.)
+        // (Reaching it exactly is the controller's job.)
         const Eigen::Vector3d v = hitflux::hitting_ds_velocity(ds, x);
         CHECK(hitflux::hitting_weight(ds, x) > 0.8);
         CHECK((v - ds.hitting_velocity).norm() < 0.2 * ds.hitting_velocity.norm());

@@ -1,4 +1,4 @@
-// Planning one placing hit (hitflux/hit_plan.hpp, issue 6) on the iiwa7 model: the
+// Planning one placing hit (hitflux/hit_plan.hpp) on the iiwa7 model: the
 // minimum-norm speed capacity against a direct computation, a feasible plan checked against
 // closed-form geometry, eq. 22, eq. 34 and forward kinematics, the rejection of a target beyond
 // one hit with the needed and achievable flux in the message, and the errors of bad requests.

@@ -1,4 +1,4 @@
-// Online calibration of the placement model (issue 6): after each hit, the observed travel d_k
+// Online calibration of the placement model: after each hit, the observed travel d_k
 // of the object and the flux phi_k actually achieved update a belief on the placement gain
 // theta = (1 + e)^2 / (2 mu g) of d = theta phi^2 (placement.hpp; eq. 6 and Coulomb sliding), and
 // the next hit is planned from it.

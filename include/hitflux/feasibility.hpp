@@ -1,4 +1,4 @@
-// Hit feasibility (issue 6): can the arm hit an object of mass m at x* along h
+// Hit feasibility: can the arm hit an object of mass m at x* along h
 // hard enough, and in which configuration?
 //
 // - max_speed_along: the largest end-effector speed along h that the joint

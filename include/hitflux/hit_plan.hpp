@@ -1,4 +1,4 @@
-// Planning one placing hit (issue 6): from a box on the table and a target for its centre, the
+// Planning one placing hit: from a box on the table and a target for its centre, the
 // hit point and direction (placement.hpp), the flux the target needs (eq. 6 and sliding), the
 // impact configuration that can deliver the most flux there (feasibility.hpp), a ready
 // configuration to start from, the DS width sigma from the alignment bound (eq. 34), and the

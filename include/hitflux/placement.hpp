@@ -1,4 +1,4 @@
-// Placing an object by one hit (paper Sections IX-A3 and X, issue 6): the object's motion after
+// Placing an object by one hit (paper Sections IX-A3 and X): the object's motion after
 // impact, the flux a target distance needs, and where and along which direction to hit.
 //
 // Object motion model: the object leaves at v = (1 + e) phi (eq. 6) and slides on the table under

@@ -1,4 +1,4 @@
-# Robot-link emulator (issue 5): header-only (emulator.hpp, wire.hpp,
+# Robot-link emulator: header-only (emulator.hpp, wire.hpp,
 # fault_injection.hpp, virtual_link.hpp portable C++20 + Eigen; udp.hpp Linux),
 # and the UDP robot-side tool.
 add_library(hitflux_port_emulator INTERFACE)

@@ -1,4 +1,4 @@
-// Controller benchmarks for the iiwa7 (issue 3, "Benchmarks"):
+// Controller benchmarks for the iiwa7:
 //
 //  1. Per-call latency of one full HittingController::step (model, Lambda_t,
 //     gradient, DS, QP where used) in each of the five modes: every call timed

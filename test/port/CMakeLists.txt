@@ -1,4 +1,4 @@
-# Tests of the port layer (issue 5); each part registers its own.
+# Tests of the port layer; each part registers its own.
 include(${CMAKE_CURRENT_SOURCE_DIR}/guard.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/emulator.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/rt.cmake OPTIONAL)

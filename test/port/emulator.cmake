@@ -1,4 +1,4 @@
-# Robot-link emulator tests (issue 5).
+# Robot-link emulator tests.
 hitflux_add_test(test_emulator test_emulator.cpp test_emulator_wire.cpp test_emulator_faults.cpp)
 target_link_libraries(test_emulator PRIVATE hitflux_port_emulator)
 

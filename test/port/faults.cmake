@@ -1,4 +1,4 @@
-# Fault-injection integration tests of the robot link (issue 5): the hitting
+# Fault-injection integration tests of the robot link: the hitting
 # controller through ControllerCycle and its guard against the emulator on the
 # virtual link (portable, no sockets).
 hitflux_add_test(test_link_faults test_link_faults.cpp)

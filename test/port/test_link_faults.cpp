@@ -1,4 +1,4 @@
-// Fault injection on the robot link (issue 5): the hitting controller through
+// Fault injection on the robot link: the hitting controller through
 // ControllerCycle and its SafetyGuard, against the robot-link emulator on the
 // deterministic virtual link (no sockets). Each test brings the session to
 // COMMANDING_ACTIVE with the hitting motion under way, injects one fault of

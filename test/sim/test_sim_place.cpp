@@ -1,4 +1,4 @@
-// Placement in the simulator (issue 6): a planned hit with the true contact parameters lands the
+// Placement in the simulator: a planned hit with the true contact parameters lands the
 // box on its target, the box leaves at the speed eq. 6 gives and slides the distance Coulomb
 // friction gives (closed forms); a box's yaw is honoured by ODE; and the calibration loop, started
 // from e = 0 and mu off by a factor of 2, places within 3 cm by the third hit.

@@ -1,4 +1,4 @@
-// Replay files (issue 7): a 5 s run's replay is under 2 MB, holds one frame per 1/50 s with the
+// Replay files: a 5 s run's replay is under 2 MB, holds one frame per 1/50 s with the
 // base, every joint origin and the tool point, places them where forward kinematics does, marks
 // the contact frame, and is byte-identical on a second run.
 #include <doctest/doctest.h>

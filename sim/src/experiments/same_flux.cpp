@@ -7,7 +7,7 @@
 // feasibility question to sampling the self-motion manifold.
 //
 // Two variants of every trajectory: "ds", the paper's (the hitting DS from the start), and
-// "planned" (issue 6): the hit planned at the contact point (hit_plan.hpp: the impact
+// "planned": the hit planned at the contact point (hit_plan.hpp: the impact
 // configuration with the largest flux the controller can command, the ready configuration 0.2 m
 // behind the contact, sigma from eq. 34), reached from the start by a joint-space approach, then
 // the hitting DS with the impact configuration as its eq. 18 posture. A planned trajectory is
@@ -308,7 +308,7 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       "Cartesian DS path from a start on one side to a box on the other runs through the "
       "region around the base the arm cannot reach), or when its flux is off by more than 1 % "
       "while the joint limits were binding at impact (saturated command); every other "
-      "trajectory counts, misses included. Variant 'planned' (issue 6) plans each box's hit "
+      "trajectory counts, misses included. Variant 'planned' plans each box's hit "
       "(the impact configuration with the largest flux the controller can command at 90 % of "
       "the velocity limits, a ready configuration 0.2 m behind the contact, sigma from eq. 34), "
       "moves from the start to the ready configuration in joint space, then hits with the "

@@ -1,4 +1,4 @@
-// Placing hits in the simulator (issue 6): a scenario's target box and a target point become a
+// Placing hits in the simulator: a scenario's target box and a target point become a
 // PlacementRequest (hitflux/hit_plan.hpp); the plan becomes the scenario's controller and start;
 // the run's box rest position gives the placement error.
 #pragma once

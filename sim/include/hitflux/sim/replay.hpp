@@ -1,4 +1,4 @@
-// Replay files of simulated runs (issue 7) and the offline HTML viewer built from them.
+// Replay files of simulated runs and the offline HTML viewer built from them.
 //
 // Format "hitflux-replay" version 1 (JSON; documented with units in viewer/README.md): the robot,
 // the link capsules sized from the model's link masses, striker, table, boxes, hitting line,
