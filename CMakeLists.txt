@@ -85,14 +85,18 @@ foreach(robot IN LISTS HITFLUX_ROBOTS)
   add_library(hitflux_${robot} STATIC generated/${robot}/${robot}.cpp)
   add_library(hitflux::${robot} ALIAS hitflux_${robot})
   set_target_properties(hitflux_${robot} PROPERTIES EXPORT_NAME ${robot})
+  # <hitflux/robots/${robot}.hpp>; the robots' own folder too while sources still
+  # include the header by its bare name.
   target_include_directories(hitflux_${robot} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/generated/${robot}>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/generated/${robot}/hitflux/robots>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots>)
   target_link_libraries(hitflux_${robot} PUBLIC hitflux PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
   if(HITFLUX_HAVE_TARGET_CLONES)
     target_compile_definitions(hitflux_${robot} PRIVATE HITFLUX_TARGET_CLONES)
   endif()
-  install(FILES generated/${robot}/${robot}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots)
+  install(FILES generated/${robot}/hitflux/robots/${robot}.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots)
 endforeach()
 
 # --- generator and drift check ----------------------------------------------

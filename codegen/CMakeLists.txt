@@ -1,4 +1,4 @@
-# hitflux-codegen: URDF (urdfdom) -> generated/<robot>/<robot>.{hpp,cpp}.
+# hitflux-codegen: URDF (urdfdom) -> generated/<robot>/{hitflux/robots/<robot>.hpp, <robot>.cpp}.
 find_package(urdfdom REQUIRED)
 find_package(console_bridge REQUIRED)
 # TinyXML is the XML parser under Debian's urdfdom; the front end reads the raw
@@ -30,8 +30,8 @@ if(HITFLUX_FUZZ)
                               -fsanitize=fuzzer-no-link)
 endif()
 # emit.cpp instantiates the symbolic algorithms for 1..12 joints; it runs once
-# per robot, so optimise it for build time rather than speed.
-set_source_files_properties(src/emit.cpp PROPERTIES COMPILE_OPTIONS "-O1")
+# per robot, so optimised builds optimise it for build time rather than speed.
+set_source_files_properties(src/emit.cpp PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O1>")
 
 add_executable(hitflux-codegen src/main.cpp)
 target_link_libraries(hitflux-codegen PRIVATE hitflux_codegen hitflux_warnings)
@@ -39,25 +39,11 @@ install(TARGETS hitflux-codegen)
 
 # Drift check: every build regenerates each robot into the build tree and fails
 # when the committed generated/<robot>/ files differ from the generator's output.
-# The committed files are the output of the generator built with GCC. Built with
-# another compiler it emits the same functions in another operation order: C++
-# leaves the evaluation order of operands unspecified, and the symbolic scalar
-# records the order the compiler chose (equal results up to rounding). So the
-# check runs with GCC builds only (clang: the sanitizer build of .ci/sanitize).
+# The output is a function of the URDF and the config alone (the schedule and
+# operand order come from the expression graph, not from the order in which
+# the compiler evaluated operands), so the check runs with every compiler.
 set(HITFLUX_DRIFT_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/check_drift.cmake PARENT_SCOPE)
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set(HITFLUX_REFERENCE_GENERATOR ON)
-else()
-  set(HITFLUX_REFERENCE_GENERATOR OFF)
-  message(STATUS "hitflux: generator built with ${CMAKE_CXX_COMPILER_ID}: no drift check "
-                 "(generated/ is the GCC-built generator's output)")
-endif()
-set(HITFLUX_REFERENCE_GENERATOR ${HITFLUX_REFERENCE_GENERATOR} PARENT_SCOPE)
-set(drift_stamps)
 foreach(robot IN LISTS HITFLUX_ROBOTS)
-  if(NOT HITFLUX_REFERENCE_GENERATOR)
-    break()
-  endif()
   add_custom_target(hitflux_drift_${robot} ALL
     COMMAND ${CMAKE_COMMAND}
       -DCODEGEN=$<TARGET_FILE:hitflux-codegen>

@@ -1,6 +1,6 @@
 # cmake -DCODEGEN=exe -DURDF=file -DCOMMITTED=dir -DNAME=robot -DSCRATCH=dir -P check_drift.cmake
 # Regenerates NAME from URDF into SCRATCH and fails (non-zero exit) when any
-# file differs from COMMITTED/NAME.{hpp,cpp}.
+# file differs from COMMITTED/hitflux/robots/NAME.hpp or COMMITTED/NAME.cpp.
 foreach(var CODEGEN URDF COMMITTED NAME SCRATCH)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "check_drift.cmake: -D${var}=... is required")
@@ -13,13 +13,13 @@ if(NOT result EQUAL 0)
   message(FATAL_ERROR "hitflux-codegen failed on ${URDF}:\n${out}${err}")
 endif()
 set(drifted)
-foreach(ext hpp cpp)
-  set(committed_file "${COMMITTED}/${NAME}.${ext}")
+foreach(file "hitflux/robots/${NAME}.hpp" "${NAME}.cpp")
+  set(committed_file "${COMMITTED}/${file}")
   if(NOT EXISTS "${committed_file}")
     list(APPEND drifted "${committed_file} (missing)")
     continue()
   endif()
-  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files "${committed_file}" "${SCRATCH}/${NAME}.${ext}"
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files "${committed_file}" "${SCRATCH}/${file}"
                   RESULT_VARIABLE differs)
   if(NOT differs EQUAL 0)
     list(APPEND drifted "${committed_file}")

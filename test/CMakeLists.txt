@@ -69,18 +69,11 @@ if(HITFLUX_BUILD_CODEGEN)
   target_compile_definitions(test_codegen PRIVATE HITFLUX_CODEGEN_EXE="$<TARGET_FILE:hitflux-codegen>"
                              HITFLUX_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
   add_dependencies(test_codegen hitflux-codegen)
-  if(HITFLUX_REFERENCE_GENERATOR)
-    # The generated models are the GCC-built generator's output (codegen/CMakeLists.txt).
-    target_compile_definitions(test_codegen PRIVATE HITFLUX_REFERENCE_GENERATOR=1)
-  endif()
-
-  if(HITFLUX_REFERENCE_GENERATOR)
-    add_test(NAME drift_check_detects_hand_edit
-             COMMAND ${CMAKE_COMMAND} -DCODEGEN=$<TARGET_FILE:hitflux-codegen>
-                     -DROBOTS=${PROJECT_SOURCE_DIR}/codegen/robots -DGENERATED=${PROJECT_SOURCE_DIR}/generated
-                     -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/drift -DDRIFT_SCRIPT=${HITFLUX_DRIFT_SCRIPT}
-                     -P ${CMAKE_CURRENT_SOURCE_DIR}/drift_detects_edit.cmake)
-  endif()
+  add_test(NAME drift_check_detects_hand_edit
+           COMMAND ${CMAKE_COMMAND} -DCODEGEN=$<TARGET_FILE:hitflux-codegen>
+                   -DROBOTS=${PROJECT_SOURCE_DIR}/codegen/robots -DGENERATED=${PROJECT_SOURCE_DIR}/generated
+                   -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/drift -DDRIFT_SCRIPT=${HITFLUX_DRIFT_SCRIPT}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/drift_detects_edit.cmake)
 endif()
 
 # Installs the build and configures a separate project against it with the host's tools.

@@ -25,6 +25,18 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+/// Exit status of hitflux-codegen with `args`; its stdout goes to `output`.
+int run_capturing(const std::string& args, std::string& output, const fs::path& log) {
+  const std::string command =
+      std::string(HITFLUX_CODEGEN_EXE) + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::ifstream in(log, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  output = s.str();
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::path(HITFLUX_TEST_SCRATCH_DIR) / name;
   fs::remove_all(dir);
@@ -40,13 +52,11 @@ TEST_CASE("regeneration is byte-identical and matches the committed files") {
     const fs::path b = scratch("determinism_b_" + name);
     REQUIRE(run(robots + "/" + name + ".urdf --output " + a.string()) == 0);
     REQUIRE(run(robots + "/" + name + ".urdf --output " + b.string()) == 0);
-    for (const std::string ext : {".hpp", ".cpp"}) {
-      const std::string first = slurp(a / (name + ext));
+    for (const std::string& file : {"hitflux/robots/" + name + ".hpp", name + ".cpp"}) {
+      const std::string first = slurp(a / file);
       CHECK(!first.empty());
-      CHECK(first == slurp(b / (name + ext)));
-#if defined(HITFLUX_REFERENCE_GENERATOR)
-      CHECK(first == slurp(fs::path(HITFLUX_GENERATED_DIR) / name / (name + ext)));
-#endif
+      CHECK(first == slurp(b / file));
+      CHECK(first == slurp(fs::path(HITFLUX_GENERATED_DIR) / name / file));
       CHECK(first.find("SHA-256") != std::string::npos);
     }
   }
@@ -104,9 +114,12 @@ TEST_CASE("every URDF of the front end's fuzz corpus gives both files or none") 
       INFO(entry.path().string());
       if (status == 0) {
         ++written;
-        CHECK(!slurp(out / "fuzzed.hpp").empty());
-        CHECK(slurp(out / "fuzzed.cpp").find("namespace") != std::string::npos);
-        CHECK(std::distance(fs::directory_iterator(out), fs::directory_iterator()) == 2);
+        CHECK(!slurp(out / "hitflux" / "robots" / "fuzzed.hpp").empty());
+        CHECK(slurp(out / "fuzzed.cpp").find("#include \"hitflux/robots/fuzzed.hpp\"") !=
+              std::string::npos);
+        int files = 0;
+        for (const auto& e : fs::recursive_directory_iterator(out)) files += e.is_regular_file();
+        CHECK(files == 2);
       } else {
         ++refused;
         CHECK(status == 1);
@@ -117,4 +130,48 @@ TEST_CASE("every URDF of the front end's fuzz corpus gives both files or none") 
   MESSAGE(written << " corpus URDFs generated, " << refused << " refused");
   CHECK(written > 0);
   CHECK(refused > 0);
+}
+
+TEST_CASE("the tool names the config file it read and each value the command line replaced") {
+  const std::string robots = HITFLUX_ROBOTS_DIR;
+  const fs::path out = scratch("config_report");
+  fs::create_directories(out);
+  std::string text;
+  REQUIRE(run_capturing(robots + "/iiwa7.urdf --output " + (out / "beside").string(), text,
+                        out / "beside.log") == 0);
+  CHECK(text.find("hitflux-codegen: read config file '" + robots +
+                  "/iiwa7.codegen' (beside the URDF)\n") != std::string::npos);
+  CHECK(text.find("overrides") == std::string::npos);
+
+  REQUIRE(run_capturing(robots + "/iiwa7.urdf --tip iiwa7_link_7 --tool-xyz 0 0 0.05 --name arm "
+                                 "--output " + (out / "override").string(),
+                        text, out / "override.log") == 0);
+  CHECK(text.find("hitflux-codegen: --tip iiwa7_link_7 overrides tip = iiwa7_tool of config "
+                  "file '" + robots + "/iiwa7.codegen'\n") != std::string::npos);
+  CHECK(text.find("hitflux-codegen: --tool-xyz 0 0 0.05 overrides tool_xyz = 0 0 0 of config "
+                  "file") != std::string::npos);
+  CHECK(text.find("--name arm overrides name = iiwa7") != std::string::npos);
+  // The command line wins, and the default namespace follows the name used.
+  const std::string header = slurp(out / "override" / "hitflux" / "robots" / "arm.hpp");
+  CHECK(header.find("kTipLink = \"iiwa7_link_7\"") != std::string::npos);
+  CHECK(header.find("kToolXyz = {0.0, 0.0, 0.05}") != std::string::npos);
+  CHECK(header.find("namespace hitflux::robots::arm {") != std::string::npos);
+
+  // A URDF with no config beside it says so.
+  fs::copy_file(robots + "/iiwa7.urdf", out / "lonely.urdf");
+  REQUIRE(run_capturing((out / "lonely.urdf").string() + " --base iiwa7_link_0 --tip iiwa7_tool "
+                        "--output " + (out / "lonely").string(),
+                        text, out / "lonely.log") == 0);
+  CHECK(text.find("hitflux-codegen: no config file ('" + (out / "lonely.codegen").string() +
+                  "' does not exist)\n") != std::string::npos);
+}
+
+TEST_CASE("the tool prints each rotation value it snapped") {
+  const fs::path out = scratch("snap_report");
+  std::string text;
+  REQUIRE(run_capturing(std::string(HITFLUX_ROBOTS_DIR) + "/iiwa14_pybullet.urdf --output " +
+                            out.string(),
+                        text, fs::path(HITFLUX_TEST_SCRATCH_DIR) / "snap_report.log") == 0);
+  CHECK(text.find("hitflux-codegen: snapped joint 'iiwa14_joint_2' origin rotation (1, 1): "
+                  "-4.8965276278067904e-12 -> 0\n") != std::string::npos);
 }

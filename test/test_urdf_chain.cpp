@@ -20,6 +20,7 @@
 
 #include "chain_description.hpp"
 #include "codegen_config.hpp"
+#include "emit.hpp"
 #include "sha256.hpp"
 #include "urdf_chain_internal.hpp"
 #include "urdf_rigid_body.hpp"
@@ -760,9 +761,13 @@ TEST_CASE("iiwa14_pybullet loads with the paper's simulation figures") {
     CHECK(joint.effort == effort[i]);
     check_near(joint.axis, Eigen::Vector3d(0, 0, 1), 0.0);
   }
-  // Joint 2: rpy (1.57079632679, 0, 3.14159265359) as in the file.
+  // Joint 2: rpy (1.57079632679, 0, 3.14159265359) as in the file, within 5e-12 of
+  // (pi/2, 0, pi) and snapped to that rotation exactly.
   check_near(chain.joints[1].origin_rotation,
-             rot_z(3.14159265359) * rot_y(0.0) * rot_x(1.57079632679), 1e-15);
+             rot_z(3.14159265359) * rot_y(0.0) * rot_x(1.57079632679), 1e-11);
+  Eigen::Matrix3d half_turn_then_quarter;
+  half_turn_then_quarter << -1, 0, 0, 0, 0, 1, 0, 1, 0;
+  CHECK(chain.joints[1].origin_rotation == half_turn_then_quarter);
 
   CHECK(total_lumped_mass(chain) ==
         doctest::Approx(4 + 4 + 3 + 2.7 + 1.7 + 1.8 + 0.3).epsilon(1e-14));
@@ -812,4 +817,106 @@ TEST_CASE("testarm6 loads: prismatic, continuous, fixed links, branch and tool o
   const double s45 = std::sqrt(0.5);
   check_near(chain.tool_translation, Eigen::Vector3d(-0.02 * s45, 0.02 * s45, 0.14));
   check_near(chain.tool_rotation, rot_z(kPi / 4) * rot_z(0.5) * rot_y(-0.3));
+}
+
+// ---------------------------------------------------------------- rotation snap
+
+namespace {
+
+/// Every occurrence of `from` in `text` replaced by `to`; `count` says how many.
+std::string replaced(std::string text, const std::string& from, const std::string& to,
+                     int& count) {
+  count = 0;
+  for (std::size_t at = text.find(from); at != std::string::npos;
+       at = text.find(from, at + to.size())) {
+    text.replace(at, from.size(), to);
+    ++count;
+  }
+  return text;
+}
+
+/// The chain of `robot`'s config from the URDF text `urdf`.
+ChainDescription robot_chain_from_text(const std::string& robot, const std::string& urdf) {
+  const CodegenConfig config =
+      hitflux::codegen::read_codegen_config(robot_file(robot + ".codegen"));
+  return hitflux::codegen::load_chain_from_text(urdf, robot + ".urdf", config.chain);
+}
+
+/// kGeneratedOperations of the model emitted for `chain`.
+std::size_t generated_operations(const ChainDescription& chain, const std::string& robot) {
+  hitflux::codegen::EmitOptions options;
+  options.name = robot;
+  options.cpp_namespace = "hitflux::robots::" + robot;
+  options.urdf_file_name = robot + ".urdf";
+  const std::string header = hitflux::codegen::emit_robot(chain, options).header;
+  const std::string key = "kGeneratedOperations = ";
+  const std::size_t at = header.find(key);
+  REQUIRE(at != std::string::npos);
+  return std::stoul(header.substr(at + key.size()));
+}
+
+bool mentions(const std::vector<std::string>& lines, const std::string& part) {
+  return std::any_of(lines.begin(), lines.end(),
+                     [&](const std::string& l) { return l.find(part) != std::string::npos; });
+}
+
+}  // namespace
+
+TEST_CASE("rpy angles with 9 digits of pi/2 give the same model as exact ones") {
+  // testarm6 writes pi/2 to 17 digits; Universal Robots' descriptions write 1.570796327,
+  // 3.2e-10 off, which leaves rotation entries of 3.2e-10 where the exact model has zeros.
+  int replacements = 0;
+  const std::string exact = file_bytes(robot_file("testarm6.urdf"));
+  const std::string nine_digits = replaced(exact, "1.5707963267948966", "1.570796327", replacements);
+  REQUIRE(replacements == 5);
+  const ChainDescription from_exact = robot_chain_from_text("testarm6", exact);
+  const ChainDescription from_nine = robot_chain_from_text("testarm6", nine_digits);
+  CHECK(generated_operations(from_nine, "testarm6") ==
+        generated_operations(from_exact, "testarm6"));
+  for (std::size_t i = 0; i < from_exact.joints.size(); ++i) {
+    INFO(from_exact.joints[i].name);
+    CHECK(from_nine.joints[i].origin_rotation == from_exact.joints[i].origin_rotation);
+  }
+  CHECK(from_nine.tool_rotation == from_exact.tool_rotation);
+  CHECK(mentions(from_nine.snapped, "joint 'ta6_joint_2' origin rotation (1, 1): "));
+}
+
+TEST_CASE("iiwa14 with 9-digit pi/2 and pi gives the operations of its 12-digit URDF") {
+  int half_pi = 0, pi = 0;
+  const std::string twelve = file_bytes(robot_file("iiwa14_pybullet.urdf"));
+  const std::string nine = replaced(replaced(twelve, "1.57079632679", "1.570796327", half_pi),
+                                    "3.14159265359", "3.141592654", pi);
+  REQUIRE(half_pi == 6);
+  REQUIRE(pi == 4);
+  const ChainDescription from_twelve = robot_chain_from_text("iiwa14_pybullet", twelve);
+  const ChainDescription from_nine = robot_chain_from_text("iiwa14_pybullet", nine);
+  CHECK(generated_operations(from_nine, "iiwa14_pybullet") ==
+        generated_operations(from_twelve, "iiwa14_pybullet"));
+  CHECK(mentions(from_nine.snapped, "joint 'iiwa14_joint_2' origin rotation"));
+}
+
+TEST_CASE("rotations farther than 1e-8 from a multiple of pi/2 are not snapped") {
+  const auto urdf = [](const std::string& rpy) {
+    return "<robot name=\"r\"><link name=\"base\"/><link name=\"tip\"><inertial><mass value=\"1\"/>"
+           "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>"
+           "<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"tip\"/>"
+           "<origin xyz=\"0 0 0.1\" rpy=\"" +
+           rpy +
+           "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\" "
+           "effort=\"1\"/></joint></robot>";
+  };
+  const ChainDescription small = hitflux::codegen::load_chain_from_text(
+      urdf("2e-8 0 0"), "x.urdf", chain_options("base", "tip"));
+  CHECK(small.snapped.empty());
+  CHECK(small.joints[0].origin_rotation(2, 1) == doctest::Approx(2e-8).epsilon(1e-6));
+  const ChainDescription tiny = hitflux::codegen::load_chain_from_text(
+      urdf("5e-9 0 0"), "x.urdf", chain_options("base", "tip"));
+  CHECK(tiny.joints[0].origin_rotation == Eigen::Matrix3d::Identity());
+  REQUIRE(tiny.snapped.size() == 2);
+  CHECK(tiny.snapped[0].rfind("joint 'j' origin rotation (1, 2): -", 0) == 0);
+  CHECK(tiny.snapped[1].rfind("joint 'j' origin rotation (2, 1): ", 0) == 0);
+  for (const std::string& line : tiny.snapped) {
+    INFO(line);
+    CHECK(line.find("e-09 -> 0") != std::string::npos);
+  }
 }

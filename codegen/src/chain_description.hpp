@@ -51,6 +51,10 @@ struct ChainDescription {
   Eigen::Matrix3d tool_rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d tool_translation = Eigen::Vector3d::Zero();
   std::string urdf_sha256;  ///< lower-case hex SHA-256 of the URDF file's bytes
+  /// Each rotation entry and axis component the front end snapped to 0 or +-1
+  /// (within 1e-8, see urdf_chain.cpp), as "<where> <index>: <before> -> <after>",
+  /// in the order the chain was walked from base to tip.
+  std::vector<std::string> snapped;
 };
 
 /// What to extract from the URDF.

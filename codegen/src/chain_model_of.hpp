@@ -1,6 +1,7 @@
 // The validated chain as the library's constant ChainModel<N>: what the
 // emitter prints as kChain, and what the front end's fuzz target evaluates
-// the double-scalar algorithms on. Generator-side only.
+// the double-scalar algorithms on. Generator-side only. Rotations arrive
+// already snapped by the front end (urdf_chain.cpp).
 #pragma once
 
 #include <cmath>
@@ -10,20 +11,6 @@
 #include "hitflux/chain_model.hpp"
 
 namespace hitflux::codegen {
-
-/// URDF rpy angles are usually written with ~11 digits of pi/2, which leaves
-/// entries like 5e-12 where the rotation is meant to be exactly 0 or +-1. They
-/// are snapped (the model changes by < 1e-10 relative) so the symbolic scalar
-/// sees the structural zeros; this removes about a third of the operations of
-/// such robots.
-inline constexpr double kRotationSnap = 1e-10;
-
-inline double snap_rotation_entry(double v) {
-  if (std::abs(v) < kRotationSnap) return 0.0;
-  if (std::abs(v - 1.0) < kRotationSnap) return 1.0;
-  if (std::abs(v + 1.0) < kRotationSnap) return -1.0;
-  return v;
-}
 
 template <int N>
 ChainModel<N> to_chain_model(const ChainDescription& d) {
@@ -37,7 +24,7 @@ ChainModel<N> to_chain_model(const ChainDescription& d) {
     for (int r = 0; r < 3; ++r) {
       for (int col = 0; col < 3; ++col) {
         j.origin.rotation[3 * static_cast<std::size_t>(r) + static_cast<std::size_t>(col)] =
-            snap_rotation_entry(src.origin_rotation(r, col));
+            src.origin_rotation(r, col);
       }
       j.origin.translation[static_cast<std::size_t>(r)] = src.origin_translation(r);
       j.axis[static_cast<std::size_t>(r)] = src.axis(r);
@@ -54,7 +41,7 @@ ChainModel<N> to_chain_model(const ChainDescription& d) {
   for (int r = 0; r < 3; ++r) {
     for (int col = 0; col < 3; ++col) {
       c.tool.rotation[3 * static_cast<std::size_t>(r) + static_cast<std::size_t>(col)] =
-          snap_rotation_entry(d.tool_rotation(r, col));
+          d.tool_rotation(r, col);
     }
     c.tool.translation[static_cast<std::size_t>(r)] = d.tool_translation(r);
   }

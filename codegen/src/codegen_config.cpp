@@ -93,6 +93,7 @@ class ConfigReader {
     if (values_.count("tool_rpy")) config.chain.tool_rpy = vector_value("tool_rpy");
     config.cpp_namespace = values_.count("namespace") ? values_.at("namespace").text
                                                       : "hitflux::robots::" + config.name;
+    for (const auto& [key, value] : values_) config.given.emplace(key, value.text);
     return config;
   }
 

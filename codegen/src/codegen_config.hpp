@@ -11,6 +11,7 @@
 //   namespace C++ namespace of the generated code (default hitflux::robots::<name>)
 #pragma once
 
+#include <map>
 #include <string>
 
 #include "chain_description.hpp"
@@ -21,6 +22,8 @@ struct CodegenConfig {
   std::string name;
   std::string cpp_namespace;
   ChainOptions chain;
+  /// The keys the file gave, with their values as written.
+  std::map<std::string, std::string> given;
 };
 
 /// Reads and validates a config file. Throws ModelError("config '<path>' line

@@ -68,29 +68,36 @@ std::vector<std::int32_t> operation_operands(const ExpressionGraph& g, std::int3
   return out;
 }
 
-/// Order of the operations computing `outputs`: every operation they need, in
-/// the graph's creation order, which is the program order of the templated
-/// algorithm that built it (operands are always created before their users).
-/// The compiler keeps this order, so it sets the register pressure; the
-/// algorithms are written so that values are used soon after they are made.
-/// Measured against a depth-first order from the outputs and a greedy list
-/// scheduler (most live ranges ended first), it gives the fewest instructions.
+/// Order of the operations computing `outputs`: depth first from the outputs
+/// in their order, each operation after its operands (in their order in the
+/// node, which for x + y and x * y is the shape order of symbolic.cpp). It is a
+/// function of the expressions alone, not of the order the generator happened
+/// to build them in, which C++ leaves unspecified within an expression.
 std::vector<std::int32_t> schedule(const ExpressionGraph& g, const std::vector<Output>& outputs) {
-  std::vector<char> needed(g.size(), 0);
+  enum State : char { kTodo, kOpen, kDone };
+  std::vector<State> state(g.size(), kTodo);
   std::vector<std::int32_t> order;
+  std::vector<std::int32_t> stack;
   for (const Output& o : outputs) {
-    std::vector<std::int32_t> stack{o.node};
+    stack.push_back(o.node);
     while (!stack.empty()) {
       const std::int32_t cur = stack.back();
-      stack.pop_back();
       const auto ucur = static_cast<std::size_t>(cur);
-      if (needed[ucur] != 0 || is_leaf(g.node(cur))) continue;
-      needed[ucur] = 1;
-      order.push_back(cur);
-      for (const std::int32_t a : operation_operands(g, cur)) stack.push_back(a);
+      if (state[ucur] == kDone || is_leaf(g.node(cur))) {
+        stack.pop_back();
+        continue;
+      }
+      if (state[ucur] == kOpen) {
+        state[ucur] = kDone;
+        order.push_back(cur);
+        stack.pop_back();
+        continue;
+      }
+      state[ucur] = kOpen;
+      const std::vector<std::int32_t> operands = operation_operands(g, cur);
+      for (auto it = operands.rbegin(); it != operands.rend(); ++it) stack.push_back(*it);
     }
   }
-  std::sort(order.begin(), order.end());
   return order;
 }
 
@@ -182,7 +189,6 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
     std::array<Operand, 2> operand{};
     std::array<std::int32_t, kLanes> node{-1, -1, -1};
     std::array<std::array<std::int32_t, kLanes>, 2> independent{};  // lane-independent operands
-    int next_lane = -1;  // lanes are filled in cyclic order from the first
     bool complete() const {
       return std::all_of(node.begin(), node.end(), [](std::int32_t n) { return n >= 0; });
     }
@@ -210,7 +216,15 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
     lane_of[static_cast<std::size_t>(id)] = name.column;
   };
   const std::vector<std::int32_t> order = schedule(g, outputs);
-  for (const std::int32_t cur : order) {
+  // Groups are formed level by level (by height, then in schedule order): the
+  // kLanes copies of one computation have the same height, so they meet while
+  // their group is open, in column order as the depth-first schedule reaches
+  // the columns' outputs one after the other.
+  std::vector<std::int32_t> by_height = order;
+  std::stable_sort(by_height.begin(), by_height.end(), [&g](std::int32_t x, std::int32_t y) {
+    return g.node(x).height < g.node(y).height;
+  });
+  for (const std::int32_t cur : by_height) {
     const Node& n = g.node(cur);
     const auto ucur = static_cast<std::size_t>(cur);
     const int arity = has_second_operand(n.op) ? 2 : 1;
@@ -261,15 +275,13 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
                                      operand[1].group, operand[1].shift);
     std::vector<int>& list = candidates[key];
     const auto ul = static_cast<std::size_t>(lane);
-    // The latest group waiting for this lane whose lane-independent operands
-    // are the same, else the latest waiting for it (one value per lane). A
-    // group's lanes come in cyclic order, as an algorithm's loop over the
-    // columns (or over the columns shifted by s) creates them.
+    // The latest group with this lane free whose lane-independent operands
+    // are the same, else the latest with this lane free (one value per lane).
     int chosen = -1;
     for (int pass = 0; pass < 2 && chosen < 0; ++pass) {
       for (auto it = list.rbegin(); it != list.rend() && chosen < 0; ++it) {
         const Group& grp = groups[static_cast<std::size_t>(*it)];
-        if (grp.next_lane != lane) continue;
+        if (grp.node[ul] >= 0) continue;
         bool same = true;
         for (std::size_t i = 0; i < 2; ++i) {
           if (operand[i].group != -1) continue;
@@ -290,7 +302,6 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
     }
     Group& grp = groups[static_cast<std::size_t>(chosen)];
     grp.node[ul] = cur;
-    grp.next_lane = grp.complete() ? kLanes : (lane + 1) % kLanes;
     for (std::size_t i = 0; i < 2; ++i) grp.independent[i][ul] = independent[i];
     group_of[ucur] = chosen;
     lane_of[ucur] = lane;
@@ -302,7 +313,7 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
     return grp >= 0 && vector_group[static_cast<std::size_t>(grp)] != 0;
   };
 
-  // Printing, depth first from the outputs' creation order.
+  // Printing, in schedule order.
   enum State : char { kTodo, kBusy, kDone };
   std::vector<State> node_state(g.size(), kTodo), group_state(groups.size(), kTodo);
   std::vector<std::string> text(g.size()), group_text(groups.size());
@@ -354,8 +365,11 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
     if (node_state[uid] == kBusy) throw std::logic_error("hitflux-codegen: cyclic lane groups");
     node_state[uid] = kBusy;
     const Node& n = g.node(id);
-    const std::string rhs =
-        operation_text(n.op, scalar_text(n.a), has_second_operand(n.op) ? scalar_text(n.b) : "");
+    // The operands print what they need first, in operand order (two calls as
+    // arguments of one function would leave that order to the compiler).
+    const std::string a = scalar_text(n.a);
+    const std::string b = has_second_operand(n.op) ? scalar_text(n.b) : "";
+    const std::string rhs = operation_text(n.op, a, b);
     text[uid] = "v" + std::to_string(temporaries++);
     out << "  const double " << text[uid] << " = " << rhs << ";\n";
     ++counts.scalar;
@@ -381,14 +395,23 @@ std::string emit_lane_statements(const ExpressionGraph& g, const std::vector<Out
     out << "  const LaneVector " << group_text[uid] << " = " << rhs << ";\n";
     group_state[uid] = kDone;
   };
+  // A group is printed where the schedule reaches its last lane.
+  std::vector<std::size_t> position(g.size(), 0);
+  for (std::size_t i = 0; i < order.size(); ++i) position[static_cast<std::size_t>(order[i])] = i;
+  auto last_lane = [&](const Group& grp) {
+    std::int32_t last = grp.node[0];
+    for (const std::int32_t l : grp.node) {
+      if (position[static_cast<std::size_t>(l)] > position[static_cast<std::size_t>(last)]) last = l;
+    }
+    return last;
+  };
   for (const std::int32_t cur : order) {
     if (!in_vector(cur)) {
       print_node(cur);
       continue;
     }
     const Group& grp = groups[static_cast<std::size_t>(group_of[static_cast<std::size_t>(cur)])];
-    if (cur == *std::max_element(grp.node.begin(), grp.node.end()))
-      print_group(group_of[static_cast<std::size_t>(cur)]);
+    if (cur == last_lane(grp)) print_group(group_of[static_cast<std::size_t>(cur)]);
   }
   // All outputs are stored after every input has been read (see emit_statements).
   std::vector<std::string> stores;
@@ -948,7 +971,7 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
   h << "};\n\n}  // namespace " << ns << "\n";
 
   std::ostringstream s;
-  s << banner.str() << "#include \"" << options.name
+  s << banner.str() << "#include \"hitflux/robots/" << options.name
     << ".hpp\"\n\n#include <cmath>\n\n#include \"hitflux/generated_code.hpp\"\n\nnamespace " << ns
     << " {\n\nusing ::hitflux::LaneVector;\n\n"
     << "// The types of Robot's signatures, for the functions in namespace versions.\n"

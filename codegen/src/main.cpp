@@ -4,9 +4,12 @@
 //                   [--namespace NS] [--base LINK] [--tip LINK]
 //                   [--tool-xyz X Y Z] [--tool-rpy R P Y]
 //
-// Defaults come from the config file next to the URDF (ROBOT.codegen); command
-// line options override it. Writes DIR/NAME.hpp and DIR/NAME.cpp, or nothing
-// at all on any error (exit status 1, message on stderr).
+// Defaults come from the config file (--config, else ROBOT.codegen next to the
+// URDF); command-line options take precedence over it. Prints on stdout which
+// config file was read, each config value a command-line option replaced and
+// each rotation value the front end snapped. Writes DIR/hitflux/robots/NAME.hpp
+// and DIR/NAME.cpp, or nothing at all on any error (exit status 1, message on
+// stderr).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -74,6 +77,7 @@ int run(int argc, char** argv) {
   std::string name, cpp_namespace, base, tip;
   bool have_xyz = false, have_rpy = false;
   Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
+  std::string xyz_text, rpy_text;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](const std::string& option) -> std::string {
@@ -102,7 +106,13 @@ int run(int argc, char** argv) {
       tip = value(a);
     } else if (a == "--tool-xyz" || a == "--tool-rpy") {
       Eigen::Vector3d& v = a == "--tool-xyz" ? xyz : rpy;
-      for (int k = 0; k < 3; ++k) v(k) = parse_number(a, value(a));
+      std::string& text = a == "--tool-xyz" ? xyz_text : rpy_text;
+      text.clear();
+      for (int k = 0; k < 3; ++k) {
+        const std::string number = value(a);
+        v(k) = parse_number(a, number);
+        text += (k == 0 ? "" : " ") + number;
+      }
       (a == "--tool-xyz" ? have_xyz : have_rpy) = true;
     } else if (!a.empty() && a[0] == '-') {
       throw ModelError("unknown option '" + a + "' (see --help)");
@@ -115,13 +125,40 @@ int run(int argc, char** argv) {
   if (urdf.empty()) throw ModelError("no URDF file given (see --help)");
   if (output.empty()) throw ModelError("no --output directory given");
 
+  // The config file: --config, else ROBOT.codegen beside the URDF if there is
+  // one. Command-line values take precedence over it, and each one that
+  // replaces a value of the file is reported.
   hitflux::codegen::CodegenConfig config;
-  if (config_path.empty()) {
-    fs::path next_to_urdf = fs::path(urdf).replace_extension(".codegen");
-    if (fs::exists(next_to_urdf)) config_path = next_to_urdf.string();
+  const bool config_given = !config_path.empty();
+  const fs::path next_to_urdf = fs::path(urdf).replace_extension(".codegen");
+  if (!config_given && fs::exists(next_to_urdf)) config_path = next_to_urdf.string();
+  if (!config_path.empty()) {
+    config = hitflux::codegen::read_codegen_config(config_path);
+    std::cout << "hitflux-codegen: read config file '" << config_path << "'"
+              << (config_given ? "" : " (beside the URDF)") << "\n";
+  } else {
+    std::cout << "hitflux-codegen: no config file ('" << next_to_urdf.string()
+              << "' does not exist)\n";
   }
-  if (!config_path.empty()) config = hitflux::codegen::read_codegen_config(config_path);
-  if (!name.empty()) config.name = name;
+  auto report_override = [&](bool on_command_line, const char* key, const std::string& option,
+                      const std::string& value) {
+    if (!on_command_line) return;
+    const auto it = config.given.find(key);
+    if (it == config.given.end()) return;
+    std::cout << "hitflux-codegen: " << option << " " << value << " overrides " << key << " = "
+              << it->second << " of config file '" << config_path << "'\n";
+  };
+  report_override(!name.empty(), "name", "--name", name);
+  report_override(!base.empty(), "base", "--base", base);
+  report_override(!tip.empty(), "tip", "--tip", tip);
+  report_override(have_xyz, "tool_xyz", "--tool-xyz", xyz_text);
+  report_override(have_rpy, "tool_rpy", "--tool-rpy", rpy_text);
+  report_override(!cpp_namespace.empty(), "namespace", "--namespace", cpp_namespace);
+  if (!name.empty()) {
+    config.name = name;
+    // The default namespace follows the name actually used.
+    if (config.given.count("namespace") == 0) config.cpp_namespace.clear();
+  }
   if (!base.empty()) config.chain.base_link = base;
   if (!tip.empty()) config.chain.tip_link = tip;
   if (have_xyz) config.chain.tool_xyz = xyz;
@@ -137,6 +174,9 @@ int run(int argc, char** argv) {
   }
 
   const hitflux::codegen::ChainDescription chain = hitflux::codegen::load_chain(urdf, config.chain);
+  for (const std::string& snap : chain.snapped) {
+    std::cout << "hitflux-codegen: snapped " << snap << "\n";
+  }
   hitflux::codegen::EmitOptions options;
   options.name = config.name;
   options.cpp_namespace = config.cpp_namespace;
@@ -145,12 +185,13 @@ int run(int argc, char** argv) {
   const hitflux::codegen::GeneratedFiles files = hitflux::codegen::emit_robot(chain, options);
 
   const fs::path dir(output);
-  fs::create_directories(dir);
-  write_atomically(
-      {{dir / (config.name + ".hpp"), files.header}, {dir / (config.name + ".cpp"), files.source}});
+  const fs::path header = dir / "hitflux" / "robots" / (config.name + ".hpp");
+  const fs::path source = dir / (config.name + ".cpp");
+  fs::create_directories(header.parent_path());
+  write_atomically({{header, files.header}, {source, files.source}});
   std::cout << "hitflux-codegen: " << chain.joints.size() << "-DoF chain '" << chain.base_link
-            << "' -> '" << chain.tip_link << "' written to "
-            << (dir / (config.name + ".{hpp,cpp}")).string() << "\n";
+            << "' -> '" << chain.tip_link << "' written to " << header.string() << " and "
+            << source.string() << "\n";
   return 0;
 }
 

@@ -20,6 +20,18 @@ std::uint64_t bits_of(double v) {
 
 bool commutative(Op op) { return op == Op::kAdd || op == Op::kMul; }
 
+bool has_second_operand(Op op) { return op == Op::kAdd || op == Op::kSub || op == Op::kMul; }
+
+/// splitmix64's finaliser: a bijective 64-bit mix.
+std::uint64_t mix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t combine(std::uint64_t seed, std::uint64_t x) { return mix64(seed ^ mix64(x)); }
+
 }  // namespace
 
 ExpressionGraph& current_graph() {
@@ -45,13 +57,39 @@ ExpressionGraph::ExpressionGraph() {
   one_ = constant(1.0);
 }
 
-std::int32_t ExpressionGraph::intern(const Node& n) {
+std::int32_t ExpressionGraph::intern(Node n) {
   const Key key{n.op, n.a, n.b, n.op == Op::kConst ? bits_of(n.value) : 0};
   const auto it = table_.find(key);
   if (it != table_.end()) return it->second;
   const auto id = static_cast<std::int32_t>(nodes_.size());
+  if (n.op == Op::kConst && n.value == 0.0) n.value = 0.0;
+  std::uint64_t shape = combine(0x6869746675782d73ull, static_cast<std::uint64_t>(n.op));
+  switch (n.op) {
+    case Op::kConst:
+      shape = combine(shape, bits_of(n.value));
+      break;
+    case Op::kInput: {
+      const InputName& name = input_names_[static_cast<std::size_t>(n.a)];
+      for (const char c : name.group) shape = combine(shape, static_cast<unsigned char>(c));
+      shape = combine(shape, static_cast<std::uint64_t>(name.index));
+      shape = combine(shape, static_cast<std::uint64_t>(static_cast<std::int64_t>(name.column)));
+      break;
+    }
+    default: {
+      const Node& na = nodes_[static_cast<std::size_t>(n.a)];
+      shape = combine(shape, na.shape);
+      n.height = na.height + 1;
+      if (has_second_operand(n.op)) {
+        // Commutative operands arrive in shape order (binary()).
+        const Node& nb = nodes_[static_cast<std::size_t>(n.b)];
+        shape = combine(shape, nb.shape);
+        n.height = std::max(n.height, nb.height + 1);
+      }
+      break;
+    }
+  }
+  n.shape = shape;
   nodes_.push_back(n);
-  if (n.op == Op::kConst && n.value == 0.0) nodes_.back().value = 0.0;
   table_.emplace(key, id);
   return id;
 }
@@ -183,9 +221,13 @@ std::int32_t ExpressionGraph::binary(Op op, std::int32_t a, std::int32_t b) {
   n.op = op;
   n.a = a;
   n.b = b;
-  if (commutative(op)) {
-    // Constants first, then by creation order, so x*y and y*x are one node.
-    const bool swap = (cb && !ca) || (ca == cb && n.b < n.a);
+  if (commutative(op) && n.a != n.b) {
+    // Constants first, then in shape order, so x*y and y*x are one node whose
+    // operand order does not depend on which of x and y was built first.
+    if (ca == cb && na.shape == nb.shape) {
+      throw std::logic_error("hitflux-codegen: two expressions with the same shape hash");
+    }
+    const bool swap = (cb && !ca) || (ca == cb && nb.shape < na.shape);
     if (swap) std::swap(n.a, n.b);
   }
   return intern(n);
@@ -246,8 +288,9 @@ std::int32_t ExpressionGraph::derivative(std::int32_t id, std::int32_t variable)
 
 std::vector<std::int32_t> ExpressionGraph::gradient(std::int32_t output,
                                                     const std::vector<std::int32_t>& variables) {
-  // Nodes reachable from output, in topological order (ids grow with creation,
-  // and operands are always created before their users).
+  // Nodes reachable from output, users before their operands: by decreasing
+  // height (a user is higher than its operands), then by shape, an order that
+  // depends on the expressions only.
   std::vector<std::int32_t> order;
   {
     std::vector<char> seen(nodes_.size(), 0);
@@ -265,7 +308,17 @@ std::vector<std::int32_t> ExpressionGraph::gradient(std::int32_t output,
         stack.push_back(n.b);
       }
     }
-    std::sort(order.begin(), order.end(), std::greater<>());
+    std::sort(order.begin(), order.end(), [this](std::int32_t x, std::int32_t y) {
+      const Node& nx = node(x);
+      const Node& ny = node(y);
+      if (nx.height != ny.height) return nx.height > ny.height;
+      return nx.shape < ny.shape;
+    });
+    for (std::size_t i = 1; i < order.size(); ++i) {
+      if (node(order[i - 1]).shape == node(order[i]).shape) {
+        throw std::logic_error("hitflux-codegen: two expressions with the same shape hash");
+      }
+    }
   }
   std::unordered_map<std::int32_t, std::int32_t> adjoint;
   adjoint[output] = one_;

@@ -21,6 +21,11 @@ struct Node {
   std::int32_t a = -1;  ///< first operand (node id), or input index for kInput
   std::int32_t b = -1;  ///< second operand (node id)
   double value = 0.0;   ///< for kConst
+  /// Hash of the expression's structure (operation, constant bits, input names,
+  /// operands' shapes, commutative operands unordered). Unlike the node id, it
+  /// does not depend on the order in which the expressions were built.
+  std::uint64_t shape = 0;
+  std::int32_t height = 0;  ///< 0 for leaves, else 1 + the operands' largest height
 };
 
 /// Inputs are named by a group (e.g. "q", "qd", "u") and an index within it.
@@ -48,12 +53,14 @@ class ExpressionGraph {
   /// memoised per variable).
   std::int32_t derivative(std::int32_t id, std::int32_t variable);
   /// Gradient of the scalar `output` with respect to each of `variables`
-  /// (reverse mode over the subgraph of `output`).
+  /// (reverse mode over the subgraph of `output`, users before operands in
+  /// (height, shape) order, so the sums of adjoints are associated the same
+  /// way whatever order the graph was built in).
   std::vector<std::int32_t> gradient(std::int32_t output,
                                      const std::vector<std::int32_t>& variables);
 
  private:
-  std::int32_t intern(const Node& n);
+  std::int32_t intern(Node n);
   struct Key {
     Op op;
     std::int32_t a, b;

@@ -28,6 +28,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -46,6 +47,14 @@ namespace hitflux::codegen {
 namespace {
 
 constexpr double kAxisNormTolerance = 1e-6;
+/// URDF rotations are usually written with 9 to 12 digits of pi/2
+/// (1.570796327, 1.57079632679), which leaves rotation entries like 3e-10
+/// where the rotation is meant to have exact zeros. Entries of a rotation row
+/// (or of a joint axis) within this of 0 are snapped to 0, and a lone remaining
+/// entry to +-1: angles within about 1e-8 of a multiple of pi/2 become exact
+/// multiples (each entry moves by at most 1e-8), and the symbolic scalar sees
+/// the structural zeros, which removes about a fifth of such robots' operations.
+constexpr double kRotationSnap = 1e-8;
 constexpr double kTriangleRelativeTolerance = 1e-9;
 /// A tensor whose smallest principal moment is below this fraction of the
 /// largest one is treated as singular (not positive definite).
@@ -131,10 +140,47 @@ bool is_finite(const urdf::Pose& pose) {
          std::isfinite(r.z) && std::isfinite(r.w);
 }
 
-RigidTransform to_transform(const urdf::Pose& pose) {
+/// Sets the entries of a unit vector or of a row of a rotation that lie
+/// within kRotationSnap of 0 to 0, and a lone remaining entry to +-1; logs
+/// each changed value as "<what> <index>: <before> -> <after>".
+template <typename Entries>
+void snap_unit_entries(Entries&& entries, const std::string& what,
+                       const std::function<std::string(Eigen::Index)>& index,
+                       std::vector<std::string>& log) {
+  auto set = [&](Eigen::Index k, double value) {
+    if (entries(k) == value) return;
+    log.push_back(what + " " + index(k) + ": " + format_number(entries(k)) + " -> " +
+                  format_number(value));
+    entries(k) = value;
+  };
+  Eigen::Index nonzero = 0, last = -1;
+  for (Eigen::Index k = 0; k < entries.size(); ++k) {
+    if (std::abs(entries(k)) <= kRotationSnap) set(k, 0.0);
+    if (entries(k) != 0.0) {
+      ++nonzero;
+      last = k;
+    }
+  }
+  if (nonzero == 1) set(last, entries(last) > 0.0 ? 1.0 : -1.0);
+}
+
+Eigen::Matrix3d snapped_rotation(Eigen::Matrix3d rotation, const std::string& what,
+                                 std::vector<std::string>& log) {
+  for (Eigen::Index r = 0; r < 3; ++r) {
+    snap_unit_entries(
+        rotation.row(r), what,
+        [r](Eigen::Index c) { return "(" + std::to_string(r) + ", " + std::to_string(c) + ")"; },
+        log);
+  }
+  return rotation;
+}
+
+RigidTransform to_transform(const urdf::Pose& pose, const std::string& what,
+                            std::vector<std::string>& log) {
   const urdf::Rotation& r = pose.rotation;
   RigidTransform transform;
-  transform.rotation = Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
+  transform.rotation = snapped_rotation(
+      Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix(), what, log);
   transform.translation = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
   return transform;
 }
@@ -181,11 +227,16 @@ class ChainExtractor {
     for (std::size_t k = 0; k < path.size(); ++k) {
       const urdf::Joint& joint = *path[k];
       check_origin(joint);
-      const RigidTransform origin = to_transform(joint.parent_to_joint_origin_transform);
+      const RigidTransform origin =
+          to_transform(joint.parent_to_joint_origin_transform,
+                       "joint " + single_quoted(joint.name) + " origin rotation", snapped_);
       if (is_movable(joint)) {
-        ChainJoint chain_joint = make_chain_joint(joint);
+        ChainJoint chain_joint = make_chain_joint(joint, snapped_);
         const RigidTransform joint_in_previous = link_in_body * origin;
-        chain_joint.origin_rotation = joint_in_previous.rotation;
+        chain_joint.origin_rotation = snapped_rotation(
+            joint_in_previous.rotation,
+            "joint " + single_quoted(joint.name) + " origin rotation after the fixed joints before it",
+            snapped_);
         chain_joint.origin_translation = joint_in_previous.translation;
         chain.joints.push_back(chain_joint);
         bodies.emplace_back();
@@ -201,9 +252,12 @@ class ChainExtractor {
                              joint.child_link_name, bodies.back());
     }
 
-    const RigidTransform tool_offset{rotation_from_rpy(options_.tool_rpy), options_.tool_xyz};
+    const RigidTransform tool_offset{
+        snapped_rotation(rotation_from_rpy(options_.tool_rpy), "tool_rpy rotation", snapped_),
+        options_.tool_xyz};
     const RigidTransform tool = link_in_body * tool_offset;
-    chain.tool_rotation = tool.rotation;
+    chain.tool_rotation =
+        snapped_rotation(tool.rotation, "tool rotation after the fixed joints before it", snapped_);
     chain.tool_translation = tool.translation;
 
     for (std::size_t i = 0; i < chain.joints.size(); ++i) {
@@ -214,6 +268,7 @@ class ChainExtractor {
       }
       chain.joints[i].inertial = bodies[i].inertial;
     }
+    chain.snapped = snapped_;
     return chain;
   }
 
@@ -295,7 +350,7 @@ class ChainExtractor {
     }
   }
 
-  static ChainJoint make_chain_joint(const urdf::Joint& joint) {
+  static ChainJoint make_chain_joint(const urdf::Joint& joint, std::vector<std::string>& log) {
     const std::string name = single_quoted(joint.name);
     const std::string type = joint_type_name(joint);
     ChainJoint out;
@@ -319,6 +374,9 @@ class ChainExtractor {
            " is not a unit vector (norm " + format_number(norm) + ")");
     }
     out.axis = axis_vector / norm;
+    snap_unit_entries(
+        out.axis, "joint " + name + " axis",
+        [](Eigen::Index k) { return "(" + std::to_string(k) + ")"; }, log);
 
     const urdf::JointLimits* limits = joint.limits.get();
     if (limits == nullptr) {
@@ -359,7 +417,7 @@ class ChainExtractor {
 
   /// Mass properties of one URDF link's <inertial>, in that link's frame,
   /// after checking them.
-  static LumpedInertial link_inertial(const urdf::Link& link) {
+  LumpedInertial link_inertial(const urdf::Link& link) const {
     const urdf::Inertial& in = *link.inertial;
     const std::string name = single_quoted(link.name);
     if (!is_finite(in.origin) || !std::isfinite(in.mass) || !std::isfinite(in.ixx) ||
@@ -402,7 +460,9 @@ class ChainExtractor {
     LumpedInertial in_inertial_frame;
     in_inertial_frame.mass = in.mass;
     in_inertial_frame.inertia = inertia;
-    return express_in_frame(in_inertial_frame, to_transform(in.origin));
+    return express_in_frame(in_inertial_frame,
+                            to_transform(in.origin, "link " + name + " inertial origin rotation",
+                                         snapped_));
   }
 
   /// Adds `link`'s inertial (at pose `link_in_body` in the moving link's
@@ -427,7 +487,10 @@ class ChainExtractor {
       }
       check_origin(*joint);
       lump_rigid_attachments(this->link(joint->child_link_name),
-                             link_in_body * to_transform(joint->parent_to_joint_origin_transform),
+                             link_in_body * to_transform(joint->parent_to_joint_origin_transform,
+                                                         "joint " + single_quoted(joint->name) +
+                                                             " origin rotation",
+                                                         snapped_),
                              nullptr, chain_link, body);
     }
   }
@@ -435,6 +498,8 @@ class ChainExtractor {
   const urdf::ModelInterface& model_;
   const ChainOptions& options_;
   const std::string& source_;
+  /// What the rotation snap changed, in the order the chain was walked.
+  mutable std::vector<std::string> snapped_;
 };
 
 std::string read_file_bytes(const std::string& path) {

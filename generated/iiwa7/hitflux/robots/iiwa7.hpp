@@ -122,7 +122,7 @@ struct Robot {
   static constexpr std::string_view kName = "iiwa7";
   static constexpr std::string_view kUrdfSha256 = "a4839328f5aa6a1dd669021b883a9d4a003a758d1606c6e99027e6326e1b8334";
   static constexpr std::string_view kGeneratorVersion = "0.1.0";
-  static constexpr std::size_t kGeneratedOperations = 16483;
+  static constexpr std::size_t kGeneratedOperations = 16486;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "iiwa7.urdf";
   static constexpr std::string_view kBaseLink = "iiwa7_link_0";

@@ -122,7 +122,7 @@ struct Robot {
   static constexpr std::string_view kName = "iiwa14_pybullet";
   static constexpr std::string_view kUrdfSha256 = "a709bb864cc62086736bcb9d22b3036e004a1d2937b7540711d7389a5ae0fe17";
   static constexpr std::string_view kGeneratorVersion = "0.1.0";
-  static constexpr std::size_t kGeneratedOperations = 13340;
+  static constexpr std::size_t kGeneratedOperations = 13339;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "iiwa14_pybullet.urdf";
   static constexpr std::string_view kBaseLink = "iiwa14_link_0";

@@ -109,7 +109,7 @@ struct Robot {
   static constexpr std::string_view kName = "testarm6";
   static constexpr std::string_view kUrdfSha256 = "2829c58620625b76ec27a3bc3c289adfcb3b196b2e292bf1602c711c06473f34";
   static constexpr std::string_view kGeneratorVersion = "0.1.0";
-  static constexpr std::size_t kGeneratedOperations = 15419;
+  static constexpr std::size_t kGeneratedOperations = 15421;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "testarm6.urdf";
   static constexpr std::string_view kBaseLink = "ta6_base";
