@@ -94,25 +94,17 @@ endif()
 message(STATUS "hitflux: AVX2 versions of the generated models: ${HITFLUX_HAVE_TARGET_CLONES}")
 set_property(GLOBAL PROPERTY HITFLUX_HAVE_TARGET_CLONES ${HITFLUX_HAVE_TARGET_CLONES})
 
-# Each robot's header is <hitflux/robots/NAME.hpp> once installed; in generated/NAME/ it sits
-# either there (generated/NAME/hitflux/robots/NAME.hpp) or flat (generated/NAME/NAME.hpp).
+# Each robot's header is <hitflux/robots/NAME.hpp>: generated/NAME/hitflux/robots/NAME.hpp in the
+# source tree, include/hitflux/robots/NAME.hpp installed.
 set(HITFLUX_ROBOTS iiwa7 iiwa14_pybullet testarm6)
 foreach(robot IN LISTS HITFLUX_ROBOTS)
   set(robot_dir ${CMAKE_CURRENT_SOURCE_DIR}/generated/${robot})
-  if(EXISTS ${robot_dir}/hitflux/robots/${robot}.hpp)
-    set(robot_header ${robot_dir}/hitflux/robots/${robot}.hpp)
-  else()
-    set(robot_header ${robot_dir}/${robot}.hpp)
-  endif()
-  file(GLOB_RECURSE robot_source LIST_DIRECTORIES false ${robot_dir}/${robot}.cpp)
-  add_library(hitflux_${robot} STATIC ${robot_source})
+  set(robot_header ${robot_dir}/hitflux/robots/${robot}.hpp)
+  add_library(hitflux_${robot} STATIC ${robot_dir}/${robot}.cpp)
   add_library(hitflux::${robot} ALIAS hitflux_${robot})
   set_target_properties(hitflux_${robot} PROPERTIES EXPORT_NAME ${robot})
-  get_filename_component(robot_header_dir ${robot_header} DIRECTORY)
   target_include_directories(hitflux_${robot} PUBLIC
-    $<BUILD_INTERFACE:${robot_dir}> $<BUILD_INTERFACE:${robot_header_dir}>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hitflux/robots>)
+    $<BUILD_INTERFACE:${robot_dir}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(hitflux_${robot} PUBLIC hitflux PRIVATE $<BUILD_INTERFACE:hitflux_warnings>)
   if(HITFLUX_HAVE_TARGET_CLONES)
     target_compile_definitions(hitflux_${robot} PRIVATE HITFLUX_TARGET_CLONES)

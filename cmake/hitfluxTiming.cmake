@@ -5,7 +5,7 @@
 # and adds the target NAME-timing, which prints the instruction-count table of one controller step
 # per mode (min, median, max, max/min over STATES states, default 1000, under callgrind) and the
 # p50 / p99 wall times per mode. NAME defaults to the target's name without a "hitflux::" or
-# "hitflux_" prefix; HEADER (what the tool includes for the robot) to NAME.hpp. Needs valgrind
+# "hitflux_" prefix; HEADER (what the tool includes for the robot) to hitflux/robots/NAME.hpp. Needs valgrind
 # (its callgrind.h at build time, valgrind when NAME-timing runs).
 include_guard(GLOBAL)
 
@@ -30,7 +30,7 @@ function(hitflux_add_timing_test)
     string(REGEX REPLACE "^hitflux(::|_)" "" arg_NAME "${arg_TARGET}")
   endif()
   if(NOT arg_HEADER)
-    set(arg_HEADER "${arg_NAME}.hpp")
+    set(arg_HEADER "hitflux/robots/${arg_NAME}.hpp")
   endif()
   if(NOT arg_STATES)
     set(arg_STATES 1000)

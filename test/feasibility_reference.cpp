@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <exception>
 
-#include "iiwa14_pybullet.hpp"
+#include "hitflux/robots/iiwa14_pybullet.hpp"
 #include "support/random_seed_ik.hpp"
 
 int main(int argc, char** argv) {

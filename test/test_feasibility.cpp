@@ -11,8 +11,8 @@
 #include <string>
 
 #include "hitflux/feasibility.hpp"
-#include "iiwa14_pybullet.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa14_pybullet.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 #include "support/random_seed_ik.hpp"
 
 namespace {

@@ -8,7 +8,7 @@
 #include <new>
 
 #include "hitflux/feasibility.hpp"
-#include "iiwa14_pybullet.hpp"
+#include "hitflux/robots/iiwa14_pybullet.hpp"
 #include "support/allocation_counter.hpp"
 
 TEST_CASE("max_speed_along, max_flux, solve_position and both refinements allocate nothing") {

@@ -11,7 +11,7 @@
 
 #include "hitflux/hit_plan.hpp"
 #include "hitflux/joint_approach.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 namespace {
 

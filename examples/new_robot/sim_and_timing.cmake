@@ -8,7 +8,7 @@ foreach(v ROBOT_TARGET ROBOT_NAME)
   endif()
 endforeach()
 if(NOT DEFINED ROBOT_HEADER)
-  set(ROBOT_HEADER "${ROBOT_NAME}.hpp")
+  set(ROBOT_HEADER "hitflux/robots/${ROBOT_NAME}.hpp")
 endif()
 add_executable(${ROBOT_NAME}_sim_hit ${CMAKE_CURRENT_LIST_DIR}/sim_hit.cpp)
 target_compile_definitions(${ROBOT_NAME}_sim_hit PRIVATE

@@ -19,7 +19,7 @@
 #include "hitflux/inertia_metrics.hpp"
 #include "hitflux/port/controller_cycle.hpp"
 #include "hitflux/port/fri_client_handler.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 namespace hitflux::port {
 namespace {

@@ -3,8 +3,8 @@
 
 #include "hitflux/model.hpp"
 #include "hitflux/version.hpp"
-#include "iiwa14_pybullet.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa14_pybullet.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 template <class Robot>
 int report() {

@@ -26,9 +26,9 @@
 #include "fuzz_support.hpp"
 #include "hitflux/hitting_controller.hpp"
 #include "hitflux/port/controller_cycle.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 #include "support/allocation_counter.hpp"
-#include "testarm6.hpp"
+#include "hitflux/robots/testarm6.hpp"
 
 namespace {
 

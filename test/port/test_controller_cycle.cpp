@@ -4,7 +4,7 @@
 #include <doctest/doctest.h>
 
 #include "hitflux/port/controller_cycle.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 namespace {
 using hitflux::port::ClientCommandMode;

@@ -22,7 +22,7 @@
 #include "hitflux/port/rt_runner.hpp"
 #include "hitflux/port/virtual_link.hpp"
 #include "hitflux/port/wire.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 #include "support/allocation_counter.hpp"
 
 namespace {

@@ -18,7 +18,7 @@
 #include "hitflux/port/emulator.hpp"
 #include "hitflux/port/fault_injection.hpp"
 #include "hitflux/port/virtual_link.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 namespace {
 using namespace hitflux::port;

@@ -11,7 +11,7 @@
 
 #include "hitflux/port/controller_cycle.hpp"
 #include "hitflux/port/safety_guard.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 namespace {
 using hitflux::port::ClientCommandMode;

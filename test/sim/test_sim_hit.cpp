@@ -11,7 +11,7 @@
 #include "hitflux/sim/hit_run.hpp"
 #include "hitflux/sim/report.hpp"
 #include "hitflux/sim/scenario.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 using Iiwa7 = hitflux::robots::iiwa7::Robot;
 

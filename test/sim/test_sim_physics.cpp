@@ -10,8 +10,8 @@
 #include "hitflux/model.hpp"
 #include "hitflux/sim/arm.hpp"
 #include "hitflux/sim/environment.hpp"
-#include "iiwa14_pybullet.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa14_pybullet.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 using hitflux::sim::Arm;
 using hitflux::sim::BoxSpec;

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "hitflux/sim/placement.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 using Iiwa7 = hitflux::robots::iiwa7::Robot;
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "hitflux/sim/replay.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 using Iiwa7 = hitflux::robots::iiwa7::Robot;
 

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "hitflux/sim/scenario.hpp"
-#include "iiwa7.hpp"
-#include "testarm6.hpp"
+#include "hitflux/robots/iiwa7.hpp"
+#include "hitflux/robots/testarm6.hpp"
 
 using hitflux::sim::parse_scenario;
 

@@ -10,11 +10,11 @@
 #include <type_traits>
 
 #include "hitflux/hitting_controller.hpp"
-#include "iiwa14_pybullet.hpp"
-#include "iiwa7.hpp"
+#include "hitflux/robots/iiwa14_pybullet.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 #include "support/kdl_reference.hpp"
 #include "support/random_configurations.hpp"
-#include "testarm6.hpp"
+#include "hitflux/robots/testarm6.hpp"
 
 namespace hitflux::test {
 
