@@ -179,15 +179,19 @@ TEST_CASE("inertia QP solves within the box QP's default budget on random and cl
   const auto config = sample_controller_config(hitflux::ControlMode::kInertiaQp);
   const hitflux::SpdInertia target(*config.desired_inertia_matrix);
   hitflux::HittingController<Robot> controller(model);
-  controller.configure(config);
+  REQUIRE(controller.configure(config).succeeded());
   hitflux::JointCommand<Robot> command;
   hitflux::InertiaQpStep<N> step;
+  const auto restart = [&controller] {
+    static_cast<void>(controller.deactivate());  // kNotActive on the first run: nothing to stop
+    REQUIRE(controller.activate() == hitflux::Status::kOk);
+  };
   int most_random = 0, most_loop = 0, random = 0, loop = 0;
   // 1,000 random states, cold, with the task velocity the controller asks there.
   for (const JointVector& q : configurations<Robot>(20261217, 1000)) {
     hitflux::RobotState<Robot> state;
     state.q = q;
-    controller.activate();
+    restart();
     if (hitflux::failed(controller.step(state, kDt, command))) continue;
     const hitflux::Status s =
         hitflux::compute_inertia_qp_step(model, data, q, command.task_velocity, target,
@@ -198,7 +202,7 @@ TEST_CASE("inertia QP solves within the box QP's default budget on random and cl
     ++random;
   }
   // 1,000 states along a closed-loop hitting run (q += qd dt), warm-started as in the controller.
-  controller.activate();
+  restart();
   hitflux::RobotState<Robot> state;
   state.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
   JointVector warm = JointVector::Zero();

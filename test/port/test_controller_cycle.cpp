@@ -142,8 +142,9 @@ TEST_CASE("the first active command is IPO + the controller's step, whatever cam
   for (const Before before : {Before::kNothing, Before::kMonitoring, Before::kUnusableFirst}) {
     CAPTURE(static_cast<int>(before));
     hitflux::HittingController<Robot> controller(model), reference(model);
-    controller.configure(hit_config());
-    reference.configure(hit_config());
+    REQUIRE(controller.configure(hit_config()).succeeded());
+    REQUIRE(reference.configure(hit_config()).succeeded());
+    REQUIRE(reference.activate() == hitflux::Status::kOk);
     ControllerCycle<Robot> cycle(
         controller, hitflux::port::guard_config_from(model, kTs, ClientCommandMode::kPosition));
     RobotCommand<7> cmd;
@@ -181,7 +182,7 @@ TEST_CASE("the first active command is IPO + the controller's step, whatever cam
 TEST_CASE("a kinematic run reports no clamps at rounding level") {
   const hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model);
-  controller.configure(hit_config());
+  REQUIRE(controller.configure(hit_config()).succeeded());
   ControllerCycle<Robot> cycle(
       controller, hitflux::port::guard_config_from(model, kTs, ClientCommandMode::kPosition));
   JointVector q = kStart;
