@@ -11,22 +11,15 @@
 #include <hitflux/hitting_controller.hpp>
 #include <hitflux/robots/hoop7.hpp>
 
+#include "hoop7_hit_config.hpp"
+
 namespace {
 
 using Robot = hitflux::robots::hoop7::Robot;
 constexpr int kN = Robot::kDof;
 using JointVector = Robot::JointVector;
 
-hitflux::HittingControllerConfig<Robot> hit_config() {
-  hitflux::HittingControllerConfig<Robot> c;
-  c.mode = hitflux::ControlMode::kIncreasingInertia;
-  c.hit_point = Eigen::Vector3d(0.68, 0.0, 0.3);  // m, base frame
-  c.direction = Eigen::Vector3d::UnitX();
-  c.object_mass = 0.4;    // kg
-  c.desired_flux = 0.6;   // m/s
-  c.q_m_seed << 0.2, 0.5, 0.0, -1.6, 0.0, 1.9, 0.0;
-  return c;
-}
+using hoop7_example::hit_config;
 
 }  // namespace
 

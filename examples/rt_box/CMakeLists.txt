@@ -18,6 +18,7 @@ hitflux_add_robot(hoop7 URDF ${HOOP7_DIR}/hoop7.urdf CONFIG ${HOOP7_DIR}/hoop7_t
 
 add_executable(hoop7_rt_box hoop7_rt_box.cpp)
 target_link_libraries(hoop7_rt_box PRIVATE hoop7 hitflux::port hitflux::port_testing)
+target_include_directories(hoop7_rt_box PRIVATE ${HOOP7_DIR})  # hoop7_hit_config.hpp, the same hit
 
 enable_testing()
 add_test(NAME hoop7_rt_box COMMAND hoop7_rt_box)

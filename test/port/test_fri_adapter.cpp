@@ -44,6 +44,9 @@ using hitflux::port::RobotSample;
 using hitflux::port::SessionState;
 using Clock = std::chrono::steady_clock;
 
+/// A UDP port of this test: the SDK versions' builds run side by side, each on its own ports.
+constexpr int test_port(int n) { return n + 10 * FRI_CLIENT_VERSION_MAJOR; }
+
 #if FRI_CLIENT_VERSION_MAJOR >= 2
 constexpr fri::EClientCommandMode kFriPosition = fri::JOINT_POSITION;
 #else
@@ -80,7 +83,7 @@ TEST_CASE("SDK enums map to hitflux's by value") {
 TEST_CASE("the SDK's UdpConnection: a receive timeout returns; hitflux's connection stops") {
   // The SDK's connection with a 30 ms timeout and nobody sending: -1 after the timeout.
   fri::UdpConnection sdk(30);
-  REQUIRE(sdk.open(30271, nullptr));
+  REQUIRE(sdk.open(test_port(30271), nullptr));
   char buffer[1500];
   Clock::time_point t = Clock::now();
   CHECK(sdk.receive(buffer, sizeof(buffer)) <= 0);
@@ -93,7 +96,7 @@ TEST_CASE("the SDK's UdpConnection: a receive timeout returns; hitflux's connect
   {
     // A stop flag set from elsewhere ends the wait within one 20 ms slice.
     hitflux::port::FriUdpConnection c(stop, 20);
-    REQUIRE(c.open(30272, nullptr));
+    REQUIRE(c.open(test_port(30272), nullptr));
     std::thread setter([&] {
       std::this_thread::sleep_for(std::chrono::milliseconds(60));
       stop.store(true);
@@ -111,7 +114,7 @@ TEST_CASE("the SDK's UdpConnection: a receive timeout returns; hitflux's connect
   {
     // A round limit: five silent slices of 5 ms.
     hitflux::port::FriUdpConnection c(stop, 5);
-    REQUIRE(c.open(30273, nullptr));
+    REQUIRE(c.open(test_port(30273), nullptr));
     c.set_round_limit(5);
     CHECK(c.receive(buffer, sizeof(buffer)) == -1);
     CHECK(c.rounds() == 5);
@@ -120,7 +123,7 @@ TEST_CASE("the SDK's UdpConnection: a receive timeout returns; hitflux's connect
   {
     // A deadline.
     hitflux::port::FriUdpConnection c(stop, 10);
-    REQUIRE(c.open(30274, nullptr));
+    REQUIRE(c.open(test_port(30274), nullptr));
     t = Clock::now();
     c.set_deadline(t + std::chrono::milliseconds(35));
     CHECK(c.receive(buffer, sizeof(buffer)) == -1);
@@ -130,7 +133,7 @@ TEST_CASE("the SDK's UdpConnection: a receive timeout returns; hitflux's connect
   }
   hitflux::port::FriUdpConnection bad(stop, 10);
   CHECK_FALSE(bad.open(0, nullptr));
-  CHECK_FALSE(bad.open(30275, "not an address"));
+  CHECK_FALSE(bad.open(test_port(30275), "not an address"));
   CHECK_FALSE(bad.isOpen());
 }
 

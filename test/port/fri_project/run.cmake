@@ -64,8 +64,12 @@ if(NOT r EQUAL 0)
   message(FATAL_ERROR "test_fri_adapter failed against ${FAKE_DIR}")
 endif()
 
+# Each SDK version's test has its own UDP ports, so that the tests of both run side by side.
+math(EXPR client_port "30400 + 2 * ${MAJOR}")
+math(EXPR stop_port "30401 + 2 * ${MAJOR}")
+
 # No robot sends: --cycles counts receive rounds (here 5 ms slices), --duration seconds.
-execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port 30299 --cycles 10
+execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port ${client_port} --cycles 10
                         --receive-timeout 5
                 RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
 string(FIND "${out}" "FRI client SDK ${MAJOR}." at_version)
@@ -73,7 +77,7 @@ string(FIND "${out}" "10 receive rounds (10 without a message" at_rounds)
 if(NOT r EQUAL 0 OR at_version EQUAL -1 OR at_rounds EQUAL -1)
   message(FATAL_ERROR "hitflux-fri-client --cycles 10 with no robot: exit ${r}\n${out}\n${err}")
 endif()
-execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port 30299 --duration 0.3
+execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port ${client_port} --duration 0.3
                 RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
 string(FIND "${out}" "0 callbacks" at_end)
 if(NOT r EQUAL 0 OR at_end EQUAL -1)
@@ -85,7 +89,7 @@ if(EMULATOR)
   message("stop check skipped: the programs run under ${EMULATOR}")
 else()
   execute_process(COMMAND "${build}/hitflux-fri-stop-check" "${build}/hitflux-fri-client"
-                          --port 30298
+                          --port ${stop_port}
                   RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
   message("${out}${err}")
   if(NOT r EQUAL 0)
@@ -99,13 +103,13 @@ if(NOT r EQUAL 2 OR at_error EQUAL -1)
   message(FATAL_ERROR "hitflux-fri-client --port 0: exit ${r}\n${out}\n${err}")
 endif()
 # The hitting handler's configuration: a bad key or value is named, before any connection.
-execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port 30299 --handler-config "flux=0.6,hit_pont=1:2:3"
+execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port ${client_port} --handler-config "flux=0.6,hit_pont=1:2:3"
                 RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err)
 string(FIND "${err}" "unknown key 'hit_pont'" at_error)
 if(NOT r EQUAL 2 OR at_error EQUAL -1)
   message(FATAL_ERROR "hitflux-fri-client with a bad handler key: exit ${r}\n${out}\n${err}")
 endif()
-execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port 30299 --handler-config "hit_point=5:0:0"
+execute_process(COMMAND ${run} "${build}/hitflux-fri-client" --port ${client_port} --handler-config "hit_point=5:0:0"
                 RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err)
 string(FIND "${err}" "hit_point = 5: |x*| (the value, m) is outside the reachable sphere" at_error)
 if(NOT r EQUAL 2 OR at_error EQUAL -1)
