@@ -45,6 +45,7 @@ if(HITFLUX_RT_NO_EXCEPTIONS)
     message(FATAL_ERROR "HITFLUX_RT_NO_EXCEPTIONS needs HITFLUX_BUILD_CODEGEN=OFF and HITFLUX_BUILD_SIM=OFF")
   endif()
   add_compile_options(-fno-exceptions -fno-rtti -DDOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
+  add_compile_definitions(HITFLUX_RT_NO_EXCEPTIONS_BUILD)
   set(HITFLUX_TARGETS_WITH_EXCEPTIONS
     hitflux-robot-emulator hitflux-mirror-client hitflux-rt-selftest hitflux-fri-client
     hitflux_port_fri test_fri_adapter test_feasibility test_hit_plan test_placement

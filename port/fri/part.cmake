@@ -35,7 +35,7 @@ endif()
 # The SDK's own version is in its friClientVersion.h (the CMake package has its own version).
 get_target_property(_hitflux_fri_includes FRIClient::FRIClient INTERFACE_INCLUDE_DIRECTORIES)
 find_file(HITFLUX_FRI_VERSION_HEADER friClientVersion.h PATHS ${_hitflux_fri_includes} NO_DEFAULT_PATH
-          NO_CACHE)
+          NO_CMAKE_FIND_ROOT_PATH NO_CACHE)
 set(HITFLUX_FRI_SDK_VERSION unknown)
 if(HITFLUX_FRI_VERSION_HEADER)
   file(STRINGS ${HITFLUX_FRI_VERSION_HEADER} _hitflux_fri_version

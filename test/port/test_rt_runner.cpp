@@ -129,7 +129,16 @@ TEST_CASE("histogram edges: bin boundaries, overflow and reset") {
   CHECK(h.overflow_count() == 0);
 }
 
-TEST_CASE("invalid histogram or runner options throw naming the field and value") {
+// Built with HITFLUX_RT_NO_EXCEPTIONS the runner library reports a refusal on stderr and aborts
+// (hitflux/setup_error.hpp) instead of throwing; the refusals are checked in the normal build.
+#if defined(HITFLUX_RT_NO_EXCEPTIONS_BUILD)
+constexpr bool kRefusalsThrow = false;
+#else
+constexpr bool kRefusalsThrow = true;
+#endif
+
+TEST_CASE("invalid histogram or runner options throw naming the field and value" *
+          doctest::skip(!kRefusalsThrow)) {
   const auto message_of = [](const RtOptions& o) {
     try {
       RtRunner r(o);
