@@ -10,7 +10,10 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <string>
 
 #include <hitflux/model.hpp>
 #include <hitflux/robots/hoop7.hpp>
@@ -24,12 +27,26 @@ using JointVector = Robot::JointVector;
 /// The tool point of hoop7_tool.codegen, in the flange frame (m).
 const KDL::Vector kToolOffset(0.0, 0.0, 0.04);
 
+/// The URDF's text with its 9-digit right angle 1.570796327 written as pi/2 to double precision:
+/// hitflux-codegen snaps rotations within 1e-8 of a multiple of pi/2 to the exact value (it prints
+/// each snap), so KDL reads the same model the generated code is.
+std::string with_exact_right_angles(const char* urdf) {
+  std::ifstream in(urdf);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string nine_digits = "1.570796327", exact = "1.5707963267948966";
+  for (std::size_t at = text.find(nine_digits); at != std::string::npos;
+       at = text.find(nine_digits, at + exact.size())) {
+    text.replace(at, nine_digits.size(), exact);
+  }
+  return text;
+}
+
 struct KdlArm {
   KDL::Chain chain;
 
   explicit KdlArm(const char* urdf) {
     KDL::Tree tree;
-    if (!kdl_parser::treeFromFile(urdf, tree) ||
+    if (!kdl_parser::treeFromString(with_exact_right_angles(urdf), tree) ||
         !tree.getChain("hoop7_base", "hoop7_flange", chain)) {
       std::fprintf(stderr, "kdl_parser could not read the chain of %s\n", urdf);
       std::exit(1);
