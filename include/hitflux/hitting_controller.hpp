@@ -233,7 +233,7 @@ class HittingController {
         return refusal(kWhere, Status::kInvalidArgument, "desired_inertia_matrix", -1, spd.value,
                        "not positive definite: smallest eigenvalue (the value)");
       }
-      target.emplace(A);
+      target = SpdInertia::from_checked(A);
     }
     ManipulabilityResult<N> qm;
     if (config.null_space_posture) {

@@ -97,14 +97,24 @@ class SpdInertia {
   explicit SpdInertia(const Eigen::Matrix3d& A) : value_(A) {
     if (const auto why = spd_violation(A))
       throw_invalid_argument("desired inertia rejected: " + *why);
-    value_ = 0.5 * (A + A.transpose());
-    log_det_ = std::log(value_.determinant());
+    set(A);
+  }
+  /// From a matrix check_spd accepted (the caller checked it): no check, no allocation, no throw.
+  static SpdInertia from_checked(const Eigen::Matrix3d& A) noexcept {
+    SpdInertia target;
+    target.set(A);
+    return target;
   }
   const Eigen::Matrix3d& value() const noexcept { return value_; }
   double log_det() const noexcept { return log_det_; }
 
  private:
-  Eigen::Matrix3d value_;
+  SpdInertia() noexcept = default;
+  void set(const Eigen::Matrix3d& A) noexcept {
+    value_ = 0.5 * (A + A.transpose());
+    log_det_ = std::log(value_.determinant());
+  }
+  Eigen::Matrix3d value_ = Eigen::Matrix3d::Identity();
   double log_det_ = 0.0;
 };
 
