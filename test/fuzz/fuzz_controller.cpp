@@ -17,6 +17,8 @@
 //  - through the guard, every reply is finite, allocation-free, its torques are
 //    within the effort limits and its positions within the position limits.
 // The number of controller updates run is printed at exit (README figures).
+#include <bit>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <optional>
@@ -295,12 +297,19 @@ void run(FuzzInput& in) {
           HITFLUX_FUZZ_CHECK(point.allFinite() && direction.allFinite() && std::isfinite(flux),
                              "set_target accepted a NaN or Inf");
         } else {
-          HITFLUX_FUZZ_CHECK(
-              std::memcmp(now.hit_point.data(), was.hit_point.data(), 3 * sizeof(double)) == 0 &&
-                  std::memcmp(now.direction.data(), was.direction.data(), 3 * sizeof(double)) ==
-                      0 &&
-                  std::memcmp(&now.desired_flux, &was.desired_flux, sizeof(double)) == 0,
-              "a refused set_target (%s) changed the target", r.message());
+          // Bitwise: a refused call must not even rewrite a value with an equal one.
+          const auto same_bits = [](const double* a, const double* b, int n) {
+            for (int k = 0; k < n; ++k) {
+              if (std::bit_cast<std::uint64_t>(a[k]) != std::bit_cast<std::uint64_t>(b[k])) {
+                return false;
+              }
+            }
+            return true;
+          };
+          HITFLUX_FUZZ_CHECK(same_bits(now.hit_point.data(), was.hit_point.data(), 3) &&
+                                 same_bits(now.direction.data(), was.direction.data(), 3) &&
+                                 same_bits(&now.desired_flux, &was.desired_flux, 1),
+                             "a refused set_target (%s) changed the target", r.message());
         }
         break;
       }
