@@ -111,6 +111,8 @@ else()
   set(HITFLUX_VIEWER_PACKAGES OFF CACHE INTERNAL "")
 endif()
 add_dependencies(hitflux_sim hitflux_sim_data)
+target_compile_definitions(hitflux_sim PRIVATE
+                           HITFLUX_SIM_VIEWER_BUILT=$<BOOL:${HITFLUX_VIEWER_PACKAGES}>)
 
 install(TARGETS hitflux_sim EXPORT hitfluxTargets)
 install(DIRECTORY include/hitflux DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

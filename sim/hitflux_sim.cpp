@@ -116,9 +116,14 @@ int hit(const hitflux::sim::Scenario& scenario, const std::filesystem::path& out
   hitflux::sim::write_replay(replay_data, replay);
   std::printf("\ntrajectory CSV: %s\n", csv.c_str());
   std::printf("replay        : %s\n", replay.c_str());
-  const std::filesystem::path html = output / "hit_viewer.html";
-  hitflux::sim::write_viewer_page(html, {hitflux::sim::replay_json(replay_data)});
-  std::printf("viewer (HTML) : %s (open it in a browser; works offline)\n", html.c_str());
+  if (hitflux::sim::viewer_built()) {
+    const std::filesystem::path html = output / "hit_viewer.html";
+    hitflux::sim::write_viewer_page(html, {hitflux::sim::replay_json(replay_data)});
+    std::printf("viewer (HTML) : %s (open it in a browser; works offline)\n", html.c_str());
+  } else {
+    std::printf("viewer (HTML) : not written: this build has no replay viewer "
+                "(configure with -DHITFLUX_BUILD_VIEWER=ON)\n");
+  }
   if (plot_error.empty()) {
     std::printf("plot (PNG)    : %s\n", png.c_str());
   } else {

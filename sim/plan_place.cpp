@@ -147,9 +147,14 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
   const ReplayData replay_data = make_replay<Robot>(placement_scenario(base, plan), outcome.run);
   write_replay(replay_data, replay);
   std::printf("replay: %s\n", replay.c_str());
-  const std::filesystem::path html = output / "place_viewer.html";
-  write_viewer_page(html, {replay_json(replay_data)});
-  std::printf("viewer: %s\n", html.c_str());
+  if (viewer_built()) {
+    const std::filesystem::path html = output / "place_viewer.html";
+    write_viewer_page(html, {replay_json(replay_data)});
+    std::printf("viewer: %s\n", html.c_str());
+  } else {
+    std::printf("viewer: not written: this build has no replay viewer "
+                "(configure with -DHITFLUX_BUILD_VIEWER=ON)\n");
+  }
   const std::string problem = plot(png, script, 900, 800);
   std::printf("\nwrote %s, %s/place_summary.csv%s%s\n", csv.string().c_str(),
               output.string().c_str(), problem.empty() ? ", " : "; no plot: ",

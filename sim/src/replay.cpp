@@ -209,6 +209,8 @@ std::string replay_file_name(const std::string& source) {
   return out.empty() ? "run" : out;
 }
 
+bool viewer_built() noexcept { return HITFLUX_SIM_VIEWER_BUILT != 0; }
+
 std::filesystem::path viewer_file(std::string_view name) {
   return data_file(std::filesystem::path("viewer") / name);
 }

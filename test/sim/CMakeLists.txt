@@ -74,10 +74,13 @@ add_test(NAME hitflux_view_rejects_other_files
 set_tests_properties(hitflux_view_rejects_other_files PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "is not a hitflux replay file")
 
-# An installed prefix copied elsewhere runs without the source and build trees.
+# An installed prefix copied elsewhere runs without the source and build trees (viewer included).
+# Not in sanitizer builds: their binaries carry source paths for the sanitizers' reports.
+if(HITFLUX_VIEWER_PACKAGES AND NOT HITFLUX_SANITIZE)
 add_test(NAME hitflux_sim_relocated_install
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DSCRATCH=${HITFLUX_TEST_SCRATCH_DIR}/relocated
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/relocated_install.cmake)
 set_tests_properties(hitflux_sim_relocated_install PROPERTIES LABELS "build;slow"
                      PASS_REGULAR_EXPRESSION "relocated install: hit, place and both missing-file errors as expected")
+endif()

@@ -124,6 +124,10 @@ std::filesystem::path viewer_file(std::string_view name);
 /// the template and the installed three.js. Throws std::runtime_error naming a missing file.
 std::string viewer_html(const std::vector<std::string>& replay_jsons);
 
+/// Whether this build vendored the viewer's three.js (CMake option HITFLUX_BUILD_VIEWER): without
+/// it the tools write replays but no viewer pages, and say so.
+bool viewer_built() noexcept;
+
 /// viewer_html written to `path`; throws std::runtime_error naming a missing data file or a file
 /// that cannot be written.
 void write_viewer_page(const std::filesystem::path& path,
