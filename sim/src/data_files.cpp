@@ -48,7 +48,7 @@ void set_data_directory(const std::filesystem::path& directory) {
 std::filesystem::path scenario_directory() { return data_directory() / "scenarios"; }
 
 std::filesystem::path data_file(const std::filesystem::path& relative) {
-  const std::filesystem::path path = data_directory() / relative;
+  std::filesystem::path path = data_directory() / relative;
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
     throw std::runtime_error(path.string() +
