@@ -53,18 +53,40 @@ void sleep_until(std::int64_t t_ns) {
   }
 }
 
+/// The client's side of the link for scenario `s`: the model, the controller
+/// configured from the scenario, and its cycle (controller + safety guard) in
+/// command mode `mode`. Built in place: the cycle refers to the controller.
+template <class Robot>
+struct ClientSide {
+  ClientSide(const Scenario& s, port::ClientCommandMode mode)
+      : cycle(configured(controller, s), port::guard_config_from(model, s.control_period(), mode),
+              cycle_config_of(s)) {}
+  ClientSide(const ClientSide&) = delete;
+  ClientSide& operator=(const ClientSide&) = delete;
+
+  const Model<Robot> model;
+  HittingController<Robot> controller{model};
+  port::ControllerCycle<Robot> cycle;
+
+ private:
+  static HittingController<Robot>& configured(HittingController<Robot>& c, const Scenario& s) {
+    configure_controller(c, s);
+    return c;
+  }
+  static port::ControllerCycleConfig cycle_config_of(const Scenario& s) {
+    port::ControllerCycleConfig config;
+    config.velocity_gain = s.velocity_gain;
+    return config;
+  }
+};
+
 /// The client process: controller + guard under the RT runner, UDP. Writes
 /// 'R' to `fd` once its socket is bound, then ClientFigures and its text.
 template <class Robot>
 int run_client(const Scenario& s, const LinkOptions& o, int fd) {
   constexpr int N = Robot::kDof;
-  const Model<Robot> model;
-  HittingController<Robot> controller(model);
-  configure_controller(controller, s);
-  port::ControllerCycleConfig cycle_config;
-  cycle_config.velocity_gain = s.velocity_gain;
-  port::ControllerCycle<Robot> cycle(
-      controller, port::guard_config_from(model, s.control_period(), o.mode), cycle_config);
+  ClientSide<Robot> client(s, o.mode);
+  port::ControllerCycle<Robot>& cycle = client.cycle;
   port::UdpClientConnection<N> connection(o.client_port, o.robot_port);
   port::RtRunner runner(o.client_rt);
   static_cast<void>(runner.prepare());
@@ -136,13 +158,8 @@ template <class Robot>
 LinkResult run_virtual_link_as(const Scenario& s, const LinkOptions& o,
                                const port::VirtualLinkConfig& link_config) {
   constexpr int N = Robot::kDof;
-  const Model<Robot> model;
-  HittingController<Robot> controller(model);
-  configure_controller(controller, s);
-  port::ControllerCycleConfig cycle_config;
-  cycle_config.velocity_gain = s.velocity_gain;
-  port::ControllerCycle<Robot> cycle(
-      controller, port::guard_config_from(model, s.control_period(), o.mode), cycle_config);
+  ClientSide<Robot> client(s, o.mode);
+  port::ControllerCycle<Robot>& cycle = client.cycle;
   SimulatedRobot<Robot> plant(s);
   port::RobotEmulator<N> robot(plant);
   robot.configure(emulator_config<Robot>(s, o));

@@ -8,11 +8,11 @@
 // two processes is test_sim_link_realtime.
 #include <doctest/doctest.h>
 
-#include <cmath>
 #include <cstring>
 #include <filesystem>
 
 #include "hitflux/sim/robot_link.hpp"
+#include "link_checks.hpp"
 #include "hitflux/sim/scenario.hpp"
 
 namespace {
@@ -27,26 +27,10 @@ hitflux::sim::LinkResult check_link(ClientCommandMode mode) {
   hitflux::sim::LinkOptions o;
   o.mode = mode;
   const hitflux::sim::LinkResult r = hitflux::sim::run_virtual_link(default_scenario(), o);
-  INFO("final session " << hitflux::port::name(r.final_session) << ", aborts "
-                        << r.robot_counters.aborts << " (" << hitflux::port::message(r.abort_reason)
-                        << "), replies late " << r.robot_counters.replies_late << ", missing "
-                        << r.robot_counters.replies_missing);
-  REQUIRE(r.direct.has_value());
-  CHECK(r.robot_counters.aborts == 0);
+  hitflux::sim::testing::check_link_hit(r, mode, 0.02);
   CHECK(r.robot_counters.replies_late == 0);
   CHECK(r.robot_counters.replies_missing == 0);
   CHECK(r.missed_before_impact == 0);
-  CHECK(r.final_session == hitflux::port::SessionState::kCommandingActive);
-  REQUIRE(r.link.contact);
-  REQUIRE(r.direct->contact);
-  const double error =
-      std::fabs(r.link.achieved_flux - r.direct->achieved_flux) / r.direct->achieved_flux;
-  MESSAGE(hitflux::port::name(mode)
-          << ": achieved flux " << r.link.achieved_flux << " m/s through the link, "
-          << r.direct->achieved_flux << " m/s in-process (" << 100.0 * error << " %)");
-  CHECK(error < 0.02);
-  // Every sample the client got was answered, on time.
-  CHECK(r.client_cycles == r.robot_counters.samples_sent);
   CHECK(r.robot_counters.replies_on_time == r.client_cycles - 1);  // none expected in IDLE
   return r;
 }

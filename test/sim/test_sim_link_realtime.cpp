@@ -12,12 +12,12 @@
 // other abort fails.
 #include <doctest/doctest.h>
 
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "hitflux/sim/robot_link.hpp"
 #include "hitflux/sim/scenario.hpp"
+#include "link_checks.hpp"
 
 namespace {
 using hitflux::port::ClientCommandMode;
@@ -38,27 +38,8 @@ void check_realtime_link(ClientCommandMode mode, std::uint16_t port) {
   const hitflux::sim::LinkResult r = hitflux::sim::run_link(s, o);
   hitflux::sim::print_link_result(stdout, s, o, r);
   std::fflush(stdout);
-  INFO("final session " << hitflux::port::name(r.final_session) << ", aborts "
-                        << r.robot_counters.aborts << " (" << hitflux::port::message(r.abort_reason)
-                        << "), replies late " << r.robot_counters.replies_late << ", missing "
-                        << r.robot_counters.replies_missing << ", "
-                        << r.missed_before_impact << " missed in the 0.2 s before the impact");
   REQUIRE(r.client_exit == 0);
-  REQUIRE(r.direct.has_value());
-  CHECK(r.robot_counters.aborts == 0);
-  CHECK(r.final_session == hitflux::port::SessionState::kCommandingActive);
-  REQUIRE(r.link.contact);
-  REQUIRE(r.direct->contact);
-  const double error =
-      std::fabs(r.link.achieved_flux - r.direct->achieved_flux) / r.direct->achieved_flux;
-  MESSAGE(hitflux::port::name(mode)
-          << ": achieved flux " << r.link.achieved_flux << " m/s through the link, "
-          << r.direct->achieved_flux << " m/s in-process (" << 100.0 * error << " %), "
-          << r.robot_counters.replies_late << " late replies, " << r.missed_before_impact
-          << " in the 0.2 s before the impact");
-  CHECK(error < 0.05);
-  // Every sample the client got was answered (none lost on loopback).
-  CHECK(r.client_cycles == r.robot_counters.samples_sent);
+  hitflux::sim::testing::check_link_hit(r, mode, 0.05);
 }
 }  // namespace
 
