@@ -920,3 +920,27 @@ TEST_CASE("rotations farther than 1e-8 from a multiple of pi/2 are not snapped")
     CHECK(line.find("e-09 -> 0") != std::string::npos);
   }
 }
+
+TEST_CASE("a small angle among generic ones is kept: snapping it alone would break the rotation") {
+  // rpy (0.3, 5e-9, 0.7): R(2, 0) = -sin(5e-9) is within 1e-8 of 0, but the same small
+  // angle also sits inside the O(1) entries; zeroing R(2, 0) alone would leave columns
+  // 0 and 1 1.5e-9 from orthogonal.
+  const std::string urdf =
+      "<robot name=\"r\"><link name=\"base\"/><link name=\"tip\"><inertial><mass value=\"1\"/>"
+      "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>"
+      "<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"tip\"/>"
+      "<origin xyz=\"0 0 0.1\" rpy=\"0.3 5e-9 0.7\"/><axis xyz=\"0 0 1\"/>"
+      "<limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint></robot>";
+  const ChainDescription chain =
+      hitflux::codegen::load_chain_from_text(urdf, "x.urdf", chain_options("base", "tip"));
+  const Eigen::Matrix3d& R = chain.joints[0].origin_rotation;
+  CHECK((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-15);
+  // Independent of the front end: URDF's rpy is R = Rz(yaw) Ry(pitch) Rx(roll).
+  const Eigen::Matrix3d expected = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                                    Eigen::AngleAxisd(5e-9, Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))
+                                       .toRotationMatrix();
+  CHECK((R - expected).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK(R(2, 0) == doctest::Approx(-5e-9).epsilon(1e-6));
+  CHECK_FALSE(mentions(chain.snapped, "joint 'j' origin rotation"));
+}

@@ -55,6 +55,8 @@ constexpr double kAxisNormTolerance = 1e-6;
 /// multiples (each entry moves by at most 1e-8), and the symbolic scalar sees
 /// the structural zeros, which removes about a fifth of such robots' operations.
 constexpr double kRotationSnap = 1e-8;
+/// A snapped rotation is kept only if |R^T R - I| stays within this (entrywise).
+constexpr double kSnappedRotationTolerance = 1e-12;
 constexpr double kTriangleRelativeTolerance = 1e-9;
 /// A tensor whose smallest principal moment is below this fraction of the
 /// largest one is treated as singular (not positive definite).
@@ -164,15 +166,29 @@ void snap_unit_entries(Entries&& entries, const std::string& what,
   if (nonzero == 1) set(last, entries(last) > 0.0 ? 1.0 : -1.0);
 }
 
-Eigen::Matrix3d snapped_rotation(Eigen::Matrix3d rotation, const std::string& what,
+/// The rotation with its rows snapped (snap_unit_entries), when the snapped
+/// matrix is still a rotation to kSnappedRotationTolerance; otherwise the
+/// rotation as it is, and nothing logged. Entries near 0 left by an angle near
+/// a multiple of pi/2 snap consistently; a small angle mixed with generic ones
+/// (rpy "0.3 5e-9 0.7") also leaves small terms inside the O(1) entries, so
+/// zeroing its small entries alone would leave a matrix that is no rotation.
+Eigen::Matrix3d snapped_rotation(const Eigen::Matrix3d& rotation, const std::string& what,
                                  std::vector<std::string>& log) {
+  Eigen::Matrix3d snapped = rotation;
+  std::vector<std::string> changes;
   for (Eigen::Index r = 0; r < 3; ++r) {
     snap_unit_entries(
-        rotation.row(r), what,
+        snapped.row(r), what,
         [r](Eigen::Index c) { return "(" + std::to_string(r) + ", " + std::to_string(c) + ")"; },
-        log);
+        changes);
   }
-  return rotation;
+  const double orthonormality_error =
+      (snapped.transpose() * snapped - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(orthonormality_error <= kSnappedRotationTolerance) || snapped.determinant() <= 0.0) {
+    return rotation;
+  }
+  log.insert(log.end(), changes.begin(), changes.end());
+  return snapped;
 }
 
 RigidTransform to_transform(const urdf::Pose& pose, const std::string& what,
