@@ -9,6 +9,7 @@
 #include <new>
 
 #include "hitflux/box_qp.hpp"
+#include "hitflux/face_alignment.hpp"
 #include "hitflux/hitting_controller.hpp"
 #include "hitflux/inertia_metrics.hpp"
 #include "hitflux/inertia_qp.hpp"
@@ -74,6 +75,14 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
   Robot::tool_pose(qs[0], R, x);
   failures += hitflux::failed(hitflux::maximise_manipulability(model, qs[1], x, h, {}, qm));
   checksum += qm.manipulability;
+  hitflux::FaceAlignmentTask<N> alignment;
+  for (int i = 0; i < 1000; ++i) {
+    const auto& q = qs[static_cast<std::size_t>(i) % qs.size()];
+    Robot::tool_pose_and_jacobian(q, R, x, data.jacobian);
+    failures += hitflux::failed(hitflux::face_alignment_task<N>(
+        R, data.jacobian, Eigen::Vector3d::UnitZ(), h, 5.0, alignment));
+    checksum += alignment.desired_rate(0) + alignment.jacobian(1, 0);
+  }
   const long after = hitflux::test::allocation_count();
   Eigen::internal::set_is_malloc_allowed(true);
 
