@@ -15,6 +15,7 @@
 #include "hitflux/inertia_qp.hpp"
 #include "hitflux/manipulability.hpp"
 #include "hitflux/model.hpp"
+#include "hitflux/redundancy.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/robots.hpp"
 
@@ -81,7 +82,14 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
     Robot::tool_pose_and_jacobian(q, R, x, data.jacobian);
     failures += hitflux::failed(hitflux::face_alignment_task<N>(
         R, data.jacobian, Eigen::Vector3d::UnitZ(), h, 5.0, alignment));
-    checksum += alignment.desired_rate(0) + alignment.jacobian(1, 0);
+    typename Robot::JointVector two_task;
+    Eigen::Matrix<double, N, N> both_null;
+    failures += hitflux::prioritized_two_task_velocity<N>(
+                    data.jacobian.template topRows<3>(), h, alignment.jacobian,
+                    alignment.desired_rate, 1e-3, 0.05, two_task, both_null)
+                    ? 0
+                    : 1;
+    checksum += alignment.desired_rate(0) + alignment.jacobian(1, 0) + two_task(0);
   }
   const long after = hitflux::test::allocation_count();
   Eigen::internal::set_is_malloc_allowed(true);

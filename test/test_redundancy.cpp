@@ -5,7 +5,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 
+#include "hitflux/face_alignment.hpp"
 #include "hitflux/model.hpp"
 #include "hitflux/redundancy.hpp"
 #include "support/robots.hpp"
@@ -32,6 +34,55 @@ TEST_CASE_TEMPLATE("undamped pseudo-inverse solves the task exactly; the project
     CHECK((Jv * P).norm() < 1e-10);
     CHECK((P * P - P).norm() < 1e-10);
   }
+}
+
+TEST_CASE_TEMPLATE("two tasks by priority: the lexicographic least-squares solution", Robot,
+                   HITFLUX_ALL_ROBOTS) {
+  // Reference, independent of the recursion: qd = J1^+ v1 + Q1 y with Q1 an orthonormal
+  // basis of null(J1) from a full SVD and y the minimum-norm least-squares solution of
+  // (J2 Q1) y = v2 - J2 J1^+ v1 (also an SVD): the secondary task as well as the primary
+  // one allows, then the least joint speed.
+  constexpr int N = Robot::kDof;
+  int compared = 0;
+  for (const auto& q : configurations<Robot>(43, 200)) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    typename Robot::Jacobian J;
+    Robot::tool_pose_and_jacobian(q, R, x, J);
+    const Eigen::Matrix<double, 3, N> J1 = J.template topRows<3>();
+    if (std::sqrt((J1 * J1.transpose()).determinant()) < 1e-3) continue;
+    hitflux::FaceAlignmentTask<N> face;
+    REQUIRE(hitflux::face_alignment_task<N>(R, J, Eigen::Vector3d::UnitZ(),
+                                            Eigen::Vector3d(0.6, 0.0, -0.8), 3.0,
+                                            face) == hitflux::Status::kOk);
+    const Eigen::Vector3d v1(0.3, -0.2, 0.5);
+    const Eigen::Vector2d v2 = face.desired_rate;
+    typename Robot::JointVector qd;
+    Eigen::Matrix<double, N, N> both_null;
+    REQUIRE(hitflux::prioritized_two_task_velocity<N>(J1, v1, face.jacobian, v2, 1e-6, 0.05, qd,
+                                                      both_null));
+
+    const Eigen::MatrixXd J1d = J1;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd1(J1d, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::MatrixXd Q1 = svd1.matrixV().rightCols(N - 3);
+    const Eigen::VectorXd primary = svd1.solve(Eigen::VectorXd(v1));
+    const Eigen::MatrixXd J2Q1 = face.jacobian * Q1;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd2(J2Q1, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    if (svd2.singularValues().minCoeff() < 1e-3) continue;  // secondary singular: damped
+    const Eigen::VectorXd reference =
+        primary + Q1 * svd2.solve(Eigen::VectorXd(v2 - face.jacobian * primary));
+    CHECK((qd - reference).norm() < 1e-9 * (1.0 + reference.norm()));
+    CHECK((J1 * qd - v1).norm() < 1e-9 * (1.0 + qd.norm()));
+    // N12 keeps both tasks and is an orthogonal projector.
+    CHECK((J1 * both_null).cwiseAbs().maxCoeff() < 1e-10);
+    CHECK((face.jacobian * both_null).cwiseAbs().maxCoeff() < 1e-10);
+    CHECK((both_null * both_null - both_null).cwiseAbs().maxCoeff() < 1e-10);
+    CHECK((both_null - both_null.transpose()).cwiseAbs().maxCoeff() < 1e-10);
+    CHECK(both_null.trace() == doctest::Approx(N - 5).epsilon(1e-9));
+    ++compared;
+  }
+  MESSAGE(Robot::kName << ": " << compared << " configurations compared with the SVD reference");
+  CHECK(compared >= 100);
 }
 
 TEST_CASE("damping bounds the joint rates at a singularity") {

@@ -1,6 +1,7 @@
 // Task-space velocity control of a redundant arm (paper Section VI): the
-// damped pseudo-inverse solution of eq. 13 and the null-space projector used
-// by the inertia-shaping controllers (eqs. 17, 18, 20, 21).
+// damped pseudo-inverse solution of eq. 13, the null-space projector used by
+// the inertia-shaping controllers (eqs. 17, 18, 20, 21), and a second task by
+// priority in that null space (a flat striker's orientation).
 #pragma once
 
 #include <Eigen/Core>
@@ -147,6 +148,47 @@ int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::V
     ++held_count;
   }
   return result;
+}
+
+/// Two tasks by priority (Siciliano and Slotine, ICAR 1991), at the velocity
+/// level: the primary J1 qd = v1 (3 rows, e.g. the tool's velocity of eq. 13)
+/// by the damped pseudo-inverse, the secondary J2 qd = v2 (2 rows, e.g. the
+/// face alignment of face_alignment.hpp) in the null space N1 = I - J1^+ J1 of
+/// the first: qd = J1^+ v1 + (J2 N1)^+ (v2 - J2 J1^+ v1). `both_null` (N x N)
+/// receives N12 = N1 - (J2 N1)^+ (J2 N1), the projector that keeps both
+/// tasks (for the inertia terms and q_m, eqs. 15-21). (J2 N1)^+ is damped as
+/// damped_pseudo_inverse does, with its manipulability proxy
+/// sqrt(det(J2 N1 N1^T J2^T))^(1/2) against `threshold` (rad/rad). Returns
+/// false (outputs unspecified) when a pseudo-inverse fails.
+template <int N>
+bool prioritized_two_task_velocity(const Eigen::Matrix<double, 3, N>& J1, const Eigen::Vector3d& v1,
+                                   const Eigen::Matrix<double, 2, N>& J2, const Eigen::Vector2d& v2,
+                                   double threshold, double max_damping,
+                                   Eigen::Matrix<double, N, 1>& qd,
+                                   Eigen::Matrix<double, N, N>& both_null) noexcept {
+  Eigen::Matrix<double, N, 3> pinv1;
+  if (!damped_pseudo_inverse<N>(J1, threshold, max_damping, pinv1)) return false;
+  const Eigen::Matrix<double, N, N> N1 = null_space_projector<N>(J1, pinv1);
+  const Eigen::Matrix<double, 2, N> J2_projected = J2 * N1;
+  const Eigen::Matrix2d JJt = J2_projected * J2_projected.transpose();
+  const double det = JJt.determinant();
+  const double s = det > 0.0 ? std::sqrt(std::sqrt(det)) : 0.0;
+  double mu2 = 0.0;
+  if (s < threshold) {
+    const double r = s / threshold;
+    mu2 = max_damping * max_damping * (1.0 - r * r);
+  }
+  const Eigen::Matrix2d damped = JJt + mu2 * Eigen::Matrix2d::Identity();
+  const double damped_det = damped.determinant();
+  if (!(damped_det > 0.0) || !std::isfinite(damped_det)) return false;
+  Eigen::Matrix2d inverse;
+  inverse << damped(1, 1), -damped(0, 1), -damped(1, 0), damped(0, 0);
+  inverse /= damped_det;
+  const Eigen::Matrix<double, N, 2> pinv2 = J2_projected.transpose() * inverse;
+  const Eigen::Matrix<double, N, 1> primary = pinv1 * v1;
+  qd.noalias() = primary + pinv2 * (v2 - J2 * primary);
+  both_null.noalias() = N1 - pinv2 * J2_projected;
+  return true;
 }
 
 }  // namespace hitflux
