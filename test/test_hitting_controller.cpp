@@ -146,6 +146,59 @@ TEST_CASE("every command is finite and within velocity and position limits; bad 
   }
 }
 
+TEST_CASE("inertia-QP step: an exhausted QP budget is reported degraded with a feasible command") {
+  hitflux::Model<Robot> model;
+  Config c = base_config();
+  c.mode = hitflux::ControlMode::kInertiaQp;
+  c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+  c.qp_iteration_budget = 0;
+  expect_rejected(c, "qp_iteration_budget = 0: must be >= 1");
+  // One iteration: every state whose QP needs more than one active-set change runs out.
+  c.qp_iteration_budget = 1;
+  hitflux::HittingController<Robot> starved(model);
+  start(starved, c);
+  c.qp_iteration_budget = hitflux::box_qp_default_budget<Robot::kDof>();
+  hitflux::HittingController<Robot> budgeted(model);
+  start(budgeted, c);
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int exhausted = 0, moved = 0, exhausted_with_default = 0;
+  constexpr double dt = 1e-3;
+  for (int t = 0; t < 400; ++t) {
+    hitflux::RobotState<Robot> state;
+    for (int i = 0; i < 7; ++i) {
+      // Half of the joints within 2 mrad of a limit: position bounds become active.
+      const double lo = model.lower_limits()(i), hi = model.upper_limits()(i);
+      state.q(i) = u(rng) < 0.5 ? (u(rng) < 0.5 ? lo + 2e-3 * u(rng) : hi - 2e-3 * u(rng))
+                                : lo + (hi - lo) * u(rng);
+    }
+    REQUIRE(starved.deactivate() == hitflux::Status::kOk);
+    REQUIRE(starved.activate() == hitflux::Status::kOk);
+    REQUIRE(budgeted.deactivate() == hitflux::Status::kOk);
+    REQUIRE(budgeted.activate() == hitflux::Status::kOk);
+    hitflux::JointCommand<Robot> command, reference;
+    const hitflux::Status s = starved.step(state, dt, command);
+    const hitflux::Status r = budgeted.step(state, dt, reference);
+    exhausted_with_default += r == hitflux::Status::kQpBudgetExhausted;
+    if (s != hitflux::Status::kQpBudgetExhausted) continue;
+    ++exhausted;
+    CHECK(hitflux::succeeded(s));
+    CHECK(!hitflux::nominal(s));
+    REQUIRE(command.velocity.allFinite());
+    moved += !command.velocity.isZero();
+    for (int i = 0; i < 7; ++i) {
+      CHECK(std::fabs(command.velocity(i)) <= model.velocity_limits()(i) * (1.0 + 1e-12));
+      const double next = state.q(i) + dt * command.velocity(i);
+      CHECK(next >= model.lower_limits()(i) - 1e-12);
+      CHECK(next <= model.upper_limits()(i) + 1e-12);
+    }
+  }
+  MESSAGE(exhausted, " of 400 exhausted, ", moved, " of them moving");
+  CHECK(exhausted > 40);
+  CHECK(moved > exhausted / 2);  // the best iterate, mostly better than the clipped (zero) start
+  CHECK(exhausted_with_default == 0);
+}
+
 TEST_CASE("steps are bit-identical for identical inputs") {
   hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> a(model), b(model);

@@ -89,6 +89,9 @@ struct HittingControllerConfig {
   double beta1 = 1.0;  ///< gain towards q_m, 1/s (>= 0)
   double beta2 = 1.0;  ///< inertia-gradient gain (>= 0)
   InertiaQpWeights qp_weights{};
+  /// Iterations of the box QP per step (>= 1; QP mode); when they run out the
+  /// step uses the QP's best feasible iterate and returns kQpBudgetExhausted.
+  int qp_iteration_budget = box_qp_default_budget<Robot::kDof>();
   double singular_threshold = 0.02;  ///< manipulability below which the pseudo-inverse is damped
   double max_damping = 0.05;
   double post_impact_distance = 0.05;  ///< m travelled along h after contact before stopping
@@ -208,6 +211,10 @@ class HittingController {
                        "must be %s%s%s", rule.zero_allowed ? ">= 0" : "> 0",
                        *rule.unit != '\0' ? " " : "", rule.unit);
       }
+    }
+    if (!eq13_mode && config.qp_iteration_budget < 1) {
+      return refusal(kWhere, Status::kInvalidArgument, "qp_iteration_budget", -1,
+                     config.qp_iteration_budget, "must be >= 1");
     }
     std::optional<SpdInertia> target;
     if (config.mode == ControlMode::kInertiaQp) {
@@ -359,7 +366,9 @@ class HittingController {
 
   /// One control period of dt (s). The command is always finite and within the
   /// velocity limits, and q + qd dt stays within the position limits;
-  /// kCommandLimited (degraded) when it had to be scaled or clipped for that; on
+  /// kCommandLimited (degraded) when it had to be scaled or clipped for that,
+  /// kQpBudgetExhausted (degraded, QP mode; it takes precedence) when the box QP
+  /// ran out of qp_iteration_budget and its best feasible iterate is used; on
   /// a failed status the command is zero (hold): kNotActive unless active,
   /// kInvalidTimeStep for a dt that is not finite and > 0.
   Status step(const RobotState<Robot>& state, double dt, JointCommand<Robot>& command) noexcept {
@@ -413,11 +422,14 @@ class HittingController {
     detail::joint_velocity_bounds(model_, state.q, dt, lo, hi);
     const Eigen::Matrix<double, 3, N> Jv = data_.jacobian.template topRows<3>();
     int saturated = 0;
+    Status qp_status = Status::kOk;  // kQpBudgetExhausted: the QP's best feasible iterate
     if (config_.mode == ControlMode::kInertiaQp) {
       InertiaQpStep<N> qp;
-      const Status qs = detail::inertia_qp_step_within(data_, state.q, f, *target_,
-                                                       config_.qp_weights, lo, hi, warm_start_, qp);
+      const Status qs =
+          detail::inertia_qp_step_within(data_, state.q, f, *target_, config_.qp_weights, lo, hi,
+                                         warm_start_, qp, config_.qp_iteration_budget);
       if (failed(qs)) return qs;
+      qp_status = qs;
       qd = qp.joint_velocity;
       warm_start_ = qd;
     } else {
@@ -473,6 +485,7 @@ class HittingController {
     command.hitting_speed = speed;
     command.saturated_joints = saturated;
     last_task_speed_ = f.norm();
+    if (!nominal(qp_status)) return qp_status;
     return clipped ? Status::kCommandLimited : Status::kOk;
   }
 

@@ -59,7 +59,8 @@ void joint_velocity_bounds(const Model<Robot>& model, const typename Model<Robot
   }
 }
 
-/// inertia_qp_step_at_current_inertia within bounds from joint_velocity_bounds.
+/// inertia_qp_step_at_current_inertia within bounds from joint_velocity_bounds, the box QP
+/// limited to `budget` iterations (>= 1; kInvalidArgument otherwise).
 template <class Robot>
 Status inertia_qp_step_within(const Data<Robot>& data, const typename Data<Robot>::JointVector& q,
                               const Eigen::Vector3d& f, const SpdInertia& target,
@@ -67,7 +68,8 @@ Status inertia_qp_step_within(const Data<Robot>& data, const typename Data<Robot
                               const typename Data<Robot>::JointVector& lower,
                               const typename Data<Robot>::JointVector& upper,
                               const typename Data<Robot>::JointVector& warm_start,
-                              InertiaQpStep<Robot::kDof>& step) noexcept {
+                              InertiaQpStep<Robot::kDof>& step,
+                              int budget = box_qp_default_budget<Robot::kDof>()) noexcept {
   constexpr int N = Robot::kDof;
   using Vec = Eigen::Matrix<double, N, 1>;
   if (!(weights.stein >= 0.0) || !(weights.velocity > 0.0)) return Status::kInvalidArgument;
@@ -105,7 +107,7 @@ Status inertia_qp_step_within(const Data<Robot>& data, const typename Data<Robot
     H(j, j) += c;
   }
   BoxQpResult<N> qp;
-  const Status qs = solve_box_qp<N>(H, linear, lower, upper, warm_start, qp);
+  const Status qs = solve_box_qp<N>(H, linear, lower, upper, warm_start, qp, budget);
   if (failed(qs)) return qs;
   step.joint_velocity = qp.x;
   step.stein_divergence = g;
