@@ -132,5 +132,6 @@ install(TARGETS hitflux-plan)
 install(FILES ${PROJECT_SOURCE_DIR}/cmake/hitfluxTiming.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hitflux)
 install(FILES ${PROJECT_SOURCE_DIR}/test/bench/robot_timing.cpp
+              ${PROJECT_SOURCE_DIR}/test/bench/timing_states.hpp
               ${PROJECT_SOURCE_DIR}/test/bench/timing_table.cmake
         DESTINATION ${CMAKE_INSTALL_DATADIR}/hitflux/timing)

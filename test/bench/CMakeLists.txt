@@ -24,11 +24,13 @@ target_compile_definitions(hitflux-bench-controller PRIVATE
   HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
 target_link_libraries(hitflux-bench-controller PRIVATE ${HITFLUX_BENCH_ROBOT_TARGETS} hitflux_kdl_reference benchmark::benchmark hitflux_warnings)
 
-# Instruction count of one controller cycle per state, under callgrind (instruction_counts.sh).
+# Instruction count of one controller cycle per state, under callgrind (instruction_counts.sh),
+# on the state sets of timing_states.hpp and the fuzz_controller corpus.
 add_executable(hitflux-cycle-spread cycle_spread.cpp)
 target_include_directories(hitflux-cycle-spread PRIVATE ${PROJECT_SOURCE_DIR}/test)
 target_compile_definitions(hitflux-cycle-spread PRIVATE
-  HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots")
+  HITFLUX_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/codegen/robots"
+  HITFLUX_FUZZ_DIR="${PROJECT_SOURCE_DIR}/test/fuzz")
 target_link_libraries(hitflux-cycle-spread PRIVATE ${HITFLUX_BENCH_ROBOT_TARGETS} hitflux_warnings)
 
 # The per-robot timing tool of the installed package (cmake/hitfluxTiming.cmake) for a robot

@@ -1,32 +1,79 @@
 // Instruction count of one controller cycle (HittingController<iiwa7>::step) per state, under
-// callgrind: each step runs alone in a counted region and is dumped on its own, so the dumps
-// give one count per state (instruction_counts.sh prints min, median, max, max/min). Outside
-// valgrind the client requests do nothing; with --print the program writes every state's
-// command in hexadecimal floating point instead, to compare the outputs of two builds bitwise.
-//   hitflux-cycle-spread MODE [STATES] [--print]
-//   MODE: ik increasing specific qp baseline; STATES (default 1000, a multiple of 1000):
-//   0.4 STATES random configurations within the joint limits, 0.1 STATES configurations within
-//   0.3 rad of the manipulability configuration q_m of the hit (both after activate(), i.e.
-//   cold), and 0.5 STATES states along closed-loop hitting runs (every 5th step of 2,500-step
-//   runs, each step warm-started from the previous one, contact notified when the tool crosses
-//   the plane through the hit point normal to h).
+// callgrind: each step runs alone in a counted region and is dumped on its own, the dump named
+// SET:command or SET:failed after the state's set and the step's status tier, so the dumps give
+// one count per state and where it came from (instruction_counts.sh prints per mode min, median,
+// max, max/min over the steps that gave a command, the set of the max, and the failed steps' max).
+// Outside valgrind the client requests do nothing; with --print the program writes every
+// state's command in hexadecimal floating point instead, to compare the outputs of two builds
+// bitwise.
+//   hitflux-cycle-spread MODE [--print]
+//   MODE: ik increasing specific qp baseline.
+// The states: the sets of timing_states.hpp, 1,000 random configurations, 100 near q_m and
+// 1,000 along closed-loop hits (two runs from 0.3 and 0.36 rad below the test suite's start
+// configuration), then the fuzz corpus: every iiwa7 input of test/fuzz/corpus/fuzz_controller
+// and test/fuzz/regressions/fuzz_controller decoded as fuzz_controller decodes it
+// (controller_input.hpp, its own configuration and controller), each state it steps with (q,
+// qd, dt; hostile values included) stepped again in order on this controller after a restart.
+// The hit: sample_controller_config (test/support/robots.hpp).
 #include <valgrind/callgrind.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <random>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
 
+#include "fuzz/controller_input.hpp"
 #include "hitflux/hitting_controller.hpp"
 #include "support/robots.hpp"
+#include "timing_states.hpp"
 
 namespace {
 
 using Robot = hitflux::test::Iiwa7;
-constexpr int kLoopSteps = 2500;
-constexpr int kLoopStride = 5;
+using hitflux::timing::StateSet;
+
+struct FuzzState {
+  hitflux::RobotState<Robot> state;
+  double dt;
+};
+
+/// The iiwa7 states fuzz_controller steps with, over every input file of `dirs` (sorted by name).
+std::vector<std::vector<FuzzState>> fuzz_corpus_states(const std::vector<std::string>& dirs) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& dir : dirs) {
+    if (!std::filesystem::is_directory(dir)) continue;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      if (entry.is_regular_file()) files.push_back(entry.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<std::vector<FuzzState>> inputs;
+  for (const auto& file : files) {
+    std::ifstream stream(file, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(stream)),
+                            std::istreambuf_iterator<char>());
+    hitflux::fuzz::FuzzInput in(reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                bytes.size());
+    if (in.flag()) continue;  // testarm6
+    hitflux::HittingController<Robot> controller(hitflux::fuzz::model<Robot>());
+    std::vector<FuzzState> states;
+    static_cast<void>(hitflux::fuzz::run_controller_steps(
+        in, controller,
+        [&](const hitflux::RobotState<Robot>& state, double dt,
+            hitflux::JointCommand<Robot>& command) {
+          states.push_back({state, dt});
+          return controller.step(state, dt, command);
+        }));
+    if (!states.empty()) inputs.push_back(std::move(states));
+  }
+  return inputs;
+}
 
 struct Run {
   hitflux::HittingController<Robot>& controller;
@@ -34,11 +81,17 @@ struct Run {
   long index = 0;
   int failures = 0;
 
-  void cycle(const hitflux::RobotState<Robot>& state, hitflux::JointCommand<Robot>& command) {
+  hitflux::Status cycle(const hitflux::RobotState<Robot>& state, double dt, StateSet set,
+                        hitflux::JointCommand<Robot>& command) {
+    if (set == StateSet::kUncounted) return controller.step(state, dt, command);
     CALLGRIND_TOGGLE_COLLECT;
-    const hitflux::Status s = controller.step(state, 1e-3, command);
+    const hitflux::Status s = controller.step(state, dt, command);
     CALLGRIND_TOGGLE_COLLECT;
-    CALLGRIND_DUMP_STATS;
+    // The dump's name: the set and whether the step gave a command or failed.
+    char name[32];
+    std::snprintf(name, sizeof name, "%s:%s", hitflux::timing::set_name(set),
+                  hitflux::failed(s) ? "failed" : "command");
+    CALLGRIND_DUMP_STATS_AT(name);
     failures += hitflux::failed(s);
     if (print) {
       std::printf("%ld %d %d", index, static_cast<int>(s), command.saturated_joints);
@@ -48,6 +101,7 @@ struct Run {
                   command.impact_inertia, command.hitting_speed);
     }
     ++index;
+    return s;
   }
 };
 
@@ -63,71 +117,44 @@ int main(int argc, char** argv) {
   for (int m = 0; m < 5 && argc >= 2; ++m) {
     if (std::strcmp(argv[1], modes[m]) == 0) mode = m;
   }
-  const long states = argc >= 3 ? std::atol(argv[2]) : 1000;
-  const bool print = argc >= 4 && std::strcmp(argv[3], "--print") == 0;
-  if (mode < 0 || states <= 0 || states % 1000 != 0 || argc > 4) {
+  const bool print = argc == 3 && std::strcmp(argv[2], "--print") == 0;
+  if (mode < 0 || argc > 3 || (argc == 3 && !print)) {
     std::fprintf(stderr,
-                 "usage: %s MODE [STATES] [--print]\n  MODE: ik increasing specific qp baseline; "
-                 "STATES a multiple of 1000 (default 1000)\n",
+                 "usage: %s MODE [--print]\n  MODE: ik increasing specific qp baseline\n",
                  argv[0]);
     return 2;
   }
-  const auto config = hitflux::test::sample_controller_config(values[mode]);
-  hitflux::Model<Robot> model;
-  hitflux::HittingController<Robot> controller(model);
-  hitflux::test::start_controller(controller, config);
-  Run run{controller, print};
-  hitflux::RobotState<Robot> state;
-  hitflux::JointCommand<Robot> command;
-
-  for (const auto& q : hitflux::test::configurations<Robot>(20261215, states * 4 / 10)) {
-    state.q = q;
-    static_cast<void>(hitflux::test::restart_controller(controller));
-    run.cycle(state, command);
-  }
-  const auto lower = hitflux::test::sampling_lower<Robot>();
-  const auto upper = hitflux::test::sampling_upper<Robot>();
-  std::mt19937_64 rng(20261216);
-  std::uniform_real_distribution<double> offset(-0.3, 0.3);
-  for (long k = 0; k < states / 10; ++k) {
-    for (int i = 0; i < Robot::kDof; ++i) {
-      const auto j = static_cast<std::size_t>(i);
-      state.q(i) = std::clamp(controller.manipulability_configuration()(i) + offset(rng), lower[j],
-                              upper[j]);
-    }
-    static_cast<void>(hitflux::test::restart_controller(controller));
-    run.cycle(state, command);
-  }
-  // Closed-loop runs (q += qd dt), the first from the test suite's start configuration, the
-  // others from it moved by up to 0.3 rad per joint.
-  const long runs = states / 2 / (kLoopSteps / kLoopStride);
-  for (long r = 0; r < runs; ++r) {
-    hitflux::RobotState<Robot> s;
-    s.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
-    if (r > 0) {
-      for (int i = 0; i < Robot::kDof; ++i) s.q(i) += offset(rng);
-    }
-    static_cast<void>(hitflux::test::restart_controller(controller));
-    bool contact = false;
-    for (int t = 0; t < kLoopSteps; ++t) {
-      if (t % kLoopStride == 0) {
-        run.cycle(s, command);
-      } else {
-        run.failures += hitflux::failed(controller.step(s, 1e-3, command));
+  try {
+    const auto inputs = fuzz_corpus_states({HITFLUX_FUZZ_DIR "/corpus/fuzz_controller",
+                                            HITFLUX_FUZZ_DIR "/regressions/fuzz_controller"});
+    if (inputs.empty()) throw std::runtime_error("no iiwa7 input in the fuzz_controller corpus");
+    const auto config = hitflux::test::sample_controller_config(values[mode]);
+    hitflux::Model<Robot> model;
+    hitflux::HittingController<Robot> controller(model);
+    hitflux::test::start_controller(controller, config);
+    Run run{controller, print};
+    Robot::JointVector start;
+    start << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+    hitflux::timing::visit_states(
+        controller, config, start, hitflux::timing::StateCounts{1000, 100, 1000},
+        [&](const hitflux::RobotState<Robot>& s, hitflux::JointCommand<Robot>& c, StateSet set) {
+          return run.cycle(s, 1e-3, set, c);
+        });
+    long fuzz_states = 0;
+    hitflux::JointCommand<Robot> command;
+    for (const auto& states : inputs) {
+      hitflux::timing::restart(controller);
+      for (const FuzzState& s : states) {
+        static_cast<void>(run.cycle(s.state, s.dt, StateSet::kFuzzCorpus, command));
       }
-      Eigen::Matrix3d R;
-      Eigen::Vector3d before, after;
-      Robot::tool_pose(s.q, R, before);
-      s.q += 1e-3 * command.velocity;
-      Robot::tool_pose(s.q, R, after);
-      if (!contact && (before - config.hit_point).dot(config.direction) < 0.0 &&
-          (after - config.hit_point).dot(config.direction) >= 0.0) {
-        contact = true;
-        controller.notify_contact(after);
-      }
+      fuzz_states += static_cast<long>(states.size());
     }
+    std::fprintf(print ? stderr : stdout,
+                 "%s: %ld states counted (%ld from %zu fuzz corpus inputs), %d steps failed\n",
+                 modes[mode], run.index, fuzz_states, inputs.size(), run.failures);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+    return 1;
   }
-  std::fprintf(print ? stderr : stdout, "%s: %ld states counted, %d steps failed\n", modes[mode],
-               run.index, run.failures);
-  return 0;
 }

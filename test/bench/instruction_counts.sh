@@ -25,20 +25,51 @@ done
 awk -v fd="${per_call[gradient_fd]}" -v an="${per_call[gradient]}" \
   'BEGIN { printf "FD (Algorithm 1, generated) / analytic gradient: %.2f\n", fd / an }'
 
-# One controller cycle (HittingController<iiwa7>::step) per state over 1,000 states (random
-# configurations within the joint limits, configurations near the hit's q_m, closed-loop hitting
-# runs; hitflux-cycle-spread documents the set): each step is counted on its own.
+# One controller cycle (HittingController<iiwa7>::step) per state, each step counted on its own,
+# over 3,118 states: 1,000 random configurations within the joint limits, 100 near the hit's
+# q_m, 1,000 along closed-loop hitting runs, and the 1,018 states of the iiwa7 inputs of the
+# fuzz_controller corpus, hostile ones included (hitflux-cycle-spread documents the sets). Per
+# mode: min, median, max and max/min over the steps that gave a command (ok or degraded), the set
+# of that max, and the max over the steps that failed (their early exits are the minima). The
+# run fails when either max exceeds the mode's documented worst case (docs/benchmarks.md) by
+# more than the margin.
 spread="$build/test/bench/hitflux-cycle-spread"
-out="$(mktemp)"
-trap 'rm -f "$out"' EXIT
-printf "\n%-11s %8s %8s %8s %8s  (instructions per controller cycle over 1,000 states)\n" \
-  mode min median max max/min
+declare -A worst=([ik]=17178 [increasing]=17213 [specific]=17213
+  [qp]=22772 [baseline]=17190)
+margin_percent=10
+dumps="$(mktemp -d)"
+trap 'rm -rf "$dumps"' EXIT
+# The five modes two at a time (the counts do not depend on what else runs).
+printf '%s\n' ik increasing specific qp baseline |
+  xargs -P 2 -I MODE sh -c 'valgrind --tool=callgrind --collect-atstart=no --combine-dumps=yes \
+    --callgrind-out-file="$1/MODE" --log-file="$1/MODE.log" "$2" MODE > "$1/MODE.out"' sh \
+    "$dumps" "$spread"
+printf "\n%-11s %8s %8s %8s %8s  %-12s %11s  (instructions per controller cycle)\n" \
+  mode min median max max/min "max from" "failed max"
+failed=0
 for mode in ik increasing specific qp baseline; do
-  valgrind --tool=callgrind --collect-atstart=no --combine-dumps=yes --callgrind-out-file="$out" \
-    "$spread" "$mode" 1000 > /dev/null 2>&1
-  # One dump per state; the last one is the empty dump at exit.
-  sed -n 's/^totals: \([0-9]*\)$/\1/p' "$out" | awk 'NR <= 1000' | sort -n |
-    awk -v mode="$mode" '{ c[NR] = $1 }
-      END { if (NR != 1000) { print mode ": expected 1000 counts, got " NR; exit 1 }
-            printf "%-11s %8d %8d %8d %8.3f\n", mode, c[1], (c[500] + c[501]) / 2, c[NR], c[NR] / c[1] }'
+  out="$dumps/$mode"
+  # One dump per state, named SET:command or SET:failed; the last one is the empty dump at exit.
+  sed -n -e 's/^desc: Trigger: Client Request: \(.*\)$/\1/p' -e 's/^desc: Trigger: Program .*/exit/p' \
+    -e 's/^totals: \([0-9]*\)$/\1/p' "$out" | paste - - | awk '$1 != "exit"' | sort -k2,2n |
+    awk -v mode="$mode" -v worst="${worst[$mode]}" -v margin="$margin_percent" '
+      { split($1, name, ":") }
+      name[2] == "command" { n++; set[n] = name[1]; c[n] = $2 }
+      name[2] == "failed" { nf++; if ($2 > failed_max) failed_max = $2 }
+      END {
+        if (n + nf != 3118) { print mode ": expected 3118 counts, got " n + nf; exit 1 }
+        median = n % 2 ? c[(n + 1) / 2] : (c[n / 2] + c[n / 2 + 1]) / 2
+        printf "%-11s %8d %8d %8d %8.3f  %-12s %11d\n", mode, c[1], median, c[n], c[n] / c[1],
+          set[n], failed_max
+        bound = int(worst * (100 + margin) / 100)
+        top = c[n] > failed_max ? c[n] : failed_max
+        if (top > bound) {
+          printf "%s: a step took %d instructions, above the bound %d (documented worst case %d + %d %%)\n",
+            mode, top, bound, worst, margin
+          exit 1
+        }
+      }' || failed=1
 done
+printf "bound per mode: its documented worst case + %d %% (docs/benchmarks.md)\n" "$margin_percent"
+cat "$dumps"/{ik,increasing,specific,qp,baseline}.out
+exit "$failed"

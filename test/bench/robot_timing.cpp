@@ -5,14 +5,11 @@
 //                                     --combine-dumps=yes; outside valgrind the requests do
 //                                     nothing)
 //   ROBOT-timing-step --wall STATES   every mode, each step timed with steady_clock: p50 and p99
-// MODE: ik increasing specific qp baseline; STATES a multiple of 10. The states: 0.4 STATES
-// random configurations within the joint limits and 0.1 STATES within 0.3 rad (0.3 of the range
-// for prismatic joints) of the hit's manipulability configuration q_m, both after activate()
-// (cold); 0.5 STATES along closed-loop runs (q += qd dt, each step warm-started from the
-// previous one, contact notified when the tool crosses the plane through the hit point normal
-// to h). The hit: x* at the tool point of hit_configuration() (below), h = +x, q_m seeded
-// there, Lambda* = diag(4, 3, 2) kg for the QP mode; the runs start 0.3 rad (or 0.3 of the
-// range; up to 1.2 times that for later runs) below that configuration on every joint.
+// MODE: ik increasing specific qp baseline; STATES a multiple of 10. The states
+// (timing_states.hpp): 0.4 STATES random configurations within the joint limits, 0.1 STATES near
+// the hit's manipulability configuration q_m, 0.5 STATES along closed-loop runs. The hit: x* at
+// the tool point of hit_configuration() (below), h = +x, q_m seeded there, Lambda* =
+// diag(4, 3, 2) kg for the QP mode; the runs start below that configuration.
 #include <valgrind/callgrind.h>
 
 #include <algorithm>
@@ -30,35 +27,21 @@
 #include <vector>
 
 #include "hitflux/hitting_controller.hpp"
+#include "timing_states.hpp"
 #include HITFLUX_TIMING_ROBOT_HEADER
 
 namespace {
 
 using Robot = HITFLUX_TIMING_ROBOT;
+using hitflux::timing::StateSet;
 using JointVector = typename Robot::JointVector;
 constexpr int N = Robot::kDof;
-constexpr int kRunSteps = 2500;
 constexpr const char* kModes[] = {"ik", "increasing", "specific", "qp", "baseline"};
 constexpr hitflux::ControlMode kModeValues[] = {
     hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
     hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kInertiaQp,
     hitflux::ControlMode::kHighSpeedBaseline};
 
-/// Sampling range of joint i: its limits, [-pi, pi] where a limit is infinite.
-double lower(int i) {
-  const double l = Robot::chain().joints[static_cast<std::size_t>(i)].lower;
-  return std::isfinite(l) ? l : -std::numbers::pi;
-}
-double upper(int i) {
-  const double u = Robot::chain().joints[static_cast<std::size_t>(i)].upper;
-  return std::isfinite(u) ? u : std::numbers::pi;
-}
-/// 0.3 rad for a revolute joint, 0.3 of the range for a prismatic one.
-double offset_scale(int i) {
-  return Robot::chain().joints[static_cast<std::size_t>(i)].type == hitflux::JointType::kRevolute
-             ? 0.3
-             : 0.3 * (upper(i) - lower(i));
-}
 /// The hit's configuration: the first of a fixed sequence of random configurations within the
 /// limits whose tool point lies between 0.4 and 0.8 of the arm's reach (the joint offsets' and
 /// the tool offset's lengths) from the first joint, so that x* is reachable and away from the
@@ -73,7 +56,10 @@ JointVector hit_configuration() {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int k = 0; k < 100000; ++k) {
     JointVector q;
-    for (int i = 0; i < N; ++i) q(i) = lower(i) + (upper(i) - lower(i)) * unit(rng);
+    for (int i = 0; i < N; ++i) {
+      const double lo = hitflux::timing::sampling_lower<Robot>(i);
+      q(i) = lo + (hitflux::timing::sampling_upper<Robot>(i) - lo) * unit(rng);
+    }
     Eigen::Matrix3d R;
     Eigen::Vector3d p;
     Robot::tool_pose(q, R, p);
@@ -98,12 +84,6 @@ hitflux::HittingControllerConfig<Robot> hit_config(hitflux::ControlMode mode) {
   return config;
 }
 
-/// A new run: deactivate (refused when inactive: nothing to stop), then activate.
-void restart(hitflux::HittingController<Robot>& controller) {
-  static_cast<void>(controller.deactivate());
-  if (hitflux::failed(controller.activate())) throw std::runtime_error("activate refused");
-}
-
 /// configure, or a std::runtime_error with the refusal's message.
 void configure(hitflux::HittingController<Robot>& controller,
                const hitflux::HittingControllerConfig<Robot>& config) {
@@ -111,59 +91,9 @@ void configure(hitflux::HittingController<Robot>& controller,
   if (!r.succeeded()) throw std::runtime_error(r.message());
 }
 
-/// Calls step(state, counted) for each of `states` states (counted: a state of the table).
-template <class Step>
-int visit_states(hitflux::HittingController<Robot>& controller,
-                 const hitflux::HittingControllerConfig<Robot>& config, long states, Step step) {
-  int failures = 0;
-  hitflux::RobotState<Robot> state;
-  hitflux::JointCommand<Robot> command;
-  std::mt19937_64 rng(20261215);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (long k = 0; k < states * 4 / 10; ++k) {
-    for (int i = 0; i < N; ++i) state.q(i) = lower(i) + (upper(i) - lower(i)) * unit(rng);
-    restart(controller);
-    failures += hitflux::failed(step(state, command, true));
-  }
-  for (long k = 0; k < states / 10; ++k) {
-    for (int i = 0; i < N; ++i) {
-      state.q(i) = std::clamp(
-          controller.manipulability_configuration()(i) + offset_scale(i) * (2.0 * unit(rng) - 1.0),
-          lower(i), upper(i));
-    }
-    restart(controller);
-    failures += hitflux::failed(step(state, command, true));
-  }
-  // Closed-loop runs of kRunSteps steps, one per 1,000 states, their counted steps evenly spaced.
-  const long runs = std::max(1L, states / 1000);
-  const long counted_per_run = states / 2 / runs;
-  const long stride = std::max(1L, kRunSteps / std::max(1L, counted_per_run));
-  for (long r = 0; r < runs; ++r) {
-    hitflux::RobotState<Robot> s;
-    for (int i = 0; i < N; ++i) {
-      s.q(i) =
-          std::clamp(hit_q()(i) - offset_scale(i) * (1.0 + 0.2 * r / runs), lower(i), upper(i));
-    }
-    restart(controller);
-    bool contact = false;
-    long counted = 0;
-    for (int t = 0; t < kRunSteps; ++t) {
-      const bool count = t % stride == 0 && counted < counted_per_run;
-      counted += count;
-      failures += hitflux::failed(step(s, command, count));
-      Eigen::Matrix3d R;
-      Eigen::Vector3d before, after;
-      Robot::tool_pose(s.q, R, before);
-      s.q += 1e-3 * command.velocity;
-      Robot::tool_pose(s.q, R, after);
-      if (!contact && (before - config.hit_point).dot(config.direction) < 0.0 &&
-          (after - config.hit_point).dot(config.direction) >= 0.0) {
-        contact = true;
-        controller.notify_contact(after);
-      }
-    }
-  }
-  return failures;
+/// 0.4 STATES random, 0.1 STATES near q_m, 0.5 STATES closed loop.
+hitflux::timing::StateCounts counts_for(long states) {
+  return {states * 4 / 10, states / 10, states - states * 4 / 10 - states / 10};
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -195,10 +125,10 @@ int main(int argc, char** argv) {
       hitflux::HittingController<Robot> controller(model);
       configure(controller, config);
       long counted = 0;
-      const int failures = visit_states(
-          controller, config, states,
-          [&](const hitflux::RobotState<Robot>& s, hitflux::JointCommand<Robot>& c, bool count) {
-            if (!count) return controller.step(s, 1e-3, c);
+      const int failures = hitflux::timing::visit_states(
+          controller, config, hit_q(), counts_for(states),
+          [&](const hitflux::RobotState<Robot>& s, hitflux::JointCommand<Robot>& c, StateSet set) {
+            if (set == StateSet::kUncounted) return controller.step(s, 1e-3, c);
             CALLGRIND_TOGGLE_COLLECT;
             const hitflux::Status status = controller.step(s, 1e-3, c);
             CALLGRIND_TOGGLE_COLLECT;
@@ -218,13 +148,13 @@ int main(int argc, char** argv) {
       configure(controller, config);
       std::vector<double> times;
       times.reserve(static_cast<std::size_t>(states));
-      visit_states(
-          controller, config, states,
-          [&](const hitflux::RobotState<Robot>& s, hitflux::JointCommand<Robot>& c, bool count) {
+      hitflux::timing::visit_states(
+          controller, config, hit_q(), counts_for(states),
+          [&](const hitflux::RobotState<Robot>& s, hitflux::JointCommand<Robot>& c, StateSet set) {
             const auto start = std::chrono::steady_clock::now();
             const hitflux::Status status = controller.step(s, 1e-3, c);
             const auto end = std::chrono::steady_clock::now();
-            if (count)
+            if (set != StateSet::kUncounted)
               times.push_back(std::chrono::duration<double, std::micro>(end - start).count());
             return status;
           });
