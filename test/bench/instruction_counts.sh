@@ -2,8 +2,9 @@
 # Instructions per call of the iiwa7 model-layer quantities under callgrind
 # (repeatable, unlike wall time on a shared machine): runs each quantity for
 # 2,000 and 12,000 calls and divides the difference by 10,000, which cancels
-# start-up and configuration sampling. Then the spread of one controller cycle
-# over 1,000 states, per mode (min, median, max, max/min of the per-state counts).
+# start-up and configuration sampling. Then the spread and worst case of one
+# controller cycle per mode over random, near-q_m, closed-loop and fuzz-corpus
+# states, checked against the documented worst case (exit status 1 above it).
 #   test/bench/instruction_counts.sh [build-dir]
 set -euo pipefail
 build="${1:-build}"
