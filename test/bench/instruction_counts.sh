@@ -26,10 +26,10 @@ done
 awk -v fd="${per_call[gradient_fd]}" -v an="${per_call[gradient]}" \
   'BEGIN { printf "FD (Algorithm 1, generated) / analytic gradient: %.2f\n", fd / an }'
 
-# One controller cycle (HittingController<iiwa7>::step) per state, each step counted on its own,
-# over 3,118 states: 1,000 random configurations within the joint limits, 100 near the hit's
-# q_m, 1,000 along closed-loop hitting runs, and the 1,018 states of the iiwa7 inputs of the
-# fuzz_controller corpus, hostile ones included (hitflux-cycle-spread documents the sets). Per
+# One controller cycle (HittingController<iiwa7>::step) per state, each step counted on its own:
+# 1,000 random configurations within the joint limits, 100 near the hit's q_m, 1,000 along
+# closed-loop hitting runs, and every state of the iiwa7 inputs of the fuzz_controller corpus and
+# regressions (1,018 today), hostile ones included (hitflux-cycle-spread documents the sets). Per
 # mode: min, median, max and max/min over the steps that gave a command (ok or degraded), the set
 # of that max, and the max over the steps that failed (their early exits are the minima). The
 # run fails when either max exceeds the mode's documented worst case (docs/benchmarks.md) by
@@ -50,15 +50,19 @@ printf "\n%-11s %8s %8s %8s %8s  %-12s %11s  (instructions per controller cycle)
 failed=0
 for mode in ik increasing specific qp baseline; do
   out="$dumps/$mode"
+  states="$(sed -n 's/^[a-z]*: \([0-9]*\) states counted.*/\1/p' "$out.out")"
   # One dump per state, named SET:command or SET:failed; the last one is the empty dump at exit.
   sed -n -e 's/^desc: Trigger: Client Request: \(.*\)$/\1/p' -e 's/^desc: Trigger: Program .*/exit/p' \
     -e 's/^totals: \([0-9]*\)$/\1/p' "$out" | paste - - | awk '$1 != "exit"' | sort -k2,2n |
-    awk -v mode="$mode" -v worst="${worst[$mode]}" -v margin="$margin_percent" '
+    awk -v mode="$mode" -v states="$states" -v worst="${worst[$mode]}" -v margin="$margin_percent" '
       { split($1, name, ":") }
       name[2] == "command" { n++; set[n] = name[1]; c[n] = $2 }
       name[2] == "failed" { nf++; if ($2 > failed_max) failed_max = $2 }
       END {
-        if (n + nf != 3118) { print mode ": expected 3118 counts, got " n + nf; exit 1 }
+        if (states < 3000 || n + nf != states) {
+          print mode ": expected " states " counts (at least 3000), got " n + nf
+          exit 1
+        }
         median = n % 2 ? c[(n + 1) / 2] : (c[n / 2] + c[n / 2 + 1]) / 2
         printf "%-11s %8d %8d %8d %8.3f  %-12s %11d\n", mode, c[1], median, c[n], c[n] / c[1],
           set[n], failed_max
