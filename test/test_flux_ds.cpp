@@ -4,9 +4,12 @@
 
 #include <Eigen/Eigenvalues>
 #include <random>
+#include <utility>
 
+#include "hitflux/feasibility.hpp"
 #include "hitflux/flux.hpp"
 #include "hitflux/hitting_ds.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 
 TEST_CASE("directional flux, the speed that gives it, and the restitution scaling") {
   // lambda_h = 6 kg, box 2 kg: phi = 6 / 8 |v|.
@@ -65,6 +68,77 @@ TEST_CASE("mass-error sensitivity reproduces the paper's theoretical column (Tab
   // Table VII: m_o = 2.0 kg, m_k = 1.6 -> -0.06 (lambda_h + m_o = 6.67 kg).
   CHECK(hitflux::relative_speed_error_from_mass_error(14.0 / 3.0, 2.0, 1.6) ==
         doctest::Approx(-0.06));
+}
+
+TEST_CASE(
+    "Tables VI, VII: the iiwa7 model's lambda_h reproduces eq. 39's column at the tables' flux") {
+  // Tables VI and VII are from the real iiwa 7 (Section IX); the paper prints neither the hit
+  // point nor the configuration, so the model cannot give one lambda_h for them. Along the
+  // self-motion manifold at the paper's hit point and direction (Section VIII-B: x* = (0.5, 0.3,
+  // 0.3) m, h = +x), walked by the null-space ascent of lambda_h (eq. 17) from an elbow-up start,
+  // the model gives lambda_h(q) and, from the joint velocity limits, the largest flux of eq. 7 at
+  // q. A configuration reproduces a printed theoretical error when dm / (lambda_h(q) + m_o) rounds
+  // to it (3 decimals in Table VI, 2 in Table VII: within half a unit of the last digit). The walk
+  // runs from 1.1 to 11.8 kg, so it meets such configurations (lambda_h 4.45 to 4.76 kg) by
+  // continuity; what the model decides is whether the arm, in them, can reach the tables' fluxes
+  // (0.85 m/s with the 0.4 kg box, 0.48 m/s with the 2.0 kg one) within its joint velocity limits.
+  using Iiwa7 = hitflux::robots::iiwa7::Robot;
+  const hitflux::Model<Iiwa7> model;
+  hitflux::Data<Iiwa7> data(model);
+  const Eigen::Vector3d x_star(0.5, 0.3, 0.3);
+  const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
+  struct Row {
+    double true_mass, known_mass, printed, half_unit;
+  };
+  const Row rows[] = {{0.4, 0.32, -0.016, 5e-4}, {0.4, 0.36, -0.008, 5e-4},
+                      {0.4, 0.44, 0.008, 5e-4},  {0.4, 0.48, 0.016, 5e-4},
+                      {2.0, 1.6, -0.06, 5e-3},   {2.0, 1.8, -0.03, 5e-3},
+                      {2.0, 2.2, 0.03, 5e-3},    {2.0, 2.4, 0.06, 5e-3}};
+  hitflux::FeasibilityOptions options;
+  options.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
+  const Iiwa7::JointVector lo = -model.velocity_limits(), hi = model.velocity_limits();
+  Iiwa7::JointVector start;
+  start << -0.6, 0.5, 0.0, -1.9, 0.0, 0.6, 0.0;
+  REQUIRE(hitflux::solve_position(model, x_star, 500, 1e-9, 1e-3, start) == hitflux::Status::kOk);
+  int matching = 0;
+  double lambda_low = INFINITY, lambda_high = 0.0, lambda_min = INFINITY, lambda_max = 0.0;
+  for (int iterations = 0; iterations <= 60; ++iterations) {
+    Iiwa7::JointVector q = start;
+    options.refine_iterations = iterations;
+    const hitflux::Status walked =
+        hitflux::refine_impact_inertia(model, data, x_star, h, options, q);
+    REQUIRE((walked == hitflux::Status::kOk || walked == hitflux::Status::kIterationLimit));
+    hitflux::FluxCapacity<7> light, heavy;
+    REQUIRE(hitflux::max_flux(model, data, q, h, 0.4, options.impact_inertia, lo, hi, light) ==
+            hitflux::Status::kOk);
+    REQUIRE(hitflux::max_flux(model, data, q, h, 2.0, options.impact_inertia, lo, hi, heavy) ==
+            hitflux::Status::kOk);
+    const double lambda = light.directional_inertia;
+    lambda_min = std::fmin(lambda_min, lambda);
+    lambda_max = std::fmax(lambda_max, lambda);
+    bool reproduces = true;
+    for (const Row& r : rows) {
+      const double theory =
+          hitflux::relative_speed_error_from_mass_error(lambda, r.true_mass, r.known_mass);
+      reproduces = reproduces && std::fabs(theory - r.printed) <= r.half_unit;
+    }
+    if (!reproduces) continue;
+    ++matching;
+    lambda_low = std::fmin(lambda_low, lambda);
+    lambda_high = std::fmax(lambda_high, lambda);
+    CAPTURE(lambda);
+    CHECK(light.flux >= 0.85);
+    CHECK(heavy.flux >= 0.48);
+    MESSAGE("lambda_h " << lambda << " kg (m_h " << light.effective_mass
+                        << " kg): largest flux 0.4 kg " << light.flux << " m/s, 2.0 kg "
+                        << heavy.flux << " m/s");
+  }
+  MESSAGE("walk: lambda_h " << lambda_min << " to " << lambda_max << " kg; " << matching
+                            << " configurations reproduce Tables VI and VII, lambda_h "
+                            << lambda_low << " to " << lambda_high << " kg");
+  CHECK(matching >= 1);
+  CHECK(lambda_min < 2.0);
+  CHECK(lambda_max > 10.0);
 }
 
 TEST_CASE("virtual end effector is the projection on the hitting line") {
@@ -180,6 +254,70 @@ TEST_CASE("exact-speed DS: from the paper's start region it hits at exactly the 
                              << " guaranteed by aligns_before_target");
   CHECK(predicted > 150);
   CHECK(aligned >= predicted);
+}
+
+TEST_CASE("constant-speed DS: eq. 8 rescaled to |v*|, by hand at a point off the line") {
+  static_assert(noexcept(hitflux::hitting_ds_velocity(std::declval<const hitflux::HittingDs&>(),
+                                                      std::declval<const Eigen::Vector3d&>())));
+  hitflux::HittingDs ds;
+  ds.form = hitflux::HittingDsForm::kConstantSpeed;
+  ds.target = Eigen::Vector3d(0.5, 0.3, 0.3);
+  ds.hitting_velocity = Eigen::Vector3d(0.8, 0.0, 0.0);
+  ds.gain = -6.0 * Eigen::Matrix3d::Identity();
+  ds.sigma = 0.1;
+  // x 0.02 m off the line in +y: x_v = (0.1, 0.3, 0.3), alpha = exp(-0.02 / 0.01) = e^-2,
+  // eq. 8 gives g = (0.8 e^-2, -(1 - e^-2) 6 0.02, 0), and f = 0.8 g / |g|.
+  const double alpha = std::exp(-2.0);
+  const double gx = 0.8 * alpha, gy = -(1.0 - alpha) * 0.12;
+  const double g = std::sqrt(gx * gx + gy * gy);
+  const Eigen::Vector3d f = hitflux::hitting_ds_velocity(ds, Eigen::Vector3d(0.1, 0.32, 0.3));
+  CHECK(f.x() == doctest::Approx(0.8 * gx / g).epsilon(1e-14));
+  CHECK(f.y() == doctest::Approx(0.8 * gy / g).epsilon(1e-14));
+  CHECK(f.z() == 0.0);
+  CHECK(f.norm() == doctest::Approx(0.8).epsilon(1e-14));
+  // The same point under eq. 8 as printed: the direction is the same, the speed |g|.
+  ds.form = hitflux::HittingDsForm::kPaper;
+  const Eigen::Vector3d printed = hitflux::hitting_ds_velocity(ds, Eigen::Vector3d(0.1, 0.32, 0.3));
+  CHECK(printed.norm() == doctest::Approx(g).epsilon(1e-14));
+  CHECK((printed / g - f / 0.8).norm() < 1e-14);
+  ds.form = hitflux::HittingDsForm::kConstantSpeed;
+  // On the line eq. 8 is v* already.
+  CHECK((hitflux::hitting_ds_velocity(ds, Eigen::Vector3d(0.2, 0.3, 0.3)) - ds.hitting_velocity)
+            .norm() < 1e-15);
+  // Where eq. 8 vanishes (alpha underflows to 0 far from the line, no converging gain) the
+  // flow is v*, not 0 / 0.
+  ds.gain.setZero();
+  ds.sigma = 0.01;
+  const Eigen::Vector3d far = hitflux::hitting_ds_velocity(ds, Eigen::Vector3d(0.1, 1.3, 0.3));
+  CHECK(far.allFinite());
+  CHECK((far - ds.hitting_velocity).norm() == 0.0);
+}
+
+TEST_CASE("constant-speed DS: eq. 8's stream line, run at |v*|, arriving in l / |v*|") {
+  // Stepping both flows by the same arc length traces the same path (a positive
+  // rescaling of time does not change stream lines); the constant-speed form
+  // covers each step ds in ds / |v*|.
+  hitflux::HittingDs printed;
+  printed.target = Eigen::Vector3d(0.5, 0.3, 0.4);
+  printed.hitting_velocity = Eigen::Vector3d(0.9, 0.0, 0.0);
+  printed.gain = -6.0 * Eigen::Matrix3d::Identity();
+  printed.sigma = 0.05;  // below the eq. 34 bound (0.087 sqrt(m)) for 5 mm from this start
+  hitflux::HittingDs rescaled = printed;
+  rescaled.form = hitflux::HittingDsForm::kConstantSpeed;
+  const double step = 1e-4;  // m of arc length
+  Eigen::Vector3d a(-0.2, -0.1, 0.5), b = a;
+  double length = 0.0, time = 0.0;
+  while (a.x() < printed.target.x()) {
+    const Eigen::Vector3d fa = hitflux::hitting_ds_velocity(printed, a);
+    const Eigen::Vector3d fb = hitflux::hitting_ds_velocity(rescaled, b);
+    a += step * fa.normalized();
+    b += (step / fb.norm()) * fb;
+    time += step / fb.norm();
+    length += step;
+  }
+  CHECK((a - b).norm() < 1e-12);
+  CHECK(time == doctest::Approx(length / 0.9).epsilon(1e-12));
+  CHECK(hitflux::distance_to_hitting_line(rescaled, b) < 0.005);
 }
 
 TEST_CASE("exact-speed DS: a start too close to the target is reported as not aligning") {

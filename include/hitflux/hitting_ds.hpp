@@ -6,7 +6,7 @@
 // alpha = exp(-|x - x_v| / sigma^2), because the alignment bound of eq. 34 is
 // derived for it: with this choice sigma_max below is exactly the paper's bound.
 //
-// Two forms of the flow:
+// Three forms of the flow:
 // - kPaper, eq. 8 as printed: f = alpha v* + (1 - alpha) A (x - x_v). Near the
 //   line alpha -> 1 shuts the converging flow off, so the distance d to the line
 //   decays only as d' = -(1 - alpha) k d ~ -k d^2 / sigma^2, and the end effector
@@ -19,6 +19,12 @@
 //   inside the tube d <= eps the speed along the line is exactly |v*| (P keeps
 //   the converging flow from adding to it). The hit then has the desired speed
 //   whenever the tube is reached before the target (aligns_before_target).
+// - kConstantSpeed, the form of the authors' simulation code: eq. 8's output
+//   rescaled to the hitting speed everywhere, f = |v*| g / |g| with
+//   g = alpha v* + (1 - alpha) A (x - x_v) (f = v* where g = 0). Its stream
+//   lines are eq. 8's (a positive rescaling of time), so it aligns with the line
+//   exactly when eq. 8 does, but it moves at |v*| from the start and hits at
+//   |v*| along g, i.e. at |v*| cos(angle to h) along h.
 #pragma once
 
 #include <Eigen/Core>
@@ -29,8 +35,9 @@
 namespace hitflux {
 
 enum class HittingDsForm : std::uint8_t {
-  kPaper,       ///< eq. 8 as printed
-  kExactSpeed,  ///< exact hitting speed inside a tube of radius `tube` around the line
+  kPaper,          ///< eq. 8 as printed
+  kExactSpeed,     ///< exact hitting speed inside a tube of radius `tube` around the line
+  kConstantSpeed,  ///< eq. 8's direction at the hitting speed |v*| everywhere (authors' code)
 };
 
 /// The hitting DS around target x* with hitting velocity v* (3, m/s, non-zero)
@@ -57,7 +64,7 @@ inline double distance_to_hitting_line(const HittingDs& ds, const Eigen::Vector3
   return (x - virtual_end_effector(ds, x)).norm();
 }
 
-/// alpha(x) = exp(-|x - x_v| / sigma^2) (kPaper) or exp(-max(|x - x_v| - eps, 0) /
+/// alpha(x) = exp(-|x - x_v| / sigma^2) (kPaper, kConstantSpeed) or exp(-max(|x - x_v| - eps, 0) /
 /// sigma^2) (kExactSpeed), in (0, 1].
 inline double hitting_weight(const HittingDs& ds, const Eigen::Vector3d& x) noexcept {
   double d = distance_to_hitting_line(ds, x);
@@ -65,14 +72,18 @@ inline double hitting_weight(const HittingDs& ds, const Eigen::Vector3d& x) noex
   return std::exp(-d / (ds.sigma * ds.sigma));
 }
 
-/// Desired end-effector velocity f(x) (m/s) at x (3): eq. 8 (kPaper) or its
-/// exact-speed form (see the file comment).
+/// Desired end-effector velocity f(x) (m/s) at x (3): eq. 8 (kPaper), its
+/// exact-speed form or eq. 8 rescaled to |v*| (see the file comment).
 inline Eigen::Vector3d hitting_ds_velocity(const HittingDs& ds, const Eigen::Vector3d& x) noexcept {
   const Eigen::Vector3d xv = virtual_end_effector(ds, x);
   const double alpha = hitting_weight(ds, x);
   const Eigen::Vector3d converging = ds.gain * (x - xv);
-  if (ds.form == HittingDsForm::kPaper) {
-    return alpha * ds.hitting_velocity + (1.0 - alpha) * converging;
+  if (ds.form != HittingDsForm::kExactSpeed) {
+    const Eigen::Vector3d eq8 = alpha * ds.hitting_velocity + (1.0 - alpha) * converging;
+    if (ds.form == HittingDsForm::kPaper) return eq8;
+    const double norm = eq8.norm();
+    if (!(norm > 0.0)) return ds.hitting_velocity;
+    return eq8 * (ds.hitting_velocity.norm() / norm);
   }
   const Eigen::Vector3d unit = ds.hitting_velocity.normalized();
   return alpha * ds.hitting_velocity + (converging - unit.dot(converging) * unit);
@@ -111,7 +122,8 @@ inline Eigen::Vector2d across_line_rates(const HittingDs& ds) noexcept {
 
 /// Whether the DS, started at `start` (3, m), is guaranteed to come within
 /// `tolerance` (m, > 0) of the hitting line before it reaches the target.
-/// kPaper: sigma below the eq. 34 bound at the slowest across-line rate.
+/// kPaper and kConstantSpeed (the same stream lines): sigma below the eq. 34
+/// bound at the slowest across-line rate.
 /// kExactSpeed: with across-line rates k_min <= k_max, d0 exp(-k_max t) <= d(t)
 /// <= d0 exp(-k_min t), so the tube (radius r = min(tolerance, eps), or
 /// tolerance when eps = 0) is reached by T = ln(d0 / r) / k_min, having covered

@@ -36,6 +36,17 @@ using detail::fail;
 using detail::number_text;
 using detail::vector_text;
 
+/// A TOML value as written, for messages.
+std::string value_text(const toml::node& node) {
+  if (const auto v = node.value_exact<std::string>()) return "'" + *v + "'";
+  if (const auto v = node.value_exact<std::int64_t>()) return std::to_string(*v);
+  if (const auto v = node.value_exact<double>()) return number_text(*v);
+  if (const auto v = node.value_exact<bool>()) return *v ? "true" : "false";
+  std::ostringstream type;
+  type << node.type();
+  return "a value of type " + type.str();
+}
+
 /// Reads the keys of one TOML table, remembering which were used, so that
 /// finish() can reject the rest by name.
 class TableReader {
@@ -53,20 +64,30 @@ class TableReader {
     if (node == nullptr) return fallback;
     const auto v = node->value<double>();
     if (!v || !(node->is_floating_point() || node->is_integer()) || !std::isfinite(*v)) {
-      fail(source_, field(key) + " must be a finite number");
+      fail(source_, field(key) + " must be a finite number, got " + value_text(*node));
     }
     return *v;
   }
   long integer(std::string_view key, long fallback) {
     const toml::node* node = take(key);
     if (node == nullptr) return fallback;
-    if (!node->is_integer()) fail(source_, field(key) + " must be an integer");
+    if (!node->is_integer())
+      fail(source_, field(key) + " must be an integer, got " + value_text(*node));
     return static_cast<long>(*node->value<std::int64_t>());
+  }
+  bool boolean(std::string_view key, bool fallback) {
+    const toml::node* node = take(key);
+    if (node == nullptr) return fallback;
+    if (!node->is_boolean()) {
+      fail(source_, field(key) + " must be true or false, got " + value_text(*node));
+    }
+    return *node->value<bool>();
   }
   std::string text(std::string_view key, const std::string& fallback) {
     const toml::node* node = take(key);
     if (node == nullptr) return fallback;
-    if (!node->is_string()) fail(source_, field(key) + " must be a string");
+    if (!node->is_string())
+      fail(source_, field(key) + " must be a string, got " + value_text(*node));
     return *node->value<std::string>();
   }
   std::vector<double> numbers(std::string_view key, const std::vector<double>& fallback) {
@@ -365,7 +386,19 @@ Scenario parse_scenario_fields(std::string_view text, const std::string& source)
     }
     positive("ds_rate", c.ds_rate, "1/s");
     positive("sigma", c.sigma, "sqrt(m)");
+    const std::string form = r.text("ds_form", "exact_speed");
+    if (form == "exact_speed") {
+      c.ds_form = HittingDsForm::kExactSpeed;
+    } else if (form == "paper") {
+      c.ds_form = HittingDsForm::kPaper;
+    } else if (form == "constant_speed") {
+      c.ds_form = HittingDsForm::kConstantSpeed;
+    } else {
+      fail(source, r.field("ds_form") +
+                       " must be 'exact_speed', 'paper' or 'constant_speed', got '" + form + "'");
+    }
     non_negative("ds_tube", c.ds_tube, "m");
+    c.qp_task_priority = r.boolean("qp_task_priority", c.qp_task_priority);
     non_negative("beta1", c.beta1, "1/s");
     non_negative("beta2", c.beta2, "");
     non_negative("post_impact_distance", c.post_impact_distance, "m");

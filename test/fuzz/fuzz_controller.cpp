@@ -81,7 +81,7 @@ hitflux::HittingControllerConfig<Robot> fuzzed_config(FuzzInput& in) {
   c.mode = static_cast<hitflux::ControlMode>(in.below(5));
   c.motion = static_cast<hitflux::TaskMotion>(in.below(2));
   c.impact_inertia = static_cast<hitflux::ImpactInertia>(in.below(2));
-  c.ds_form = static_cast<hitflux::HittingDsForm>(in.below(2));
+  c.ds_form = static_cast<hitflux::HittingDsForm>(in.below(3));
   const bool search_q_m = in.below(32) == 0;  // the eq. 14 search costs ~100 steps
   const typename Robot::JointVector q = posture<Robot>(in, in.below(8) == 0);
   if (search_q_m) {

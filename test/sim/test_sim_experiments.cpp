@@ -96,6 +96,85 @@ TEST_CASE("experiment 2 (flux sweep, short): eq. 6 and the sliding distance hold
   }
 }
 
+TEST_CASE("experiment 2's friction-law fits, recomputed from the CSV and Table VIII") {
+  const auto options = quick_options("flux-sweep-fits");
+  const auto report = hitflux::sim::run_flux_sweep(options);
+  const auto rows = read_csv(report.directory / "flux_sweep.csv");
+  const auto fits = read_csv(report.directory / "flux_sweep_fits.csv");
+  // Table VIII: pre-impact flux (m/s) and the box's displacement (m).
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> data;
+  data["paper (Table VIII)"] = {
+      {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0},
+      {0.140, 0.195, 0.275, 0.377, 0.465, 0.657, 0.727, 0.782, 0.852, 0.971}};
+  for (const Row& r : rows) {
+    if (number(r, "contact_events") < 1 || !(number(r, "displacement_m") > 0.0)) continue;
+    data[r.at("robot")].first.push_back(number(r, "achieved_flux_mps"));
+    data[r.at("robot")].second.push_back(number(r, "displacement_m"));
+  }
+  REQUIRE(data.size() == 3);
+  REQUIRE(fits.size() == 9);
+  const auto rms = [](const std::vector<double>& phi, const std::vector<double>& d, auto law) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < phi.size(); ++i) sum += std::pow(law(phi[i]) - d[i], 2);
+    return std::sqrt(sum / static_cast<double>(phi.size()));
+  };
+  std::map<std::string, std::map<std::string, Row>> by;
+  for (const Row& f : fits) by[f.at("data")][f.at("law")] = f;
+  for (const auto& [name, points] : data) {
+    CAPTURE(name);
+    const auto& [phi, d] = points;
+    REQUIRE(by[name].size() == 3);
+    const Row& coulomb = by[name]["coulomb"];
+    const Row& viscous = by[name]["rolling_viscous"];
+    const Row& mixed = by[name]["coulomb_viscous"];
+    CHECK(number(coulomb, "points") == static_cast<double>(phi.size()));
+    // Coulomb, d = a phi^2 with a = 1 / (2 mu' g): a = sum d phi^2 / sum phi^4.
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < phi.size(); ++i) {
+      num += d[i] * phi[i] * phi[i];
+      den += std::pow(phi[i], 4);
+    }
+    const double a = num / den;
+    CHECK(number(coulomb, "mu_over_1_plus_e_squared") ==
+          doctest::Approx(1.0 / (2.0 * kGravity * a)).epsilon(1e-5));
+    const double coulomb_rms = rms(phi, d, [a](double p) { return a * p * p; });
+    CHECK(number(coulomb, "rms_residual_m") == doctest::Approx(coulomb_rms).epsilon(1e-5));
+    // Speed-proportional resistance, d = k phi: k = sum d phi / sum phi^2, b' = 1 / k.
+    num = den = 0.0;
+    for (std::size_t i = 0; i < phi.size(); ++i) {
+      num += d[i] * phi[i];
+      den += phi[i] * phi[i];
+    }
+    const double k = num / den;
+    CHECK(number(viscous, "rate_over_1_plus_e_per_s") == doctest::Approx(1.0 / k).epsilon(1e-5));
+    const double viscous_rms = rms(phi, d, [k](double p) { return k * p; });
+    CHECK(number(viscous, "rms_residual_m") == doctest::Approx(viscous_rms).epsilon(1e-5));
+    // Coulomb plus viscous holds both as limits: it fits at least as well; its residual from
+    // its own coefficients and the closed-form stopping distance of v' = -mu' g - b' v.
+    const double mu = number(mixed, "mu_over_1_plus_e_squared");
+    const double b = number(mixed, "rate_over_1_plus_e_per_s");
+    REQUIRE(mu > 0.0);
+    REQUIRE(b > 0.0);
+    const double mixed_rms = rms(phi, d, [&](double p) {
+      return p / b - mu * kGravity / (b * b) * std::log(1.0 + b * p / (mu * kGravity));
+    });
+    CHECK(number(mixed, "rms_residual_m") == doctest::Approx(mixed_rms).epsilon(1e-4));
+    CHECK(mixed_rms <= std::fmin(coulomb_rms, viscous_rms) * (1.0 + 1e-4) + 1e-9);
+    if (name == "paper (Table VIII)") {
+      // Table VIII is close to linear: the speed-proportional law fits it better than Coulomb.
+      CHECK(viscous_rms < 0.5 * coulomb_rms);
+    } else {
+      // Our boxes slide with mu = 0.3 and leave at (1 + e) phi, e = 0.5: the Coulomb fit
+      // recovers mu within the 2 % of eq. 6 and the 5 % of the sliding distance checked above.
+      CHECK(number(coulomb, "mu_over_1_plus_e_squared") * 1.5 * 1.5 ==
+            doctest::Approx(0.3).epsilon(0.1));
+    }
+  }
+  const std::string summary = file_bytes(report.directory / "summary.md");
+  CHECK(summary.find("rolling_viscous") != std::string::npos);
+  CHECK(summary.find("0.971") != std::string::npos);
+}
+
 TEST_CASE("experiment 2 on the thread pool gives the bytes of a serial run") {
   auto serial = quick_options("flux-sweep-serial");
   serial.threads = 1;
@@ -108,6 +187,8 @@ TEST_CASE("experiment 2 on the thread pool gives the bytes of a serial run") {
   const std::string bytes = file_bytes(a.directory / "flux_sweep.csv");
   CHECK(bytes.size() > 100);
   CHECK(bytes == file_bytes(b.directory / "flux_sweep.csv"));
+  CHECK(file_bytes(a.directory / "flux_sweep_fits.csv") ==
+        file_bytes(b.directory / "flux_sweep_fits.csv"));
 }
 
 TEST_CASE("experiment 3 (same flux, subset): mean within 1 % of 0.6 m/s, sd <= 0.01 m/s") {

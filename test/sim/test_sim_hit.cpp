@@ -74,6 +74,39 @@ TEST_CASE("with the paper's lambda_h as impact inertia, eq. 6 over-predicts the 
   CHECK(r.simulated_box_speed == doctest::Approx(r.predicted_box_speed_normal).epsilon(0.02));
 }
 
+TEST_CASE("a hit with each DS form: exact speed reaches the flux, eq. 8 as printed hits slow") {
+  // The default scenario (box 0.4 m from the tool's start, on its line) under the three forms
+  // of hitting_ds.hpp.
+  struct Outcome {
+    hitflux::HittingDsForm form;
+    const char* name;
+    hitflux::sim::HitSummary summary;
+  };
+  std::vector<Outcome> outcomes{{hitflux::HittingDsForm::kExactSpeed, "exact speed", {}},
+                                {hitflux::HittingDsForm::kPaper, "paper", {}},
+                                {hitflux::HittingDsForm::kConstantSpeed, "constant speed", {}}};
+  for (Outcome& o : outcomes) {
+    hitflux::sim::Scenario s = default_scenario();
+    s.controller.ds_form = o.form;
+    o.summary = hitflux::sim::run_hit<Iiwa7>(s).summary;
+    log_summary(std::string("DS form ") + o.name, o.summary);
+    REQUIRE(o.summary.contact);
+    CHECK(o.summary.controller_failures == 0);
+    // Whatever the form, the box leaves at the eq. 6 speed of the flux the arm had.
+    CHECK(o.summary.simulated_box_speed ==
+          doctest::Approx(o.summary.predicted_box_speed).epsilon(0.02));
+  }
+  const hitflux::sim::HitSummary& exact = outcomes[0].summary;
+  const hitflux::sim::HitSummary& paper = outcomes[1].summary;
+  const hitflux::sim::HitSummary& constant = outcomes[2].summary;
+  CHECK(exact.achieved_flux == doctest::Approx(exact.desired_flux).epsilon(0.02));
+  // Eq. 8 reaches the target with alpha < 1: slower than the flux asks for.
+  CHECK(paper.achieved_flux < 0.95 * paper.desired_flux);
+  // Eq. 8 rescaled to the hitting speed: on the line at the hit, so at the flux speed along h.
+  CHECK(constant.achieved_flux == doctest::Approx(constant.desired_flux).epsilon(0.02));
+  CHECK(constant.achieved_flux > paper.achieved_flux);
+}
+
 TEST_CASE("two runs of a scenario give byte-identical trajectories") {
   const hitflux::sim::Scenario s = default_scenario();
   const std::filesystem::path dir =

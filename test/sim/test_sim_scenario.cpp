@@ -106,7 +106,8 @@ TEST_CASE("bad scenario files are rejected naming the field") {
   SUBCASE("values out of range or of the wrong type") {
     expect_rejected(edited("restitution = 0.5", "restitution = 1.5"), "box[0].restitution",
                     "[0, 1]");
-    expect_rejected(edited("mass = 0.4", "mass = \"heavy\""), "box[0].mass", "number");
+    expect_rejected(edited("mass = 0.4", "mass = \"heavy\""), "box[0].mass",
+                    "must be a finite number, got 'heavy'");
     expect_rejected(edited("friction = 0.3", "friction = -0.1"), "box[0].friction", ">= 0");
     expect_rejected(edited("size = [0.1, 0.1, 0.1]", "size = [0.1, 0.1]"), "box[0].size",
                     "3 components");
@@ -160,6 +161,47 @@ TEST_CASE("bad scenario files are rejected naming the field") {
   SUBCASE("syntax errors give the line") {
     expect_rejected(edited("mass = 0.4", "mass = = 0.4"), "bad.toml", "line");
   }
+}
+
+TEST_CASE("the DS form, the impact inertia and the QP's task priority: each value read") {
+  const hitflux::sim::Scenario defaults = parse_scenario(kValid, "valid.toml");
+  CHECK(defaults.controller.ds_form == hitflux::HittingDsForm::kExactSpeed);
+  CHECK(defaults.controller.impact_inertia == hitflux::ImpactInertia::kEffectiveMass);
+  CHECK(defaults.controller.qp_task_priority);
+  const auto with = [](const std::string& line) {
+    return parse_scenario(edited("desired_flux = 0.5", "desired_flux = 0.5\n" + line), "v.toml")
+        .controller;
+  };
+  CHECK(with("ds_form = \"paper\"").ds_form == hitflux::HittingDsForm::kPaper);
+  CHECK(with("ds_form = \"exact_speed\"").ds_form == hitflux::HittingDsForm::kExactSpeed);
+  CHECK(with("ds_form = \"constant_speed\"").ds_form == hitflux::HittingDsForm::kConstantSpeed);
+  CHECK(with("impact_inertia = \"directional\"").impact_inertia ==
+        hitflux::ImpactInertia::kDirectionalInertia);
+  CHECK(with("impact_inertia = \"effective_mass\"").impact_inertia ==
+        hitflux::ImpactInertia::kEffectiveMass);
+  CHECK(!with("qp_task_priority = false").qp_task_priority);
+  CHECK(with("qp_task_priority = true").qp_task_priority);
+}
+
+TEST_CASE("a bad DS form, impact inertia or task priority is rejected with the field and value") {
+  const auto bad = [](const std::string& line) {
+    return edited("desired_flux = 0.5", "desired_flux = 0.5\n" + line);
+  };
+  expect_rejected(bad("ds_form = \"fast\""), "controller.ds_form",
+                  "must be 'exact_speed', 'paper' or 'constant_speed', got 'fast'");
+  expect_rejected(bad("ds_form = \"Paper\""), "controller.ds_form", "got 'Paper'");
+  expect_rejected(bad("ds_form = 2"), "controller.ds_form", "must be a string, got 2");
+  expect_rejected(bad("impact_inertia = \"lambda\""), "controller.impact_inertia",
+                  "must be 'effective_mass' or 'directional', got 'lambda'");
+  expect_rejected(bad("impact_inertia = 4.6"), "controller.impact_inertia",
+                  "must be a string, got 4.6");
+  expect_rejected(bad("qp_task_priority = \"yes\""), "controller.qp_task_priority",
+                  "must be true or false, got 'yes'");
+  expect_rejected(bad("qp_task_priority = 1"), "controller.qp_task_priority",
+                  "must be true or false, got 1");
+  expect_rejected(bad("qp_task_priority = 0.5"), "controller.qp_task_priority",
+                  "must be true or false, got 0.5");
+  expect_rejected(bad("qp_priority = false"), "controller.qp_priority", "unknown key");
 }
 
 TEST_CASE("a scenario names its robot: the shipped set by name, any generated robot by type") {

@@ -2,6 +2,21 @@
 // (0.5, 0.3, 0.3) m hit along +x with desired fluxes 0.1 to 1.0 m/s; box
 // displacement against the flux. Closed form: the box leaves at (1 + e) phi
 // (eq. 6) and slides v^2 / (2 mu g).
+//
+// Friction laws fitted to displacement d against flux phi (ours and Table
+// VIII's), for a box leaving at v = (1 + e) phi and slowed by
+// - Coulomb friction, v' = -mu g: d = v^2 / (2 mu g) = phi^2 / (2 mu' g);
+// - rolling resistance of a viscoelastic contact, force proportional to speed,
+//   v' = -b v: d = v / b = phi / b' (a constant rolling resistance is the
+//   Coulomb law's shape);
+// - Coulomb plus viscous friction, v' = -mu g - b v:
+//   d = v / b - (mu g / b^2) ln(1 + b v / (mu g)), the same in phi with mu', b';
+// with mu' = mu / (1 + e)^2 and b' = b / (1 + e), since the paper does not give
+// its restitution. The first two are linear least squares in 1 / mu' and
+// 1 / b'; the third, with s = mu' g / b' (m/s) and tau = 1 / b' (s),
+// d = tau (phi - s ln(1 + phi / s)), is linear in tau for fixed s: least
+// squares in tau, minimised over log s (a grid, then golden section).
+#include <algorithm>
 #include <cmath>
 
 #include "hitflux/sim/experiment.hpp"
@@ -14,6 +29,98 @@ namespace {
 constexpr double kPaperFlux[] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
 constexpr double kPaperDisplacement[] = {0.140, 0.195, 0.275, 0.377, 0.465,
                                          0.657, 0.727, 0.782, 0.852, 0.971};
+
+constexpr double kGravity = 9.81;
+
+/// One law fitted to points (phi_i, d_i): its coefficients in the flux (mu', b'; 0 where the law
+/// has none) and its residuals.
+struct FrictionFit {
+  double mu = 0.0;     // mu' = mu / (1 + e)^2
+  double rate = 0.0;   // b' = b / (1 + e), 1/s
+  double rms = 0.0;    // m
+  double worst = 0.0;  // m, largest |residual|
+};
+
+template <class Law>
+FrictionFit with_residuals(FrictionFit fit, const std::vector<double>& phi,
+                           const std::vector<double>& d, Law law) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < phi.size(); ++i) {
+    const double r = law(phi[i]) - d[i];
+    sum += r * r;
+    fit.worst = std::fmax(fit.worst, std::fabs(r));
+  }
+  fit.rms = std::sqrt(sum / static_cast<double>(phi.size()));
+  return fit;
+}
+
+/// d = c u(phi) through the origin: c = sum d u / sum u^2.
+template <class Shape>
+double least_squares_scale(const std::vector<double>& phi, const std::vector<double>& d, Shape u) {
+  double num = 0.0, den = 0.0;
+  for (std::size_t i = 0; i < phi.size(); ++i) {
+    num += d[i] * u(phi[i]);
+    den += u(phi[i]) * u(phi[i]);
+  }
+  return den > 0.0 ? num / den : 0.0;
+}
+
+FrictionFit fit_coulomb(const std::vector<double>& phi, const std::vector<double>& d) {
+  const double a = least_squares_scale(phi, d, [](double p) { return p * p; });
+  FrictionFit fit;
+  fit.mu = 1.0 / (2.0 * kGravity * a);
+  return with_residuals(fit, phi, d, [a](double p) { return a * p * p; });
+}
+
+FrictionFit fit_viscous(const std::vector<double>& phi, const std::vector<double>& d) {
+  const double k = least_squares_scale(phi, d, [](double p) { return p; });
+  FrictionFit fit;
+  fit.rate = 1.0 / k;
+  return with_residuals(fit, phi, d, [k](double p) { return k * p; });
+}
+
+/// phi - s ln(1 + phi / s) (m/s), accurate for large s too.
+double coulomb_viscous_shape(double phi, double s) { return phi - s * std::log1p(phi / s); }
+
+FrictionFit fit_coulomb_viscous(const std::vector<double>& phi, const std::vector<double>& d) {
+  // Squared residual of the best tau >= 0 at log10(s).
+  const auto cost = [&](double log_s) {
+    const double s = std::pow(10.0, log_s);
+    const auto u = [s](double p) { return coulomb_viscous_shape(p, s); };
+    const double tau = std::fmax(least_squares_scale(phi, d, u), 0.0);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < phi.size(); ++i) sum += std::pow(tau * u(phi[i]) - d[i], 2);
+    return sum;
+  };
+  constexpr double kLow = -8.0, kHigh = 4.0;  // s from 1e-8 to 1e4 m/s
+  constexpr int kGrid = 241;
+  int best = 0;
+  for (int i = 1; i < kGrid; ++i) {
+    if (cost(kLow + (kHigh - kLow) * i / (kGrid - 1)) <
+        cost(kLow + (kHigh - kLow) * best / (kGrid - 1))) {
+      best = i;
+    }
+  }
+  const double spacing = (kHigh - kLow) / (kGrid - 1);
+  double lo = std::fmax(kLow, kLow + spacing * (best - 1));
+  double hi = std::fmin(kHigh, kLow + spacing * (best + 1));
+  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+  for (int k = 0; k < 80; ++k) {
+    const double a = hi - golden * (hi - lo), b = lo + golden * (hi - lo);
+    if (cost(a) < cost(b)) {
+      hi = b;
+    } else {
+      lo = a;
+    }
+  }
+  const double s = std::pow(10.0, 0.5 * (lo + hi));
+  const auto u = [s](double p) { return coulomb_viscous_shape(p, s); };
+  const double tau = std::fmax(least_squares_scale(phi, d, u), 0.0);
+  FrictionFit fit;
+  fit.rate = 1.0 / tau;
+  fit.mu = s * fit.rate / kGravity;
+  return with_residuals(fit, phi, d, [&](double p) { return tau * u(p); });
+}
 
 }  // namespace
 
@@ -119,6 +226,55 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
   write_csv(csv, csv_path);
   report.files.push_back(csv_path);
 
+  // The friction laws fitted to the paper's Table VIII and to each robot's hits that moved the
+  // box (against the flux the arm achieved).
+  std::vector<std::pair<std::string, std::pair<std::vector<double>, std::vector<double>>>> sets;
+  sets.push_back(
+      {"paper (Table VIII)",
+       {std::vector<double>(std::begin(kPaperFlux), std::end(kPaperFlux)),
+        std::vector<double>(std::begin(kPaperDisplacement), std::end(kPaperDisplacement))}});
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    std::vector<double> phi, d;
+    for (std::size_t k = 0; k < fluxes.size(); ++k) {
+      const HitSummary& h = runs[r * fluxes.size() + k].summary;
+      if (!h.contact || !(h.box_travel > 0.0)) continue;
+      phi.push_back(h.achieved_flux);
+      d.push_back(h.box_travel);
+    }
+    sets.push_back({options.robots[r], {phi, d}});
+  }
+  Table fits_csv{{"data", "law", "points", "mu_over_1_plus_e_squared", "rate_over_1_plus_e_per_s",
+                  "rms_residual_m", "max_residual_m"},
+                 {}};
+  Table fits_md{{"data", "law", "points", "mu / (1 + e)^2", "b / (1 + e) (1/s)",
+                 "mu, b with e = 0.5", "rms residual (m)", "max residual (m)"},
+                {}};
+  for (const auto& [name, points] : sets) {
+    const auto& [phi, d] = points;
+    if (phi.size() < 2) continue;
+    const std::pair<const char*, FrictionFit> laws[] = {
+        {"coulomb", fit_coulomb(phi, d)},
+        {"rolling_viscous", fit_viscous(phi, d)},
+        {"coulomb_viscous", fit_coulomb_viscous(phi, d)}};
+    const bool ours = name.rfind("paper", 0) != 0;
+    for (const auto& [law, fit] : laws) {
+      fits_csv.rows.push_back({name, law, std::to_string(phi.size()), cell(fit.mu, 9),
+                               cell(fit.rate, 9), cell(fit.rms, 9), cell(fit.worst, 9)});
+      // With e = 0.5: mu = mu' (1 + e)^2, b = b' (1 + e).
+      std::string mu_b;
+      if (fit.mu > 0.0) mu_b = "mu " + fixed(fit.mu * 2.25, 3);
+      if (fit.rate > 0.0)
+        mu_b += (mu_b.empty() ? "b " : ", b ") + fixed(fit.rate * 1.5, 3) + " 1/s";
+      fits_md.rows.push_back({name, law, std::to_string(phi.size()),
+                              fit.mu > 0.0 ? fixed(fit.mu, 4) : "-",
+                              fit.rate > 0.0 ? fixed(fit.rate, 4) : "-", ours ? mu_b : "-",
+                              fixed(fit.rms, 4), fixed(fit.worst, 4)});
+    }
+  }
+  const std::filesystem::path fits_path = report.directory / "flux_sweep_fits.csv";
+  write_csv(fits_csv, fits_path);
+  report.files.push_back(fits_path);
+
   // Fig. 8b: displacement against flux, ours per robot, the closed form and the paper's.
   std::string script =
       "set title 'Box displacement against hitting flux (box 0.4 kg at (0.5, 0.3, 0.3) m, e = 0.5, "
@@ -140,7 +296,17 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
       "The closed form is the box's sliding distance from the eq. 6 speed of the achieved "
       "flux. The paper's PyBullet displacements (Table VIII) come from a different world "
       "(friction and restitution not stated), so they are shown for shape, not compared.\n\n" +
-      markdown(md);
+      markdown(md) +
+      "\nOur Coulomb table gives d proportional to phi^2; Table VIII is close to linear (0.14 m "
+      "at 0.1 m/s to 0.971 m at 1.0 m/s, and 0.14 m at 0.1 m/s is far more than Coulomb "
+      "sliding gives at that speed). Friction laws fitted to each (displacement against the "
+      "flux; the box leaves at (1 + e) phi, so each coefficient is given over the powers of "
+      "(1 + e) it carries, and for our boxes also with e = 0.5): Coulomb, d = phi^2 / (2 mu' "
+      "g); rolling resistance growing with speed (viscoelastic), d = phi / b'; Coulomb plus "
+      "viscous, d = phi / b' - (mu' g / b'^2) ln(1 + b' phi / (mu' g)), which holds the other "
+      "two as limits (b' -> 0, mu' -> 0). A constant rolling resistance has the Coulomb "
+      "shape.\n\n" +
+      markdown(fits_md);
   finish_report(report);
   return report;
 }

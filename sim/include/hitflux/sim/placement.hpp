@@ -59,7 +59,9 @@ Scenario placement_scenario(const Scenario& base, const PlacementPlan<Robot>& pl
   spec.impact_inertia = c.impact_inertia;
   spec.ds_rate = c.ds_rate;
   spec.sigma = c.sigma;
+  spec.ds_form = c.ds_form;
   spec.ds_tube = c.ds_tube;
+  spec.qp_task_priority = c.qp_weights.task_priority;
   spec.beta1 = c.beta1;
   spec.beta2 = c.beta2;
   spec.post_impact_distance = c.post_impact_distance;

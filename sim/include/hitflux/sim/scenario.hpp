@@ -44,7 +44,13 @@ struct ControllerSpec {
   ImpactInertia impact_inertia = ImpactInertia::kEffectiveMass;
   double ds_rate = 6.0;
   double sigma = 0.05;
+  /// "exact_speed" (default), "paper" (eq. 8 as printed) or "constant_speed" (eq. 8 rescaled
+  /// to the hitting speed, the authors' code); hitting_ds.hpp.
+  HittingDsForm ds_form = HittingDsForm::kExactSpeed;
   double ds_tube = 0.005;  ///< m, radius about the hitting line with the exact hitting speed
+  /// Eq. 24 with the Stein and |qd| terms in the task's null space (true, default) or as
+  /// printed (false); inertia_qp.hpp.
+  bool qp_task_priority = true;
   double beta1 = 1.0;
   double beta2 = 1.0;
   double post_impact_distance = 0.05;
