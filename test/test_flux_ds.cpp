@@ -49,7 +49,7 @@ TEST_CASE("flux vector conserves momentum and reduces to eq. 6 along an eigenvec
   }
 }
 
-TEST_CASE("mass-error sensitivity reproduces the paper's theoretical column (Tables VI, VII)") {
+TEST_CASE("eq. 39 at the lambda_h + m_o that the theoretical columns of Tables VI, VII imply") {
   // Table VI: m_o = 0.4 kg; the theoretical errors -0.016, -0.008, 0.008, 0.016
   // for m_k = 0.32, 0.36, 0.44, 0.48 correspond to lambda_h + m_o = 5 kg.
   const double lambda_vi = 4.6;
