@@ -13,6 +13,10 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
+#include "hitflux/inertia_metrics.hpp"
+#include "hitflux/robots/iiwa14_pybullet.hpp"
 #include "hitflux/sim/experiment.hpp"
 
 namespace {
@@ -281,6 +285,53 @@ TEST_CASE("experiment 8 (inertia QP, short): the QP ends nearer Lambda* than IK"
           number(rows[i], "final_stein_divergence"));
     CHECK(number(rows[i], "final_position_error_m") < 0.005);
   }
+}
+
+TEST_CASE("experiment 8's Table II rows, recomputed from the CSV's configurations") {
+  using Iiwa14 = hitflux::robots::iiwa14_pybullet::Robot;
+  const auto options = quick_options("inertia-qp-table-ii");
+  const auto report = hitflux::sim::run_inertia_qp_path(options);
+  const auto rows = read_csv(report.directory / "inertia_qp_table_ii.csv");
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].at("controller") == "ik");
+  CHECK(rows[1].at("controller") == "inertia_qp");
+  // Section VIII-C's Lambda* as printed: symmetric, det < 0.
+  Eigen::Matrix3d desired;
+  desired << 3.2, 3.07, -0.32, 3.07, 3.0, -0.31, -0.32, -0.31, 0.03;
+  CHECK(number(rows[0], "det_desired_kg3") == doctest::Approx(desired.determinant()));
+  CHECK(desired.determinant() < 0.0);
+  const hitflux::Model<Iiwa14> model;
+  hitflux::Data<Iiwa14> data(model);
+  for (const Row& r : rows) {
+    CAPTURE(r.at("controller"));
+    Iiwa14::JointVector q;
+    std::stringstream text(r.at("q_rad"));
+    for (int i = 0; i < 7; ++i) REQUIRE(static_cast<bool>(text >> q(i)));
+    REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
+    const Eigen::Matrix3d& inertia = data.translational_inertia;
+    // Eq. 23 with absolute determinants, from the eigenvalues of each matrix.
+    const auto log_abs_det = [](const Eigen::Matrix3d& m) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> e(0.5 * (m + m.transpose()));
+      return e.eigenvalues().array().abs().log().sum();
+    };
+    const double g_abs = std::fabs(log_abs_det(0.5 * (desired + inertia)) -
+                                   0.5 * (log_abs_det(desired) + log_abs_det(inertia)));
+    CHECK(number(r, "stein_abs_determinants") == doctest::Approx(g_abs).epsilon(1e-6));
+    // The nearest SPD Lambda*: eq. 23 from the generalised eigenvalues mu_i of (Lambda*, Lambda),
+    // g = sum log((1 + mu_i) / 2) - 1/2 log mu_i.
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix3d> gen(
+        hitflux::nearest_spd(desired, 0.05), inertia);
+    double g_spd = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double mu = gen.eigenvalues()(i);
+      g_spd += std::log(0.5 * (1.0 + mu)) - 0.5 * std::log(mu);
+    }
+    CHECK(number(r, "stein_nearest_spd") == doctest::Approx(g_spd).epsilon(1e-6));
+  }
+  // Table II's IK value 4.04 with the absolute-determinant convention.
+  CHECK(number(rows[0], "stein_abs_determinants") == doctest::Approx(4.04).epsilon(0.01));
+  CHECK(number(rows[0], "paper_g") == 4.04);
+  CHECK(number(rows[1], "paper_g") == 3.75);
 }
 
 TEST_CASE("the experiment list names all eight and rejects an unknown name") {

@@ -33,6 +33,25 @@ Eigen::Matrix3d inertia_at(const Eigen::Vector3d& x, const typename Robot::Joint
   return data.translational_inertia;
 }
 
+// Table II: the final configurations the paper prints for IK and the inertia QP
+// (iiwa14 in PyBullet, the Section VIII-C target) and its g.
+struct PrintedConfiguration {
+  const char* controller;
+  double q[7];
+  double paper_g;
+};
+constexpr PrintedConfiguration kTableII[2] = {
+    {"ik", {-0.96, 2.06, -0.17, -2.06, -1.63, 1.06, 2.97}, 4.04},
+    {"inertia_qp", {-1.94, 0.89, -1.34, -1.90, 0.54, 0.89, 1.56}, 3.75}};
+
+/// Eq. 23 as printed for any Lambda* with det(Lambda* + Lambda) and det(Lambda*) of any sign:
+/// |log|det((Lambda* + Lambda) / 2)| - 1/2 log|det(Lambda* Lambda)||.
+double stein_divergence_of_absolute_determinants(const Eigen::Matrix3d& desired,
+                                                 const Eigen::Matrix3d& inertia) {
+  return std::fabs(std::log(std::fabs((0.5 * (desired + inertia)).determinant())) -
+                   0.5 * std::log(std::fabs(desired.determinant() * inertia.determinant())));
+}
+
 }  // namespace
 
 ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
@@ -132,6 +151,44 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
                                 qp.summary.final_position_error <= 0.005});
     }
   }
+  // Table II at the paper's printed configurations on iiwa14_pybullet (the model of its PyBullet
+  // arm), for the printed (not SPD) Lambda* with absolute determinants and for its nearest SPD
+  // matrix.
+  Table table_ii{{"controller", "q_rad", "det_desired_kg3", "stein_abs_determinants",
+                  "stein_nearest_spd", "paper_g"},
+                 {}};
+  Table table_ii_md{{"configuration (Table II)", "q (rad)", "g, absolute determinants",
+                     "g, nearest SPD Lambda*", "paper g"},
+                    {}};
+  with_robot("iiwa14_pybullet", [&]<class Robot>(std::type_identity<Robot>) {
+    if constexpr (Robot::kDof == 7) {
+      const Model<Robot> model;
+      Data<Robot> data(model);
+      const SpdInertia projected(nearest_spd(section_viii_c, 0.05));
+      for (const PrintedConfiguration& c : kTableII) {
+        typename Robot::JointVector q;
+        std::string text;
+        for (int i = 0; i < 7; ++i) {
+          q(i) = c.q[i];
+          text += (i == 0 ? "" : " ") + fixed(c.q[i], 2);
+        }
+        if (failed(compute_translational_task_inertia(model, data, q))) {
+          throw std::runtime_error("inertia-qp: a Table II configuration is singular");
+        }
+        const Eigen::Matrix3d& inertia = data.translational_inertia;
+        const double g_abs = stein_divergence_of_absolute_determinants(section_viii_c, inertia);
+        const double g_spd = stein_divergence(projected, inertia);
+        table_ii.rows.push_back({c.controller, text, cell(section_viii_c.determinant(), 9),
+                                 cell(g_abs, 9), cell(g_spd, 9), cell(c.paper_g)});
+        table_ii_md.rows.push_back({c.controller, "(" + text + ")", fixed(g_abs, 3),
+                                    fixed(g_spd, 3), fixed(c.paper_g, 2)});
+      }
+    }
+  });
+  const std::filesystem::path table_ii_path = report.directory / "inertia_qp_table_ii.csv";
+  write_csv(table_ii, table_ii_path);
+  report.files.push_back(table_ii_path);
+
   const std::filesystem::path series_path = report.directory / "inertia_qp_series.csv";
   const std::filesystem::path summary_path = report.directory / "inertia_qp.csv";
   write_csv(series, series_path);
@@ -177,7 +234,14 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
       "inertia the arm has at the goal in another configuration (reachable by construction). "
       "Paper (iiwa14 PyBullet, IX-C target): IK 1.28 -> 1.40, QP 1.28 -> 1.13 (Fig. 16); Table "
       "II: IK 4.04, QP 3.75 (VIII-C target).\n\n" +
-      targets_text + "\n" + markdown(md);
+      targets_text + "\n" + markdown(md) +
+      "\nTable II at the configurations the paper prints, on iiwa14_pybullet, against the "
+      "Section VIII-C Lambda* (det = " +
+      fixed(section_viii_c.determinant(), 4) +
+      " kg^3 < 0, so eq. 23 needs a convention): with the absolute values of the determinants "
+      "(|log|det((Lambda* + Lambda) / 2)| - 1/2 log|det(Lambda* Lambda)||), and with Lambda* "
+      "replaced by its nearest SPD matrix as in the runs above.\n\n" +
+      markdown(table_ii_md);
   finish_report(report);
   return report;
 }
