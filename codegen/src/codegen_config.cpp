@@ -11,8 +11,8 @@
 namespace hitflux::codegen {
 namespace {
 
-constexpr std::array<std::string_view, 6> kKeys = {"name",     "base",     "tip",
-                                                   "tool_xyz", "tool_rpy", "namespace"};
+constexpr std::array<std::string_view, 8> kKeys = {
+    "name", "base", "tip", "tool_xyz", "tool_rpy", "namespace", "acceleration_limits", "jerk_limits"};
 
 // C++20 keywords and alternative tokens, which cannot be identifiers.
 // clang-format off
@@ -91,6 +91,10 @@ class ConfigReader {
     config.chain.tip_link = values_.at("tip").text;
     if (values_.count("tool_xyz")) config.chain.tool_xyz = vector_value("tool_xyz");
     if (values_.count("tool_rpy")) config.chain.tool_rpy = vector_value("tool_rpy");
+    if (values_.count("acceleration_limits")) {
+      config.acceleration_limits = positive_numbers("acceleration_limits");
+    }
+    if (values_.count("jerk_limits")) config.jerk_limits = positive_numbers("jerk_limits");
     config.cpp_namespace = values_.count("namespace") ? values_.at("namespace").text
                                                       : "hitflux::robots::" + config.name;
     for (const auto& [key, value] : values_) config.given.emplace(key, value.text);
@@ -133,9 +137,30 @@ class ConfigReader {
     }
     values_[key] = {value, number};
     if (key == "tool_xyz" || key == "tool_rpy") vector_value(key);
+    if (key == "acceleration_limits" || key == "jerk_limits") positive_numbers(key);
+  }
+
+  /// One finite number > 0 per joint (the count is checked against the chain later).
+  std::vector<double> positive_numbers(const std::string& key) const {
+    const std::vector<double> numbers = numbers_of(key);
+    for (std::size_t i = 0; i < numbers.size(); ++i) {
+      if (!(numbers[i] > 0.0)) {
+        fail(values_.at(key).line, key + " entry " + std::to_string(i + 1) + " (joint " +
+                                       std::to_string(i + 1) + ") must be > 0");
+      }
+    }
+    return numbers;
   }
 
   Eigen::Vector3d vector_value(const std::string& key) const {
+    const std::vector<double> numbers = numbers_of(key);
+    if (numbers.size() != 3) {
+      fail(values_.at(key).line, key + " needs 3 numbers, got " + std::to_string(numbers.size()));
+    }
+    return {numbers[0], numbers[1], numbers[2]};
+  }
+
+  std::vector<double> numbers_of(const std::string& key) const {
     const Value& value = values_.at(key);
     std::vector<double> numbers;
     std::string_view rest = value.text;
@@ -154,10 +179,7 @@ class ConfigReader {
       numbers.push_back(number);
       rest = end == std::string_view::npos ? std::string_view{} : rest.substr(end);
     }
-    if (numbers.size() != 3) {
-      fail(value.line, key + " needs 3 numbers, got " + std::to_string(numbers.size()));
-    }
-    return {numbers[0], numbers[1], numbers[2]};
+    return numbers;
   }
 
   const std::string& path_;

@@ -9,10 +9,15 @@
 //   tool_xyz  three numbers, m, tool point in the tip link frame (default 0 0 0)
 //   tool_rpy  three numbers, rad, URDF roll-pitch-yaw of the tool frame (default 0 0 0)
 //   namespace C++ namespace of the generated code (default hitflux::robots::<name>)
+//   acceleration_limits  one number > 0 per joint, rad/s^2 (m/s^2 prismatic): the
+//             commanded joint acceleration bound (default: none, +inf)
+//   jerk_limits          one number > 0 per joint, rad/s^3 (m/s^3): the commanded
+//             joint jerk bound (default: none, +inf)
 #pragma once
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "chain_description.hpp"
 
@@ -22,6 +27,8 @@ struct CodegenConfig {
   std::string name;
   std::string cpp_namespace;
   ChainOptions chain;
+  /// Per joint, empty when the file gives none (checked against the chain's joint count).
+  std::vector<double> acceleration_limits, jerk_limits;
   /// The keys the file gave, with their values as written.
   std::map<std::string, std::string> given;
 };

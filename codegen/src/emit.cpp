@@ -451,6 +451,15 @@ std::string array_literal(const double* v, int n) {
   return s + "}";
 }
 
+/// The N per-joint values, or N times +inf when none are given.
+std::string per_joint_literal(const std::vector<double>& values, int n) {
+  const std::vector<double> all =
+      values.empty() ? std::vector<double>(static_cast<std::size_t>(n),
+                                           std::numeric_limits<double>::infinity())
+                     : values;
+  return array_literal(all.data(), n);
+}
+
 template <int N>
 std::string chain_literal(const ChainModel<N>& c) {
   std::ostringstream o;
@@ -962,6 +971,12 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
     << array_literal(options.chain.tool_xyz.data(), 3) << ";\n"
     << "  static constexpr std::array<double, 3> kToolRpy = "
     << array_literal(options.chain.tool_rpy.data(), 3) << ";\n"
+    << "  /// Bounds on the commanded joint acceleration (rad/s^2, m/s^2) and jerk\n"
+    << "  /// (rad/s^3, m/s^3), from the config file; +inf: none given.\n"
+    << "  static constexpr std::array<double, " << N
+    << "> kAccelerationLimits = " << per_joint_literal(options.acceleration_limits, N) << ";\n"
+    << "  static constexpr std::array<double, " << N
+    << "> kJerkLimits = " << per_joint_literal(options.jerk_limits, N) << ";\n"
     << "  using JointVector = Eigen::Matrix<double, " << N << ", 1>;\n"
     << "  using Jacobian = Eigen::Matrix<double, 6, " << N << ">;\n"
     << "  using MassMatrix = Eigen::Matrix<double, " << N << ", " << N << ">;\n"

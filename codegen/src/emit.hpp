@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "chain_description.hpp"
 
@@ -14,6 +15,9 @@ struct EmitOptions {
   std::string cpp_namespace;   ///< e.g. hitflux::robots::iiwa7
   std::string urdf_file_name;  ///< file name only (no directories), for the banner
   ChainOptions chain;          ///< as used to extract the chain, for the banner
+  /// Commanded joint acceleration (rad/s^2) and jerk (rad/s^3) bounds, one per
+  /// joint, or empty: no bound (+inf in the generated code).
+  std::vector<double> acceleration_limits, jerk_limits;
 };
 
 struct GeneratedFiles {

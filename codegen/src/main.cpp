@@ -182,6 +182,20 @@ int run(int argc, char** argv) {
   options.cpp_namespace = config.cpp_namespace;
   options.urdf_file_name = fs::path(urdf).filename().string();
   options.chain = config.chain;
+  for (const auto& [key, limits] :
+       {std::pair{"acceleration_limits", &config.acceleration_limits},
+        std::pair{"jerk_limits", &config.jerk_limits}}) {
+    if (limits->empty()) {
+      std::cout << "hitflux-codegen: no " << key
+                << " in the config: the generated bound is +inf (none)\n";
+    } else if (limits->size() != chain.joints.size()) {
+      throw ModelError("config '" + config_path + "': " + key + " has " +
+                       std::to_string(limits->size()) + " numbers, the chain has " +
+                       std::to_string(chain.joints.size()) + " joints");
+    }
+  }
+  options.acceleration_limits = config.acceleration_limits;
+  options.jerk_limits = config.jerk_limits;
   const hitflux::codegen::GeneratedFiles files = hitflux::codegen::emit_robot(chain, options);
 
   const fs::path dir(output);

@@ -30,6 +30,8 @@ class Model {
       upper_(i) = j.upper;
       velocity_(i) = j.velocity;
       effort_(i) = j.effort;
+      acceleration_(i) = Robot::kAccelerationLimits[static_cast<std::size_t>(i)];
+      jerk_(i) = Robot::kJerkLimits[static_cast<std::size_t>(i)];
     }
   }
   static constexpr const ChainModel<kDof>& chain() noexcept { return Robot::chain(); }
@@ -40,9 +42,13 @@ class Model {
   const JointVector& velocity_limits() const noexcept { return velocity_; }
   /// Effort limits |tau| (N), N m or N.
   const JointVector& effort_limits() const noexcept { return effort_; }
+  /// Bounds on the commanded joint acceleration |qdd| (N), rad/s^2 or m/s^2,
+  /// and jerk (N), rad/s^3 or m/s^3 (codegen config; +inf where none is given).
+  const JointVector& acceleration_limits() const noexcept { return acceleration_; }
+  const JointVector& jerk_limits() const noexcept { return jerk_; }
 
  private:
-  JointVector lower_, upper_, velocity_, effort_;
+  JointVector lower_, upper_, velocity_, effort_, acceleration_, jerk_;
 };
 
 /// Workspace for one Model: every buffer the algorithms below need, sized at

@@ -76,6 +76,30 @@ std::string plot_trajectory(const std::filesystem::path& csv, const HitSummary& 
   return {};
 }
 
+void print_motion_limits(std::FILE* out, const HitSummary& s) {
+  if (s.acceleration_limits.empty()) return;
+  const auto joints = [&](const char* name, const char* unit, const std::vector<double>& v) {
+    std::fprintf(out, "| %-46s | %-7s |", name, unit);
+    for (const double x : v) std::fprintf(out, " %7.1f", x);
+    std::fprintf(out, "\n");
+  };
+  std::fprintf(out, "\n| joint motion before contact                    | unit    |");
+  for (std::size_t i = 0; i < s.acceleration_limits.size(); ++i)
+    std::fprintf(out, " joint %zu", i + 1);
+  std::fprintf(out, "\n|------------------------------------------------|---------|");
+  for (std::size_t i = 0; i < s.acceleration_limits.size(); ++i) std::fprintf(out, "--------");
+  std::fprintf(out, "\n");
+  joints("commanded |qdd| peak", "rad/s^2", s.peak_command_acceleration);
+  joints("  acceleration limit", "rad/s^2", s.acceleration_limits);
+  joints("measured |qdd| peak", "rad/s^2", s.peak_joint_acceleration);
+  joints("commanded |jerk| peak", "rad/s^3", s.peak_command_jerk);
+  joints("  jerk limit", "rad/s^3", s.jerk_limits);
+  std::fprintf(out, "| %-46s | %-7s | %7.3f\n", "max_effort_ratio (torque demand / effort)", "",
+               s.max_effort_ratio_before_contact);
+  std::fprintf(out, "| %-46s | %-7s | %7d %s\n", "motion faults (command beyond a limit)", "",
+               s.motion_faults, s.first_motion_fault.c_str());
+}
+
 void print_summary(std::FILE* out, const Scenario& scenario, const HitSummary& s) {
   const auto row = [&](const char* name, const char* unit, double value) {
     std::fprintf(out, "| %-46s | %-5s | %10.4f |\n", name, unit, value);
@@ -118,6 +142,7 @@ void print_summary(std::FILE* out, const Scenario& scenario, const HitSummary& s
                s.box_end.x(), s.box_end.y(), s.box_end.z(),
                s.box_left_table ? "left the table"
                                 : (s.box_stopped ? "at rest" : "still moving at the end"));
+  print_motion_limits(out, s);
 }
 
 }  // namespace hitflux::sim

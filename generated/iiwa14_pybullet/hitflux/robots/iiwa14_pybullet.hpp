@@ -129,6 +129,10 @@ struct Robot {
   static constexpr std::string_view kTipLink = "iiwa14_link_7";
   static constexpr std::array<double, 3> kToolXyz = {0.0, 0.0, 0.02};
   static constexpr std::array<double, 3> kToolRpy = {0.0, 0.0, 0.0};
+  /// Bounds on the commanded joint acceleration (rad/s^2, m/s^2) and jerk
+  /// (rad/s^3, m/s^3), from the config file; +inf: none given.
+  static constexpr std::array<double, 7> kAccelerationLimits = {14.8, 14.8, 17.4, 13.0, 22.6, 23.5, 23.5};
+  static constexpr std::array<double, 7> kJerkLimits = {7.4e+02, 7.4e+02, 8.7e+02, 6.5e+02, 1.13e+03, 1175.0, 1175.0};
   using JointVector = Eigen::Matrix<double, 7, 1>;
   using Jacobian = Eigen::Matrix<double, 6, 7>;
   using MassMatrix = Eigen::Matrix<double, 7, 7>;

@@ -129,6 +129,10 @@ struct Robot {
   static constexpr std::string_view kTipLink = "iiwa7_tool";
   static constexpr std::array<double, 3> kToolXyz = {0.0, 0.0, 0.0};
   static constexpr std::array<double, 3> kToolRpy = {0.0, 0.0, 0.0};
+  /// Bounds on the commanded joint acceleration (rad/s^2, m/s^2) and jerk
+  /// (rad/s^3, m/s^3), from the config file; +inf: none given.
+  static constexpr std::array<double, 7> kAccelerationLimits = {17.1, 12.7, 17.4, 22.6, 24.4, 31.4, 31.4};
+  static constexpr std::array<double, 7> kJerkLimits = {855.0, 635.0, 8.7e+02, 1.13e+03, 1.22e+03, 1.57e+03, 1.57e+03};
   using JointVector = Eigen::Matrix<double, 7, 1>;
   using Jacobian = Eigen::Matrix<double, 6, 7>;
   using MassMatrix = Eigen::Matrix<double, 7, 7>;

@@ -116,6 +116,10 @@ struct Robot {
   static constexpr std::string_view kTipLink = "ta6_flange";
   static constexpr std::array<double, 3> kToolXyz = {0.0, 0.02, 0.11};
   static constexpr std::array<double, 3> kToolRpy = {0.0, -0.3, 0.5};
+  /// Bounds on the commanded joint acceleration (rad/s^2, m/s^2) and jerk
+  /// (rad/s^3, m/s^3), from the config file; +inf: none given.
+  static constexpr std::array<double, 6> kAccelerationLimits = {10.5, 5.5, 5.0, 28.0, 3e+01, 4e+01};
+  static constexpr std::array<double, 6> kJerkLimits = {525.0, 275.0, 2.5e+02, 1.4e+03, 1.5e+03, 2e+03};
   using JointVector = Eigen::Matrix<double, 6, 1>;
   using Jacobian = Eigen::Matrix<double, 6, 6>;
   using MassMatrix = Eigen::Matrix<double, 6, 6>;

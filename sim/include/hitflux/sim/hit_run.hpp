@@ -20,6 +20,7 @@
 #include "hitflux/inertia_metrics.hpp"
 #include "hitflux/joint_approach.hpp"
 #include "hitflux/model.hpp"
+#include "hitflux/motion_limits.hpp"
 #include "hitflux/sim/arm.hpp"
 #include "hitflux/sim/environment.hpp"
 #include "hitflux/sim/scenario.hpp"
@@ -118,6 +119,20 @@ struct HitSummary {
   double initial_stein_divergence = std::numeric_limits<double>::quiet_NaN();
   double final_stein_divergence = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> final_q;  ///< rad
+  // The robot's acceleration and jerk limits (motion_limits.hpp) as a position-
+  // controlled arm checks them: each control period's joint velocity command
+  // against the previous one (the first against the arm's velocity at rest).
+  /// Command steps before the first contact beyond a limit (a real arm faults).
+  int motion_faults = 0;
+  std::string first_motion_fault;  ///< time, joint, bound and value of the first
+  /// Per joint, before the first contact: the largest commanded |qdd| (rad/s^2)
+  /// and |jerk| (rad/s^3), and the largest measured |qdd| (rad/s^2, from the
+  /// arm's joint velocities one period apart).
+  std::vector<double> peak_command_acceleration, peak_command_jerk, peak_joint_acceleration;
+  /// The limits checked (Model::acceleration_limits, jerk_limits), per joint.
+  std::vector<double> acceleration_limits, jerk_limits;
+  /// max_i |tau_i| / effort_i of the torque loop over the periods before the first contact.
+  double max_effort_ratio_before_contact = 0.0;
 };
 
 struct HitRun {
@@ -309,6 +324,7 @@ class HitWorld {
   /// substep. `on_contact(point)` is called at the first striker-box contact.
   template <class OnContact>
   void actuate(const JointVector& qd_command, OnContact&& on_contact) {
+    check_motion(qd_command);
     if (s_.actuation == Actuation::kVelocityMotors) {
       arm_->set_velocity_motors(qd_command, model_.effort_limits());
     }
@@ -400,6 +416,11 @@ class HitWorld {
       out.final_stein_divergence = last.stein_divergence;
       out.final_q = last.q;
     }
+    for (const HitSample& sample : run_.samples) {
+      if (sample.after_contact) break;
+      out.max_effort_ratio_before_contact =
+          std::fmax(out.max_effort_ratio_before_contact, sample.max_effort_ratio);
+    }
     const HitSample& pre_impact = pre_impact_;
     out.directional_inertia = pre_impact.directional_inertia;
     out.tool_speed_along_h = pre_impact.tool_velocity.dot(h);
@@ -470,6 +491,57 @@ class HitWorld {
     }
   }
 
+  /// The acceleration and jerk check of a position-controlled arm on this
+  /// period's command, and the peaks before the first contact.
+  void check_motion(const JointVector& qd_command) {
+    HitSummary& out = run_.summary;
+    const double dt = control_period();
+    if (out.peak_command_acceleration.empty()) {
+      out.peak_command_acceleration.assign(Robot::kDof, 0.0);
+      out.peak_command_jerk.assign(Robot::kDof, 0.0);
+      out.peak_joint_acceleration.assign(Robot::kDof, 0.0);
+      const JointVector& a = model_.acceleration_limits();
+      const JointVector& j = model_.jerk_limits();
+      out.acceleration_limits.assign(a.data(), a.data() + Robot::kDof);
+      out.jerk_limits.assign(j.data(), j.data() + Robot::kDof);
+      last_command_ = arm_->velocities();
+      last_command_acceleration_.setZero();
+    }
+    const JointVector acceleration = (qd_command - last_command_) / dt;
+    if (!out.contact) {
+      const MotionLimitViolation v =
+          check_joint_motion<Robot::kDof>(last_command_, last_command_acceleration_, qd_command,
+                                          model_.acceleration_limits(), model_.jerk_limits(), dt);
+      if (v) {
+        if (out.motion_faults++ == 0) {
+          char text[160];
+          std::snprintf(text, sizeof text, "t = %.3f s: joint %d %s %.6g > limit %.6g", time_,
+                        v.joint + 1,
+                        v.limit == MotionLimit::kAcceleration ? "acceleration" : "jerk", v.value,
+                        v.bound);
+          out.first_motion_fault = text;
+        }
+      }
+      const JointVector measured = arm_->velocities();
+      for (int i = 0; i < Robot::kDof; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        out.peak_command_acceleration[k] =
+            std::fmax(out.peak_command_acceleration[k], std::fabs(acceleration(i)));
+        out.peak_command_jerk[k] = std::fmax(
+            out.peak_command_jerk[k],
+            std::fabs((acceleration(i) - last_command_acceleration_(i)) / dt));
+        if (have_measured_) {
+          out.peak_joint_acceleration[k] = std::fmax(
+              out.peak_joint_acceleration[k], std::fabs((measured(i) - last_measured_(i)) / dt));
+        }
+      }
+      last_measured_ = measured;
+      have_measured_ = true;
+    }
+    last_command_ = qd_command;
+    last_command_acceleration_ = acceleration;
+  }
+
   static WorldSettings world_settings(const Scenario& s) {
     if (s.robot != Robot::kName) {
       throw std::invalid_argument(s.source + ": robot '" + s.robot + "' run as " +
@@ -496,6 +568,10 @@ class HitWorld {
   bool touching_before_ = false;
   Eigen::Vector3d striker_force_ = Eigen::Vector3d::Zero();
   JointVector applied_ = JointVector::Zero();
+  JointVector last_command_ = JointVector::Zero();
+  JointVector last_command_acceleration_ = JointVector::Zero();
+  JointVector last_measured_ = JointVector::Zero();
+  bool have_measured_ = false;
   std::FILE* progress_ = nullptr;
 };
 

@@ -23,5 +23,8 @@ std::string plot_trajectory(const std::filesystem::path& csv, const HitSummary& 
 
 /// The summary table the `hit` command ends with.
 void print_summary(std::FILE* out, const Scenario& scenario, const HitSummary& summary);
+/// The peak commanded and measured joint acceleration and jerk before contact
+/// next to the robot's limits, the torque demand and the motion faults.
+void print_motion_limits(std::FILE* out, const HitSummary& summary);
 
 }  // namespace hitflux::sim
