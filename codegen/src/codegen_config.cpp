@@ -142,7 +142,7 @@ class ConfigReader {
 
   /// One finite number > 0 per joint (the count is checked against the chain later).
   std::vector<double> positive_numbers(const std::string& key) const {
-    const std::vector<double> numbers = numbers_of(key);
+    std::vector<double> numbers = numbers_of(key);
     for (std::size_t i = 0; i < numbers.size(); ++i) {
       if (!(numbers[i] > 0.0)) {
         fail(values_.at(key).line, key + " entry " + std::to_string(i + 1) + " (joint " +

@@ -79,7 +79,7 @@ inline Eigen::Vector3d hitting_ds_velocity(const HittingDs& ds, const Eigen::Vec
   const double alpha = hitting_weight(ds, x);
   const Eigen::Vector3d converging = ds.gain * (x - xv);
   if (ds.form != HittingDsForm::kExactSpeed) {
-    const Eigen::Vector3d eq8 = alpha * ds.hitting_velocity + (1.0 - alpha) * converging;
+    Eigen::Vector3d eq8 = alpha * ds.hitting_velocity + (1.0 - alpha) * converging;
     if (ds.form == HittingDsForm::kPaper) return eq8;
     const double norm = eq8.norm();
     if (!(norm > 0.0)) return ds.hitting_velocity;
