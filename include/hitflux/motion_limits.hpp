@@ -7,8 +7,8 @@
 //   |qd_k - qd_{k-1}| <= a_max dt                               (acceleration)
 //   |(qd_k - qd_{k-1}) - (qd_{k-1} - qd_{k-2})| <= j_max dt^2   (jerk)
 // JointMotionLimiter is the tracking filter that keeps a command sequence
-// within both; check_joint_motion is the independent test of one step, for
-// the safety guard, the emulator and the simulated robot. Nothing here
+// within both; check_joint_motion is the independent test of one step (the
+// simulated robot applies it to every command before contact). Nothing here
 // allocates or throws; the work is O(N) per cycle.
 #pragma once
 
