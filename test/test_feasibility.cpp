@@ -115,60 +115,6 @@ TEST_CASE("max_speed_along equals an independent basis enumeration, N = 2..7") {
   check_random_lps<7>(rng, 25);
 }
 
-TEST_CASE_TEMPLATE("the dual crossings give the bases' optimum on the arms' Jacobians", Robot,
-                   Iiwa7, Iiwa14) {
-  // Both solvers of max_speed_along's LP on 2,000 arm Jacobians and directions: the
-  // crossings resolve (almost) every one, with the value of the full basis enumeration.
-  constexpr int N = Robot::kDof;
-  std::mt19937_64 rng(20261217);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  int resolved = 0;
-  double worst = 0.0;
-  constexpr int kCases = 2000;
-  for (int c = 0; c < kCases; ++c) {
-    typename Robot::JointVector q;
-    for (int i = 0; i < N; ++i) q(i) = -2.0 + 4.0 * unit(rng);
-    Eigen::Matrix3d R;
-    Eigen::Vector3d x;
-    typename Robot::Jacobian J;
-    Robot::tool_pose_and_jacobian(q, R, x, J);
-    const Eigen::Vector3d h = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
-    int smallest = 0;
-    for (int k = 1; k < 3; ++k) {
-      if (std::fabs(h(k)) < std::fabs(h(smallest))) smallest = k;
-    }
-    const Eigen::Vector3d a = h.cross(Eigen::Vector3d::Unit(smallest)).normalized();
-    hitflux::detail::SpeedLp<N> lp;
-    lp.A.row(0) = a.transpose() * J.template topRows<3>();
-    lp.A.row(1) = h.cross(a).transpose() * J.template topRows<3>();
-    lp.c = J.template topRows<3>().transpose() * h;
-    for (int i = 0; i < N; ++i) {
-      lp.hi(i) = 0.5 + 2.0 * unit(rng);
-      lp.lo(i) = -lp.hi(i);
-    }
-    lp.residual_tolerance = 1e-12 * (lp.A.cwiseAbs().maxCoeff() * lp.hi.maxCoeff() * N);
-    lp.bound_tolerance = 1e-12 * lp.hi.maxCoeff();
-    double by_bases = -1.0, by_crossings = -1.0;
-    typename Robot::JointVector x_bases, x_crossings;
-    hitflux::detail::max_speed_by_bases<N>(lp, by_bases, x_bases);
-    if (!hitflux::detail::max_speed_by_dual_crossings<N>(lp, by_crossings, x_crossings)) continue;
-    ++resolved;
-    CAPTURE(c);
-    // The bases accept a residual within the tolerance, so they may exceed the exact
-    // optimum by as much; the crossings' qd satisfies A qd = 0 to rounding.
-    worst = std::max(worst, std::fabs(by_crossings - by_bases) / std::max(by_bases, 1e-300));
-    CHECK(by_crossings == doctest::Approx(by_bases).epsilon(1e-9));
-    CHECK((lp.A * x_crossings).cwiseAbs().maxCoeff() <= lp.residual_tolerance);
-    CHECK((x_crossings - lp.lo).minCoeff() >= 0.0);
-    CHECK((lp.hi - x_crossings).minCoeff() >= 0.0);
-  }
-  MESSAGE(Robot::kName << ": the dual crossings resolved " << resolved << " of " << kCases
-                       << " LPs (the rest went to the basis enumeration), values within "
-                       << worst << " of the enumeration's");
-  CHECK(resolved >= kCases * 99 / 100);
-}
-
 TEST_CASE("max_speed_along closed forms: every column along h, every column normal to h") {
   const Eigen::Vector3d h(0.0, 0.0, 2.0);
   Eigen::Matrix<double, 3, 4> J = Eigen::Matrix<double, 3, 4>::Zero();
@@ -272,8 +218,8 @@ TEST_CASE("iiwa14_pybullet at (0.5, 0.5, 0.5), h = x: planner >= 98 % of 10,000 
   hitflux::Data<Iiwa14> data(model);
   const Eigen::Vector3d target = hitflux::test::kReferenceHitPoint;
   const Eigen::Vector3d h = hitflux::test::kReferenceDirection;
-  const auto stored = hitflux::test::read_reference<7>(
-      HITFLUX_TEST_DATA_DIR "/data/feasibility_reference_iiwa14_pybullet.csv");
+  const auto stored = hitflux::test::read_reference<7>(HITFLUX_TEST_DATA_DIR
+                                                       "/data/feasibility_reference_iiwa14_pybullet.csv");
   REQUIRE(stored.seeds == hitflux::test::kReferenceSeeds);
   {
     Eigen::Matrix3d R;

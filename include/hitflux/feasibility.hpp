@@ -36,205 +36,6 @@
 
 namespace hitflux {
 
-namespace detail {
-
-/// The LP of max_speed_along in its reduced form, max c^T qd s.t. A qd = 0,
-/// lo <= qd <= hi, and the tolerances both solvers share.
-template <int N>
-struct SpeedLp {
-  Eigen::Matrix<double, 2, N> A;
-  Eigen::Matrix<double, N, 1> c;
-  Eigen::Matrix<double, N, 1> lo, hi;
-  double residual_tolerance;
-  double bound_tolerance;
-};
-
-/// Every basis of the LP (0, 1 or 2 free joints, the others at a bound): the
-/// best feasible one. Exact whatever the rank of A or the degeneracy.
-template <int N>
-void max_speed_by_bases(const SpeedLp<N>& lp, double& best,
-                        Eigen::Matrix<double, N, 1>& best_x) noexcept {
-  using Vec = Eigen::Matrix<double, N, 1>;
-  const auto& A = lp.A;
-  best = 0.0;
-  best_x.setZero();
-  const auto consider = [&](const Vec& x) {
-    if ((A * x).cwiseAbs().maxCoeff() > lp.residual_tolerance) return;
-    const double value = lp.c.dot(x);
-    if (value > best) {
-      best = value;
-      best_x = x;
-    }
-  };
-  const auto within = [&](double v, int i, double& clipped) {
-    if (v < lp.lo(i) - lp.bound_tolerance || v > lp.hi(i) + lp.bound_tolerance) return false;
-    clipped = std::fmin(std::fmax(v, lp.lo(i)), lp.hi(i));
-    return true;
-  };
-  // Free set {i, j}: -1 means "no joint"; {-1, -1}, {i, -1} and {i, j} with i < j.
-  for (int i = -1; i < N; ++i) {
-    for (int j = -1; j < N; ++j) {
-      if (i < 0 && j >= 0) break;
-      if (j >= 0 && j <= i) continue;
-      const bool two = i >= 0 && j >= 0;
-      const bool one = i >= 0 && j < 0;
-      double det = 0.0;
-      if (two) {
-        det = A(0, i) * A(1, j) - A(0, j) * A(1, i);
-        if (std::fabs(det) <= 1e-12 * A.col(i).norm() * A.col(j).norm() || det == 0.0) continue;
-      }
-      if (one && !(A.col(i).squaredNorm() > 0.0)) continue;
-      const std::uint32_t patterns = 1u << N;
-      for (std::uint32_t mask = 0; mask < patterns; ++mask) {
-        // Free joints use bit value 0 only, so each basis is visited once per pattern.
-        if (i >= 0 && (mask >> i & 1u)) continue;
-        if (j >= 0 && (mask >> j & 1u)) continue;
-        Vec x;
-        for (int k = 0; k < N; ++k) x(k) = (mask >> k & 1u) ? lp.hi(k) : lp.lo(k);
-        if (i >= 0) x(i) = 0.0;
-        if (j >= 0) x(j) = 0.0;
-        const Eigen::Vector2d r = -(A * x);
-        if (two) {
-          const double xi = (r(0) * A(1, j) - A(0, j) * r(1)) / det;
-          const double xj = (A(0, i) * r(1) - r(0) * A(1, i)) / det;
-          if (!within(xi, i, x(i)) || !within(xj, j, x(j))) continue;
-        } else if (one) {
-          const double xi = A.col(i).dot(r) / A.col(i).squaredNorm();
-          if (!within(xi, i, x(i))) continue;
-        }
-        consider(x);
-      }
-    }
-  }
-}
-
-/// The same LP through its dual: min over y (2) of D(y) = sum_k hi_k (r_k)_+ +
-/// lo_k (r_k)_-, r_k = c_k - a_k^T y, a convex piecewise-linear function whose
-/// minimum (the LP's value, by strong duality) lies at a crossing of two of
-/// the lines r_k = 0 when A has rank 2. The optimal qd then follows from
-/// complementary slackness: the other joints at hi_k (r_k > 0) or lo_k
-/// (r_k < 0), the two crossing joints solved from A qd = 0. C(N, 2) crossings
-/// (21 for N = 7) against max_speed_by_bases' 1,248 bases; a third line through
-/// the crossing leaves one degree of freedom, set to the feasible value nearest
-/// rest. False when the minimum is more degenerate (four lines through it,
-/// rank A < 2, or a recovered joint outside its bounds beyond the tolerance):
-/// the caller then enumerates.
-template <int N>
-bool max_speed_by_dual_crossings(const SpeedLp<N>& lp, double& best,
-                                 Eigen::Matrix<double, N, 1>& best_x) noexcept {
-  using Vec = Eigen::Matrix<double, N, 1>;
-  const auto& A = lp.A;
-  // A column too small to move A qd beyond the residual tolerance at any bound
-  // (e.g. a joint that moves the tool along h only) has no kink line: r_k = c_k.
-  std::array<bool, N> negligible{};
-  for (int k = 0; k < N; ++k) {
-    const double reach = std::fmax(-lp.lo(k), lp.hi(k));
-    negligible[static_cast<std::size_t>(k)] =
-        A.col(k).cwiseAbs().maxCoeff() * reach <= lp.residual_tolerance / N;
-  }
-  double best_dual = INFINITY;
-  int best_i = -1, best_j = -1;
-  Eigen::Vector2d best_y = Eigen::Vector2d::Zero();
-  for (int i = 0; i < N; ++i) {
-    if (negligible[static_cast<std::size_t>(i)]) continue;
-    for (int j = i + 1; j < N; ++j) {
-      if (negligible[static_cast<std::size_t>(j)]) continue;
-      const double det = A(0, i) * A(1, j) - A(0, j) * A(1, i);
-      if (std::fabs(det) <= 1e-12 * A.col(i).norm() * A.col(j).norm() || det == 0.0) continue;
-      // a_i^T y = c_i, a_j^T y = c_j.
-      const Eigen::Vector2d y((lp.c(i) * A(1, j) - lp.c(j) * A(1, i)) / det,
-                              (A(0, i) * lp.c(j) - A(0, j) * lp.c(i)) / det);
-      double dual = 0.0;
-      for (int k = 0; k < N; ++k) {
-        if (k == i || k == j) continue;
-        const double r = lp.c(k) - A.col(k).dot(y);
-        dual += r > 0.0 ? lp.hi(k) * r : lp.lo(k) * r;
-      }
-      if (dual < best_dual) {
-        best_dual = dual;
-        best_i = i;
-        best_j = j;
-        best_y = y;
-      }
-    }
-  }
-  if (best_i < 0) return false;
-  Vec x;
-  int third = -1;  // a third line through the crossing, if any
-  for (int k = 0; k < N; ++k) {
-    if (k == best_i || k == best_j) {
-      x(k) = 0.0;
-      continue;
-    }
-    const double r = lp.c(k) - A.col(k).dot(best_y);
-    const double tolerance = 1e-9 * (std::fabs(lp.c(k)) + A.col(k).norm() * best_y.norm()) + 1e-300;
-    if (std::fabs(r) <= tolerance) {
-      x(k) = 0.0;
-      // A joint that moves the tool neither along h nor across it (e.g. the last
-      // joint's axis through the tool point): any value is optimal; keep it at rest.
-      if (negligible[static_cast<std::size_t>(k)]) continue;
-      if (third >= 0) return false;  // four lines through the crossing
-      third = k;
-      continue;
-    }
-    x(k) = r > 0.0 ? lp.hi(k) : lp.lo(k);
-  }
-  // Every x with the others as set and A x = 0 in the box is optimal. The two
-  // crossing joints solve a_i x_i + a_j x_j = -A x - a_k t for the third joint's
-  // value t: x_i = u - alpha t, x_j = w - beta t, with a_k = alpha a_i + beta a_j
-  // (three shoulder axes through one point make such a triple on the iiwa).
-  const int i = best_i, j = best_j;
-  const double det = A(0, i) * A(1, j) - A(0, j) * A(1, i);
-  const auto solve_pair = [&](const Eigen::Vector2d& v) {
-    return Eigen::Vector2d((v(0) * A(1, j) - A(0, j) * v(1)) / det,
-                           (A(0, i) * v(1) - v(0) * A(1, i)) / det);
-  };
-  const Eigen::Vector2d uw = solve_pair(-(A * x));
-  double t = 0.0;
-  Eigen::Vector2d alpha_beta = Eigen::Vector2d::Zero();
-  if (third >= 0) {
-    alpha_beta = solve_pair(A.col(third));
-    double t_lo = lp.lo(third), t_hi = lp.hi(third);
-    const auto restrict = [&](double base, double slope, int joint) {
-      const double lo = lp.lo(joint) - lp.bound_tolerance, hi = lp.hi(joint) + lp.bound_tolerance;
-      if (slope == 0.0) {
-        if (base < lo || base > hi) t_hi = -INFINITY;
-        return;
-      }
-      const double a = (base - hi) / slope, b = (base - lo) / slope;
-      t_lo = std::fmax(t_lo, std::fmin(a, b));
-      t_hi = std::fmin(t_hi, std::fmax(a, b));
-    };
-    restrict(uw(0), alpha_beta(0), i);
-    restrict(uw(1), alpha_beta(1), j);
-    if (!(t_lo <= t_hi)) return false;
-    t = std::fmin(std::fmax(0.0, t_lo), t_hi);  // the feasible value nearest rest
-    x(third) = t;
-  }
-  const double xi = uw(0) - alpha_beta(0) * t;
-  const double xj = uw(1) - alpha_beta(1) * t;
-  // Within the bounds up to the rounding of the solve (the final residual check
-  // keeps what clipping moves within A's tolerance).
-  const auto clip = [&](double v, double magnitude, int k, double& out) {
-    const double tolerance = lp.bound_tolerance + 1e-12 * magnitude;
-    if (v < lp.lo(k) - tolerance || v > lp.hi(k) + tolerance) return false;
-    out = std::fmin(std::fmax(v, lp.lo(k)), lp.hi(k));
-    return true;
-  };
-  if (!clip(xi, std::fabs(uw(0)) + std::fabs(alpha_beta(0) * t), i, x(i)) ||
-      !clip(xj, std::fabs(uw(1)) + std::fabs(alpha_beta(1) * t), j, x(j))) {
-    return false;
-  }
-  if ((A * x).cwiseAbs().maxCoeff() > lp.residual_tolerance) return false;
-  const double value = lp.c.dot(x);
-  if (!(value >= 0.0)) return false;
-  best = value;
-  best_x = x;
-  return true;
-}
-
-}  // namespace detail
-
 /// Largest speed s (m/s) along h (3, non-zero; normalised here) with
 /// J_v qd = s h and lo <= qd <= hi (N each, rad/s; lo <= 0 <= hi), and the qd
 /// achieving it, written to `speed` and `joint_velocity` (left untouched on failure).
@@ -244,13 +45,11 @@ bool max_speed_by_dual_crossings(const SpeedLp<N>& lp, double& best,
 /// c = J_v^T h. qd = 0 is feasible and the box is bounded, so an optimal basic
 /// solution exists: its joints strictly inside their bounds have linearly
 /// independent columns of A, hence at most rank(A) <= 2 of them. The solver
-/// first minimises the LP's dual over the C(N, 2) crossings of its kink lines
-/// and recovers the primal optimum by complementary slackness
-/// (detail::max_speed_by_dual_crossings); where that optimum is degenerate, it
-/// enumerates every basis (0, 1 or 2 free joints, the others at a bound: sum
-/// over k <= 2 of C(N, k) 2^(N - k) candidates, 1,248 for N = 7) and keeps the
-/// best feasible one (detail::max_speed_by_bases). Both are exact (no pivoting
-/// rule, no cycling, rank-deficient A included) and bounded by N.
+/// enumerates every such basis (0, 1 or 2 free joints, the others at a bound:
+/// sum over k <= 2 of C(N, k) 2^(N - k) candidates, 1,248 for N = 7), solves for the
+/// free joints and keeps the best feasible one. This is exact (no pivoting
+/// rule, no cycling on degenerate problems, rank-deficient A included) and its
+/// work is fixed by N, which a simplex method's is not.
 ///
 /// Status: kNonFiniteInput (NaN/Inf in any input), kInvalidArgument (zero h, or a
 /// bound on the wrong side of 0), kInfeasibleBounds (lo_i > hi_i).
@@ -278,22 +77,66 @@ Status max_speed_along(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen:
   }
   const Eigen::Vector3d a = unit.cross(Eigen::Vector3d::Unit(smallest)).normalized();
   const Eigen::Vector3d b = unit.cross(a);
-  detail::SpeedLp<N> lp;
-  lp.A.row(0) = a.transpose() * jacobian;
-  lp.A.row(1) = b.transpose() * jacobian;
-  lp.c = jacobian.transpose() * unit;
-  lp.lo = lo;
-  lp.hi = hi;
+  Eigen::Matrix<double, 2, N> A;
+  A.row(0) = a.transpose() * jacobian;
+  A.row(1) = b.transpose() * jacobian;
+  const Vec c = jacobian.transpose() * unit;
+
   // Tolerances relative to the problem's scale: |A| times the widest bound.
   const double bound_scale = std::fmax(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
-  const double a_scale = lp.A.cwiseAbs().maxCoeff();
-  lp.residual_tolerance = 1e-12 * (a_scale * bound_scale * N + 1e-300);
-  lp.bound_tolerance = 1e-12 * (bound_scale + 1e-300);
+  const double a_scale = A.cwiseAbs().maxCoeff();
+  const double residual_tolerance = 1e-12 * (a_scale * bound_scale * N + 1e-300);
+  const double bound_tolerance = 1e-12 * (bound_scale + 1e-300);
 
   double best = 0.0;
   Vec best_x = Vec::Zero();
-  if (!detail::max_speed_by_dual_crossings<N>(lp, best, best_x)) {
-    detail::max_speed_by_bases<N>(lp, best, best_x);
+  const auto consider = [&](const Vec& x) {
+    if ((A * x).cwiseAbs().maxCoeff() > residual_tolerance) return;
+    const double value = c.dot(x);
+    if (value > best) {
+      best = value;
+      best_x = x;
+    }
+  };
+  const auto within = [&](double v, int i, double& clipped) {
+    if (v < lo(i) - bound_tolerance || v > hi(i) + bound_tolerance) return false;
+    clipped = std::fmin(std::fmax(v, lo(i)), hi(i));
+    return true;
+  };
+  // Free set {i, j}: -1 means "no joint"; {-1, -1}, {i, -1} and {i, j} with i < j.
+  for (int i = -1; i < N; ++i) {
+    for (int j = -1; j < N; ++j) {
+      if (i < 0 && j >= 0) break;
+      if (j >= 0 && j <= i) continue;
+      const bool two = i >= 0 && j >= 0;
+      const bool one = i >= 0 && j < 0;
+      double det = 0.0;
+      if (two) {
+        det = A(0, i) * A(1, j) - A(0, j) * A(1, i);
+        if (std::fabs(det) <= 1e-12 * A.col(i).norm() * A.col(j).norm() || det == 0.0) continue;
+      }
+      if (one && !(A.col(i).squaredNorm() > 0.0)) continue;
+      const std::uint32_t patterns = 1u << N;
+      for (std::uint32_t mask = 0; mask < patterns; ++mask) {
+        // Free joints use bit value 0 only, so each basis is visited once per pattern.
+        if (i >= 0 && (mask >> i & 1u)) continue;
+        if (j >= 0 && (mask >> j & 1u)) continue;
+        Vec x;
+        for (int k = 0; k < N; ++k) x(k) = (mask >> k & 1u) ? hi(k) : lo(k);
+        if (i >= 0) x(i) = 0.0;
+        if (j >= 0) x(j) = 0.0;
+        const Eigen::Vector2d r = -(A * x);
+        if (two) {
+          const double xi = (r(0) * A(1, j) - A(0, j) * r(1)) / det;
+          const double xj = (A(0, i) * r(1) - r(0) * A(1, i)) / det;
+          if (!within(xi, i, x(i)) || !within(xj, j, x(j))) continue;
+        } else if (one) {
+          const double xi = A.col(i).dot(r) / A.col(i).squaredNorm();
+          if (!within(xi, i, x(i))) continue;
+        }
+        consider(x);
+      }
+    }
   }
   speed = best;
   joint_velocity = best_x;
