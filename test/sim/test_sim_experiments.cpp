@@ -124,9 +124,10 @@ TEST_CASE("experiment 2's friction-law fits, recomputed from the CSV and Table V
   };
   std::map<std::string, std::map<std::string, Row>> by;
   for (const Row& f : fits) by[f.at("data")][f.at("law")] = f;
-  for (const auto& [name, points] : data) {
+  for (const auto& entry : data) {
+    const std::string& name = entry.first;  // a plain reference: CAPTURE's lambda takes it
     CAPTURE(name);
-    const auto& [phi, d] = points;
+    const auto& [phi, d] = entry.second;
     REQUIRE(by[name].size() == 3);
     const Row& coulomb = by[name]["coulomb"];
     const Row& viscous = by[name]["rolling_viscous"];
