@@ -824,8 +824,7 @@ TEST_CASE("testarm6 loads: prismatic, continuous, fixed links, branch and tool o
 namespace {
 
 /// Every occurrence of `from` in `text` replaced by `to`; `count` says how many.
-std::string replaced(std::string text, const std::string& from, const std::string& to,
-                     int& count) {
+std::string replaced(std::string text, const std::string& from, const std::string& to, int& count) {
   count = 0;
   for (std::size_t at = text.find(from); at != std::string::npos;
        at = text.find(from, at + to.size())) {
@@ -867,7 +866,8 @@ TEST_CASE("rpy angles with 9 digits of pi/2 give the same model as exact ones") 
   // 3.2e-10 off, which leaves rotation entries of 3.2e-10 where the exact model has zeros.
   int replacements = 0;
   const std::string exact = file_bytes(robot_file("testarm6.urdf"));
-  const std::string nine_digits = replaced(exact, "1.5707963267948966", "1.570796327", replacements);
+  const std::string nine_digits =
+      replaced(exact, "1.5707963267948966", "1.570796327", replacements);
   REQUIRE(replacements == 5);
   const ChainDescription from_exact = robot_chain_from_text("testarm6", exact);
   const ChainDescription from_nine = robot_chain_from_text("testarm6", nine_digits);
@@ -898,7 +898,8 @@ TEST_CASE("iiwa14 with 9-digit pi/2 and pi gives the operations of its 12-digit 
 TEST_CASE("rotations farther than 1e-8 from a multiple of pi/2 are not snapped") {
   const auto urdf = [](const std::string& rpy) {
     return "<robot name=\"r\"><link name=\"base\"/><link name=\"tip\"><inertial><mass value=\"1\"/>"
-           "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>"
+           "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" "
+           "izz=\"1\"/></inertial></link>"
            "<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"tip\"/>"
            "<origin xyz=\"0 0 0.1\" rpy=\"" +
            rpy +
@@ -919,6 +920,14 @@ TEST_CASE("rotations farther than 1e-8 from a multiple of pi/2 are not snapped")
     INFO(line);
     CHECK(line.find("e-09 -> 0") != std::string::npos);
   }
+}
+
+TEST_CASE("a '%' anywhere in the URDF is refused with its line, before urdfdom sees it") {
+  const std::string urdf =
+      "<robot name=\"r\">\n<link name=\"base\"/>\n<link name=\"tip%s\"/>\n</robot>\n";
+  CHECK_THROWS_WITH_AS(
+      hitflux::codegen::load_chain_from_text(urdf, "p.urdf", chain_options("base", "tip")),
+      doctest::Contains("'p.urdf' has a '%' at offset 52 (line 3)"), hitflux::codegen::ModelError);
 }
 
 TEST_CASE("a small angle among generic ones is kept: snapping it alone would break the rotation") {

@@ -28,8 +28,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -249,10 +249,11 @@ class ChainExtractor {
       if (is_movable(joint)) {
         ChainJoint chain_joint = make_chain_joint(joint, snapped_);
         const RigidTransform joint_in_previous = link_in_body * origin;
-        chain_joint.origin_rotation = snapped_rotation(
-            joint_in_previous.rotation,
-            "joint " + single_quoted(joint.name) + " origin rotation after the fixed joints before it",
-            snapped_);
+        chain_joint.origin_rotation =
+            snapped_rotation(joint_in_previous.rotation,
+                             "joint " + single_quoted(joint.name) +
+                                 " origin rotation after the fixed joints before it",
+                             snapped_);
         chain_joint.origin_translation = joint_in_previous.translation;
         chain.joints.push_back(chain_joint);
         bodies.emplace_back();
@@ -476,9 +477,9 @@ class ChainExtractor {
     LumpedInertial in_inertial_frame;
     in_inertial_frame.mass = in.mass;
     in_inertial_frame.inertia = inertia;
-    return express_in_frame(in_inertial_frame,
-                            to_transform(in.origin, "link " + name + " inertial origin rotation",
-                                         snapped_));
+    return express_in_frame(
+        in_inertial_frame,
+        to_transform(in.origin, "link " + name + " inertial origin rotation", snapped_));
   }
 
   /// Adds `link`'s inertial (at pose `link_in_body` in the moving link's
@@ -502,12 +503,12 @@ class ChainExtractor {
         fail(message + ")");
       }
       check_origin(*joint);
-      lump_rigid_attachments(this->link(joint->child_link_name),
-                             link_in_body * to_transform(joint->parent_to_joint_origin_transform,
-                                                         "joint " + single_quoted(joint->name) +
-                                                             " origin rotation",
-                                                         snapped_),
-                             nullptr, chain_link, body);
+      lump_rigid_attachments(
+          this->link(joint->child_link_name),
+          link_in_body * to_transform(joint->parent_to_joint_origin_transform,
+                                      "joint " + single_quoted(joint->name) + " origin rotation",
+                                      snapped_),
+          nullptr, chain_link, body);
     }
   }
 
@@ -665,6 +666,19 @@ ChainDescription load_chain_from_text(const std::string& bytes, const std::strin
          (bytes[bad] == '\0' ? std::string("NUL byte")
                              : std::string("byte ") + byte + " not UTF-8") +
          " at offset " + std::to_string(bad) + " (line " + std::to_string(line) + ")");
+  }
+  // urdfdom hands some of its messages, which quote the URDF's own names and
+  // values, to console_bridge as printf format strings: a '%' there reads
+  // arguments that do not exist (found by fuzz_urdf_front_end: a crash inside
+  // vsnprintf). Refused before urdfdom sees it.
+  const std::size_t percent = bytes.find('%');
+  if (percent != std::string::npos) {
+    const auto line =
+        1 + std::count(bytes.begin(), bytes.begin() + static_cast<long>(percent), '\n');
+    fail(single_quoted(urdf_path) + " has a '%' at offset " + std::to_string(percent) + " (line " +
+         std::to_string(line) +
+         "): urdfdom passes parts of the URDF to printf as format strings, so hitflux-codegen "
+         "refuses '%' anywhere in the file (comments included)");
   }
 
   // Before urdfdom: on a closed cycle it finds no root and leaks the links it
