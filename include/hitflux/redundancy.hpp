@@ -13,6 +13,14 @@
 
 namespace hitflux {
 
+/// The damping mu^2 of a damped least-squares inverse: max_damping^2 (1 - (s /
+/// threshold)^2) when the manipulability proxy s falls below `threshold`, else 0.
+inline double damping_squared(double s, double threshold, double max_damping) noexcept {
+  if (!(s < threshold)) return 0.0;
+  const double r = s / threshold;
+  return max_damping * max_damping * (1.0 - r * r);
+}
+
 /// Damped least-squares pseudo-inverse of a translational Jacobian J (3 x N):
 /// J^+ = J^T (J J^T + mu^2 I)^-1 with mu^2 = max_damping^2 (1 - (s / threshold)^2)
 /// when the manipulability proxy s = sqrt(det(J J^T))^(1/3) falls below
@@ -24,11 +32,7 @@ bool damped_pseudo_inverse(const Eigen::Matrix<double, 3, N>& J, double threshol
   const Eigen::Matrix3d JJt = J * J.transpose();
   const double det = JJt.determinant();
   const double s = det > 0.0 ? std::cbrt(std::sqrt(det)) : 0.0;
-  double mu2 = 0.0;
-  if (s < threshold) {
-    const double r = s / threshold;
-    mu2 = max_damping * max_damping * (1.0 - r * r);
-  }
+  const double mu2 = damping_squared(s, threshold, max_damping);
   Eigen::Matrix3d inverse;
   if (linalg::spd_inverse_3(JJt + mu2 * Eigen::Matrix3d::Identity(), inverse) <= 0.0) return false;
   pinv.noalias() = J.transpose() * inverse;
@@ -173,11 +177,7 @@ bool prioritized_two_task_velocity(const Eigen::Matrix<double, 3, N>& J1, const 
   const Eigen::Matrix2d JJt = J2_projected * J2_projected.transpose();
   const double det = JJt.determinant();
   const double s = det > 0.0 ? std::sqrt(std::sqrt(det)) : 0.0;
-  double mu2 = 0.0;
-  if (s < threshold) {
-    const double r = s / threshold;
-    mu2 = max_damping * max_damping * (1.0 - r * r);
-  }
+  const double mu2 = damping_squared(s, threshold, max_damping);
   const Eigen::Matrix2d damped = JJt + mu2 * Eigen::Matrix2d::Identity();
   const double damped_det = damped.determinant();
   if (!(damped_det > 0.0) || !std::isfinite(damped_det)) return false;
