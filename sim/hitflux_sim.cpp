@@ -357,6 +357,14 @@ int experiment_command(int argc, char** argv) {
                     t.what.c_str(), t.measured.c_str());
         if (!t.met) ++unmet;
       }
+      for (const auto& m : report.joint_motion) {
+        std::printf("  joint motion before contact, %s: %d of %d hits with a motion fault (%ld "
+                    "command steps); peak |qdd| %.4g rad/s^2 (joint %d, limit %.4g), peak |jerk| "
+                    "%.4g rad/s^3 (joint %d, limit %.4g); max effort ratio %.3f\n",
+                    m.robot.c_str(), m.hits_with_faults, m.hits, m.faults, m.peak_acceleration,
+                    m.acceleration_joint + 1, m.acceleration_limit, m.peak_jerk, m.jerk_joint + 1,
+                    m.jerk_limit, m.effort_ratio);
+      }
       for (const auto& p : report.problems) std::printf("  problem: %s\n", p.c_str());
       std::printf("  %zu files in %s (%.1f s wall)\n", report.files.size(),
                   report.directory.c_str(), seconds);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 
 #include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/replay.hpp"
@@ -256,8 +257,71 @@ void add_plot(ExperimentReport& report, const std::filesystem::path& png, const 
   }
 }
 
+void tally_joint_motion(ExperimentReport& report, const std::vector<Scenario>& scenarios,
+                        const std::vector<HitRun>& runs) {
+  if (scenarios.size() != runs.size()) {
+    throw std::logic_error("tally_joint_motion: " + std::to_string(runs.size()) + " runs of " +
+                           std::to_string(scenarios.size()) + " scenarios");
+  }
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const HitSummary& h = runs[k].summary;
+    if (!h.simulator_error.empty()) continue;
+    auto it = std::find_if(report.joint_motion.begin(), report.joint_motion.end(),
+                           [&](const JointMotionTally& t) { return t.robot == scenarios[k].robot; });
+    if (it == report.joint_motion.end()) {
+      report.joint_motion.push_back(JointMotionTally{});
+      it = std::prev(report.joint_motion.end());
+      it->robot = scenarios[k].robot;
+    }
+    JointMotionTally& t = *it;
+    ++t.hits;
+    t.faults += h.motion_faults;
+    if (h.motion_faults > 0) ++t.hits_with_faults;
+    for (std::size_t i = 0; i < h.acceleration_limits.size(); ++i) {
+      const double a = h.peak_command_acceleration[i] / h.acceleration_limits[i];
+      if (a > t.acceleration_ratio) {
+        t.acceleration_ratio = a;
+        t.peak_acceleration = h.peak_command_acceleration[i];
+        t.acceleration_limit = h.acceleration_limits[i];
+        t.acceleration_joint = static_cast<int>(i);
+      }
+      const double j = h.peak_command_jerk[i] / h.jerk_limits[i];
+      if (j > t.jerk_ratio) {
+        t.jerk_ratio = j;
+        t.peak_jerk = h.peak_command_jerk[i];
+        t.jerk_limit = h.jerk_limits[i];
+        t.jerk_joint = static_cast<int>(i);
+      }
+    }
+    t.effort_ratio = std::max(t.effort_ratio, h.max_effort_ratio_before_contact);
+  }
+}
+
 void finish_report(ExperimentReport& report) {
   std::string md = "# " + report.title + "\n\n" + report.markdown;
+  if (!report.joint_motion.empty()) {
+    Table t{{"robot", "hits", "hits with a motion fault", "command steps beyond a limit",
+             "peak commanded |qdd| / a_max", "peak commanded |jerk| / j_max",
+             "max effort ratio"},
+            {}};
+    const auto peak = [](double ratio, int joint, double value, double limit, const char* unit) {
+      if (joint < 0) return std::string("-");
+      return fixed(ratio, 2) + " (joint " + std::to_string(joint + 1) + ": " + cell(value, 4) +
+             " / " + cell(limit, 4) + " " + unit + ")";
+    };
+    for (const JointMotionTally& m : report.joint_motion) {
+      t.rows.push_back({m.robot, std::to_string(m.hits), std::to_string(m.hits_with_faults),
+                        std::to_string(m.faults),
+                        peak(m.acceleration_ratio, m.acceleration_joint, m.peak_acceleration,
+                             m.acceleration_limit, "rad/s^2"),
+                        peak(m.jerk_ratio, m.jerk_joint, m.peak_jerk, m.jerk_limit, "rad/s^3"),
+                        fixed(m.effort_ratio, 3)});
+    }
+    md += "\n## Joint motion before contact\n\nEach command checked against the robot's "
+          "acceleration and jerk limits as a position-controlled arm checks it; the effort ratio "
+          "is the torque loop's largest demand over the effort limit.\n\n" +
+          markdown(t);
+  }
   if (!report.targets.empty()) {
     Table t{{"robot", "target", "measured", "met"}, {}};
     for (const TargetCheck& c : report.targets) {

@@ -87,6 +87,10 @@ TEST_CASE("experiment 2 (flux sweep, short): eq. 6 and the sliding distance hold
   check_plots(report);
   const auto rows = read_csv(report.directory / "flux_sweep.csv");
   REQUIRE(rows.size() == 4);  // 2 fluxes x 2 robots
+  // Every hit's joint motion before contact is tallied and written to the summary.
+  REQUIRE(report.joint_motion.size() == 2);
+  for (const auto& m : report.joint_motion) CHECK(m.hits == 2);
+  CHECK(report.markdown.find("## Joint motion before contact") != std::string::npos);
   for (const Row& r : rows) {
     CAPTURE(r.at("robot"));
     CAPTURE(r.at("desired_flux_mps"));
@@ -333,6 +337,54 @@ TEST_CASE("experiment 8's Table II rows, recomputed from the CSV's configuration
   CHECK(number(rows[0], "stein_abs_determinants") == doctest::Approx(4.04).epsilon(0.01));
   CHECK(number(rows[0], "paper_g") == 4.04);
   CHECK(number(rows[1], "paper_g") == 3.75);
+}
+
+TEST_CASE("the joint-motion tally counts faults per robot and keeps the largest ratios") {
+  hitflux::sim::ExperimentReport report;
+  std::vector<hitflux::sim::Scenario> scenarios(3);
+  std::vector<hitflux::sim::HitRun> runs(3);
+  scenarios[0].robot = "iiwa7";
+  scenarios[1].robot = "iiwa14_pybullet";
+  scenarios[2].robot = "iiwa7";
+  for (hitflux::sim::HitRun& r : runs) {
+    r.summary.acceleration_limits = {10.0, 20.0};
+    r.summary.jerk_limits = {500.0, 1000.0};
+    r.summary.peak_command_acceleration = {5.0, 5.0};
+    r.summary.peak_command_jerk = {100.0, 100.0};
+  }
+  runs[0].summary.peak_command_acceleration = {12.0, 30.0};  // joint 2: 1.5 a_max
+  runs[0].summary.motion_faults = 7;
+  runs[0].summary.max_effort_ratio_before_contact = 0.4;
+  runs[2].summary.peak_command_jerk = {900.0, 100.0};  // joint 1: 1.8 j_max
+  runs[2].summary.motion_faults = 2;
+  runs[2].summary.max_effort_ratio_before_contact = 1.3;
+  runs[1].summary.max_effort_ratio_before_contact = 2.0;
+  hitflux::sim::tally_joint_motion(report, scenarios, runs);
+  REQUIRE(report.joint_motion.size() == 2);
+  const hitflux::sim::JointMotionTally& a = report.joint_motion[0];
+  CHECK(a.robot == "iiwa7");
+  CHECK(a.hits == 2);
+  CHECK(a.hits_with_faults == 2);
+  CHECK(a.faults == 9);
+  CHECK(a.acceleration_ratio == doctest::Approx(1.5));
+  CHECK(a.acceleration_joint == 1);
+  CHECK(a.peak_acceleration == 30.0);
+  CHECK(a.jerk_ratio == doctest::Approx(1.8));
+  CHECK(a.jerk_joint == 0);
+  CHECK(a.effort_ratio == 1.3);
+  const hitflux::sim::JointMotionTally& b = report.joint_motion[1];
+  CHECK(b.robot == "iiwa14_pybullet");
+  CHECK(b.hits == 1);
+  CHECK(b.hits_with_faults == 0);
+  CHECK(b.acceleration_ratio == doctest::Approx(0.5));
+  CHECK(b.effort_ratio == 2.0);
+  // A second batch adds to the same robots' rows.
+  hitflux::sim::tally_joint_motion(report, {scenarios[1]}, {runs[0]});
+  REQUIRE(report.joint_motion.size() == 2);
+  CHECK(report.joint_motion[1].hits == 2);
+  CHECK(report.joint_motion[1].faults == 7);
+  CHECK_THROWS_AS(hitflux::sim::tally_joint_motion(report, scenarios, {runs[0]}),
+                  std::logic_error);
 }
 
 TEST_CASE("the experiment list names all eight and rejects an unknown name") {

@@ -70,6 +70,7 @@ ExperimentReport run_controller_comparison(const ExperimentOptions& options) {
   }
   const std::vector<HitRun> runs =
       run_scenarios(scenarios, options, true, report.directory / "replays");
+  tally_joint_motion(report, scenarios, runs);
 
   Table series{
       {"robot", "controller", "time_s", "lambda_h_kg", "effective_mass_kg", "distance_to_goal_m"},

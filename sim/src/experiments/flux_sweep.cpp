@@ -154,6 +154,7 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
   }
   const std::vector<HitRun> runs =
       run_scenarios(scenarios, options, false, report.directory / "replays");
+  tally_joint_motion(report, scenarios, runs);
 
   Table csv{{"robot", "desired_flux_mps", "achieved_flux_mps", "flux_error_pct",
              "effective_mass_kg", "lambda_h_kg", "tool_speed_mps", "predicted_box_speed_mps",

@@ -105,6 +105,7 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
   }
   const std::vector<HitRun> runs =
       run_scenarios(scenarios, options, true, report.directory / "replays");
+  tally_joint_motion(report, scenarios, runs);
 
   Table series{{"robot", "target", "controller", "time_s", "stein_divergence", "tool_y_m"}, {}};
   Table summary{{"robot", "target", "controller", "initial_stein_divergence",

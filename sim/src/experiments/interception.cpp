@@ -81,6 +81,7 @@ ExperimentReport run_interception(const ExperimentOptions& options) {
                  scenarios.size());
   }
   std::vector<HitRun> runs = run_scenarios(scenarios, options, true, report.directory / "replays");
+  tally_joint_motion(report, scenarios, runs);
   // The box's speed along h at the last control step before contact, and the
   // tool's distance from x* then (has the arm settled?).
   std::vector<double> u_measured(runs.size(), std::nan(""));

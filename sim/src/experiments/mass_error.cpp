@@ -91,6 +91,7 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
                  search.size());
   }
   const std::vector<HitRun> search_runs = run_scenarios(search, options);
+  tally_joint_motion(report, search, search_runs);
   std::vector<double> flux_used;  // per robot and case
   std::vector<bool> paper_flux;
   for (std::size_t r = 0; r < options.robots.size(); ++r) {
@@ -120,6 +121,7 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
   }
   const std::vector<HitRun> runs =
       run_scenarios(scenarios, options, false, report.directory / "replays");
+  tally_joint_motion(report, scenarios, runs);
 
   Table csv{{"robot",
              "true_mass_kg",

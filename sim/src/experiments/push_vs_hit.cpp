@@ -65,6 +65,7 @@ ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
   }
   const std::vector<HitRun> hit_runs =
       run_scenarios(hits, options, true, report.directory / "replays");
+  tally_joint_motion(report, hits, hit_runs);
   std::vector<std::size_t> chosen;  // per robot, index into hits
   std::vector<bool> paper_flux_reached;
   for (std::size_t r = 0; r < options.robots.size(); ++r) {
@@ -100,6 +101,7 @@ ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
   }
   const std::vector<HitRun> push_runs =
       run_scenarios(pushes, options, true, report.directory / "replays");
+  tally_joint_motion(report, pushes, push_runs);
 
   Table csv{{"robot", "case", "desired_flux_mps", "achieved_flux_mps", "effective_mass_kg",
              "lambda_h_kg", "tool_speed_mps", "box_speed_mps", "closed_form_box_speed_mps",

@@ -177,6 +177,7 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   }
   const std::vector<HitRun> runs =
       run_scenarios(scenarios, options, false, report.directory / "replays");
+  tally_joint_motion(report, scenarios, runs);
 
   Table csv{
       {"robot", "variant", "box_y_m", "box_z_m", "start_y_m", "start_z_m", "achieved_flux_mps",

@@ -96,6 +96,7 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   // Samples kept to explain the fluxes not reached: the last commanded speed
   // and the torque-saturated steps before contact.
   std::vector<HitRun> runs = run_scenarios(scenarios, options, true, report.directory / "replays");
+  tally_joint_motion(report, scenarios, runs);
   std::vector<double> last_command(runs.size(), 0.0);
   std::vector<int> torque_limited(runs.size(), 0);
   std::vector<double> joint_speed_ratio(runs.size(), 0.0);  // max_i |qd_i| / limit_i

@@ -46,11 +46,29 @@ struct TargetCheck {
   bool met = false;
 };
 
+/// The joint motion before the first contact over an experiment's hits on one
+/// robot (HitSummary's checks of each command against the robot's acceleration
+/// and jerk limits): what a position-controlled arm would have faulted on.
+struct JointMotionTally {
+  std::string robot;
+  int hits = 0;
+  int hits_with_faults = 0;  ///< hits with at least one command step beyond a limit
+  long faults = 0;           ///< such command steps in all
+  /// The largest peak commanded |qdd| / a_max and |jerk| / j_max over the hits
+  /// and joints, with the joint (0-based) and the values behind each ratio.
+  double acceleration_ratio = 0.0, peak_acceleration = 0.0, acceleration_limit = 0.0;
+  int acceleration_joint = -1;
+  double jerk_ratio = 0.0, peak_jerk = 0.0, jerk_limit = 0.0;
+  int jerk_joint = -1;
+  double effort_ratio = 0.0;  ///< largest max_effort_ratio_before_contact
+};
+
 struct ExperimentReport {
   std::string name;
   std::string title;
   std::filesystem::path directory;
   std::vector<TargetCheck> targets;
+  std::vector<JointMotionTally> joint_motion;  ///< per robot, in the order first seen
   std::vector<std::filesystem::path> files;  ///< CSV, PNG and Markdown written
   std::vector<std::string> problems;         ///< plots that could not be made, and why
   std::string markdown;                      ///< the summary (also written as summary.md)
@@ -123,6 +141,11 @@ decltype(auto) with_robot(const std::string& name, F&& f) {
 std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
                                   const ExperimentOptions& options, bool keep_samples = false,
                                   const std::filesystem::path& replays = {});
+
+/// Adds the joint motion before contact of `runs` (of `scenarios`, index by
+/// index) to the report's per-robot tallies; finish_report writes them.
+void tally_joint_motion(ExperimentReport& report, const std::vector<Scenario>& scenarios,
+                        const std::vector<HitRun>& runs);
 
 /// The shipped base scenario of `robot` that the experiments edit: scenario_directory()'s
 /// hit_<robot>.toml, or hit_default.toml when that names `robot`.
