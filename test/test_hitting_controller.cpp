@@ -288,12 +288,15 @@ TEST_CASE("closed-loop kinematic hit: exact-speed DS delivers the desired flux a
   hitflux::Model<Robot> model;
   Robot::JointVector q0;
   q0 << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+  for (const bool limit_motion : {false, true})
   for (const auto mode :
        {hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
         hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kInertiaQp}) {
+    CAPTURE(limit_motion);
     CAPTURE(static_cast<int>(mode));
     Config c = base_config();
     c.mode = mode;
+    c.limit_motion = limit_motion;
     c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
     // Specific mode holds lambda_h = h^T Lambda_t h (eq. 3) here, 6 kg.
     if (mode == hitflux::ControlMode::kSpecificInertia) {

@@ -34,6 +34,7 @@
 #include "hitflux/hitting_ds.hpp"
 #include "hitflux/inertia_qp.hpp"
 #include "hitflux/manipulability.hpp"
+#include "hitflux/motion_limits.hpp"
 #include "hitflux/redundancy.hpp"
 
 namespace hitflux {
@@ -103,6 +104,17 @@ struct HittingControllerConfig {
   /// position limits; a null-space attractor only (the task still moves the
   /// tool to hit_point).
   std::optional<JointVector> null_space_posture;
+  /// Shape each command within the robot's acceleration and jerk limits
+  /// (Model::acceleration_limits, jerk_limits; motion_limits.hpp): the command
+  /// follows the law through a jerk-limited tracking filter, joints brake
+  /// towards their position limits within a_max, the null-space motion yields
+  /// to the task, and the eq. 21 descent relaxes no faster than
+  /// kInertiaResponseTime. Off by default: the unshaped laws are the paper's,
+  /// and with the shaping on some of the paper's experiments miss their
+  /// targets (docs/controller.md); a position-controlled arm faults on the
+  /// steps it prevents, so turn it on for one (the safety guard of the port
+  /// layer is the last line either way).
+  bool limit_motion = false;
 };
 
 template <class Robot>
@@ -122,6 +134,9 @@ struct JointCommand {
   /// Joints held at a velocity or position bound by saturation in the null
   /// space (eq. 13 modes; 0 in the QP mode, whose bounds are constraints).
   int saturated_joints = 0;
+  /// limit_motion shaped this command: it differs from the velocity the law
+  /// asked for (which the next cycles approach).
+  bool motion_limited = false;
 };
 
 /// The controller's lifecycle state (ros2_control's primary states).
@@ -156,6 +171,18 @@ class HittingController {
  public:
   static constexpr int N = Robot::kDof;
   using JointVector = typename Robot::JointVector;
+  // limit_motion's constants.
+  /// rad: the acceleration-limited braking towards a position limit stops this
+  /// far before it (the hard bound still allows the limit itself).
+  static constexpr double kBrakingMargin = 0.005;
+  /// Halvings of the null-space motion tried against the acceleration and
+  /// jerk limits before it is dropped for the cycle.
+  static constexpr int kNullSpaceTrials = 4;
+  /// m/s per (m/s + 1): the task-velocity error the null-space motion may add
+  /// to what the limits impose on the task alone.
+  static constexpr double kNullSpaceTaskTolerance = 1e-3;
+  /// s: the shortest time constant of the eq. 21 descent towards lambda*.
+  static constexpr double kInertiaResponseTime = 0.05;
 
   /// Builds the workspace for `model`, which must outlive the controller.
   explicit HittingController(const Model<Robot>& model) : model_(model), data_(model) {}
@@ -420,6 +447,22 @@ class HittingController {
 
     JointVector qd, lo, hi;
     detail::joint_velocity_bounds(model_, state.q, dt, lo, hi);
+    const JointVector hard_lo = lo, hard_hi = hi;
+    const JointVector& a_max = model_.acceleration_limits();
+    const JointVector& j_max = model_.jerk_limits();
+    if (config_.limit_motion) {
+      // A joint approaches a position limit only as fast as half its
+      // acceleration limit stops it kBrakingMargin before it: |qd| <=
+      // sqrt(a_max d), d the distance left to that point (the other half of
+      // a_max covers the jerk ramp; the margin the tracking lag).
+      for (int i = 0; i < N; ++i) {
+        const double up = model_.upper_limits()(i) - kBrakingMargin - state.q(i);
+        const double down = state.q(i) - model_.lower_limits()(i) - kBrakingMargin;
+        hi(i) = std::fmin(hi(i), std::sqrt(a_max(i) * std::fmax(up, 0.0)));
+        lo(i) = std::fmax(lo(i), -std::sqrt(a_max(i) * std::fmax(down, 0.0)));
+      }
+      if (!limiter_.started()) limiter_.start(state.qd);
+    }
     const Eigen::Matrix<double, 3, N> Jv = data_.jacobian.template topRows<3>();
     int saturated = 0;
     Status qp_status = Status::kOk;  // kQpBudgetExhausted: the QP's best feasible iterate
@@ -458,10 +501,41 @@ class HittingController {
       }
       // Null space of the free joints' Jacobian, held joints excluded.
       const Eigen::Matrix<double, 3, N> Jw = Jv * free_joints.asDiagonal();
-      const JointVector null_motion =
+      JointVector null_motion =
           null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal() * secondary;
+      if (config_.limit_motion && config_.mode == ControlMode::kSpecificInertia) {
+        // Eq. 21's descent makes lambda relax at the rate beta2 g^T P g (g its
+        // gradient, P the projector). Faster than the joints can reverse under
+        // their acceleration limits it overshoots and cycles: the rate is held
+        // to 1 / kInertiaResponseTime.
+        const JointVector projected_gradient =
+            null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal() * lambda_gradient;
+        const double rate = config_.beta2 * lambda_gradient.dot(projected_gradient);
+        if (rate * kInertiaResponseTime > 1.0) {
+          null_motion += (1.0 - 1.0 / (rate * kInertiaResponseTime)) * config_.beta2 *
+                         (lambda - config_.desired_inertia) * projected_gradient;
+        }
+      }
       // The task comes first: shrink the null-space motion before the task.
-      qd += null_space_fraction(qd, null_motion, lo, hi) * null_motion;
+      double s = null_space_fraction(qd, null_motion, lo, hi);
+      if (config_.limit_motion && s > 0.0) {
+        // The null-space motion yields first: it is halved (at most
+        // kNullSpaceTrials times, then dropped) until the command the
+        // acceleration and jerk limits let through tracks the task as well
+        // as the task alone would.
+        const Eigen::Vector3d task_velocity = Jv * qd;
+        JointVector shaped;
+        static_cast<void>(limiter_.track(qd, a_max, j_max, dt, shaped));
+        const double alone = (Jv * shaped - task_velocity).norm();
+        const double tolerance = alone + kNullSpaceTaskTolerance * (task_velocity.norm() + 1.0);
+        int trial = 0;
+        for (; trial < kNullSpaceTrials; ++trial, s *= 0.5) {
+          static_cast<void>(limiter_.track(qd + s * null_motion, a_max, j_max, dt, shaped));
+          if ((Jv * shaped - task_velocity).norm() <= tolerance) break;
+        }
+        if (trial == kNullSpaceTrials) s = 0.0;
+      }
+      qd += s * null_motion;
     }
     // Safety: scale the whole command into the velocity limits (keeps its
     // direction), then clip each joint so that q + qd dt stays inside its limits.
@@ -477,7 +551,26 @@ class HittingController {
       clipped = clipped || limited != qd(i);
       qd(i) = limited;
     }
+    bool motion_limited = false;
+    if (config_.limit_motion) {
+      // The command approaches qd through the tracking filter; the velocity
+      // limits and q + qd dt within the position limits stay hard (the
+      // braking bound above only shapes qd; where a hard bound cuts the
+      // filter's output, that joint brakes harder: the position limit wins).
+      JointVector shaped;
+      motion_limited = limiter_.track(qd, a_max, j_max, dt, shaped);
+      for (int i = 0; i < N; ++i) {
+        const double limited = hard_lo(i) > hard_hi(i)
+                                   ? 0.0
+                                   : std::fmin(std::fmax(shaped(i), hard_lo(i)), hard_hi(i));
+        clipped = clipped || limited != shaped(i);
+        shaped(i) = limited;
+      }
+      limiter_.commit(shaped, dt);
+      qd = shaped;
+    }
     command.velocity = qd;
+    command.motion_limited = motion_limited;
     command.task_velocity = f;
     command.directional_inertia = lambda_h;
     command.effective_mass = m_h;
@@ -570,6 +663,7 @@ class HittingController {
     contact_ = false;
     warm_start_.setZero();
     last_task_speed_ = 0.0;
+    limiter_.reset();
   }
 
   /// Largest s in [0, 1] with task + s null_motion within [lo, hi] joint by
@@ -608,6 +702,9 @@ class HittingController {
   JointVector warm_start_ = JointVector::Zero();
   PostImpactDs post_impact_{};
   double last_task_speed_ = 0.0;
+  /// The commanded velocity and acceleration of the last cycle (started from
+  /// the measured velocity at the first step after activate).
+  JointMotionLimiter<N> limiter_;
   bool contact_ = false;
   LifecycleState state_ = LifecycleState::kUnconfigured;
 };

@@ -399,6 +399,7 @@ Scenario parse_scenario_fields(std::string_view text, const std::string& source)
     }
     non_negative("ds_tube", c.ds_tube, "m");
     c.qp_task_priority = r.boolean("qp_task_priority", c.qp_task_priority);
+    c.limit_motion = r.boolean("limit_motion", c.limit_motion);
     non_negative("beta1", c.beta1, "1/s");
     non_negative("beta2", c.beta2, "");
     non_negative("post_impact_distance", c.post_impact_distance, "m");

@@ -62,6 +62,32 @@ TEST_CASE("end-to-end hit: the desired flux is reached and the box leaves at the
   CHECK(std::fabs(travel.y()) < 0.1 * travel.x());
 }
 
+TEST_CASE("with limit_motion the default hit keeps the joint limits and the effort before contact") {
+  hitflux::sim::Scenario s = default_scenario();
+  // Unshaped, the default hit starts with a step in the commanded velocity.
+  const hitflux::sim::HitSummary unshaped = hitflux::sim::run_hit<Iiwa7>(s).summary;
+  CHECK(unshaped.motion_faults > 0);
+  CHECK(unshaped.max_effort_ratio_before_contact > 1.0);
+  s.controller.limit_motion = true;
+  const hitflux::sim::HitSummary r = hitflux::sim::run_hit<Iiwa7>(s).summary;
+  log_summary("default scenario with limit_motion", r);
+  MESSAGE("motion faults " << unshaped.motion_faults << " -> " << r.motion_faults
+                           << ", max effort ratio before contact "
+                           << unshaped.max_effort_ratio_before_contact << " -> "
+                           << r.max_effort_ratio_before_contact);
+  REQUIRE(r.contact);
+  CHECK(r.controller_failures == 0);
+  CHECK(r.motion_faults == 0);
+  CHECK(r.max_effort_ratio_before_contact <= 1.0);
+  for (std::size_t i = 0; i < r.acceleration_limits.size(); ++i) {
+    CAPTURE(i + 1);
+    CHECK(r.peak_command_acceleration[i] <= r.acceleration_limits[i] * (1.0 + 1e-9));
+    CHECK(r.peak_command_jerk[i] <= r.jerk_limits[i] * (1.0 + 1e-9));
+  }
+  CHECK(r.achieved_flux == doctest::Approx(r.desired_flux).epsilon(0.01));
+  CHECK(r.simulated_box_speed == doctest::Approx(r.predicted_box_speed).epsilon(0.02));
+}
+
 TEST_CASE("with the paper's lambda_h as impact inertia, eq. 6 over-predicts the box speed") {
   hitflux::sim::Scenario s = default_scenario();
   s.controller.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;

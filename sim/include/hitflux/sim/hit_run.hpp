@@ -171,6 +171,7 @@ HittingControllerConfig<Robot> controller_config(const Scenario& s) {
   config.ds_form = c.ds_form;
   config.ds_tube = c.ds_tube;
   config.qp_weights.task_priority = c.qp_task_priority;
+  config.limit_motion = c.limit_motion;
   config.beta1 = c.beta1;
   config.beta2 = c.beta2;
   config.post_impact_distance = c.post_impact_distance;

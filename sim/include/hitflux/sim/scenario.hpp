@@ -51,6 +51,9 @@ struct ControllerSpec {
   /// Eq. 24 with the Stein and |qd| terms in the task's null space (true, default) or as
   /// printed (false); inertia_qp.hpp.
   bool qp_task_priority = true;
+  /// Commands shaped within the robot's acceleration and jerk limits (the
+  /// controller's limit_motion; hitting_controller.hpp).
+  bool limit_motion = false;
   double beta1 = 1.0;
   double beta2 = 1.0;
   double post_impact_distance = 0.05;
