@@ -44,6 +44,16 @@ RobotSample<7> sample(std::uint32_t seq, SessionState s, const JointVector& q,
 }
 }  // namespace
 
+/// The model's limits with acceleration and jerk lifted (+inf): the tests of
+/// the cycle's step arithmetic see the controller's step unshaped (the guard's
+/// motion limits have their own tests in test_safety_guard.cpp).
+hitflux::port::GuardConfig<7> step_arithmetic_guard(const hitflux::Model<Robot>& model) {
+  auto config = hitflux::port::guard_config_from(model, kTs, ClientCommandMode::kPosition);
+  config.acceleration_limit.setConstant(std::numeric_limits<double>::infinity());
+  config.jerk_limit.setConstant(std::numeric_limits<double>::infinity());
+  return config;
+}
+
 TEST_CASE("position mode: the command is q_c + qd Ts of the controller stepped on the same state") {
   const hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model), reference(model);
@@ -146,7 +156,7 @@ TEST_CASE("the first active command is IPO + the controller's step, whatever cam
     REQUIRE(reference.configure(hit_config()).succeeded());
     REQUIRE(reference.activate() == hitflux::Status::kOk);
     ControllerCycle<Robot> cycle(
-        controller, hitflux::port::guard_config_from(model, kTs, ClientCommandMode::kPosition));
+        controller, step_arithmetic_guard(model));
     RobotCommand<7> cmd;
     std::uint32_t seq = 1;
     if (before == Before::kMonitoring) {
@@ -184,7 +194,7 @@ TEST_CASE("a kinematic run reports no clamps at rounding level") {
   hitflux::HittingController<Robot> controller(model);
   REQUIRE(controller.configure(hit_config()).succeeded());
   ControllerCycle<Robot> cycle(
-      controller, hitflux::port::guard_config_from(model, kTs, ClientCommandMode::kPosition));
+      controller, step_arithmetic_guard(model));
   JointVector q = kStart;
   RobotCommand<7> cmd;
   static_cast<void>(cycle.on_cycle(

@@ -24,6 +24,8 @@ GuardConfig<Robot::kDof> guard_config_from(const Model<Robot>& model, double sam
   c.upper = model.upper_limits();
   c.velocity_limit = model.velocity_limits();
   c.torque_limit = model.effort_limits();
+  c.acceleration_limit = model.acceleration_limits();
+  c.jerk_limit = model.jerk_limits();
   c.sample_time = sample_time;
   c.command_mode = mode;
   return c;

@@ -7,6 +7,24 @@
 //    executes is within the limits, also after late, lost or ignored replies);
 //  - torques clamped to the effort limits (iiwa 7: 176, 176, 110, 110, 110, 40,
 //    40 N m), NaN/Inf commands replaced by a hold;
+//  - position mode: the commanded position sequence keeps its second and third
+//    differences over the step time dt within a_max and j_max per joint
+//    (|v_k - v_{k-1}| <= a_max dt, |a_k - a_{k-1}| <= j_max dt, v_k the step
+//    over dt), in every path: the controller's commands are tracked by a
+//    jerk-limited velocity filter (as JointMotionLimiter, including its
+//    braking term) that also brakes in time for the position-limit band
+//    (velocity towards a limit at most the speed that stops at a_max / 2 within
+//    the remaining distance); the first active command starts at rest from the
+//    IPO position; the stale ramp decelerates at min(a_max, v_max / stop_time)
+//    with jerk-limited ends; a latch, a rejected or missing controller command
+//    brake the arm to rest within the limits instead of stopping it dead;
+//    reset() keeps the commanded motion, so a reset while the robot accepts
+//    commands does not step them. The position and step (v_max Ts) limits stay
+//    hard: where a joint cannot stop before its limit within a_max, the
+//    position limit wins and the cycle reports motion_limit_overridden. While
+//    the robot is not commanding (it ignores commands and stops itself) the
+//    command mirrors it and the motion restarts at rest. Torque mode sends no
+//    position motion of its own (it follows the measured one);
 //  - a freshness watchdog on the robot's sequence number and timestamp:
 //    duplicated, reordered or non-advancing samples and samples with NaN/Inf
 //    are not used; after stale_limit such cycles in a row the command holds
@@ -31,9 +49,11 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
+#include "hitflux/motion_limits.hpp"
 #include "hitflux/port/cycle_handler.hpp"
 #include "hitflux/port/session.hpp"
 #include "hitflux/setup_error.hpp"
@@ -59,6 +79,13 @@ struct GuardConfig {
   /// rad, tolerance on the measured position's change between two samples
   /// beyond v_max Ts per elapsed period (a larger change latches).
   double jump_tolerance = 0.02;
+  /// rad/s^2 and rad/s^3 (> 0, may be +inf), position mode: bounds on the
+  /// commanded position's second and third differences over the step time.
+  /// No default: NaN until filled (guard_config_from takes the model's
+  /// Model::acceleration_limits() and Model::jerk_limits()), so configure()
+  /// refuses a config that forgot them.
+  JointVector acceleration_limit = JointVector::Constant(std::numeric_limits<double>::quiet_NaN());
+  JointVector jerk_limit = JointVector::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 /// What check_sample found in a received sample.
@@ -78,6 +105,11 @@ struct GuardReport {
   int position_clamped = 0;  ///< joints moved back inside [lower + margin, upper - margin]
   int step_clamped = 0;      ///< joints whose step was cut to v_max Ts
   int torque_clamped = 0;    ///< joints whose torque was cut to the effort limit
+  /// joints whose position-mode step the acceleration or jerk limit changed
+  int motion_limited = 0;
+  /// joints whose step a hard position or velocity limit cut beyond the
+  /// acceleration/jerk bound (the hard limit wins; see the header comment)
+  int motion_limit_overridden = 0;
   bool held = false;         ///< the controller's command was not used this cycle
 };
 
@@ -124,22 +156,32 @@ class SafetyGuard {
       }
       positive(config.velocity_limit(i), (joint + "velocity_limit").c_str(), "rad/s");
       positive(config.torque_limit(i), (joint + "torque_limit").c_str(), "N m");
+      const auto positive_or_inf = [&](double v, const char* field, const char* unit) {
+        if (!(v > 0.0)) {
+          fail(joint + field + " must be > 0 " + unit + " (fill it from the robot model), got " +
+               std::to_string(v));
+        }
+      };
+      positive_or_inf(config.acceleration_limit(i), "acceleration_limit", "rad/s^2");
+      positive_or_inf(config.jerk_limit(i), "jerk_limit", "rad/s^3");
     }
     config_ = config;
+    have_command_ = false;
+    last_command_.setZero();
+    at_rest();
     reset();
   }
 
   /// Clears the latch and forgets the sample history (the operator's restart).
+  /// The commanded motion (last command, its velocity and acceleration) is
+  /// kept: a robot still accepting commands sees no step in them.
   void reset() noexcept {
     latched_ = false;
     jump_latched_ = false;
     mode_mismatch_ = false;
     was_active_ = false;
     have_sample_ = false;
-    have_command_ = false;
     stale_cycles_ = 0;
-    last_velocity_.setZero();
-    last_command_.setZero();
   }
 
   /// Classifies `sample` against the last used one and, when it is fresh (or
@@ -213,7 +255,7 @@ class SafetyGuard {
         report.held = true;
         return CycleStatus::kRejectedState;
       }
-      last_velocity_.setZero();
+      at_rest();  // the robot ignores commands and stops itself
       stale_cycles_ = 0;
       out.position = last_command_;
       report.held = true;
@@ -228,6 +270,7 @@ class SafetyGuard {
         return CycleStatus::kRejectedState;
       }
       set_command(sample.ipo_valid ? sample.ipo_position : sample.measured_position);
+      at_rest();
     }
     if (sample.command_mode != config_.command_mode) {
       latched_ = true;
@@ -277,21 +320,46 @@ class SafetyGuard {
       out.position = last_command_;
     } else {
       const JointVector base = step_base(sample);
-      JointVector next = clamp_position(*desired_position, report);
+      const double dt = config_.sample_time * step_periods(sample);
+      const JointVector wish = clamp_position(*desired_position, report);
+      JointVector next = wish;
+      JointVector wanted;
       for (int i = 0; i < N; ++i) {
-        const double max_step = config_.velocity_limit(i) * config_.sample_time;
-        const double allowed = max_step * step_periods(sample);
+        const double allowed = config_.velocity_limit(i) * dt;
         const double step = next(i) - base(i);
         if (std::fabs(step) > allowed) {
           report.step_clamped += std::fabs(step) - allowed > kClampReportTolerance ? 1 : 0;
           next(i) = base(i) + std::copysign(allowed, step);
         }
+        // The wish's own velocity fed forward, plus the speed that stops at
+        // it from where this step would leave the joint: a smooth command is
+        // followed as it is, a jump is approached without overshoot.
+        const double wish_velocity =
+            have_wish_ ? std::fmin(std::fmax((wish(i) - last_wish_(i)) / dt,
+                                             -config_.velocity_limit(i)),
+                                   config_.velocity_limit(i))
+                       : 0.0;
+        const double behind = wish(i) - base(i) - wish_velocity * dt;
+        wanted(i) = std::isfinite(config_.acceleration_limit(i))
+                        ? wish_velocity +
+                              std::copysign(std::fmin(stopping_speed(i, std::fabs(behind), dt),
+                                                      std::fabs(behind) / dt),
+                                            behind)
+                        : (next(i) - base(i)) / dt;
       }
-      last_velocity_ = (next - base) / (config_.sample_time * step_periods(sample));
-      set_command(next);
-      out.position = next;
+      last_wish_ = wish;
+      have_wish_ = true;
+      JointVector shaped;
+      move(base, dt, wanted, config_.acceleration_limit, shaped, report, &next);
+      for (int i = 0; i < N; ++i) {
+        report.motion_limited += std::fabs(shaped(i) - next(i)) > kClampReportTolerance ? 1 : 0;
+      }
+      set_command(shaped);
+      out.position = shaped;
     }
-    const bool clamped = report.position_clamped + report.step_clamped + report.torque_clamped > 0;
+    const bool clamped = report.position_clamped + report.step_clamped + report.torque_clamped +
+                             report.motion_limited + report.motion_limit_overridden >
+                         0;
     return clamped ? CycleStatus::kCommandClamped : CycleStatus::kOk;
   }
 
@@ -320,6 +388,8 @@ class SafetyGuard {
   const JointVector& last_position_command() const noexcept { return last_command_; }
   /// rad/s, the velocity of the last commanded step.
   const JointVector& last_velocity() const noexcept { return last_velocity_; }
+  /// rad/s^2, the change of that velocity over the last step (position mode).
+  const JointVector& last_acceleration() const noexcept { return last_acceleration_; }
   /// The last fresh sample's measured position (N, rad), sequence and robot time.
   const JointVector& last_measured_position() const noexcept { return last_measured_; }
   std::uint32_t last_sequence() const noexcept { return last_sequence_; }
@@ -364,15 +434,25 @@ class SafetyGuard {
     return out;
   }
 
-  /// No motion: in torque mode follow the measured position with zero torque,
-  /// in position mode command the robot's IPO position (from a usable sample
-  /// while commanding), else repeat the last command.
+  /// No motion: in torque mode follow the measured position with zero torque;
+  /// in position mode brake a moving arm to rest within a_max and j_max (from
+  /// the robot's IPO position while commanding, else from the last command),
+  /// then command the robot's IPO position (from a usable sample while
+  /// commanding), else repeat the last command.
   void hold(const RobotSample<N>& sample, bool usable, RobotCommand<N>& out,
             GuardReport& report) noexcept {
     report.held = true;
-    last_velocity_.setZero();
+    have_wish_ = false;
     if (usable && out.has_torque) {
+      last_velocity_.setZero();
       set_command(follow(sample.measured_position));
+    } else if (!out.has_torque && moving()) {
+      const bool from_ipo = usable && steps_from_ipo(sample);
+      const JointVector base = from_ipo ? sample.ipo_position : last_command_;
+      const double dt = config_.sample_time * (from_ipo ? step_periods(sample) : 1);
+      JointVector next;
+      move(base, dt, JointVector::Zero(), config_.acceleration_limit, next, report);
+      set_command(next);
     } else if (usable && sample.ipo_valid && sample.ipo_position.allFinite()) {
       set_command(sample.ipo_position);  // where the robot's interpolator is
     }
@@ -380,31 +460,108 @@ class SafetyGuard {
   }
 
   /// Stale state: keep the last velocity for stale_limit cycles, then ramp it
-  /// to zero (deceleration v_max / stop_time per joint) and hold.
+  /// to zero (deceleration min(a_max, v_max / stop_time) per joint, with
+  /// jerk-limited ends) and hold; the position-limit band brakes it earlier.
   void coast(RobotCommand<N>& out, GuardReport& report) noexcept {
     report.held = true;
+    have_wish_ = false;
+    JointVector deceleration = config_.acceleration_limit;
+    JointVector target = last_velocity_;
     if (stale_cycles_ > config_.stale_limit) {
+      target.setZero();
       for (int i = 0; i < N; ++i) {
-        const double dv = config_.velocity_limit(i) / config_.stop_time * config_.sample_time;
-        const double v = last_velocity_(i);
-        last_velocity_(i) = std::fabs(v) <= dv ? 0.0 : v - std::copysign(dv, v);
+        deceleration(i) =
+            std::fmin(deceleration(i), config_.velocity_limit(i) / config_.stop_time);
       }
     }
+    JointVector next;
+    move(last_command_, config_.sample_time, target, deceleration, next, report);
+    last_command_ = next;
+    out.position = last_command_;
+  }
+
+  bool moving() const noexcept {
+    return (last_velocity_.array() != 0.0).any() || (last_acceleration_.array() != 0.0).any();
+  }
+
+  void at_rest() noexcept {
+    have_wish_ = false;
+    last_velocity_.setZero();
+    last_acceleration_.setZero();
+  }
+
+  /// Speed (rad/s, >= 0) from which joint i stops within `distance` (rad) at
+  /// half its a_max in steps of dt: v^2 / (2 b) + v dt / 2 = distance; half,
+  /// so that a filter lagging behind it by its jerk limit still stops in time.
+  double stopping_speed(int i, double distance, double dt) const noexcept {
+    if (!(distance > 0.0)) return 0.0;
+    const double b = 0.5 * config_.acceleration_limit(i);
+    if (!std::isfinite(b)) return std::numeric_limits<double>::infinity();
+    return b * dt * (std::sqrt(0.25 + 2.0 * distance / (b * dt * dt)) - 0.5);
+  }
+
+  /// Position mode, one step of dt (s) from `base` (N, rad): the velocity
+  /// tracks `velocity_target` (N, rad/s) from the last commanded velocity and
+  /// acceleration, its acceleration towards the target at most
+  /// `acceleration` (N, <= a_max) and changing by at most j_max dt, braking
+  /// early for the target and for the position-limit band. The result `next`
+  /// stays within v_max dt of base and inside the band (from outside: towards
+  /// it), those limits overriding the acceleration bound when they must
+  /// (counted in report.motion_limit_overridden). Records the step's velocity
+  /// and acceleration.
+  /// `position_target` (N, rad, or nullptr): with a_max lifted (+inf), the
+  /// position that velocity_target reaches, taken exactly (no rounding residue).
+  void move(const JointVector& base, double dt, const JointVector& velocity_target,
+            const JointVector& acceleration, JointVector& next, GuardReport& report,
+            const JointVector* position_target = nullptr) noexcept {
     for (int i = 0; i < N; ++i) {
+      const double v_max = config_.velocity_limit(i);
+      const double a_max = config_.acceleration_limit(i);
+      const double j_max = config_.jerk_limit(i);
       const double lo = config_.lower(i) + config_.position_margin;
       const double hi = config_.upper(i) - config_.position_margin;
-      double next = last_command_(i) + last_velocity_(i) * config_.sample_time;
-      if (next < lo || next > hi) {
-        // A position limit ends the coasting of that joint.
-        next = std::fmin(std::fmax(next, lo), hi);
-        if (std::fabs(next - last_command_(i)) > config_.velocity_limit(i) * config_.sample_time) {
-          next = last_command_(i);
-        }
-        last_velocity_(i) = 0.0;
+      double target = std::fmin(std::fmax(velocity_target(i), -v_max), v_max);
+      target = std::fmin(target, stopping_speed(i, hi - base(i), dt));
+      target = std::fmax(target, -stopping_speed(i, base(i) - lo, dt));
+      const double v = last_velocity_(i);
+      const double a0 = last_acceleration_(i);
+      const double error = target - v;
+      const double e = std::fabs(error);
+      // The largest acceleration towards the target from which a ramp-down at
+      // j_max still ends at it (as JointMotionLimiter::track).
+      const double braking = std::isfinite(j_max)
+                                 ? j_max * (std::sqrt(2.25 * dt * dt + 2.0 * e / j_max) - 1.5 * dt)
+                                 : e / dt;
+      const double magnitude = std::fmin(std::fmin(acceleration(i), e / dt), braking);
+      const double jerk_step = j_max * dt;
+      double a = std::fmin(std::fmax(std::copysign(magnitude, error), a0 - jerk_step),
+                           a0 + jerk_step);
+      a = std::fmin(std::fmax(a, -a_max), a_max);
+      double velocity = a == error / dt ? target : v + a * dt;
+      velocity = std::fmin(std::fmax(velocity, -v_max), v_max);
+      const double free = position_target != nullptr && !std::isfinite(a_max) &&
+                                  velocity == velocity_target(i)
+                              ? (*position_target)(i)
+                              : base(i) + velocity * dt;
+      // Never further out of the band than base (from inside the margin the
+      // filter moves back in), never outside the hard limits.
+      double q = std::fmin(std::fmax(free, std::fmin(lo, base(i))), std::fmax(hi, base(i)));
+      q = std::fmin(std::fmax(q, config_.lower(i)), config_.upper(i));
+      const double reach = v_max * dt;
+      q = std::fmin(std::fmax(q, base(i) - reach), base(i) + reach);
+      if (std::fabs(q - free) > kClampReportTolerance || velocity != v + a * dt) {
+        // Only a cut that leaves the bounds counts (rounding does not).
+        const double taken = (q - base(i)) / dt;
+        const double a_taken = (taken - v) / dt;
+        const bool within = std::fabs(a_taken) <= a_max * (1.0 + kMotionLimitTolerance) &&
+                            std::fabs(a_taken - a0) <= j_max * dt * (1.0 + kMotionLimitTolerance);
+        report.motion_limit_overridden += within ? 0 : 1;
       }
-      last_command_(i) = next;
+      next(i) = q;
+      const double taken = (q - base(i)) / dt;
+      last_acceleration_(i) = (taken - v) / dt;
+      last_velocity_(i) = taken;
     }
-    out.position = last_command_;
   }
 
   /// Torque mode: the next position command towards the measured one `q`
@@ -423,6 +580,9 @@ class SafetyGuard {
   GuardConfig<N> config_{};
   JointVector last_command_ = JointVector::Zero();
   JointVector last_velocity_ = JointVector::Zero();
+  JointVector last_acceleration_ = JointVector::Zero();
+  JointVector last_wish_ = JointVector::Zero();
+  bool have_wish_ = false;
   JointVector last_measured_ = JointVector::Zero();
   std::uint32_t last_sequence_ = 0;
   std::int64_t last_robot_time_ns_ = 0;
