@@ -155,8 +155,7 @@ TEST_CASE("the first active command is IPO + the controller's step, whatever cam
     REQUIRE(controller.configure(hit_config()).succeeded());
     REQUIRE(reference.configure(hit_config()).succeeded());
     REQUIRE(reference.activate() == hitflux::Status::kOk);
-    ControllerCycle<Robot> cycle(
-        controller, step_arithmetic_guard(model));
+    ControllerCycle<Robot> cycle(controller, step_arithmetic_guard(model));
     RobotCommand<7> cmd;
     std::uint32_t seq = 1;
     if (before == Before::kMonitoring) {
@@ -167,7 +166,8 @@ TEST_CASE("the first active command is IPO + the controller's step, whatever cam
             cmd));
       }
     } else if (before == Before::kUnusableFirst) {
-      auto bad = sample(seq++, SessionState::kCommandingActive, kStart, ClientCommandMode::kPosition);
+      auto bad =
+          sample(seq++, SessionState::kCommandingActive, kStart, ClientCommandMode::kPosition);
       bad.measured_position(2) = std::nan("");
       static_cast<void>(cycle.on_cycle(bad, cmd));
     }
@@ -193,8 +193,7 @@ TEST_CASE("a kinematic run reports no clamps at rounding level") {
   const hitflux::Model<Robot> model;
   hitflux::HittingController<Robot> controller(model);
   REQUIRE(controller.configure(hit_config()).succeeded());
-  ControllerCycle<Robot> cycle(
-      controller, step_arithmetic_guard(model));
+  ControllerCycle<Robot> cycle(controller, step_arithmetic_guard(model));
   JointVector q = kStart;
   RobotCommand<7> cmd;
   static_cast<void>(cycle.on_cycle(

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -321,17 +322,39 @@ int count_status(const Rig& rig, std::size_t from, CycleStatus s) {
   return n;
 }
 
+/// Cycles a joint moving at |v| <= v (rad/s) with |acceleration| <= A needs at
+/// most to stop with deceleration A and jerk J: the acceleration ramps from
+/// +A to -A (2 A / J), the speed, grown by A^2 / (2 J) meanwhile, falls at A,
+/// and the deceleration ramps out (A / J); plus two cycles of rounding.
+int cycles_to_stop(const Rig& rig, const JointVector& v) {
+  const JointVector A = rig.model().acceleration_limits();
+  const JointVector J = rig.model().jerk_limits();
+  double worst = 0.0;
+  for (int i = 0; i < kN; ++i) {
+    const double t = 3.0 * A(i) / J(i) + (std::fabs(v(i)) + A(i) * A(i) / (2.0 * J(i))) / A(i);
+    worst = std::max(worst, t);
+  }
+  return static_cast<int>(std::ceil(worst / kTs)) + 2;
+}
+
 /// Latched: from log entry `from` on, while the robot stays in a session, no
-/// motion (position mode: the command does not change while commanding;
-/// torque mode: zero torque) and a failed status on every sample.
+/// motion (position mode: once the arm, moving as commanded up to `from`, had
+/// the time to brake within the acceleration and jerk limits, the command does
+/// not change while commanding; torque mode: zero torque) and a failed status
+/// on every sample.
 void check_stopped_from(const Rig& rig, std::size_t from) {
   const auto& log = rig.log();
   int moved = 0, not_failed = 0;
+  const JointVector v0 =
+      from >= 2
+          ? JointVector((log[from - 1].command.position - log[from - 2].command.position) / kTs)
+          : JointVector::Zero();
+  const std::size_t braking = static_cast<std::size_t>(cycles_to_stop(rig, v0));
   for (std::size_t k = from; k < log.size(); ++k) {
     not_failed += hitflux::port::tier(log[k].status) == hitflux::StatusTier::kFailed ? 0 : 1;
     if (rig.mode() == ClientCommandMode::kTorque) {
       moved += log[k].command.torque == JointVector::Zero() ? 0 : 1;
-    } else if (k > from && commanding(log[k].session) && commanding(log[k - 1].session)) {
+    } else if (k > from + braking && commanding(log[k].session) && commanding(log[k - 1].session)) {
       moved += log[k].command.position == log[k - 1].command.position ? 0 : 1;
     }
   }
@@ -843,8 +866,10 @@ TEST_CASE("NaN in the state: those samples rejected at once, motion resumes, no 
 TEST_CASE("stale or unusable state beyond stale_limit: the last velocity held, then ramped to 0") {
   // Position mode: 100 samples in a row with NaN, or with the robot's clock
   // stopped (the timestamp does not advance). For stale_limit cycles the
-  // command keeps the last commanded velocity; after that each joint's speed
-  // drops by v_max / stop_time * Ts per cycle down to zero, then it holds.
+  // command keeps (about) the last commanded velocity; after that each joint
+  // brakes at most at min(a_max, v_max / stop_time), so not faster than that
+  // to rest, then it holds. The robot checks each step's acceleration and jerk
+  // (no abort).
   for (const Setup& s : kSetups) {
     for (const bool frozen_clock : {false, true}) {
       if (s.mode != ClientCommandMode::kPosition) continue;
@@ -868,26 +893,36 @@ TEST_CASE("stale or unusable state beyond stale_limit: the last velocity held, t
       const std::size_t k = first_at(*rig, from);
       REQUIRE(k >= 2);
       REQUIRE(k + 101 < log.size());
-      JointVector v = (log[k - 1].command.position - log[k - 2].command.position) / kTs;
-      REQUIRE(v.cwiseAbs().maxCoeff() > 0.05);  // it was moving
-      const JointVector dv = g.velocity_limit / g.stop_time * kTs;
-      int wrong = 0;
-      for (int j = 1; j <= 100; ++j) {
-        const std::size_t e = k + static_cast<std::size_t>(j) - 1;
+      const JointVector v0 = (log[k - 1].command.position - log[k - 2].command.position) / kTs;
+      REQUIRE(v0.cwiseAbs().maxCoeff() > 0.05);  // it was moving
+      const JointVector a_max = rig->model().acceleration_limits();
+      JointVector ramp;
+      for (int i = 0; i < kN; ++i) ramp(i) = std::min(a_max(i), g.velocity_limit(i) / g.stop_time);
+      const std::size_t holding_from =
+          static_cast<std::size_t>(g.stale_limit + cycles_to_stop(*rig, v0));
+      int wrong = 0, still_moving_at_ramp_time = 0;
+      JointVector v = v0;
+      for (std::size_t j = 1; j <= 100; ++j) {
+        const std::size_t e = k + j - 1;
         REQUIRE(log[e].status ==
                 (frozen_clock ? CycleStatus::kStaleState : CycleStatus::kRejectedState));
-        if (j > g.stale_limit) {
-          for (int i = 0; i < kN; ++i) {
-            v(i) = std::fabs(v(i)) <= dv(i) ? 0.0 : v(i) - std::copysign(dv(i), v(i));
-          }
+        const JointVector stepped = (log[e].command.position - log[e - 1].command.position) / kTs;
+        if (static_cast<int>(j) <= g.stale_limit) {
+          // Coasting: the velocity changes by no more than the acceleration allows.
+          wrong += ((stepped - v).cwiseAbs() - a_max * kTs).maxCoeff() <= 1e-9 ? 0 : 1;
         }
-        const JointVector stepped = log[e].command.position - log[e - 1].command.position;
-        wrong += (stepped - v * kTs).cwiseAbs().maxCoeff() <= 1e-12 ? 0 : 1;
-        if (j > g.stale_limit + static_cast<int>(std::ceil(g.stop_time / kTs)) + 1) {
-          wrong += stepped == JointVector::Zero() ? 0 : 1;  // holding
+        if (j > holding_from) wrong += stepped == JointVector::Zero() ? 0 : 1;  // holding
+        // Not a dead stop: no joint is at rest before |v0| / ramp cycles.
+        if (static_cast<int>(j) ==
+            g.stale_limit + 1 +
+                static_cast<int>(
+                    std::floor(0.5 * (v0.cwiseAbs().cwiseQuotient(ramp)).maxCoeff() / kTs))) {
+          still_moving_at_ramp_time += stepped.cwiseAbs().maxCoeff() > 0.0 ? 1 : 0;
         }
+        v = stepped;
       }
       CHECK(wrong == 0);
+      CHECK(still_moving_at_ramp_time == 1);
       CHECK(v == JointVector::Zero());
       CHECK(log[k + 100].check == SampleCheck::kFresh);
       CHECK_FALSE(rig->cycle().guard().latched());
@@ -952,10 +987,20 @@ RobotCommand<kN> guard_step(SafetyGuard<kN>& guard, const RobotSample<kN>& s,
 }
 }  // namespace
 
+/// The model's limits with acceleration and jerk lifted (+inf), for the tests
+/// of the guard's step arithmetic with single-cycle step commands (the motion
+/// limits have their own tests in test_safety_guard.cpp).
+GuardConfig<kN> step_arithmetic_guard(const hitflux::Model<Robot>& model) {
+  auto config = guard_config_from(model, kTs, ClientCommandMode::kPosition);
+  config.acceleration_limit.setConstant(std::numeric_limits<double>::infinity());
+  config.jerk_limit.setConstant(std::numeric_limits<double>::infinity());
+  return config;
+}
+
 TEST_CASE("guard: after a duplicate's coasting the next step is within v_max Ts of the IPO too") {
   const hitflux::Model<Robot> model;
   SafetyGuard<kN> guard;
-  guard.configure(guard_config_from(model, kTs, ClientCommandMode::kPosition));
+  guard.configure(step_arithmetic_guard(model));
   const double step = model.velocity_limits()(0) * kTs;
   const auto m = ClientCommandMode::kPosition;
   static_cast<void>(guard_step(
@@ -1054,7 +1099,7 @@ TEST_CASE("guard: after a jump, COMMANDING_WAIT still mirrors the IPO position (
 TEST_CASE("guard: with receive multiplier m the step from the IPO may be m v_max Ts") {
   const hitflux::Model<Robot> model;
   SafetyGuard<kN> guard;
-  guard.configure(guard_config_from(model, kTs, ClientCommandMode::kPosition));
+  guard.configure(step_arithmetic_guard(model));
   const double step = model.velocity_limits()(0) * kTs;
   const auto m = ClientCommandMode::kPosition;
   auto at = [&](std::uint32_t seq, SessionState session, const JointVector& ipo) {

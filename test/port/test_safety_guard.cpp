@@ -5,12 +5,12 @@
 // limits whatever the samples and the controller's wishes.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <string>
 #include <utility>
-#include <algorithm>
 
 #include "hitflux/port/controller_cycle.hpp"
 #include "hitflux/port/safety_guard.hpp"
@@ -614,11 +614,7 @@ TEST_CASE("position mode: from rest, a step command ramps in within a_max and j_
   CHECK(q(1) == doctest::Approx(wish(1)).epsilon(1e-2));
 }
 
-// Skipped: seed 11 finds a jerk beyond j_max at cycle 5054 (joint 6, the
-// first active command after COMMANDING_WAIT following a reset), not yet
-// explained; run with --no-skip to reproduce.
-TEST_CASE("property: position mode, no command sequence leaves a_max or j_max in any path" *
-          doctest::skip()) {
+TEST_CASE("property: position mode, no command sequence leaves a_max or j_max in any path") {
   const auto config = iiwa7_motion_limited_guard();
   SafetyGuard<N> guard;
   guard.configure(config);
@@ -663,8 +659,9 @@ TEST_CASE("property: position mode, no command sequence leaves a_max or j_max in
     if (event == 30) wish(3) = kNaN;
     const bool stale_sample = event >= 40 && event < 60;
     if (!stale_sample) ++seq;
-    auto s = sample_at(seq, session, q,
-                       mismatch_cycles > 0 ? ClientCommandMode::kTorque : ClientCommandMode::kPosition);
+    auto s =
+        sample_at(seq, session, q,
+                  mismatch_cycles > 0 ? ClientCommandMode::kTorque : ClientCommandMode::kPosition);
     s.ipo_position = q;
     if (mismatch_cycles > 0) --mismatch_cycles;
     const Cycle c = run(guard, s, event == 31 ? nullptr : &wish);
@@ -680,7 +677,8 @@ TEST_CASE("property: position mode, no command sequence leaves a_max or j_max in
       REQUIRE(c.command.position(i) >= config.lower(i));
       REQUIRE(c.command.position(i) <= config.upper(i));
     }
-    if (s.session == SessionState::kCommandingActive || s.session == SessionState::kCommandingWait) {
+    if (s.session == SessionState::kCommandingActive ||
+        s.session == SessionState::kCommandingWait) {
       const auto broken = robot.add(c.command.position, config);
       if (c.report.motion_limit_overridden > 0) {
         ++overridden;
@@ -688,7 +686,8 @@ TEST_CASE("property: position mode, no command sequence leaves a_max or j_max in
         INFO("cycle " << k << ", event " << event << ", joint " << broken.first + 1 << ", "
                       << std::string(broken.second == 1 ? "acceleration" : "jerk") << ", status "
                       << static_cast<int>(c.status) << ", check " << static_cast<int>(c.check)
-                      << ", session " << static_cast<int>(s.session) << ", previous status " << previous_status);
+                      << ", session " << static_cast<int>(s.session) << ", previous status "
+                      << previous_status);
         REQUIRE(broken.first == -1);
       }
       q = c.command.position;
@@ -715,7 +714,8 @@ TEST_CASE("a latch while moving brakes to rest within a_max and j_max, then hold
   JointVector wish = kHome;
   wish(0) += 1.0;
   std::uint32_t k = 2;
-  for (; k < 200; ++k) q = run(guard, sample_at(k, SessionState::kCommandingActive, q), &wish).command.position;
+  for (; k < 200; ++k)
+    q = run(guard, sample_at(k, SessionState::kCommandingActive, q), &wish).command.position;
   const double v0 = guard.last_velocity()(0);
   REQUIRE(v0 > 1.0);
   MotionRecord robot;
@@ -724,8 +724,8 @@ TEST_CASE("a latch while moving brakes to rest within a_max and j_max, then hold
   robot.add(q, config);
   int cycles_to_rest = -1;
   for (int n = 0; n < 400; ++n, ++k) {
-    const Cycle c = run(guard, sample_at(k, SessionState::kCommandingActive, q,
-                                         ClientCommandMode::kTorque), &wish);
+    const Cycle c = run(
+        guard, sample_at(k, SessionState::kCommandingActive, q, ClientCommandMode::kTorque), &wish);
     CHECK(c.status == CycleStatus::kCommandModeMismatch);
     REQUIRE(robot.add(c.command.position, config).first == -1);
     if (cycles_to_rest < 0 && c.command.position == q) cycles_to_rest = n;

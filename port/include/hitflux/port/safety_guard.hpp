@@ -12,10 +12,11 @@
 //    (|v_k - v_{k-1}| <= a_max dt, |a_k - a_{k-1}| <= j_max dt, v_k the step
 //    over dt), in every path: the controller's commands are tracked by a
 //    jerk-limited velocity filter (as JointMotionLimiter, including its
-//    braking term) that also brakes in time for the position-limit band
-//    (velocity towards a limit at most the speed that stops at a_max / 2 within
-//    the remaining distance); the first active command starts at rest from the
-//    IPO position; the stale ramp decelerates at min(a_max, v_max / stop_time)
+//    braking term; the wish's own velocity fed forward, a jump approached at
+//    a_max / 2) that also brakes in time for the position-limit band (each
+//    step's acceleration is the nearest from which a jerk-limited stop, ramp,
+//    a_max, ramp, still ends inside the band); the first active command
+//    starts at rest from the IPO position; the stale ramp decelerates at min(a_max, v_max / stop_time)
 //    with jerk-limited ends; a latch, a rejected or missing controller command
 //    brake the arm to rest within the limits instead of stopping it dead;
 //    reset() keeps the commanded motion, so a reset while the robot accepts
@@ -28,7 +29,8 @@
 //  - a freshness watchdog on the robot's sequence number and timestamp:
 //    duplicated, reordered or non-advancing samples and samples with NaN/Inf
 //    are not used; after stale_limit such cycles in a row the command holds
-//    position, the last velocity ramped to zero at v_max / stop_time;
+//    position, the last velocity ramped to zero at v_max / stop_time (position
+//    mode: at most a_max, see above);
 //  - in COMMANDING_WAIT (and while monitoring) the command mirrors the IPO
 //    position (the measured one when the IPO is not valid), so the first
 //    command in COMMANDING_ACTIVE equals the robot's position;
@@ -36,7 +38,8 @@
 //    mode differs from the configured one, or the measured position jumps by
 //    more than the velocity limits allow, or the robot reports a position more
 //    than one step (v_max Ts) outside the position limits, motion stays stopped
-//    (the command mirrors the robot) until reset() is called; it never resumes
+//    (the command mirrors the robot, position mode: after braking to rest)
+//    until reset() is called; it never resumes
 //    by itself. After a jump or such a position no sample is trusted (used)
 //    until reset();
 //  - every position sent lies within the hard position limits: where the
@@ -110,7 +113,7 @@ struct GuardReport {
   /// joints whose step a hard position or velocity limit cut beyond the
   /// acceleration/jerk bound (the hard limit wins; see the header comment)
   int motion_limit_overridden = 0;
-  bool held = false;         ///< the controller's command was not used this cycle
+  bool held = false;  ///< the controller's command was not used this cycle
 };
 
 template <int N>
@@ -335,17 +338,17 @@ class SafetyGuard {
         // it from where this step would leave the joint: a smooth command is
         // followed as it is, a jump is approached without overshoot.
         const double wish_velocity =
-            have_wish_ ? std::fmin(std::fmax((wish(i) - last_wish_(i)) / dt,
-                                             -config_.velocity_limit(i)),
-                                   config_.velocity_limit(i))
-                       : 0.0;
+            have_wish_
+                ? std::fmin(std::fmax((wish(i) - last_wish_(i)) / dt, -config_.velocity_limit(i)),
+                            config_.velocity_limit(i))
+                : 0.0;
         const double behind = wish(i) - base(i) - wish_velocity * dt;
-        wanted(i) = std::isfinite(config_.acceleration_limit(i))
-                        ? wish_velocity +
-                              std::copysign(std::fmin(stopping_speed(i, std::fabs(behind), dt),
-                                                      std::fabs(behind) / dt),
-                                            behind)
-                        : (next(i) - base(i)) / dt;
+        wanted(i) =
+            std::isfinite(config_.acceleration_limit(i))
+                ? wish_velocity + std::copysign(std::fmin(stopping_speed(i, std::fabs(behind), dt),
+                                                          std::fabs(behind) / dt),
+                                                behind)
+                : (next(i) - base(i)) / dt;
       }
       last_wish_ = wish;
       have_wish_ = true;
@@ -470,8 +473,7 @@ class SafetyGuard {
     if (stale_cycles_ > config_.stale_limit) {
       target.setZero();
       for (int i = 0; i < N; ++i) {
-        deceleration(i) =
-            std::fmin(deceleration(i), config_.velocity_limit(i) / config_.stop_time);
+        deceleration(i) = std::fmin(deceleration(i), config_.velocity_limit(i) / config_.stop_time);
       }
     }
     JointVector next;
@@ -500,6 +502,70 @@ class SafetyGuard {
     return b * dt * (std::sqrt(0.25 + 2.0 * distance / (b * dt * dt)) - 0.5);
   }
 
+  /// Distance (rad, >= 0) a joint at velocity v >= 0 (rad/s) towards a limit
+  /// and acceleration a (rad/s^2) needs to stop with deceleration at most A
+  /// and jerk at most J: a ramps to -a1 at J, holds -A if a1 = A, and ramps
+  /// back to 0 at J as the velocity reaches 0 (a1 = min(A, sqrt(J v + a^2/2))).
+  static double stopping_distance(double v, double a, double A, double J) noexcept {
+    if (v < 0.0) {
+      // Moving away: it comes back only if a > 0 outlasts v.
+      const double back = v + (a > 0.0 ? a * a / (2.0 * J) : 0.0);
+      if (back <= 0.0) return 0.0;
+      return stopping_distance(back, 0.0, A, J);
+    }
+    if (a < 0.0 && v <= a * a / (2.0 * J)) return v * (-a) / J;  // releasing the brake stops it
+    const double a1 = std::fmin(A, std::sqrt(J * v + 0.5 * a * a));
+    const double t1 = (a + a1) / J;
+    const double s1 = v * t1 + 0.5 * a * t1 * t1 - J * t1 * t1 * t1 / 6.0;
+    const double v1 = v + a * t1 - 0.5 * J * t1 * t1;
+    const double v3 = a1 * a1 / (2.0 * J);
+    const double s2 = a1 < A ? 0.0 : std::fmax(0.0, (v1 * v1 - v3 * v3) / (2.0 * A));
+    return s1 + s2 + a1 * a1 * a1 / (6.0 * J * J);
+  }
+
+  /// Whether joint i, stepping from (base, v) with acceleration a over dt, can
+  /// still stop inside the position-limit band (one more step of margin).
+  bool stops_in_band(int i, double base, double dt, double v, double a) const noexcept {
+    const double A = config_.acceleration_limit(i);
+    const double J = config_.jerk_limit(i);
+    const double lo = config_.lower(i) + config_.position_margin;
+    const double hi = config_.upper(i) - config_.position_margin;
+    const double v1 = v + a * dt;
+    const double q1 = base + v1 * dt;
+    const double margin = std::fabs(v1) * dt + A * dt * dt;
+    return stopping_distance(v1, a, A, J) + margin <= std::fmax(0.0, hi - q1) &&
+           stopping_distance(-v1, -a, A, J) + margin <= std::fmax(0.0, q1 - lo);
+  }
+
+  /// The acceleration nearest `a` in [a_lo, a_hi] from which joint i still
+  /// stops inside the band (bisection, 40 steps); a_lo (a_hi) at full braking
+  /// towards the upper (lower) limit when none does: the position limit then
+  /// wins (see move()).
+  double within_band(int i, double base, double dt, double v, double a, double a_lo,
+                     double a_hi) const noexcept {
+    if (stops_in_band(i, base, dt, v, a)) return a;
+    const double hi = config_.upper(i) - config_.position_margin;
+    const double lo = config_.lower(i) + config_.position_margin;
+    // Which limit is in danger: the one the motion heads for.
+    const double towards_upper =
+        stopping_distance(v + a * dt, a, config_.acceleration_limit(i), config_.jerk_limit(i)) -
+            (hi - base) >
+        stopping_distance(-(v + a * dt), -a, config_.acceleration_limit(i), config_.jerk_limit(i)) -
+            (base - lo);
+    double ok = towards_upper ? a_lo : a_hi;
+    if (!stops_in_band(i, base, dt, v, ok)) return ok;
+    double bad = a;
+    for (int k = 0; k < 40; ++k) {
+      const double mid = 0.5 * (ok + bad);
+      if (stops_in_band(i, base, dt, v, mid)) {
+        ok = mid;
+      } else {
+        bad = mid;
+      }
+    }
+    return ok;
+  }
+
   /// Position mode, one step of dt (s) from `base` (N, rad): the velocity
   /// tracks `velocity_target` (N, rad/s) from the last commanded velocity and
   /// acceleration, its acceleration towards the target at most
@@ -520,9 +586,7 @@ class SafetyGuard {
       const double j_max = config_.jerk_limit(i);
       const double lo = config_.lower(i) + config_.position_margin;
       const double hi = config_.upper(i) - config_.position_margin;
-      double target = std::fmin(std::fmax(velocity_target(i), -v_max), v_max);
-      target = std::fmin(target, stopping_speed(i, hi - base(i), dt));
-      target = std::fmax(target, -stopping_speed(i, base(i) - lo, dt));
+      const double target = std::fmin(std::fmax(velocity_target(i), -v_max), v_max);
       const double v = last_velocity_(i);
       const double a0 = last_acceleration_(i);
       const double error = target - v;
@@ -534,15 +598,25 @@ class SafetyGuard {
                                  : e / dt;
       const double magnitude = std::fmin(std::fmin(acceleration(i), e / dt), braking);
       const double jerk_step = j_max * dt;
-      double a = std::fmin(std::fmax(std::copysign(magnitude, error), a0 - jerk_step),
-                           a0 + jerk_step);
+      double a =
+          std::fmin(std::fmax(std::copysign(magnitude, error), a0 - jerk_step), a0 + jerk_step);
+      // Arriving this step when the next can return to zero acceleration.
+      if (e / dt <= std::fmin(jerk_step, acceleration(i)) &&
+          std::fabs(error / dt - a0) <= jerk_step) {
+        a = error / dt;
+      }
       a = std::fmin(std::fmax(a, -a_max), a_max);
-      double velocity = a == error / dt ? target : v + a * dt;
+      const double tracked = a;
+      if (std::isfinite(a_max) && std::isfinite(j_max)) {
+        a = within_band(i, base(i), dt, v, a, std::fmax(-a_max, a0 - jerk_step),
+                        std::fmin(a_max, a0 + jerk_step));
+      }
+      double velocity = a == tracked && a == error / dt ? target : v + a * dt;
       velocity = std::fmin(std::fmax(velocity, -v_max), v_max);
-      const double free = position_target != nullptr && !std::isfinite(a_max) &&
-                                  velocity == velocity_target(i)
-                              ? (*position_target)(i)
-                              : base(i) + velocity * dt;
+      const double free =
+          position_target != nullptr && !std::isfinite(a_max) && velocity == velocity_target(i)
+              ? (*position_target)(i)
+              : base(i) + velocity * dt;
       // Never further out of the band than base (from inside the margin the
       // filter moves back in), never outside the hard limits.
       double q = std::fmin(std::fmax(free, std::fmin(lo, base(i))), std::fmax(hi, base(i)));
