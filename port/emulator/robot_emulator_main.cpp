@@ -222,6 +222,12 @@ int main(int argc, char** argv) {
                 std::string(name(robot.quality())).c_str(),
                 static_cast<unsigned long long>(c.aborts),
                 std::string(message(robot.abort_reason())).c_str());
+    if (const hitflux::MotionLimitViolation& m = robot.motion_violation()) {
+      std::printf(
+          "  motion limit: joint %d %s %.6g (limit %.6g)\n", m.joint + 1,
+          m.limit == hitflux::MotionLimit::kAcceleration ? "acceleration rad/s^2" : "jerk rad/s^3",
+          m.value, m.bound);
+    }
     if (require_active && robot.state() != SessionState::kCommandingActive) return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hitflux-robot-emulator: %s\n", e.what());

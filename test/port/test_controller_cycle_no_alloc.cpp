@@ -172,6 +172,8 @@ TEST_CASE("ControllerCycle under RtRunner::run: no heap allocation after start")
   e.initial_position << -0.6, 0.5, 0.0, -1.9, 0.0, 0.6, 0.0;
   e.position_min = model.lower_limits();
   e.position_max = model.upper_limits();
+  e.acceleration_limit = model.acceleration_limits();
+  e.jerk_limit = model.jerk_limits();
   robot->configure(e);
   FaultInjector injector(faults());
   auto link = std::make_unique<EmulatedLink>(*robot, injector);
@@ -214,6 +216,10 @@ TEST_CASE("ControllerCycle under RtRunner::run: no heap allocation after start")
   CHECK(ran_before_reset > 5000);
   CHECK(handler.controller_ran - ran_before_reset > 4500);
   CHECK(handler.in_contact > 0);
+  INFO("robot abort: " << message(robot->abort_reason()) << " (joint "
+                       << robot->motion_violation().joint + 1 << ", "
+                       << robot->motion_violation().value << " > "
+                       << robot->motion_violation().bound << ")");
   CHECK(robot->state() == SessionState::kCommandingActive);
   // The faults reached the client and the guard.
   const auto count = [&](CycleStatus s) { return stats.status[static_cast<std::size_t>(s)]; };

@@ -4,6 +4,8 @@
 // (emulator.hpp) and the default configuration.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -366,6 +368,12 @@ TEST_CASE("configuration errors name the field and the value") {
   c = {};
   c.idle_cycles = 0;
   CHECK(message_of(c).find("idle_cycles") != std::string::npos);
+  c = {};
+  c.acceleration_limit[3] = std::nan("");
+  CHECK(message_of(c).find("acceleration_limit[3]") != std::string::npos);
+  c = {};
+  c.jerk_limit[6] = 0.0;
+  CHECK(message_of(c).find("jerk_limit[6]") != std::string::npos);
   CHECK(message_of(EmulatorConfig<kN>{}) == "no exception");
   CHECK_THROWS_AS(KinematicPlant<kN>(-0.1), std::invalid_argument);
   CHECK_THROWS_AS(VirtualLink<kN>(VirtualLinkConfig{-1, 0}), std::invalid_argument);
@@ -384,4 +392,133 @@ TEST_CASE("kinematic plant lag: first-order approach to the command") {
   RobotSample<kN> s2;
   plant.measure(s2);
   CHECK(s2.measured_position[0] == s.measured_position[0]);
+}
+
+namespace {
+
+/// Mirrors the IPO position until COMMANDING_ACTIVE, then steps joint `joint`
+/// from the IPO position at a velocity integrated from an acceleration
+/// profile (rad/s^2, `acceleration(n)` for the n-th active command) over Ts.
+template <class Profile>
+class AccelerationScript final : public CycleHandler<kN> {
+ public:
+  AccelerationScript(int joint, Profile acceleration)
+      : joint_(joint), acceleration_(acceleration) {}
+  CycleStatus on_cycle(const RobotSample<kN>& s, RobotCommand<kN>& c) noexcept override {
+    c.has_torque = false;
+    c.torque.setZero();
+    if (s.session != SessionState::kCommandingActive) {
+      c.position = s.ipo_valid ? s.ipo_position : s.measured_position;
+      return CycleStatus::kNotCommanding;
+    }
+    velocity_ += acceleration_(active_) * kPeriod;
+    ++active_;
+    c.position = s.ipo_position;
+    c.position[joint_] += velocity_ * kPeriod;
+    return CycleStatus::kOk;
+  }
+  int active_commands() const { return active_; }
+
+ private:
+  static constexpr double kPeriod = 1e-3;
+  int joint_;
+  Profile acceleration_;
+  double velocity_ = 0.0;
+  int active_ = 0;
+};
+
+EmulatorConfig<kN> motion_limited_config() {
+  EmulatorConfig<kN> cfg;
+  cfg.acceleration_limit.setConstant(10.0);  // rad/s^2
+  cfg.jerk_limit.setConstant(500.0);         // rad/s^3
+  return cfg;
+}
+
+}  // namespace
+
+TEST_CASE("position mode: a jump in the commanded acceleration faults, naming the joint") {
+  // Joint 3 ramps its acceleration at 250 rad/s^3 (half j_max) to 5 rad/s^2
+  // over 20 commands, holds it, and at the 60th command jumps to 9 rad/s^2
+  // (a change of 4 rad/s^2 in 1 ms: a jerk of 4000 rad/s^3).
+  const auto profile = [](int n) { return n < 20 ? 0.25 * (n + 1) : n < 59 ? 5.0 : 9.0; };
+  KinematicPlant<kN> plant;
+  RobotEmulator<kN> robot(plant);
+  robot.configure(motion_limited_config());
+  AccelerationScript<decltype(profile)> script(2, profile);
+  VirtualSession<kN> session(robot, script);
+  session.run(kFirstActive + 100);
+  const std::int64_t at = kFirstActive + 59;
+  const auto& e = session.trace()[static_cast<std::size_t>(at)];
+  CHECK(e.robot.abort == AbortReason::kMotionLimit);
+  CHECK(e.robot.next_session == SessionState::kMonitoringWait);
+  CHECK(robot.abort_reason() == AbortReason::kMotionLimit);
+  CHECK(robot.counters().aborts == 1);
+  CHECK(robot.state() != SessionState::kCommandingActive);
+  const hitflux::MotionLimitViolation& m = robot.motion_violation();
+  CHECK(m.limit == hitflux::MotionLimit::kJerk);
+  CHECK(m.joint == 2);
+  CHECK(m.value == doctest::Approx(4000.0).epsilon(1e-6));
+  CHECK(m.bound == 500.0);
+  CHECK(e.robot.motion_violation.joint == 2);
+  for (std::int64_t k = kFirstActive; k < at; ++k) {
+    CHECK(session.trace()[static_cast<std::size_t>(k)].robot.command_accepted);
+  }
+}
+
+TEST_CASE("position mode: an acceleration beyond a_max faults; within the bounds nothing does") {
+  // Acceleration ramping at 400 rad/s^3 (within j_max 500): beyond a_max =
+  // 10 rad/s^2 at the 26th command (10.4).
+  const auto ramp = [](int n) { return 0.4 * (n + 1); };
+  KinematicPlant<kN> plant;
+  RobotEmulator<kN> robot(plant);
+  robot.configure(motion_limited_config());
+  AccelerationScript<decltype(ramp)> script(5, ramp);
+  VirtualSession<kN> session(robot, script);
+  session.run(kFirstActive + 60);
+  const hitflux::MotionLimitViolation& m = robot.motion_violation();
+  CHECK(robot.abort_reason() == AbortReason::kMotionLimit);
+  CHECK(m.limit == hitflux::MotionLimit::kAcceleration);
+  CHECK(m.joint == 5);
+  CHECK(m.value == doctest::Approx(10.4).epsilon(1e-6));
+  CHECK(session.trace()[static_cast<std::size_t>(kFirstActive + 25)].robot.abort ==
+        AbortReason::kMotionLimit);
+
+  // The same first 25 commands (up to 10 rad/s^2), then a constant velocity:
+  // the acceleration drops from 10 to 0 in one cycle (jerk 10000): fault. A
+  // gentle ramp-down instead passes.
+  const auto gentle = [](int n) {
+    return n < 25 ? 0.4 * (n + 1) : std::max(0.0, 10.0 - 0.4 * (n - 24));
+  };
+  KinematicPlant<kN> plant2;
+  RobotEmulator<kN> robot2(plant2);
+  robot2.configure(motion_limited_config());
+  AccelerationScript<decltype(gentle)> script2(5, gentle);
+  VirtualSession<kN> session2(robot2, script2);
+  session2.run(kFirstActive + 300);
+  CHECK(robot2.counters().aborts == 0);
+  CHECK(robot2.state() == SessionState::kCommandingActive);
+  CHECK_FALSE(robot2.motion_violation());
+}
+
+TEST_CASE("a missing reply restarts the motion history: the robot held by itself") {
+  // About 0.1 rad/s on joint 1, reached and ended within the bounds, then one
+  // reply lost: the robot holds for a cycle (velocity 0), and the next
+  // command, again 0.1 rad/s from the IPO, is not taken as a jump of the
+  // client's command.
+  FaultPlan plan;
+  plan.to_robot.burst_at = kFirstActive + 100;  // reply packets start at cycle 1
+  plan.to_robot.burst_length = 1;
+  const auto profile = [](int n) {
+    return n < 20 ? 0.25 * (n + 1) : n < 40 ? 5.0 - 0.25 * (n - 19) : 0.0;
+  };
+  KinematicPlant<kN> plant;
+  RobotEmulator<kN> robot(plant);
+  robot.configure(motion_limited_config());
+  AccelerationScript<decltype(profile)> script(0, profile);
+  FaultInjector faults(plan);
+  VirtualSession<kN> session(robot, script, VirtualLinkConfig{}, &faults);
+  session.run(kFirstActive + 400);
+  CHECK(robot.counters().replies_missing == 1);
+  CHECK(robot.counters().aborts == 0);
+  CHECK(robot.state() == SessionState::kCommandingActive);
 }

@@ -137,6 +137,8 @@ class Rig {
     e.initial_position = kStart;
     e.position_min = model_.lower_limits();
     e.position_max = model_.upper_limits();
+    e.acceleration_limit = model_.acceleration_limits();
+    e.jerk_limit = model_.jerk_limits();
     robot_.configure(e);
     session_ = std::make_unique<VirtualSession<kN>>(robot_, recorder_);
   }
@@ -145,6 +147,9 @@ class Rig {
   void start(int more) {
     REQUIRE(run_until([&] { return robot_.state() == SessionState::kCommandingActive; }, 2000));
     run(more);
+    INFO("robot abort: " << message(robot_.abort_reason()) << " (joint "
+                         << robot_.motion_violation().joint + 1 << ", "
+                         << robot_.motion_violation().value << ")");
     REQUIRE(robot_.state() == SessionState::kCommandingActive);
     REQUIRE_FALSE(cycle_.guard().latched());
   }
@@ -261,7 +266,10 @@ void check_limits(const Rig& rig) {
   std::int64_t last_cycle = 0;
   for (const auto& e : trace) {
     CHECK_MESSAGE((e.robot.abort == AbortReason::kNone || e.robot.abort == AbortReason::kQuality),
-                  "robot aborted at cycle " << e.robot.cycle << ": " << message(e.robot.abort));
+                  "robot aborted at cycle " << e.robot.cycle << ": " << message(e.robot.abort)
+                                            << " (joint " << e.robot.motion_violation.joint + 1
+                                            << ", " << e.robot.motion_violation.value << " > "
+                                            << e.robot.motion_violation.bound << ")");
     if (!commanding(e.robot.session)) {
       have = false;
       continue;

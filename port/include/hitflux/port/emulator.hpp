@@ -51,7 +51,17 @@
 //     COMMANDING_WAIT and |command - IPO| > ipo_tolerance kCommandFarFromIpo
 //     torque mode, |command - measured| > torque_position_tolerance
 //                                                       kPositionDrift
+//     position mode, the commanded motion beyond acceleration_limit or
+//     jerk_limit                                        kMotionLimit
 //     quality < GOOD at the end of the cycle            kQuality
+//   The motion check: v = (command - IPO) / (m Ts) is the velocity the robot
+//   is asked for, its change over m Ts the acceleration, whose change over
+//   m Ts is the jerk (check_joint_motion). Entering COMMANDING_WAIT starts the
+//   history at rest (v = 0, a = 0). An expected reply that is not accepted
+//   (missing, late) breaks it: the robot held by itself, so the next accepted
+//   command only sets the velocity, the one after it the acceleration, and
+//   checks resume from the third. The joint, the bound and the value of a
+//   violation are kept (motion_violation(), RobotCycleRecord).
 //   An accepted command becomes the IPO position and drives the plant; a
 //   missing one leaves the IPO position and holds the plant.
 // Commands that arrive while monitoring count for quality only.
@@ -61,10 +71,12 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 
+#include "hitflux/motion_limits.hpp"
 #include "hitflux/port/session.hpp"
 #include "hitflux/setup_error.hpp"
 #include "hitflux/status.hpp"
@@ -156,6 +168,12 @@ struct EmulatorConfig {
   int excellent_max_bad = 2;       ///< bad replies in the window for EXCELLENT
   int good_max_bad = 6;            ///< ... for GOOD
   int fair_max_bad = 15;           ///< ... for FAIR
+  /// rad/s^2 and rad/s^3 (> 0), position mode: the robot's bounds on the
+  /// commanded motion (see the header comment). +inf: not checked; fill them
+  /// from Model::acceleration_limits() and Model::jerk_limits() where the
+  /// emulator stands for a modelled robot.
+  JointVector acceleration_limit = JointVector::Constant(std::numeric_limits<double>::infinity());
+  JointVector jerk_limit = JointVector::Constant(std::numeric_limits<double>::infinity());
 };
 
 // clang-format off
@@ -169,6 +187,7 @@ enum class AbortReason : std::uint8_t {
   kIllegalAxisDelta,    ///< the command jumped more than max_axis_delta from the IPO position
   kCommandFarFromIpo,   ///< COMMANDING_WAIT: the command is not the IPO position (ipo_tolerance)
   kPositionDrift,       ///< torque mode: the commanded position drifted from the measured one
+  kMotionLimit,         ///< position mode: the commanded acceleration or jerk beyond its bound
   kCount
 };
 // clang-format on
@@ -182,6 +201,7 @@ inline constexpr std::string_view kAbortReasonMessages[] = {
     "illegal axis delta: command jumped from the IPO position",
     "first commands not at the IPO position",
     "torque mode: commanded position drifted from the measured position",
+    "commanded joint acceleration or jerk beyond its limit",
 };
 static_assert(sizeof(kAbortReasonMessages) / sizeof(kAbortReasonMessages[0]) ==
               static_cast<std::size_t>(AbortReason::kCount));
@@ -216,6 +236,8 @@ struct RobotCycleRecord {
   bool command_accepted = false;
   RobotCommand<N> accepted;                ///< valid when command_accepted
   AbortReason abort = AbortReason::kNone;  ///< raised this cycle
+  /// kMotionLimit: the joint (0-based), the bound and the value it broke
+  MotionLimitViolation motion_violation{};
   SessionState next_session = SessionState::kIdle;
   ConnectionQuality next_quality = ConnectionQuality::kPoor;
 };
@@ -262,6 +284,10 @@ class RobotEmulator {
     good_cycles_ = 0;
     commanding_requested_ = config_.start_commanding;
     abort_reason_ = AbortReason::kNone;
+    motion_violation_ = MotionLimitViolation{};
+    motion_history_ = 0;
+    motion_velocity_.setZero();
+    motion_acceleration_.setZero();
     ipo_.setZero();
     counters_ = EmulatorCounters{};
     window_size_ = 0;
@@ -352,16 +378,24 @@ class RobotEmulator {
     }
     const RobotCommand<N>* accepted = nullptr;
     if (commanding() && got_reply_) {
-      const AbortReason why = check(reply_);
+      MotionLimitViolation violation;
+      const AbortReason why = check(reply_, violation);
       if (why != AbortReason::kNone) {
+        if (why == AbortReason::kMotionLimit) {
+          motion_violation_ = violation;
+          r.motion_violation = violation;
+        }
         abort(why);
         r.abort = why;
       } else {
         accepted = &reply_;
+        record_motion(reply_.position);
         ipo_ = reply_.position;
         r.command_accepted = true;
         r.accepted = reply_;
       }
+    } else if (commanding() && expecting_) {
+      motion_history_ = 0;  // the robot holds by itself: the history restarts
     }
     quality_ = window_quality();
     ++state_cycles_;
@@ -388,6 +422,9 @@ class RobotEmulator {
           plant_.measure(m);
           enter(SessionState::kCommandingWait);
           ipo_ = m.measured_position;
+          motion_history_ = 2;  // at rest
+          motion_velocity_.setZero();
+          motion_acceleration_.setZero();
         }
         break;
       case SessionState::kCommandingWait:
@@ -413,6 +450,8 @@ class RobotEmulator {
   ConnectionQuality quality() const noexcept { return quality_; }
   /// The reason of the last abort (kNone if there was none since reset).
   AbortReason abort_reason() const noexcept { return abort_reason_; }
+  /// The last kMotionLimit abort's joint (0-based), bound and value (empty if none).
+  const MotionLimitViolation& motion_violation() const noexcept { return motion_violation_; }
   /// The cycle begin_cycle() starts next (or the one in progress).
   std::int64_t cycle() const noexcept { return cycle_; }
   /// Valid in COMMANDING_* only: the last accepted command, rad.
@@ -461,6 +500,17 @@ class RobotEmulator {
     positive(c.max_axis_delta, "max_axis_delta");
     positive(c.ipo_tolerance, "ipo_tolerance");
     positive(c.torque_position_tolerance, "torque_position_tolerance");
+    for (int i = 0; i < N; ++i) {
+      const std::string j = "[" + std::to_string(i) + "]";
+      if (!(c.acceleration_limit[i] > 0.0)) {
+        fail("acceleration_limit" + j, "must be > 0 rad/s^2 (+inf: not checked)",
+             std::to_string(c.acceleration_limit[i]));
+      }
+      if (!(c.jerk_limit[i] > 0.0)) {
+        fail("jerk_limit" + j, "must be > 0 rad/s^3 (+inf: not checked)",
+             std::to_string(c.jerk_limit[i]));
+      }
+    }
     if (c.idle_cycles < 1) fail("idle_cycles", "must be >= 1", std::to_string(c.idle_cycles));
     const auto at_least_one = [](int v, const char* field) {
       if (v < 1) fail(field, "must be >= 1", std::to_string(v));
@@ -493,7 +543,31 @@ class RobotEmulator {
     enter(SessionState::kMonitoringWait);
   }
 
-  AbortReason check(const RobotCommand<N>& c) const noexcept {
+  double step_time() const noexcept { return period_s() * config_.receive_multiplier; }
+
+  /// The motion of position command `q` from the IPO position, against the
+  /// history (see the header comment); kNone while the history is too short.
+  MotionLimitViolation check_motion(const JointVector& q) const noexcept {
+    const double dt = step_time();
+    const JointVector v = (q - ipo_) / dt;
+    if (motion_history_ == 0) return {};
+    // With only the velocity known, the acceleration is checked and the jerk
+    // taken as zero (previous acceleration = this one).
+    const JointVector a = (v - motion_velocity_) / dt;
+    const JointVector& a_previous = motion_history_ >= 2 ? motion_acceleration_ : a;
+    return check_joint_motion<N>(motion_velocity_, a_previous, v, config_.acceleration_limit,
+                                 config_.jerk_limit, dt);
+  }
+
+  void record_motion(const JointVector& q) noexcept {
+    const double dt = step_time();
+    const JointVector v = (q - ipo_) / dt;
+    motion_acceleration_ = (v - motion_velocity_) / dt;
+    motion_velocity_ = v;
+    motion_history_ = motion_history_ < 2 ? motion_history_ + 1 : 2;
+  }
+
+  AbortReason check(const RobotCommand<N>& c, MotionLimitViolation& violation) const noexcept {
     const bool torque_mode = config_.command_mode == ClientCommandMode::kTorque;
     if (!c.position.allFinite() || (c.has_torque && !c.torque.allFinite())) {
       return AbortReason::kNonFiniteCommand;
@@ -513,6 +587,10 @@ class RobotEmulator {
     if (torque_mode && (c.position - sample_.measured_position).cwiseAbs().maxCoeff() >
                            config_.torque_position_tolerance) {
       return AbortReason::kPositionDrift;
+    }
+    if (!torque_mode) {
+      violation = check_motion(c.position);
+      if (violation) return AbortReason::kMotionLimit;
     }
     return AbortReason::kNone;
   }
@@ -581,6 +659,10 @@ class RobotEmulator {
   int good_cycles_ = 0;
   bool commanding_requested_ = false;
   AbortReason abort_reason_ = AbortReason::kNone;
+  MotionLimitViolation motion_violation_{};
+  int motion_history_ = 0;  ///< 0: none, 1: velocity known, 2: velocity and acceleration
+  JointVector motion_velocity_ = JointVector::Zero();
+  JointVector motion_acceleration_ = JointVector::Zero();
   JointVector ipo_ = JointVector::Zero();
   EmulatorCounters counters_{};
   RobotSample<N> sample_{};

@@ -16,16 +16,14 @@
 //    a_max / 2) that also brakes in time for the position-limit band (each
 //    step's acceleration is the nearest from which a jerk-limited stop, ramp,
 //    a_max, ramp, still ends inside the band); the first active command
-//    starts at rest from the IPO position; the stale ramp decelerates at min(a_max, v_max / stop_time)
-//    with jerk-limited ends; a latch, a rejected or missing controller command
-//    brake the arm to rest within the limits instead of stopping it dead;
-//    reset() keeps the commanded motion, so a reset while the robot accepts
-//    commands does not step them. The position and step (v_max Ts) limits stay
-//    hard: where a joint cannot stop before its limit within a_max, the
-//    position limit wins and the cycle reports motion_limit_overridden. While
-//    the robot is not commanding (it ignores commands and stops itself) the
-//    command mirrors it and the motion restarts at rest. Torque mode sends no
-//    position motion of its own (it follows the measured one);
+//    starts at rest from the IPO position; the stale ramp decelerates at min(a_max, v_max /
+//    stop_time) with jerk-limited ends; a latch, a rejected or missing controller command brake the
+//    arm to rest within the limits instead of stopping it dead; reset() keeps the commanded motion,
+//    so a reset while the robot accepts commands does not step them. The position and step (v_max
+//    Ts) limits stay hard: where a joint cannot stop before its limit within a_max, the position
+//    limit wins and the cycle reports motion_limit_overridden. While the robot is not commanding
+//    (it ignores commands and stops itself) the command mirrors it and the motion restarts at rest.
+//    Torque mode sends no position motion of its own (it follows the measured one);
 //  - a freshness watchdog on the robot's sequence number and timestamp:
 //    duplicated, reordered or non-advancing samples and samples with NaN/Inf
 //    are not used; after stale_limit such cycles in a row the command holds
@@ -50,6 +48,7 @@
 // allocation-free.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -184,6 +183,8 @@ class SafetyGuard {
     mode_mismatch_ = false;
     was_active_ = false;
     have_sample_ = false;
+    have_newest_ = false;
+    newest_ = false;
     stale_cycles_ = 0;
   }
 
@@ -194,7 +195,16 @@ class SafetyGuard {
                         sample.measured_torque.allFinite() && sample.external_torque.allFinite() &&
                         (!sample.ipo_valid || sample.ipo_position.allFinite()) &&
                         std::isfinite(sample.sample_time);
+    newest_ = false;
     if (!finite) return SampleCheck::kNonFinite;
+    // The newest sample so far, trusted or not: its IPO position is the
+    // robot's current command (braking continues from it after a latch).
+    const std::uint32_t ahead = sample.sequence - newest_sequence_;
+    if (!have_newest_ || (ahead != 0 && ahead < 0x80000000u)) {
+      newest_ = true;
+      have_newest_ = true;
+      newest_sequence_ = sample.sequence;
+    }
     if (jump_latched_) return distrust_reason_;
     for (int i = 0; i < N; ++i) {
       const double step = config_.velocity_limit(i) * config_.sample_time;
@@ -259,6 +269,7 @@ class SafetyGuard {
         return CycleStatus::kRejectedState;
       }
       at_rest();  // the robot ignores commands and stops itself
+      remember_motion();
       stale_cycles_ = 0;
       out.position = last_command_;
       report.held = true;
@@ -274,13 +285,14 @@ class SafetyGuard {
       }
       set_command(sample.ipo_valid ? sample.ipo_position : sample.measured_position);
       at_rest();
+      remember_motion();
     }
     if (sample.command_mode != config_.command_mode) {
       latched_ = true;
       mode_mismatch_ = true;
     }
     if (latched_) {
-      hold(sample, usable, out, report);
+      hold(sample, usable, out, report, newest_);
       return mode_mismatch_ ? CycleStatus::kCommandModeMismatch : CycleStatus::kLatched;
     }
     if (!usable) {
@@ -296,6 +308,7 @@ class SafetyGuard {
     }
     stale_cycles_ = 0;
     const bool torque_mode = out.has_torque;
+    if (!torque_mode) follow_robot(sample);
     if (desired_position == nullptr || !desired_position->allFinite() ||
         (torque_mode && (desired_torque == nullptr || !desired_torque->allFinite()))) {
       const bool missing =
@@ -358,6 +371,7 @@ class SafetyGuard {
         report.motion_limited += std::fabs(shaped(i) - next(i)) > kClampReportTolerance ? 1 : 0;
       }
       set_command(shaped);
+      remember_motion();
       out.position = shaped;
     }
     const bool clamped = report.position_clamped + report.step_clamped + report.torque_clamped +
@@ -442,20 +456,24 @@ class SafetyGuard {
   /// the robot's IPO position while commanding, else from the last command),
   /// then command the robot's IPO position (from a usable sample while
   /// commanding), else repeat the last command.
-  void hold(const RobotSample<N>& sample, bool usable, RobotCommand<N>& out,
-            GuardReport& report) noexcept {
+  /// `ipo_current`: the sample is the newest, so its IPO position is where the
+  /// robot is, even when the sample is not used otherwise.
+  void hold(const RobotSample<N>& sample, bool usable, RobotCommand<N>& out, GuardReport& report,
+            bool ipo_current = false) noexcept {
     report.held = true;
     have_wish_ = false;
     if (usable && out.has_torque) {
       last_velocity_.setZero();
       set_command(follow(sample.measured_position));
     } else if (!out.has_torque && moving()) {
-      const bool from_ipo = usable && steps_from_ipo(sample);
+      const bool from_ipo = (usable || ipo_current) && steps_from_ipo(sample);
+      if (from_ipo) follow_robot(sample);
       const JointVector base = from_ipo ? sample.ipo_position : last_command_;
       const double dt = config_.sample_time * (from_ipo ? step_periods(sample) : 1);
       JointVector next;
       move(base, dt, JointVector::Zero(), config_.acceleration_limit, next, report);
       set_command(next);
+      remember_motion();
     } else if (usable && sample.ipo_valid && sample.ipo_position.allFinite()) {
       set_command(sample.ipo_position);  // where the robot's interpolator is
     }
@@ -479,6 +497,7 @@ class SafetyGuard {
     JointVector next;
     move(last_command_, config_.sample_time, target, deceleration, next, report);
     last_command_ = next;
+    remember_motion();
     out.position = last_command_;
   }
 
@@ -486,7 +505,39 @@ class SafetyGuard {
     return (last_velocity_.array() != 0.0).any() || (last_acceleration_.array() != 0.0).any();
   }
 
+  /// Position mode: the motion of the commands sent lately, so that when the
+  /// robot did not take the last ones (a lost, late or duplicated reply, seen
+  /// in its IPO position), the next step continues the motion it executed.
+  static constexpr int kMotionHistory = 8;
+  struct SentMotion {
+    JointVector position, velocity, acceleration;
+  };
+
+  void remember_motion() noexcept {
+    sent_head_ = (sent_head_ + 1) % kMotionHistory;
+    sent_[static_cast<std::size_t>(sent_head_)] = {last_command_, last_velocity_,
+                                                   last_acceleration_};
+    sent_count_ = sent_count_ < kMotionHistory ? sent_count_ + 1 : kMotionHistory;
+  }
+
+  /// From a usable sample stepping from the IPO position: takes the motion of
+  /// the newest command sent that the IPO position equals (to 1e-9 rad), if
+  /// any; the motion is unchanged when the robot took the last one.
+  void follow_robot(const RobotSample<N>& sample) noexcept {
+    if (!steps_from_ipo(sample)) return;
+    for (int k = 0; k < sent_count_; ++k) {
+      const auto& m =
+          sent_[static_cast<std::size_t>((sent_head_ - k + kMotionHistory) % kMotionHistory)];
+      if ((m.position - sample.ipo_position).cwiseAbs().maxCoeff() <= kClampReportTolerance) {
+        last_velocity_ = m.velocity;
+        last_acceleration_ = m.acceleration;
+        return;
+      }
+    }
+  }
+
   void at_rest() noexcept {
+    sent_count_ = 0;
     have_wish_ = false;
     last_velocity_.setZero();
     last_acceleration_.setZero();
@@ -656,6 +707,12 @@ class SafetyGuard {
   JointVector last_velocity_ = JointVector::Zero();
   JointVector last_acceleration_ = JointVector::Zero();
   JointVector last_wish_ = JointVector::Zero();
+  std::array<SentMotion, kMotionHistory> sent_{};
+  int sent_head_ = 0;
+  int sent_count_ = 0;
+  std::uint32_t newest_sequence_ = 0;
+  bool have_newest_ = false;
+  bool newest_ = false;
   bool have_wish_ = false;
   JointVector last_measured_ = JointVector::Zero();
   std::uint32_t last_sequence_ = 0;
