@@ -16,13 +16,13 @@
 
 #include <friUdpConnection.h>
 
-#include <unistd.h>
 #include <atomic>
 #include <chrono>
 #include <fstream>
 #include <iterator>
 #include <string>
 #include <thread>
+#include <unistd.h>
 
 #include "hitflux/port/fri_client_adapter.hpp"
 #include "hitflux/port/fri_udp_connection.hpp"
@@ -246,8 +246,9 @@ TEST_CASE("IPO position read only while commanding; monitoring writes no command
   FriClientAdapter a(h);
   FriTestRobot robot(a);
   FriClientReply reply;
-  const std::string text = printed_by(
-      [&] { CHECK(robot.exchange(message(fri::MONITORING_READY, kFriPosition), reply)); });
+  const std::string text = printed_by([&] {
+    CHECK(robot.exchange(message(fri::MONITORING_READY, kFriPosition), reply));
+  });
   CHECK(h.cycles == 1);
   CHECK(h.sample.session == SessionState::kMonitoringReady);
   CHECK_FALSE(h.sample.ipo_valid);
@@ -363,16 +364,18 @@ TEST_CASE("2.x: no joint positions in CARTESIAN_POSE mode, no SDK text, a mode m
   FriClientAdapter a(h);
   FriTestRobot robot(a);
   FriClientReply reply;
-  std::string text = printed_by(
-      [&] { CHECK(robot.exchange(message(fri::COMMANDING_WAIT, fri::CARTESIAN_POSE), reply)); });
+  std::string text = printed_by([&] {
+    CHECK(robot.exchange(message(fri::COMMANDING_WAIT, fri::CARTESIAN_POSE), reply));
+  });
   CHECK(h.sample.command_mode == ClientCommandMode::kCartesianPose);
   CHECK_FALSE(reply.has_joint_position);
   CHECK(a.rejected_commands() == 1);
   CHECK(a.sdk_exceptions() == 0);
   CHECK(a.mode_mismatch());
   CHECK(text.empty());
-  text = printed_by(
-      [&] { CHECK(robot.exchange(message(fri::COMMANDING_ACTIVE, fri::CARTESIAN_POSE), reply)); });
+  text = printed_by([&] {
+    CHECK(robot.exchange(message(fri::COMMANDING_ACTIVE, fri::CARTESIAN_POSE), reply));
+  });
   CHECK(text.empty());
   CHECK(h.sample.command_mode == ClientCommandMode::kNoCommand);  // the handler sees it
   CHECK(a.rejected_commands() == 2);
