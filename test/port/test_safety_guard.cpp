@@ -1,8 +1,10 @@
 // The safety guard and the controller cycle handler, sample by sample: every
 // rule of port/include/hitflux/port/safety_guard.hpp, each against values
-// worked out here from the limits (not from the guard), plus a randomised
-// property test that no command ever leaves the position, step or torque
-// limits whatever the samples and the controller's wishes.
+// worked out here from the limits (not from the guard), plus randomised
+// property tests that no command ever leaves the position, step or torque
+// limits, nor (position mode) the acceleration and jerk limits in the robot's
+// view of the command sequence, whatever the samples and the controller's
+// wishes.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -629,7 +631,6 @@ TEST_CASE("property: position mode, no command sequence leaves a_max or j_max in
   long moving_latches = 0;
   SessionState session = SessionState::kCommandingWait;
   int mismatch_cycles = 0;
-  int previous_status = -1;
   for (int k = 0; k < 300000; ++k) {
     const int event = pick(rng);
     // Mostly commanding; now and then the robot leaves ACTIVE (and is re-enabled
@@ -686,12 +687,10 @@ TEST_CASE("property: position mode, no command sequence leaves a_max or j_max in
         INFO("cycle " << k << ", event " << event << ", joint " << broken.first + 1 << ", "
                       << std::string(broken.second == 1 ? "acceleration" : "jerk") << ", status "
                       << static_cast<int>(c.status) << ", check " << static_cast<int>(c.check)
-                      << ", session " << static_cast<int>(s.session) << ", previous status "
-                      << previous_status);
+                      << ", session " << static_cast<int>(s.session));
         REQUIRE(broken.first == -1);
       }
       q = c.command.position;
-      previous_status = static_cast<int>(c.status) * 100 + event;
     } else {
       robot.restart();  // the robot stops by itself and ignores commands
       q = c.command.position;
