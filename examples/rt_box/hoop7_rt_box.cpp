@@ -56,6 +56,8 @@ int main() {
   robot_config.initial_position << -0.3, 0.2, 0.0, -2.2, 0.0, 2.2, 0.0;  // rad
   robot_config.position_min = model.lower_limits();
   robot_config.position_max = model.upper_limits();
+  robot_config.acceleration_limit = model.acceleration_limits();  // rad/s^2, checked per command
+  robot_config.jerk_limit = model.jerk_limits();                  // rad/s^3
   robot.configure(robot_config);
   hitflux::port::VirtualSession<kN> session(robot, cycle);
 
@@ -80,7 +82,8 @@ int main() {
     }
     if (active_from < 0) active_from = k;
     const hitflux::port::GuardReport& guard = cycle.last_record().guard;
-    clamped_cycles += guard.position_clamped + guard.step_clamped > 0 || guard.held ? 1 : 0;
+    clamped_cycles +=
+        guard.position_clamped + guard.step_clamped + guard.motion_limited > 0 || guard.held ? 1 : 0;
     const Eigen::Vector3d before = x;
     Robot::tool_pose(robot.ipo_position(), rotation, x);
     if (before.x() < config.hit_point.x() && x.x() >= config.hit_point.x()) {
