@@ -107,12 +107,12 @@ struct GuardReport {
   int position_clamped = 0;  ///< joints moved back inside [lower + margin, upper - margin]
   int step_clamped = 0;      ///< joints whose step was cut to v_max Ts
   int torque_clamped = 0;    ///< joints whose torque was cut to the effort limit
+  bool held = false;         ///< the controller's command was not used this cycle
   /// joints whose position-mode step the acceleration or jerk limit changed
   int motion_limited = 0;
   /// joints whose step a hard position or velocity limit cut beyond the
   /// acceleration/jerk bound (the hard limit wins; see the header comment)
   int motion_limit_overridden = 0;
-  bool held = false;  ///< the controller's command was not used this cycle
 };
 
 template <int N>
