@@ -735,3 +735,28 @@ TEST_CASE("a latch while moving brakes to rest within a_max and j_max, then hold
   CHECK(cycles_to_rest < 400);
   CHECK(guard.last_velocity().isZero());
 }
+
+TEST_CASE("position mode: a command that keeps a_max and j_max passes unchanged") {
+  // Joint 2 follows q(t) = q0 + A (w t - sin(w t)) from rest: speed
+  // A w (1 - cos(w t)) <= 1.6 rad/s (v_max 1.71), acceleration A w^2 sin(w t)
+  // <= 8 rad/s^2 and jerk A w^3 cos(w t) <= 80 rad/s^3 (iiwa 7 joint 2: a_max
+  // 12.7, j_max 635). The samples' differences stay within the bounds, so the
+  // guard has nothing to cut (its braking rule alone would have lagged).
+  const auto config = iiwa7_motion_limited_guard();
+  SafetyGuard<N> guard;
+  guard.configure(config);
+  const double w = 10.0, A = 0.08;
+  JointVector q = kHome;
+  static_cast<void>(run(guard, sample_at(1, SessionState::kCommandingWait, q), nullptr));
+  int changed = 0;
+  for (std::uint32_t k = 2; k < 1000; ++k) {
+    const double t = (k - 1) * kTs;
+    JointVector wish = kHome;
+    wish(1) += A * (w * t - std::sin(w * t));
+    const Cycle c = run(guard, sample_at(k, SessionState::kCommandingActive, q), &wish);
+    changed += std::fabs(c.command.position(1) - wish(1)) > 1e-12 ? 1 : 0;
+    changed += c.report.motion_limited;
+    q = c.command.position;
+  }
+  CHECK(changed == 0);
+}

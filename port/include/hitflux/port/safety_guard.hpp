@@ -651,10 +651,16 @@ class SafetyGuard {
       const double jerk_step = j_max * dt;
       double a =
           std::fmin(std::fmax(std::copysign(magnitude, error), a0 - jerk_step), a0 + jerk_step);
-      // Arriving this step when the next can return to zero acceleration.
-      if (e / dt <= std::fmin(jerk_step, acceleration(i)) &&
-          std::fabs(error / dt - a0) <= jerk_step) {
-        a = error / dt;
+      // Arriving this step when the next can return to zero acceleration, or
+      // when the target itself is within a_max and j_max and a ramp-down of
+      // that acceleration at j_max stays within v_max: a command that already
+      // keeps the bounds passes as it is.
+      const double exact = error / dt;
+      const double v_after = target + exact * std::fabs(exact) / (2.0 * j_max);
+      if ((e / dt <= std::fmin(jerk_step, acceleration(i)) ||
+           (std::fabs(exact) <= acceleration(i) && std::fabs(v_after) <= v_max)) &&
+          std::fabs(exact - a0) <= jerk_step) {
+        a = exact;
       }
       a = std::fmin(std::fmax(a, -a_max), a_max);
       const double tracked = a;
