@@ -7,10 +7,28 @@
 //    executes is within the limits, also after late, lost or ignored replies);
 //  - torques clamped to the effort limits (iiwa 7: 176, 176, 110, 110, 110, 40,
 //    40 N m), NaN/Inf commands replaced by a hold;
+//  - position mode: the commanded position sequence keeps its second and third
+//    differences over the step time dt within a_max and j_max per joint
+//    (|v_k - v_{k-1}| <= a_max dt, |a_k - a_{k-1}| <= j_max dt, v_k the step
+//    over dt), in every path: the controller's commands are tracked by a
+//    jerk-limited velocity filter (as JointMotionLimiter, including its
+//    braking term; the wish's own velocity fed forward, a jump approached at
+//    a_max / 2) that also brakes in time for the position-limit band (each
+//    step's acceleration is the nearest from which a jerk-limited stop, ramp,
+//    a_max, ramp, still ends inside the band); the first active command
+//    starts at rest from the IPO position; the stale ramp decelerates at min(a_max, v_max /
+//    stop_time) with jerk-limited ends; a latch, a rejected or missing controller command brake the
+//    arm to rest within the limits instead of stopping it dead; reset() keeps the commanded motion,
+//    so a reset while the robot accepts commands does not step them. The position and step (v_max
+//    Ts) limits stay hard: where a joint cannot stop before its limit within a_max, the position
+//    limit wins and the cycle reports motion_limit_overridden. While the robot is not commanding
+//    (it ignores commands and stops itself) the command mirrors it and the motion restarts at rest.
+//    Torque mode sends no position motion of its own (it follows the measured one);
 //  - a freshness watchdog on the robot's sequence number and timestamp:
 //    duplicated, reordered or non-advancing samples and samples with NaN/Inf
 //    are not used; after stale_limit such cycles in a row the command holds
-//    position, the last velocity ramped to zero at v_max / stop_time;
+//    position, the last velocity ramped to zero at v_max / stop_time (position
+//    mode: at most a_max, see above);
 //  - in COMMANDING_WAIT (and while monitoring) the command mirrors the IPO
 //    position (the measured one when the IPO is not valid), so the first
 //    command in COMMANDING_ACTIVE equals the robot's position;
@@ -18,7 +36,8 @@
 //    mode differs from the configured one, or the measured position jumps by
 //    more than the velocity limits allow, or the robot reports a position more
 //    than one step (v_max Ts) outside the position limits, motion stays stopped
-//    (the command mirrors the robot) until reset() is called; it never resumes
+//    (the command mirrors the robot, position mode: after braking to rest)
+//    until reset() is called; it never resumes
 //    by itself. After a jump or such a position no sample is trusted (used)
 //    until reset();
 //  - every position sent lies within the hard position limits: where the
@@ -29,11 +48,14 @@
 // allocation-free.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
+#include "hitflux/motion_limits.hpp"
 #include "hitflux/port/cycle_handler.hpp"
 #include "hitflux/port/session.hpp"
 #include "hitflux/setup_error.hpp"
@@ -59,6 +81,13 @@ struct GuardConfig {
   /// rad, tolerance on the measured position's change between two samples
   /// beyond v_max Ts per elapsed period (a larger change latches).
   double jump_tolerance = 0.02;
+  /// rad/s^2 and rad/s^3 (> 0, may be +inf), position mode: bounds on the
+  /// commanded position's second and third differences over the step time.
+  /// No default: NaN until filled (guard_config_from takes the model's
+  /// Model::acceleration_limits() and Model::jerk_limits()), so configure()
+  /// refuses a config that forgot them.
+  JointVector acceleration_limit = JointVector::Constant(std::numeric_limits<double>::quiet_NaN());
+  JointVector jerk_limit = JointVector::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 /// What check_sample found in a received sample.
@@ -79,6 +108,11 @@ struct GuardReport {
   int step_clamped = 0;      ///< joints whose step was cut to v_max Ts
   int torque_clamped = 0;    ///< joints whose torque was cut to the effort limit
   bool held = false;         ///< the controller's command was not used this cycle
+  /// joints whose position-mode step the acceleration or jerk limit changed
+  int motion_limited = 0;
+  /// joints whose step a hard position or velocity limit cut beyond the
+  /// acceleration/jerk bound (the hard limit wins; see the header comment)
+  int motion_limit_overridden = 0;
 };
 
 template <int N>
@@ -124,22 +158,34 @@ class SafetyGuard {
       }
       positive(config.velocity_limit(i), (joint + "velocity_limit").c_str(), "rad/s");
       positive(config.torque_limit(i), (joint + "torque_limit").c_str(), "N m");
+      const auto positive_or_inf = [&](double v, const char* field, const char* unit) {
+        if (!(v > 0.0)) {
+          fail(joint + field + " must be > 0 " + unit + " (fill it from the robot model), got " +
+               std::to_string(v));
+        }
+      };
+      positive_or_inf(config.acceleration_limit(i), "acceleration_limit", "rad/s^2");
+      positive_or_inf(config.jerk_limit(i), "jerk_limit", "rad/s^3");
     }
     config_ = config;
+    have_command_ = false;
+    last_command_.setZero();
+    at_rest();
     reset();
   }
 
   /// Clears the latch and forgets the sample history (the operator's restart).
+  /// The commanded motion (last command, its velocity and acceleration) is
+  /// kept: a robot still accepting commands sees no step in them.
   void reset() noexcept {
     latched_ = false;
     jump_latched_ = false;
     mode_mismatch_ = false;
     was_active_ = false;
     have_sample_ = false;
-    have_command_ = false;
+    have_newest_ = false;
+    newest_ = false;
     stale_cycles_ = 0;
-    last_velocity_.setZero();
-    last_command_.setZero();
   }
 
   /// Classifies `sample` against the last used one and, when it is fresh (or
@@ -149,7 +195,16 @@ class SafetyGuard {
                         sample.measured_torque.allFinite() && sample.external_torque.allFinite() &&
                         (!sample.ipo_valid || sample.ipo_position.allFinite()) &&
                         std::isfinite(sample.sample_time);
+    newest_ = false;
     if (!finite) return SampleCheck::kNonFinite;
+    // The newest sample so far, trusted or not: its IPO position is the
+    // robot's current command (braking continues from it after a latch).
+    const std::uint32_t ahead = sample.sequence - newest_sequence_;
+    if (!have_newest_ || (ahead != 0 && ahead < 0x80000000u)) {
+      newest_ = true;
+      have_newest_ = true;
+      newest_sequence_ = sample.sequence;
+    }
     if (jump_latched_) return distrust_reason_;
     for (int i = 0; i < N; ++i) {
       const double step = config_.velocity_limit(i) * config_.sample_time;
@@ -213,7 +268,8 @@ class SafetyGuard {
         report.held = true;
         return CycleStatus::kRejectedState;
       }
-      last_velocity_.setZero();
+      at_rest();  // the robot ignores commands and stops itself
+      remember_motion();
       stale_cycles_ = 0;
       out.position = last_command_;
       report.held = true;
@@ -228,13 +284,15 @@ class SafetyGuard {
         return CycleStatus::kRejectedState;
       }
       set_command(sample.ipo_valid ? sample.ipo_position : sample.measured_position);
+      at_rest();
+      remember_motion();
     }
     if (sample.command_mode != config_.command_mode) {
       latched_ = true;
       mode_mismatch_ = true;
     }
     if (latched_) {
-      hold(sample, usable, out, report);
+      hold(sample, usable, out, report, newest_);
       return mode_mismatch_ ? CycleStatus::kCommandModeMismatch : CycleStatus::kLatched;
     }
     if (!usable) {
@@ -250,6 +308,7 @@ class SafetyGuard {
     }
     stale_cycles_ = 0;
     const bool torque_mode = out.has_torque;
+    if (!torque_mode) follow_robot(sample);
     if (desired_position == nullptr || !desired_position->allFinite() ||
         (torque_mode && (desired_torque == nullptr || !desired_torque->allFinite()))) {
       const bool missing =
@@ -277,21 +336,47 @@ class SafetyGuard {
       out.position = last_command_;
     } else {
       const JointVector base = step_base(sample);
-      JointVector next = clamp_position(*desired_position, report);
+      const double dt = config_.sample_time * step_periods(sample);
+      const JointVector wish = clamp_position(*desired_position, report);
+      JointVector next = wish;
+      JointVector wanted;
       for (int i = 0; i < N; ++i) {
-        const double max_step = config_.velocity_limit(i) * config_.sample_time;
-        const double allowed = max_step * step_periods(sample);
+        const double allowed = config_.velocity_limit(i) * dt;
         const double step = next(i) - base(i);
         if (std::fabs(step) > allowed) {
           report.step_clamped += std::fabs(step) - allowed > kClampReportTolerance ? 1 : 0;
           next(i) = base(i) + std::copysign(allowed, step);
         }
+        // The wish's own velocity fed forward, plus the speed that stops at
+        // it from where this step would leave the joint: a smooth command is
+        // followed as it is, a jump is approached without overshoot.
+        const double wish_velocity =
+            have_wish_
+                ? std::fmin(std::fmax((wish(i) - last_wish_(i)) / dt, -config_.velocity_limit(i)),
+                            config_.velocity_limit(i))
+                : 0.0;
+        const double behind = wish(i) - base(i) - wish_velocity * dt;
+        wanted(i) =
+            std::isfinite(config_.acceleration_limit(i))
+                ? wish_velocity + std::copysign(std::fmin(stopping_speed(i, std::fabs(behind), dt),
+                                                          std::fabs(behind) / dt),
+                                                behind)
+                : (next(i) - base(i)) / dt;
       }
-      last_velocity_ = (next - base) / (config_.sample_time * step_periods(sample));
-      set_command(next);
-      out.position = next;
+      last_wish_ = wish;
+      have_wish_ = true;
+      JointVector shaped;
+      move(base, dt, wanted, config_.acceleration_limit, shaped, report, &next);
+      for (int i = 0; i < N; ++i) {
+        report.motion_limited += std::fabs(shaped(i) - next(i)) > kClampReportTolerance ? 1 : 0;
+      }
+      set_command(shaped);
+      remember_motion();
+      out.position = shaped;
     }
-    const bool clamped = report.position_clamped + report.step_clamped + report.torque_clamped > 0;
+    const bool clamped = report.position_clamped + report.step_clamped + report.torque_clamped +
+                             report.motion_limited + report.motion_limit_overridden >
+                         0;
     return clamped ? CycleStatus::kCommandClamped : CycleStatus::kOk;
   }
 
@@ -320,6 +405,8 @@ class SafetyGuard {
   const JointVector& last_position_command() const noexcept { return last_command_; }
   /// rad/s, the velocity of the last commanded step.
   const JointVector& last_velocity() const noexcept { return last_velocity_; }
+  /// rad/s^2, the change of that velocity over the last step (position mode).
+  const JointVector& last_acceleration() const noexcept { return last_acceleration_; }
   /// The last fresh sample's measured position (N, rad), sequence and robot time.
   const JointVector& last_measured_position() const noexcept { return last_measured_; }
   std::uint32_t last_sequence() const noexcept { return last_sequence_; }
@@ -364,15 +451,29 @@ class SafetyGuard {
     return out;
   }
 
-  /// No motion: in torque mode follow the measured position with zero torque,
-  /// in position mode command the robot's IPO position (from a usable sample
-  /// while commanding), else repeat the last command.
-  void hold(const RobotSample<N>& sample, bool usable, RobotCommand<N>& out,
-            GuardReport& report) noexcept {
+  /// No motion: in torque mode follow the measured position with zero torque;
+  /// in position mode brake a moving arm to rest within a_max and j_max (from
+  /// the robot's IPO position while commanding, else from the last command),
+  /// then command the robot's IPO position (from a usable sample while
+  /// commanding), else repeat the last command.
+  /// `ipo_current`: the sample is the newest, so its IPO position is where the
+  /// robot is, even when the sample is not used otherwise.
+  void hold(const RobotSample<N>& sample, bool usable, RobotCommand<N>& out, GuardReport& report,
+            bool ipo_current = false) noexcept {
     report.held = true;
-    last_velocity_.setZero();
+    have_wish_ = false;
     if (usable && out.has_torque) {
+      last_velocity_.setZero();
       set_command(follow(sample.measured_position));
+    } else if (!out.has_torque && moving()) {
+      const bool from_ipo = (usable || ipo_current) && steps_from_ipo(sample);
+      if (from_ipo) follow_robot(sample);
+      const JointVector base = from_ipo ? sample.ipo_position : last_command_;
+      const double dt = config_.sample_time * (from_ipo ? step_periods(sample) : 1);
+      JointVector next;
+      move(base, dt, JointVector::Zero(), config_.acceleration_limit, next, report);
+      set_command(next);
+      remember_motion();
     } else if (usable && sample.ipo_valid && sample.ipo_position.allFinite()) {
       set_command(sample.ipo_position);  // where the robot's interpolator is
     }
@@ -380,31 +481,218 @@ class SafetyGuard {
   }
 
   /// Stale state: keep the last velocity for stale_limit cycles, then ramp it
-  /// to zero (deceleration v_max / stop_time per joint) and hold.
+  /// to zero (deceleration min(a_max, v_max / stop_time) per joint, with
+  /// jerk-limited ends) and hold; the position-limit band brakes it earlier.
   void coast(RobotCommand<N>& out, GuardReport& report) noexcept {
     report.held = true;
+    have_wish_ = false;
+    JointVector deceleration = config_.acceleration_limit;
+    JointVector target = last_velocity_;
     if (stale_cycles_ > config_.stale_limit) {
+      target.setZero();
       for (int i = 0; i < N; ++i) {
-        const double dv = config_.velocity_limit(i) / config_.stop_time * config_.sample_time;
-        const double v = last_velocity_(i);
-        last_velocity_(i) = std::fabs(v) <= dv ? 0.0 : v - std::copysign(dv, v);
+        deceleration(i) = std::fmin(deceleration(i), config_.velocity_limit(i) / config_.stop_time);
       }
     }
+    JointVector next;
+    move(last_command_, config_.sample_time, target, deceleration, next, report);
+    last_command_ = next;
+    remember_motion();
+    out.position = last_command_;
+  }
+
+  bool moving() const noexcept {
+    return (last_velocity_.array() != 0.0).any() || (last_acceleration_.array() != 0.0).any();
+  }
+
+  /// Position mode: the motion of the commands sent lately, so that when the
+  /// robot did not take the last ones (a lost, late or duplicated reply, seen
+  /// in its IPO position), the next step continues the motion it executed.
+  static constexpr int kMotionHistory = 8;
+  struct SentMotion {
+    JointVector position, velocity, acceleration;
+  };
+
+  void remember_motion() noexcept {
+    sent_head_ = (sent_head_ + 1) % kMotionHistory;
+    sent_[static_cast<std::size_t>(sent_head_)] = {last_command_, last_velocity_,
+                                                   last_acceleration_};
+    sent_count_ = sent_count_ < kMotionHistory ? sent_count_ + 1 : kMotionHistory;
+  }
+
+  /// From a usable sample stepping from the IPO position: takes the motion of
+  /// the newest command sent that the IPO position equals (to 1e-9 rad), if
+  /// any; the motion is unchanged when the robot took the last one.
+  void follow_robot(const RobotSample<N>& sample) noexcept {
+    if (!steps_from_ipo(sample)) return;
+    for (int k = 0; k < sent_count_; ++k) {
+      const auto& m =
+          sent_[static_cast<std::size_t>((sent_head_ - k + kMotionHistory) % kMotionHistory)];
+      if ((m.position - sample.ipo_position).cwiseAbs().maxCoeff() <= kClampReportTolerance) {
+        last_velocity_ = m.velocity;
+        last_acceleration_ = m.acceleration;
+        return;
+      }
+    }
+  }
+
+  void at_rest() noexcept {
+    sent_count_ = 0;
+    have_wish_ = false;
+    last_velocity_.setZero();
+    last_acceleration_.setZero();
+  }
+
+  /// Speed (rad/s, >= 0) from which joint i stops within `distance` (rad) at
+  /// half its a_max in steps of dt: v^2 / (2 b) + v dt / 2 = distance; half,
+  /// so that a filter lagging behind it by its jerk limit still stops in time.
+  double stopping_speed(int i, double distance, double dt) const noexcept {
+    if (!(distance > 0.0)) return 0.0;
+    const double b = 0.5 * config_.acceleration_limit(i);
+    if (!std::isfinite(b)) return std::numeric_limits<double>::infinity();
+    return b * dt * (std::sqrt(0.25 + 2.0 * distance / (b * dt * dt)) - 0.5);
+  }
+
+  /// Distance (rad, >= 0) a joint at velocity v >= 0 (rad/s) towards a limit
+  /// and acceleration a (rad/s^2) needs to stop with deceleration at most A
+  /// and jerk at most J: a ramps to -a1 at J, holds -A if a1 = A, and ramps
+  /// back to 0 at J as the velocity reaches 0 (a1 = min(A, sqrt(J v + a^2/2))).
+  static double stopping_distance(double v, double a, double A, double J) noexcept {
+    if (v < 0.0) {
+      // Moving away: it comes back only if a > 0 outlasts v.
+      const double back = v + (a > 0.0 ? a * a / (2.0 * J) : 0.0);
+      if (back <= 0.0) return 0.0;
+      return stopping_distance(back, 0.0, A, J);
+    }
+    if (a < 0.0 && v <= a * a / (2.0 * J)) return v * (-a) / J;  // releasing the brake stops it
+    const double a1 = std::fmin(A, std::sqrt(J * v + 0.5 * a * a));
+    const double t1 = (a + a1) / J;
+    const double s1 = v * t1 + 0.5 * a * t1 * t1 - J * t1 * t1 * t1 / 6.0;
+    const double v1 = v + a * t1 - 0.5 * J * t1 * t1;
+    const double v3 = a1 * a1 / (2.0 * J);
+    const double s2 = a1 < A ? 0.0 : std::fmax(0.0, (v1 * v1 - v3 * v3) / (2.0 * A));
+    return s1 + s2 + a1 * a1 * a1 / (6.0 * J * J);
+  }
+
+  /// Whether joint i, stepping from (base, v) with acceleration a over dt, can
+  /// still stop inside the position-limit band (one more step of margin).
+  bool stops_in_band(int i, double base, double dt, double v, double a) const noexcept {
+    const double A = config_.acceleration_limit(i);
+    const double J = config_.jerk_limit(i);
+    const double lo = config_.lower(i) + config_.position_margin;
+    const double hi = config_.upper(i) - config_.position_margin;
+    const double v1 = v + a * dt;
+    const double q1 = base + v1 * dt;
+    const double margin = std::fabs(v1) * dt + A * dt * dt;
+    return stopping_distance(v1, a, A, J) + margin <= std::fmax(0.0, hi - q1) &&
+           stopping_distance(-v1, -a, A, J) + margin <= std::fmax(0.0, q1 - lo);
+  }
+
+  /// The acceleration nearest `a` in [a_lo, a_hi] from which joint i still
+  /// stops inside the band (bisection, 40 steps); a_lo (a_hi) at full braking
+  /// towards the upper (lower) limit when none does: the position limit then
+  /// wins (see move()).
+  double within_band(int i, double base, double dt, double v, double a, double a_lo,
+                     double a_hi) const noexcept {
+    if (stops_in_band(i, base, dt, v, a)) return a;
+    const double hi = config_.upper(i) - config_.position_margin;
+    const double lo = config_.lower(i) + config_.position_margin;
+    // Which limit is in danger: the one the motion heads for.
+    const double towards_upper =
+        stopping_distance(v + a * dt, a, config_.acceleration_limit(i), config_.jerk_limit(i)) -
+            (hi - base) >
+        stopping_distance(-(v + a * dt), -a, config_.acceleration_limit(i), config_.jerk_limit(i)) -
+            (base - lo);
+    double ok = towards_upper ? a_lo : a_hi;
+    if (!stops_in_band(i, base, dt, v, ok)) return ok;
+    double bad = a;
+    for (int k = 0; k < 40; ++k) {
+      const double mid = 0.5 * (ok + bad);
+      if (stops_in_band(i, base, dt, v, mid)) {
+        ok = mid;
+      } else {
+        bad = mid;
+      }
+    }
+    return ok;
+  }
+
+  /// Position mode, one step of dt (s) from `base` (N, rad): the velocity
+  /// tracks `velocity_target` (N, rad/s) from the last commanded velocity and
+  /// acceleration, its acceleration towards the target at most
+  /// `acceleration` (N, <= a_max) and changing by at most j_max dt, braking
+  /// early for the target and for the position-limit band. The result `next`
+  /// stays within v_max dt of base and inside the band (from outside: towards
+  /// it), those limits overriding the acceleration bound when they must
+  /// (counted in report.motion_limit_overridden). Records the step's velocity
+  /// and acceleration.
+  /// `position_target` (N, rad, or nullptr): with a_max lifted (+inf), the
+  /// position that velocity_target reaches, taken exactly (no rounding residue).
+  void move(const JointVector& base, double dt, const JointVector& velocity_target,
+            const JointVector& acceleration, JointVector& next, GuardReport& report,
+            const JointVector* position_target = nullptr) noexcept {
     for (int i = 0; i < N; ++i) {
+      const double v_max = config_.velocity_limit(i);
+      const double a_max = config_.acceleration_limit(i);
+      const double j_max = config_.jerk_limit(i);
       const double lo = config_.lower(i) + config_.position_margin;
       const double hi = config_.upper(i) - config_.position_margin;
-      double next = last_command_(i) + last_velocity_(i) * config_.sample_time;
-      if (next < lo || next > hi) {
-        // A position limit ends the coasting of that joint.
-        next = std::fmin(std::fmax(next, lo), hi);
-        if (std::fabs(next - last_command_(i)) > config_.velocity_limit(i) * config_.sample_time) {
-          next = last_command_(i);
-        }
-        last_velocity_(i) = 0.0;
+      const double target = std::fmin(std::fmax(velocity_target(i), -v_max), v_max);
+      const double v = last_velocity_(i);
+      const double a0 = last_acceleration_(i);
+      const double error = target - v;
+      const double e = std::fabs(error);
+      // The largest acceleration towards the target from which a ramp-down at
+      // j_max still ends at it (as JointMotionLimiter::track).
+      const double braking = std::isfinite(j_max)
+                                 ? j_max * (std::sqrt(2.25 * dt * dt + 2.0 * e / j_max) - 1.5 * dt)
+                                 : e / dt;
+      const double magnitude = std::fmin(std::fmin(acceleration(i), e / dt), braking);
+      const double jerk_step = j_max * dt;
+      double a =
+          std::fmin(std::fmax(std::copysign(magnitude, error), a0 - jerk_step), a0 + jerk_step);
+      // Arriving this step when the next can return to zero acceleration, or
+      // when the target itself is within a_max and j_max and a ramp-down of
+      // that acceleration at j_max stays within v_max: a command that already
+      // keeps the bounds passes as it is.
+      const double exact = error / dt;
+      const double v_after = target + exact * std::fabs(exact) / (2.0 * j_max);
+      if ((e / dt <= std::fmin(jerk_step, acceleration(i)) ||
+           (std::fabs(exact) <= acceleration(i) && std::fabs(v_after) <= v_max)) &&
+          std::fabs(exact - a0) <= jerk_step) {
+        a = exact;
       }
-      last_command_(i) = next;
+      a = std::fmin(std::fmax(a, -a_max), a_max);
+      const double tracked = a;
+      if (std::isfinite(a_max) && std::isfinite(j_max)) {
+        a = within_band(i, base(i), dt, v, a, std::fmax(-a_max, a0 - jerk_step),
+                        std::fmin(a_max, a0 + jerk_step));
+      }
+      double velocity = a == tracked && a == error / dt ? target : v + a * dt;
+      velocity = std::fmin(std::fmax(velocity, -v_max), v_max);
+      const double free =
+          position_target != nullptr && !std::isfinite(a_max) && velocity == velocity_target(i)
+              ? (*position_target)(i)
+              : base(i) + velocity * dt;
+      // Never further out of the band than base (from inside the margin the
+      // filter moves back in), never outside the hard limits.
+      double q = std::fmin(std::fmax(free, std::fmin(lo, base(i))), std::fmax(hi, base(i)));
+      q = std::fmin(std::fmax(q, config_.lower(i)), config_.upper(i));
+      const double reach = v_max * dt;
+      q = std::fmin(std::fmax(q, base(i) - reach), base(i) + reach);
+      if (std::fabs(q - free) > kClampReportTolerance || velocity != v + a * dt) {
+        // Only a cut that leaves the bounds counts (rounding does not).
+        const double taken = (q - base(i)) / dt;
+        const double a_taken = (taken - v) / dt;
+        const bool within = std::fabs(a_taken) <= a_max * (1.0 + kMotionLimitTolerance) &&
+                            std::fabs(a_taken - a0) <= j_max * dt * (1.0 + kMotionLimitTolerance);
+        report.motion_limit_overridden += within ? 0 : 1;
+      }
+      next(i) = q;
+      const double taken = (q - base(i)) / dt;
+      last_acceleration_(i) = (taken - v) / dt;
+      last_velocity_(i) = taken;
     }
-    out.position = last_command_;
   }
 
   /// Torque mode: the next position command towards the measured one `q`
@@ -423,6 +711,15 @@ class SafetyGuard {
   GuardConfig<N> config_{};
   JointVector last_command_ = JointVector::Zero();
   JointVector last_velocity_ = JointVector::Zero();
+  JointVector last_acceleration_ = JointVector::Zero();
+  JointVector last_wish_ = JointVector::Zero();
+  std::array<SentMotion, kMotionHistory> sent_{};
+  int sent_head_ = 0;
+  int sent_count_ = 0;
+  std::uint32_t newest_sequence_ = 0;
+  bool have_newest_ = false;
+  bool newest_ = false;
+  bool have_wish_ = false;
   JointVector last_measured_ = JointVector::Zero();
   std::uint32_t last_sequence_ = 0;
   std::int64_t last_robot_time_ns_ = 0;
