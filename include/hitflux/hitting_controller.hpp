@@ -447,10 +447,12 @@ class HittingController {
 
     JointVector qd, lo, hi;
     detail::joint_velocity_bounds(model_, state.q, dt, lo, hi);
-    const JointVector hard_lo = lo, hard_hi = hi;
+    JointVector hard_lo, hard_hi;  // limit_motion: lo, hi before the braking bound
     const JointVector& a_max = model_.acceleration_limits();
     const JointVector& j_max = model_.jerk_limits();
     if (config_.limit_motion) {
+      hard_lo = lo;
+      hard_hi = hi;
       // A joint approaches a position limit only as fast as half its
       // acceleration limit stops it kBrakingMargin before it: |qd| <=
       // sqrt(a_max d), d the distance left to that point (the other half of

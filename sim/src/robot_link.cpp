@@ -129,6 +129,9 @@ port::EmulatorConfig<Robot::kDof> emulator_config(const Scenario& s, const LinkO
   config.initial_position = joint_vector<Robot>(s.controller.initial_q);
   config.position_min = model.lower_limits();
   config.position_max = model.upper_limits();
+  // The robot faults on a command beyond its acceleration and jerk limits.
+  config.acceleration_limit = model.acceleration_limits();
+  config.jerk_limit = model.jerk_limits();
   if (!o.quality_abort) {
     config.good_max_bad = config.quality_window - 2;
     config.fair_max_bad = config.quality_window - 1;

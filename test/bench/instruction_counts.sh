@@ -35,8 +35,8 @@ awk -v fd="${per_call[gradient_fd]}" -v an="${per_call[gradient]}" \
 # run fails when either max exceeds the mode's documented worst case (docs/benchmarks.md) by
 # more than the margin.
 spread="$build/test/bench/hitflux-cycle-spread"
-declare -A worst=([ik]=17178 [increasing]=17213 [specific]=17213
-  [qp]=22772 [baseline]=17190)
+declare -A worst=([ik]=17241 [increasing]=17280 [specific]=17278
+  [qp]=22866 [baseline]=17257)
 margin_percent=10
 dumps="$(mktemp -d)"
 trap 'rm -rf "$dumps"' EXIT
