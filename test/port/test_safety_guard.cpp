@@ -101,6 +101,11 @@ TEST_CASE("guard configure rejects bad limits naming the joint and leaves the gu
   c = iiwa7_guard();
   c.sample_time = 0.0;
   CHECK_THROWS_WITH_AS(guard.configure(c), doctest::Contains("sample_time"), std::invalid_argument);
+  // Finite but beyond any robot's period: times a receive multiplier it would
+  // make a step of infinite length.
+  c.sample_time = 1e308;
+  CHECK_THROWS_WITH_AS(guard.configure(c), doctest::Contains("sample_time must be <= 1"),
+                       std::invalid_argument);
   c = iiwa7_guard();
   c.command_mode = ClientCommandMode::kWrench;
   CHECK_THROWS_WITH_AS(guard.configure(c), doctest::Contains("WRENCH"), std::invalid_argument);

@@ -66,6 +66,9 @@ namespace hitflux::port {
 /// limit itself) and is applied but not reported as kCommandClamped.
 inline constexpr double kClampReportTolerance = 1e-9;
 
+/// s: the longest robot sample period the guard accepts.
+inline constexpr double kMaxSampleTime = 1.0;
+
 template <int N>
 struct GuardConfig {
   using JointVector = Eigen::Matrix<double, N, 1>;
@@ -132,6 +135,12 @@ class SafetyGuard {
       }
     };
     positive(config.sample_time, "sample_time", "s");
+    // FRI's sample periods are whole milliseconds; a step of several periods
+    // at more than a second each would leave every position bound meaningless.
+    if (config.sample_time > kMaxSampleTime) {
+      fail("sample_time must be <= " + std::to_string(kMaxSampleTime) + " s, got " +
+           std::to_string(config.sample_time));
+    }
     positive(config.stop_time, "stop_time", "s");
     if (!(std::isfinite(config.position_margin) && config.position_margin >= 0.0)) {
       fail("position_margin must be >= 0 rad, got " + std::to_string(config.position_margin));
@@ -680,6 +689,9 @@ class SafetyGuard {
       q = std::fmin(std::fmax(q, config_.lower(i)), config_.upper(i));
       const double reach = v_max * dt;
       q = std::fmin(std::fmax(q, base(i) - reach), base(i) + reach);
+      // Rounding cannot leave the last command's joint (base, finite) for a
+      // non-finite one: hold it there (base itself within the hard limits).
+      if (!std::isfinite(q)) q = std::fmin(std::fmax(base(i), config_.lower(i)), config_.upper(i));
       if (std::fabs(q - free) > kClampReportTolerance || velocity != v + a * dt) {
         // Only a cut that leaves the bounds counts (rounding does not).
         const double taken = (q - base(i)) / dt;
