@@ -689,8 +689,8 @@ class SafetyGuard {
       q = std::fmin(std::fmax(q, config_.lower(i)), config_.upper(i));
       const double reach = v_max * dt;
       q = std::fmin(std::fmax(q, base(i) - reach), base(i) + reach);
-      // Rounding cannot leave the last command's joint (base, finite) for a
-      // non-finite one: hold it there (base itself within the hard limits).
+      // A step that overflows holds the joint at the last command (finite),
+      // inside the hard limits.
       if (!std::isfinite(q)) q = std::fmin(std::fmax(base(i), config_.lower(i)), config_.upper(i));
       if (std::fabs(q - free) > kClampReportTolerance || velocity != v + a * dt) {
         // Only a cut that leaves the bounds counts (rounding does not).
