@@ -278,20 +278,20 @@ void tally_joint_motion(ExperimentReport& report, const std::vector<Scenario>& s
     t.faults += h.motion_faults;
     if (h.motion_faults > 0) ++t.hits_with_faults;
     for (std::size_t i = 0; i < h.acceleration_limits.size(); ++i) {
-      const double a = h.peak_command_acceleration[i] / h.acceleration_limits[i];
-      if (a > t.acceleration_ratio) {
-        t.acceleration_ratio = a;
-        t.peak_acceleration = h.peak_command_acceleration[i];
-        t.acceleration_limit = h.acceleration_limits[i];
-        t.acceleration_joint = static_cast<int>(i);
-      }
-      const double j = h.peak_command_jerk[i] / h.jerk_limits[i];
-      if (j > t.jerk_ratio) {
-        t.jerk_ratio = j;
-        t.peak_jerk = h.peak_command_jerk[i];
-        t.jerk_limit = h.jerk_limits[i];
-        t.jerk_joint = static_cast<int>(i);
-      }
+      // The largest value / bound so far, with the value, the bound and the joint.
+      const auto keep = [i](double value, double bound, double& ratio, double& peak,
+                            double& limit, int& joint) {
+        if (value / bound > ratio) {
+          ratio = value / bound;
+          peak = value;
+          limit = bound;
+          joint = static_cast<int>(i);
+        }
+      };
+      keep(h.peak_command_acceleration[i], h.acceleration_limits[i], t.acceleration_ratio,
+           t.peak_acceleration, t.acceleration_limit, t.acceleration_joint);
+      keep(h.peak_command_jerk[i], h.jerk_limits[i], t.jerk_ratio, t.peak_jerk, t.jerk_limit,
+           t.jerk_joint);
     }
     t.effort_ratio = std::max(t.effort_ratio, h.max_effort_ratio_before_contact);
   }
