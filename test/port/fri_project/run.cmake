@@ -88,7 +88,13 @@ endif()
 if(EMULATOR)
   message("stop check skipped: the programs run under ${EMULATOR}")
 else()
-  execute_process(COMMAND "${build}/hitflux-fri-stop-check" "${build}/hitflux-fri-client"
+  # Under AddressSanitizer the exit-time leak check adds tens of ms to the exit: off for this
+  # timing only (the client's other runs here check for leaks).
+  set(stop_env)
+  if(SANITIZE)
+    set(stop_env ${CMAKE_COMMAND} -E env "ASAN_OPTIONS=$ENV{ASAN_OPTIONS}:detect_leaks=0")
+  endif()
+  execute_process(COMMAND ${stop_env} "${build}/hitflux-fri-stop-check" "${build}/hitflux-fri-client"
                           --port ${stop_port}
                   RESULT_VARIABLE r OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
   message("${out}${err}")
