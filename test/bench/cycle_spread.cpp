@@ -6,8 +6,9 @@
 // Outside valgrind the client requests do nothing; with --print the program writes every
 // state's command in hexadecimal floating point instead, to compare the outputs of two builds
 // bitwise.
-//   hitflux-cycle-spread MODE [--print]
-//   MODE: ik increasing specific qp baseline.
+//   hitflux-cycle-spread MODE [--limit-motion] [--print]
+//   MODE: ik increasing specific qp baseline; --limit-motion turns on the hit's joint
+//   acceleration and jerk shaping (HittingControllerConfig::limit_motion).
 // The states: the sets of timing_states.hpp, 1,000 random configurations, 100 near q_m and
 // 1,000 along closed-loop hits (two runs from 0.3 and 0.36 rad below the test suite's start
 // configuration), then the fuzz corpus: every iiwa7 input of test/fuzz/corpus/fuzz_controller
@@ -117,10 +118,21 @@ int main(int argc, char** argv) {
   for (int m = 0; m < 5 && argc >= 2; ++m) {
     if (std::strcmp(argv[1], modes[m]) == 0) mode = m;
   }
-  const bool print = argc == 3 && std::strcmp(argv[2], "--print") == 0;
-  if (mode < 0 || argc > 3 || (argc == 3 && !print)) {
+  bool print = false, limit_motion = false, known = true;
+  for (int a = 2; a < argc; ++a) {
+    if (std::strcmp(argv[a], "--print") == 0) {
+      print = true;
+    } else if (std::strcmp(argv[a], "--limit-motion") == 0) {
+      limit_motion = true;
+    } else {
+      std::fprintf(stderr, "%s: unknown option '%s'\n", argv[0], argv[a]);
+      known = false;
+    }
+  }
+  if (mode < 0 || !known) {
     std::fprintf(stderr,
-                 "usage: %s MODE [--print]\n  MODE: ik increasing specific qp baseline\n",
+                 "usage: %s MODE [--limit-motion] [--print]\n"
+                 "  MODE: ik increasing specific qp baseline\n",
                  argv[0]);
     return 2;
   }
@@ -128,7 +140,8 @@ int main(int argc, char** argv) {
     const auto inputs = fuzz_corpus_states({HITFLUX_FUZZ_DIR "/corpus/fuzz_controller",
                                             HITFLUX_FUZZ_DIR "/regressions/fuzz_controller"});
     if (inputs.empty()) throw std::runtime_error("no iiwa7 input in the fuzz_controller corpus");
-    const auto config = hitflux::test::sample_controller_config(values[mode]);
+    auto config = hitflux::test::sample_controller_config(values[mode]);
+    config.limit_motion = limit_motion;
     hitflux::Model<Robot> model;
     hitflux::HittingController<Robot> controller(model);
     hitflux::test::start_controller(controller, config);
@@ -150,8 +163,8 @@ int main(int argc, char** argv) {
       fuzz_states += static_cast<long>(states.size());
     }
     std::fprintf(print ? stderr : stdout,
-                 "%s: %ld states counted (%ld from %zu fuzz corpus inputs), %d steps failed\n",
-                 modes[mode], run.index, fuzz_states, inputs.size(), run.failures);
+                 "%s%s: %ld states counted (%ld from %zu fuzz corpus inputs), %d steps failed\n",
+                 modes[mode], limit_motion ? "+limits" : "", run.index, fuzz_states, inputs.size(), run.failures);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", argv[0], e.what());

@@ -14,12 +14,18 @@ count() {
   valgrind --tool=callgrind --callgrind-out-file=/dev/null "$exe" "$1" "$2" 2>&1 |
     sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
 }
+dumps="$(mktemp -d)"
+trap 'rm -rf "$dumps"' EXIT
 declare -A per_call
 printf "%-14s %14s\n" quantity "instr/call"
 for q in jacobian_mass mass lambda lambda6 gradient gradient6 gradient_fd directional stein step_ik \
   step_qp step_qp_cold step_ik_loop step_qp_loop; do
-  a=$(count "$q" 2000)
-  b=$(count "$q" 12000)
+  # The two runs of a quantity side by side (the counts do not depend on what else runs).
+  count "$q" 2000 > "$dumps/$q.short" &
+  count "$q" 12000 > "$dumps/$q.long" &
+  wait
+  a=$(cat "$dumps/$q.short")
+  b=$(cat "$dumps/$q.long")
   per_call[$q]=$(( (b - a) / 10000 ))
   printf "%-14s %14d\n" "$q" "${per_call[$q]}"
 done
@@ -33,24 +39,27 @@ awk -v fd="${per_call[gradient_fd]}" -v an="${per_call[gradient]}" \
 # mode: min, median, max and max/min over the steps that gave a command (ok or degraded), the set
 # of that max, and the max over the steps that failed (their early exits are the minima). The
 # run fails when either max exceeds the mode's documented worst case (docs/benchmarks.md) by
-# more than the margin.
+# more than the margin. Each mode runs twice: as configured by default and with limit_motion on.
 spread="$build/test/bench/hitflux-cycle-spread"
+# MODE+limits: the same with limit_motion on (the joint acceleration and jerk shaping).
+runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
+  baseline+limits"
 declare -A worst=([ik]=17241 [increasing]=17280 [specific]=17278
-  [qp]=22866 [baseline]=17257)
+  [qp]=23107 [baseline]=17257 [ik+limits]=19946 [increasing+limits]=22073
+  [specific+limits]=23237 [qp+limits]=24877 [baseline+limits]=22049)
 margin_percent=10
-dumps="$(mktemp -d)"
-trap 'rm -rf "$dumps"' EXIT
-# The five modes two at a time (the counts do not depend on what else runs).
-printf '%s\n' ik increasing specific qp baseline |
-  xargs -P 2 -I MODE sh -c 'valgrind --tool=callgrind --collect-atstart=no --combine-dumps=yes \
-    --callgrind-out-file="$1/MODE" --log-file="$1/MODE.log" "$2" MODE > "$1/MODE.out"' sh \
-    "$dumps" "$spread"
-printf "\n%-11s %8s %8s %8s %8s  %-12s %11s  (instructions per controller cycle)\n" \
+# Two runs at a time (the counts do not depend on what else runs).
+printf '%s\n' $runs |
+  xargs -P 2 -I RUN sh -c 'mode="${3%+limits}"; shaping=""; [ "$mode" = "$3" ] || shaping=--limit-motion
+    valgrind --tool=callgrind --collect-atstart=no --combine-dumps=yes \
+    --callgrind-out-file="$1/$3" --log-file="$1/$3.log" "$2" "$mode" $shaping > "$1/$3.out"' sh \
+    "$dumps" "$spread" RUN
+printf "\n%-17s %8s %8s %8s %8s  %-12s %11s  (instructions per controller cycle)\n" \
   mode min median max max/min "max from" "failed max"
 failed=0
-for mode in ik increasing specific qp baseline; do
+for mode in $runs; do
   out="$dumps/$mode"
-  states="$(sed -n 's/^[a-z]*: \([0-9]*\) states counted.*/\1/p' "$out.out")"
+  states="$(sed -n 's/^[a-z+]*: \([0-9]*\) states counted.*/\1/p' "$out.out")"
   # One dump per state, named SET:command or SET:failed; the last one is the empty dump at exit.
   sed -n -e 's/^desc: Trigger: Client Request: \(.*\)$/\1/p' -e 's/^desc: Trigger: Program .*/exit/p' \
     -e 's/^totals: \([0-9]*\)$/\1/p' "$out" | paste - - | awk '$1 != "exit"' | sort -k2,2n |
@@ -64,7 +73,7 @@ for mode in ik increasing specific qp baseline; do
           exit 1
         }
         median = n % 2 ? c[(n + 1) / 2] : (c[n / 2] + c[n / 2 + 1]) / 2
-        printf "%-11s %8d %8d %8d %8.3f  %-12s %11d\n", mode, c[1], median, c[n], c[n] / c[1],
+        printf "%-17s %8d %8d %8d %8.3f  %-12s %11d\n", mode, c[1], median, c[n], c[n] / c[1],
           set[n], failed_max
         bound = int(worst * (100 + margin) / 100)
         top = c[n] > failed_max ? c[n] : failed_max
@@ -76,5 +85,5 @@ for mode in ik increasing specific qp baseline; do
       }' || failed=1
 done
 printf "bound per mode: its documented worst case + %d %% (docs/benchmarks.md)\n" "$margin_percent"
-cat "$dumps"/{ik,increasing,specific,qp,baseline}.out
+for mode in $runs; do cat "$dumps/$mode.out"; done
 exit "$failed"

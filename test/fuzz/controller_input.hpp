@@ -82,6 +82,7 @@ hitflux::HittingControllerConfig<Robot> fuzzed_config(FuzzInput& in) {
   c.singular_threshold = in.hostile(0.0, 0.1);
   c.max_damping = in.hostile(0.0, 0.2);
   c.post_impact_distance = in.hostile(0.0, 0.2);
+  c.limit_motion = in.trailing_flag();
   return c;
 }
 

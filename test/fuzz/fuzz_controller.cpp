@@ -3,7 +3,7 @@
 // (iiwa7; testarm6 with a prismatic and a continuous joint).
 //
 // Input: a robot selector, a configuration (every field, hostile values
-// included), then up to 255 controller steps and up to 255 robot-link cycles,
+// included; limit_motion from bit 7 of the input's last byte), then up to 255 controller steps and up to 255 robot-link cycles,
 // mostly closed loop, with states, periods and samples drawn from the bytes now
 // and then (NaN, Inf, huge values, random dt, stale or reordered sequence
 // numbers, session changes, contacts).

@@ -98,6 +98,11 @@ class FuzzInput {
     }
   }
 
+  /// Bit 7 of the input's last byte, read without consuming it (as LLVM's FuzzedDataProvider
+  /// reads from the end): a switch added to the format after inputs were kept, so that every
+  /// kept input still decodes to the same values front to back.
+  bool trailing_flag() const noexcept { return size_ > 0 && (data_[size_ - 1] & 0x80u) != 0; }
+
   /// Everything not consumed yet.
   std::string rest() {
     std::string s(reinterpret_cast<const char*>(data_ + used_), size_ - used_);
