@@ -156,7 +156,7 @@ endif()
 hitflux_add_test(test_feasibility test_feasibility.cpp)
 # test_feasibility reads its 10,000-seed random IK reference from
 # test/data/feasibility_reference_iiwa14_pybullet.csv. After a change to the model, the IK or the
-# case, recompute it (opt-in, about 10 s in a Release build) and commit the file:
+# case, recompute it (opt-in, 0.2 s in a Release build) and commit the file:
 #   cmake --build build --target hitflux_feasibility_reference
 add_executable(hitflux-feasibility-reference EXCLUDE_FROM_ALL feasibility_reference.cpp)
 target_include_directories(hitflux-feasibility-reference PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,6 +1,6 @@
 # The installed package's refusals: each case configures a tiny user project against an install
 # of this build (no C++ is compiled: the generator's failures stop the build before) and checks
-# the message. About 2 s per case.
+# the message. About 2 s per case. Then a minimal configure of the source tree.
 set(package_scratch ${HITFLUX_TEST_SCRATCH_DIR}/package)
 set(package_prefix ${package_scratch}/prefix)
 add_test(NAME package_install
@@ -34,3 +34,15 @@ hitflux_package_case(wrong_processor configure
 hitflux_package_case(cross_without_host_generator configure
   "this is a cross build \\(for aarch64\\), so the generator must be one built for the build machine: set HITFLUX_HOST_PREFIX")
 hitflux_package_case(regenerate regenerate "")
+
+# A plain configure of this source tree on a machine with only Eigen and urdfdom (the other
+# packages hidden from find_package and pkg-config), and the refusal when a part needing a hidden
+# package is asked for.
+foreach(case plain tests_asked)
+  add_test(NAME configure_with_only_eigen_and_urdfdom_${case}
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DCASE=${case}
+                   -DSCRATCH=${package_scratch}/only_eigen_and_urdfdom_${case}
+                   -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/only_eigen_and_urdfdom.cmake)
+  set_tests_properties(configure_with_only_eigen_and_urdfdom_${case} PROPERTIES LABELS build)
+endforeach()
