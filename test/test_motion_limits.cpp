@@ -191,3 +191,60 @@ TEST_CASE("controller commands stay within the acceleration and jerk limits and 
     }
   }
 }
+
+TEST_CASE("with the motion limits the increasing-inertia ascent settles on its maximum and the reach holds") {
+  // Experiment 1's reach (x* = (0.5, 0.5, 0.5) m, f = -1.5 (x - x*), beta1 = 0.05, beta2 = 10),
+  // kinematic. Near the maximum of m_h the ascent's rate beta2 |c| reaches 10^2 to 10^3 1/s,
+  // which the acceleration-limited joints cannot reverse: uncapped it cycles, m_h swings between
+  // 6 and 9 kg and the tool stays 20 to 120 mm off x*. Unshaped the same run ends 1.3 mm off with
+  // m_h 9.86 kg.
+  const hitflux::Model<Robot> model;
+  for (const auto inertia :
+       {hitflux::ImpactInertia::kEffectiveMass, hitflux::ImpactInertia::kDirectionalInertia}) {
+    CAPTURE(static_cast<int>(inertia));
+    hitflux::HittingControllerConfig<Robot> c;
+    c.mode = hitflux::ControlMode::kIncreasingInertia;
+    c.motion = hitflux::TaskMotion::kReach;
+    c.impact_inertia = inertia;
+    c.hit_point = Eigen::Vector3d(0.5, 0.5, 0.5);
+    c.ds_rate = 1.5;
+    c.beta1 = 0.05;
+    c.beta2 = 10.0;
+    c.q_m_seed << 0.0, 1.0, 0.0, -1.4, 0.0, -0.8, 0.0;
+    c.limit_motion = true;
+    hitflux::HittingController<Robot> controller(model);
+    REQUIRE(controller.configure(c).succeeded());
+    REQUIRE(controller.activate() == hitflux::Status::kOk);
+    const double dt = 1e-3;
+    hitflux::RobotState<Robot> state;
+    state.q << -0.6, 0.5, 0.0, -1.9, 0.0, 0.6, 0.0;
+    Vector previous = Vector::Zero(), previous_acceleration = Vector::Zero();
+    int violations = 0;
+    double inertia_low = 1e9, inertia_high = 0.0;
+    hitflux::JointCommand<Robot> command;
+    for (int k = 0; k < 5000; ++k) {
+      REQUIRE(!hitflux::failed(controller.step(state, dt, command)));
+      check_sequence(model, previous, previous_acceleration, command.velocity, dt, violations);
+      previous_acceleration = (command.velocity - previous) / dt;
+      previous = command.velocity;
+      state.q += command.velocity * dt;
+      state.qd = command.velocity;
+      if (k >= 4000) {
+        inertia_low = std::fmin(inertia_low, command.impact_inertia);
+        inertia_high = std::fmax(inertia_high, command.impact_inertia);
+      }
+    }
+    Eigen::Matrix3d rotation;
+    Eigen::Vector3d tool;
+    Robot::tool_pose(state.q, rotation, tool);
+    const double miss = (tool - c.hit_point).norm();
+    MESSAGE("tool " << miss * 1e3 << " mm off x*; impact inertia " << inertia_low << " to "
+                    << inertia_high << " kg over the last second; " << violations
+                    << " joint steps beyond the limits");
+    CHECK(violations == 0);
+    CHECK(miss < 0.005);
+    // Settled: the last second's inertia within 3 % of its own mean, and past 8.5 kg.
+    CHECK(inertia_high - inertia_low < 0.03 * 0.5 * (inertia_high + inertia_low));
+    CHECK(inertia_low > 8.5);
+  }
+}

@@ -183,6 +183,9 @@ class HittingController {
   static constexpr double kNullSpaceTaskTolerance = 1e-3;
   /// s: the shortest time constant of the eq. 21 descent towards lambda*.
   static constexpr double kInertiaResponseTime = 0.05;
+  /// s: the shortest time constant of the eq. 18 ascent near its maximum, and
+  /// the time over which its curvature estimate forgets a peak.
+  static constexpr double kAscentResponseTime = 0.1;
 
   /// Builds the workspace for `model`, which must outlive the controller.
   explicit HittingController(const Model<Robot>& model) : model_(model), data_(model) {}
@@ -518,6 +521,31 @@ class HittingController {
                          (lambda - config_.desired_inertia) * projected_gradient;
         }
       }
+      if (config_.limit_motion && config_.mode == ControlMode::kIncreasingInertia) {
+        // Eq. 18's ascent of lambda, near its maximum, relaxes at the rate
+        // beta2 |c|, c the curvature of lambda along the null-space motion
+        // (estimated from the change of the projected gradient between
+        // cycles, its peaks held for kAscentResponseTime). Faster than the
+        // joints can reverse under their acceleration limits it overshoots and
+        // cycles: the rate is held to 1 / kAscentResponseTime.
+        const JointVector projected_gradient =
+            null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal() * lambda_gradient;
+        const JointVector moved = state.q - ascent_.q;
+        const double moved_squared = moved.squaredNorm();
+        if (ascent_.started && moved_squared > 1e-16) {
+          const double c = (projected_gradient - ascent_.gradient).dot(moved) / moved_squared;
+          ascent_.curvature =
+              std::fmax(std::fabs(c), ascent_.curvature * (1.0 - dt / kAscentResponseTime));
+        }
+        ascent_.q = state.q;
+        ascent_.gradient = projected_gradient;
+        ascent_.started = true;
+        const double rate = config_.beta2 * ascent_.curvature;
+        if (rate * kAscentResponseTime > 1.0) {
+          null_motion -= (1.0 - 1.0 / (rate * kAscentResponseTime)) * config_.beta2 *
+                         projected_gradient;
+        }
+      }
       // The task comes first: shrink the null-space motion before the task.
       double s = null_space_fraction(qd, null_motion, lo, hi);
       if (config_.limit_motion && s > 0.0) {
@@ -666,6 +694,7 @@ class HittingController {
     warm_start_.setZero();
     last_task_speed_ = 0.0;
     limiter_.reset();
+    ascent_ = AscentCurvature{};
   }
 
   /// Largest s in [0, 1] with task + s null_motion within [lo, hi] joint by
@@ -707,6 +736,15 @@ class HittingController {
   /// The commanded velocity and acceleration of the last cycle (started from
   /// the measured velocity at the first step after activate).
   JointMotionLimiter<N> limiter_;
+  /// limit_motion, increasing mode: the last cycle's q and projected lambda
+  /// gradient, and the held curvature of lambda along the null-space motion.
+  struct AscentCurvature {
+    JointVector q = JointVector::Zero();
+    JointVector gradient = JointVector::Zero();
+    double curvature = 0.0;
+    bool started = false;
+  };
+  AscentCurvature ascent_{};
   bool contact_ = false;
   LifecycleState state_ = LifecycleState::kUnconfigured;
 };

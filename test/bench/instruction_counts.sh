@@ -44,9 +44,9 @@ spread="$build/test/bench/hitflux-cycle-spread"
 # MODE+limits: the same with limit_motion on (the joint acceleration and jerk shaping).
 runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
   baseline+limits"
-declare -A worst=([ik]=17241 [increasing]=17280 [specific]=17278
-  [qp]=23107 [baseline]=17257 [ik+limits]=19946 [increasing+limits]=22073
-  [specific+limits]=23237 [qp+limits]=24877 [baseline+limits]=22049)
+declare -A worst=([ik]=17293 [increasing]=17333 [specific]=17330
+  [qp]=23179 [baseline]=17309 [ik+limits]=20028 [increasing+limits]=23031
+  [specific+limits]=23304 [qp+limits]=24958 [baseline+limits]=22109)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |
