@@ -320,6 +320,8 @@ int experiment_command(int argc, char** argv) {
       options.threads = static_cast<unsigned>(n);
     } else if (arg == "--quick") {
       options.quick = true;
+    } else if (arg == "--limit-motion") {
+      options.limit_motion = true;
     } else {
       std::fprintf(stderr, "hitflux-sim %s: unknown or incomplete option '%s' (try --help)\n",
                    command.c_str(), arg.c_str());
@@ -338,10 +340,11 @@ int experiment_command(int argc, char** argv) {
       hitflux::sim::with_robot(robot, [](auto) { return 0; });
       robot_names += (robot_names.empty() ? "" : ", ") + robot;
     }
-    std::printf("hitflux %s: %zu experiment(s) on %s, %u worker thread(s), output %s%s\n",
+    std::printf("hitflux %s: %zu experiment(s) on %s, %u worker thread(s), output %s%s%s\n",
                 hitflux::version().data(), selected.size(), robot_names.c_str(),
                 hitflux::sim::worker_count(options.threads), options.output.c_str(),
-                options.quick ? " (quick)" : "");
+                options.quick ? " (quick)" : "",
+                options.limit_motion ? " (limit_motion on in every hit)" : "");
     std::string index = "# hitflux experiments\n\n";
     int unmet = 0;
     const auto start_all = std::chrono::steady_clock::now();
@@ -403,11 +406,12 @@ static int run(int argc, char** argv) {
         "  experiments | controller-comparison | flux-sweep | same-flux | two-masses | "
         "push-vs-hit\n"
         "         | mass-error | interception | inertia-qp   [--output DIR] [--robot NAME]\n"
-        "         [--threads N] [--quick]\n"
+        "         [--threads N] [--quick] [--limit-motion]\n"
         "         the paper's experiments (all, or one) on each robot with a shipped base "
         "scenario\n"
         "         (%s): CSV, PNG\n"
-        "         and a Markdown summary per experiment under hitflux-out/experiments/\n"
+        "         and a Markdown summary per experiment under hitflux-out/experiments/;\n"
+        "         --limit-motion: every hit with the controller's limit_motion on\n"
         "  link   [--scenario FILE] [--cycles K] [--port P] [--priority P] [--cpu C]\n"
         "         [--robot-priority P] [--robot-cpu C] [--torque] [--no-direct]\n"
         "         [--no-quality-abort]\n"

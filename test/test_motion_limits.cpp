@@ -248,3 +248,62 @@ TEST_CASE("with the motion limits the increasing-inertia ascent settles on its m
     CHECK(inertia_low > 8.5);
   }
 }
+
+TEST_CASE("with the motion limits a joint past its position limit is not thrown back in one cycle") {
+  // A torque loop can carry a joint a little past its limit. Unshaped, q + qd dt back inside
+  // needs qd = (lower - q) / dt: 0.1 rad/s from rest for 0.1 mrad, 100 rad/s^2 in one cycle.
+  const hitflux::Model<Robot> model;
+  hitflux::HittingControllerConfig<Robot> c;
+  c.hit_point = Eigen::Vector3d(0.55, 0.2, 0.35);
+  c.q_m_seed << 0.3, 0.7, 0.0, -1.8, 0.0, 0.9, 0.0;
+  c.limit_motion = true;
+  hitflux::HittingController<Robot> controller(model);
+  REQUIRE(controller.configure(c).succeeded());
+  REQUIRE(controller.activate() == hitflux::Status::kOk);
+  hitflux::RobotState<Robot> state;
+  state.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+  state.q(3) = model.lower_limits()(3) - 1e-4;
+  const double dt = 1e-3;
+  hitflux::JointCommand<Robot> command;
+  Vector previous = Vector::Zero(), previous_acceleration = Vector::Zero();
+  int violations = 0;
+  for (int k = 0; k < 200; ++k) {
+    REQUIRE(!hitflux::failed(controller.step(state, dt, command)));
+    check_sequence(model, previous, previous_acceleration, command.velocity, dt, violations);
+    CHECK(command.velocity(3) >= 0.0);  // never deeper
+    previous_acceleration = (command.velocity - previous) / dt;
+    previous = command.velocity;
+    state.q += command.velocity * dt;
+    state.qd = command.velocity;
+  }
+  CHECK(violations == 0);
+}
+
+TEST_CASE("start_motion_from hands a moving arm over within the acceleration and jerk limits") {
+  const hitflux::Model<Robot> model;
+  hitflux::HittingControllerConfig<Robot> c;
+  c.hit_point = Eigen::Vector3d(0.55, 0.2, 0.35);
+  c.q_m_seed << 0.3, 0.7, 0.0, -1.8, 0.0, 0.9, 0.0;
+  c.limit_motion = true;
+  hitflux::HittingController<Robot> controller(model);
+  REQUIRE(controller.configure(c).succeeded());
+  Vector velocity, acceleration;
+  velocity << 0.2, -0.1, 0.05, 0.3, 0.0, -0.2, 0.1;
+  acceleration << 1.0, -2.0, 0.5, 3.0, 0.0, -1.0, 0.5;
+  CHECK(controller.start_motion_from(velocity) == hitflux::Status::kNotActive);
+  REQUIRE(controller.activate() == hitflux::Status::kOk);
+  Vector bad = velocity;
+  bad(2) = NAN;
+  CHECK(controller.start_motion_from(bad) == hitflux::Status::kNonFiniteInput);
+  CHECK(controller.start_motion_from(velocity, acceleration) == hitflux::Status::kOk);
+  hitflux::RobotState<Robot> state;
+  state.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
+  state.qd.setZero();  // a measured velocity that lags the command: not where the filter starts
+  const double dt = 1e-3;
+  hitflux::JointCommand<Robot> command;
+  REQUIRE(!hitflux::failed(controller.step(state, dt, command)));
+  int violations = 0;
+  check_sequence(model, velocity, acceleration, command.velocity, dt, violations);
+  CHECK(violations == 0);
+  CHECK(controller.start_motion_from(velocity) == hitflux::Status::kNotActive);  // after a step
+}

@@ -115,6 +115,11 @@ struct HittingControllerConfig {
   /// steps it prevents, so turn it on for one (the safety guard of the port
   /// layer is the last line either way).
   bool limit_motion = false;
+  /// s (>= 0; used with limit_motion): how long the robot's joints lag a
+  /// command. The braking point before a position limit moves out by this
+  /// much of the joint's measured speed. 0 for an arm that follows each
+  /// command within the cycle (position-controlled); a torque loop lags.
+  double tracking_lag = 0.0;
 };
 
 template <class Robot>
@@ -231,6 +236,7 @@ class HittingController {
         {"singular_threshold", config.singular_threshold, "", eq13_mode, true},
         {"max_damping", config.max_damping, "", eq13_mode, true},
         {"post_impact_distance", config.post_impact_distance, "m", hit_motion, true},
+        {"tracking_lag", config.tracking_lag, "s", config.limit_motion, true},
     };
     for (const Rule& rule : rules) {
       if (!std::isfinite(rule.value)) {
@@ -350,6 +356,21 @@ class HittingController {
     return Status::kOk;
   }
 
+  /// With limit_motion: the first step after activate filters from `velocity`
+  /// (N, rad/s) and `acceleration` (N, rad/s^2), the command the robot was
+  /// last sent and its change per second (e.g. by the motion that ran before
+  /// this controller), instead of from the measured velocity at rest, so that
+  /// the hand-over is within the acceleration and jerk limits. kNotActive
+  /// unless active and before the first step; kNonFiniteInput for a non-finite
+  /// input; nothing changes on a refusal.
+  Status start_motion_from(const JointVector& velocity,
+                           const JointVector& acceleration = JointVector::Zero()) noexcept {
+    if (state_ != LifecycleState::kActive || limiter_.started()) return Status::kNotActive;
+    if (!velocity.allFinite() || !acceleration.allFinite()) return Status::kNonFiniteInput;
+    if (config_.limit_motion) limiter_.start(velocity, acceleration);
+    return Status::kOk;
+  }
+
   /// Active -> inactive: step holds with kNotActive from now on; the contact
   /// latch is cleared. kNotActive when not active.
   Status deactivate() noexcept {
@@ -454,15 +475,25 @@ class HittingController {
     const JointVector& a_max = model_.acceleration_limits();
     const JointVector& j_max = model_.jerk_limits();
     if (config_.limit_motion) {
+      // A joint the torque loop has carried past a position limit is asked
+      // only not to go further: the whole way back within one cycle is a
+      // velocity step no acceleration limit allows.
+      for (int i = 0; i < N; ++i) {
+        if (state.q(i) < model_.lower_limits()(i)) lo(i) = std::fmin(lo(i), 0.0);
+        if (state.q(i) > model_.upper_limits()(i)) hi(i) = std::fmax(hi(i), 0.0);
+      }
       hard_lo = lo;
       hard_hi = hi;
       // A joint approaches a position limit only as fast as half its
-      // acceleration limit stops it kBrakingMargin before it: |qd| <=
-      // sqrt(a_max d), d the distance left to that point (the other half of
-      // a_max covers the jerk ramp; the margin the tracking lag).
+      // acceleration limit stops it a margin before it: |qd| <= sqrt(a_max d),
+      // d the distance left to that point (the other half of a_max covers the
+      // jerk ramp). The margin is kBrakingMargin plus tracking_lag of the
+      // joint's measured speed (a torque-controlled arm keeps moving while its
+      // loop catches up with the braking command).
       for (int i = 0; i < N; ++i) {
-        const double up = model_.upper_limits()(i) - kBrakingMargin - state.q(i);
-        const double down = state.q(i) - model_.lower_limits()(i) - kBrakingMargin;
+        const double margin = kBrakingMargin + config_.tracking_lag * std::fabs(state.qd(i));
+        const double up = model_.upper_limits()(i) - margin - state.q(i);
+        const double down = state.q(i) - model_.lower_limits()(i) - margin;
         hi(i) = std::fmin(hi(i), std::sqrt(a_max(i) * std::fmax(up, 0.0)));
         lo(i) = std::fmax(lo(i), -std::sqrt(a_max(i) * std::fmax(down, 0.0)));
       }

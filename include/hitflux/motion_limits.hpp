@@ -72,9 +72,11 @@ class JointMotionLimiter {
   void reset() noexcept { started_ = false; }
   bool started() const noexcept { return started_; }
   /// Starts from velocity `velocity` (N, e.g. the measured one) at zero acceleration.
-  void start(const Vector& velocity) noexcept {
+  void start(const Vector& velocity) noexcept { start(velocity, Vector::Zero()); }
+  /// Starts from velocity `velocity` with acceleration `acceleration` (N each).
+  void start(const Vector& velocity, const Vector& acceleration) noexcept {
     velocity_ = velocity;
-    acceleration_.setZero();
+    acceleration_ = acceleration;
     started_ = true;
   }
   /// The last output velocity and its acceleration (N).

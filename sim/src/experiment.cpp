@@ -49,7 +49,10 @@ std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
     HitRun run;
     try {
       run = with_robot(scenarios[i].robot, [&]<class Robot>(std::type_identity<Robot>) {
-        return run_hit<Robot>(scenarios[i]);
+        if (!options.limit_motion) return run_hit<Robot>(scenarios[i]);
+        Scenario shaped = scenarios[i];
+        shaped.controller.limit_motion = true;
+        return run_hit<Robot>(shaped);
       });
     } catch (const std::runtime_error& e) {
       // An ODE error ends this run only; the experiment reports it.

@@ -44,9 +44,9 @@ spread="$build/test/bench/hitflux-cycle-spread"
 # MODE+limits: the same with limit_motion on (the joint acceleration and jerk shaping).
 runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
   baseline+limits"
-declare -A worst=([ik]=17293 [increasing]=17333 [specific]=17330
-  [qp]=23179 [baseline]=17309 [ik+limits]=20028 [increasing+limits]=23031
-  [specific+limits]=23304 [qp+limits]=24958 [baseline+limits]=22109)
+declare -A worst=([ik]=16988 [increasing]=17029 [specific]=17025
+  [qp]=23172 [baseline]=17004 [ik+limits]=21161 [increasing+limits]=24496
+  [specific+limits]=24407 [qp+limits]=25070 [baseline+limits]=23612)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |

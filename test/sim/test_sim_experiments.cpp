@@ -229,6 +229,34 @@ TEST_CASE("experiment 3 (same flux, subset): mean within 1 % of 0.6 m/s, sd <= 0
   }
 }
 
+TEST_CASE("experiment 3 (subset) with limit_motion: no command beyond a limit before contact, flux kept") {
+  // Unshaped, the same subset faults in most hits (the hitting DS's and the joint-space
+  // approach's first commands, joints braking at their position limits).
+  auto options = quick_options("same-flux-limit-motion");
+  options.limit_motion = true;
+  const auto report = hitflux::sim::run_same_flux_many_places(options);
+  REQUIRE(report.joint_motion.size() == 2);
+  for (const auto& m : report.joint_motion) {
+    CAPTURE(m.robot);
+    MESSAGE(m.robot << ": " << m.hits << " hits, " << m.hits_with_faults << " with a fault, effort "
+                    << m.effort_ratio);
+    CHECK(m.hits >= 12);
+    CHECK(m.hits_with_faults == 0);
+    CHECK(m.faults == 0);
+    CHECK(m.effort_ratio <= 1.0);
+  }
+  const auto rows = read_csv(report.directory / "same_flux.csv");
+  int feasible = 0;
+  for (const Row& r : rows) {
+    if (r.at("feasible") != "1" || r.at("variant") != "planned") continue;
+    ++feasible;
+    CAPTURE(r.at("robot"));
+    CAPTURE(r.at("variant"));
+    CHECK(std::fabs(number(r, "achieved_flux_mps") / 0.6 - 1.0) < 0.02);
+  }
+  CHECK(feasible >= 16);  // every planned trajectory of the subset
+}
+
 TEST_CASE("experiment 4 (two masses, short): same flux, same box speed; same speed, eq. 6 ratio") {
   const auto options = quick_options("two-masses");
   const auto report = hitflux::sim::run_two_masses(options);

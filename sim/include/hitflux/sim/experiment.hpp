@@ -35,6 +35,9 @@ struct ExperimentOptions {
   std::vector<std::string> robots = experiment_robots();
   unsigned threads = 0;  ///< workers for independent trajectories; 0: all cores
   bool quick = false;    ///< the test suite's short version (fewer trajectories)
+  /// Every simulated hit with the controller's limit_motion on (commands shaped within the
+  /// robot's acceleration and jerk limits), whatever its scenario says.
+  bool limit_motion = false;
   std::FILE* progress = nullptr;
 };
 

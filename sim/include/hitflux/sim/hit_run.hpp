@@ -172,6 +172,9 @@ HittingControllerConfig<Robot> controller_config(const Scenario& s) {
   config.ds_tube = c.ds_tube;
   config.qp_weights.task_priority = c.qp_task_priority;
   config.limit_motion = c.limit_motion;
+  // The simulated torque loop lags a braking command by about 20 ms (measured: a joint braking
+  // from 0.9 rad/s ran 5 mm past the braking point); a position-controlled arm follows it.
+  config.tracking_lag = s.actuation == Actuation::kTorque ? 0.02 : 0.0;
   config.beta1 = c.beta1;
   config.beta2 = c.beta2;
   config.post_impact_distance = c.post_impact_distance;
@@ -617,6 +620,9 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
       approach->speed_tolerance = INFINITY;
     }
   };
+  // With limit_motion the approach's commands pass through the same tracking filter as the
+  // controller's, started from the measured joint velocity.
+  JointMotionLimiter<Robot::kDof> approach_limiter;
   if (waypoints > 0) next_waypoint();
   if (waypoints == 0) static_cast<void>(controller.activate());
   double t = 0.0;
@@ -626,14 +632,34 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
       world.launch_boxes(t);
       const RobotState<Robot> state = world.state();
       if (approach) {
-        if (approach->arrived(state.q, state.qd) && ++waypoint < waypoints) next_waypoint();
+        // With limit_motion the last waypoint also waits for the filter's acceleration to be
+        // within one jerk step of zero: the controller's filter starts at zero acceleration.
+        const bool settled =
+            !s.controller.limit_motion || waypoint + 1 < waypoints ||
+            (approach_limiter.acceleration().array().abs() <=
+             model.jerk_limits().array() * dt).all();
+        if (approach->arrived(state.q, state.qd) && settled && ++waypoint < waypoints) {
+          next_waypoint();
+        }
         if (waypoint == waypoints) {
           approach.reset();
           world.approach_done(t);
           static_cast<void>(controller.activate());
+          if (s.controller.limit_motion) {
+            static_cast<void>(controller.start_motion_from(approach_limiter.velocity(),
+                                                           approach_limiter.acceleration()));
+          }
         } else {
           typename Robot::JointVector qd = Robot::JointVector::Zero();
           world.count_status(approach->command(model, state.q, qd));
+          if (s.controller.limit_motion) {
+            if (!approach_limiter.started()) approach_limiter.start(state.qd);
+            typename Robot::JointVector shaped;
+            static_cast<void>(approach_limiter.track(qd, model.acceleration_limits(),
+                                                     model.jerk_limits(), dt, shaped));
+            approach_limiter.commit(shaped, dt);
+            qd = shaped;
+          }
           static_cast<void>(world.observe(t, state, 0.0, false));
           world.actuate(qd, [](const Eigen::Vector3d&) {});
           if (!world.end_step(k)) break;

@@ -62,7 +62,7 @@ Scenario placement_scenario(const Scenario& base, const PlacementPlan<Robot>& pl
   spec.ds_form = c.ds_form;
   spec.ds_tube = c.ds_tube;
   spec.qp_task_priority = c.qp_weights.task_priority;
-  spec.limit_motion = c.limit_motion;
+  spec.limit_motion = base.controller.limit_motion;  // the robot's setting: the plan leaves it
   spec.beta1 = c.beta1;
   spec.beta2 = c.beta2;
   spec.post_impact_distance = c.post_impact_distance;
