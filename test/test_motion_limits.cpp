@@ -74,6 +74,15 @@ void check_sequence(const hitflux::Model<Robot>& model, const Vector& previous,
   }
 }
 
+/// The default hit at (0.55, 0.2, 0.35) m with limit_motion on.
+hitflux::HittingControllerConfig<Robot> shaped_hit_config() {
+  hitflux::HittingControllerConfig<Robot> c;
+  c.hit_point = Eigen::Vector3d(0.55, 0.2, 0.35);
+  c.q_m_seed << 0.3, 0.7, 0.0, -1.8, 0.0, 0.9, 0.0;
+  c.limit_motion = true;
+  return c;
+}
+
 }  // namespace
 
 TEST_CASE("the shipped robots' acceleration and jerk limits follow their stated rule") {
@@ -253,12 +262,8 @@ TEST_CASE("with the motion limits a joint past its position limit is not thrown 
   // A torque loop can carry a joint a little past its limit. Unshaped, q + qd dt back inside
   // needs qd = (lower - q) / dt: 0.1 rad/s from rest for 0.1 mrad, 100 rad/s^2 in one cycle.
   const hitflux::Model<Robot> model;
-  hitflux::HittingControllerConfig<Robot> c;
-  c.hit_point = Eigen::Vector3d(0.55, 0.2, 0.35);
-  c.q_m_seed << 0.3, 0.7, 0.0, -1.8, 0.0, 0.9, 0.0;
-  c.limit_motion = true;
   hitflux::HittingController<Robot> controller(model);
-  REQUIRE(controller.configure(c).succeeded());
+  REQUIRE(controller.configure(shaped_hit_config()).succeeded());
   REQUIRE(controller.activate() == hitflux::Status::kOk);
   hitflux::RobotState<Robot> state;
   state.q << 0.6, 0.3, 0.0, -1.8, 0.0, 1.0, 0.0;
@@ -281,12 +286,8 @@ TEST_CASE("with the motion limits a joint past its position limit is not thrown 
 
 TEST_CASE("start_motion_from hands a moving arm over within the acceleration and jerk limits") {
   const hitflux::Model<Robot> model;
-  hitflux::HittingControllerConfig<Robot> c;
-  c.hit_point = Eigen::Vector3d(0.55, 0.2, 0.35);
-  c.q_m_seed << 0.3, 0.7, 0.0, -1.8, 0.0, 0.9, 0.0;
-  c.limit_motion = true;
   hitflux::HittingController<Robot> controller(model);
-  REQUIRE(controller.configure(c).succeeded());
+  REQUIRE(controller.configure(shaped_hit_config()).succeeded());
   Vector velocity, acceleration;
   velocity << 0.2, -0.1, 0.05, 0.3, 0.0, -0.2, 0.1;
   acceleration << 1.0, -2.0, 0.5, 3.0, 0.0, -1.0, 0.5;
