@@ -2,7 +2,7 @@
 # Runs the benchmark programs of a Release build and writes their tables as Markdown, headed by the
 # machine and the commit they were measured on (docs/benchmarks.md explains each table).
 #   bash docs/make_benchmarks.sh BUILD_DIR [OUT.md]      (default docs/benchmark-tables.md; - for stdout)
-# Takes about ten minutes on a 2-core machine; the instruction counts need valgrind.
+# Takes about two and a half minutes on a 2-core machine; the instruction counts need valgrind.
 set -euo pipefail
 if [ $# -lt 1 ] || [ $# -gt 2 ]; then
   echo "usage: bash docs/make_benchmarks.sh BUILD_DIR [OUT.md]" >&2
