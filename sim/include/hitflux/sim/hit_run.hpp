@@ -633,7 +633,7 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
       const RobotState<Robot> state = world.state();
       if (approach) {
         // With limit_motion the last waypoint also waits for the filter's acceleration to be
-        // within one jerk step of zero: the controller's filter starts at zero acceleration.
+        // within one jerk step of zero, so that the hit starts from a settled approach.
         const bool settled =
             !s.controller.limit_motion || waypoint + 1 < waypoints ||
             (approach_limiter.acceleration().array().abs() <=
