@@ -126,6 +126,40 @@ if(NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(find_package_consumer PROPERTIES LABELS "build;slow")
 endif()
 
+# Every field of the user-facing configuration structs is documented on its docs page.
+set(_documented_structs
+    "include/hitflux/hitting_controller.hpp|HittingControllerConfig|docs/controller.md|"
+    "include/hitflux/inertia_qp.hpp|InertiaQpWeights|docs/controller.md|qp_weights."
+    "include/hitflux/feasibility.hpp|FeasibilityOptions|docs/planning.md|"
+    "include/hitflux/hit_plan.hpp|PlacementPlanOptions|docs/planning.md|"
+    "port/include/hitflux/port/safety_guard.hpp|GuardConfig|docs/port.md|"
+    "port/include/hitflux/port/controller_cycle.hpp|ControllerCycleConfig|docs/port.md|"
+    "port/include/hitflux/port/rt_runner.hpp|RtOptions|docs/port.md|"
+    "port/include/hitflux/port/emulator.hpp|EmulatorConfig|docs/port.md|")
+foreach(_entry IN LISTS _documented_structs)
+  string(REPLACE "|" ";" _parts "${_entry}")
+  list(GET _parts 0 _header)
+  list(GET _parts 1 _struct)
+  list(GET _parts 2 _doc)
+  list(LENGTH _parts _count)
+  set(_prefix "")
+  if(_count GREATER 3)
+    list(GET _parts 3 _prefix)
+  endif()
+  add_test(NAME docs_document_${_struct}
+           COMMAND ${CMAKE_COMMAND} -DHEADER=${PROJECT_SOURCE_DIR}/${_header} -DSTRUCT=${_struct}
+                   -DDOC=${PROJECT_SOURCE_DIR}/${_doc} -DPREFIX=${_prefix}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/fields_documented.cmake)
+  set_tests_properties(docs_document_${_struct} PROPERTIES LABELS unit)
+endforeach()
+# The check itself fails, naming the fields, on a page that documents none of them.
+add_test(NAME docs_check_names_undocumented_fields
+         COMMAND ${CMAKE_COMMAND} -DHEADER=${PROJECT_SOURCE_DIR}/include/hitflux/hitting_controller.hpp
+                 -DSTRUCT=HittingControllerConfig -DDOC=${PROJECT_SOURCE_DIR}/LICENSE
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/fields_documented.cmake)
+set_tests_properties(docs_check_names_undocumented_fields PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "does not document HittingControllerConfig's mode,")
+
 if(NOT CMAKE_CROSSCOMPILING AND HITFLUX_BUILD_CODEGEN AND CMAKE_SYSTEM_PROCESSOR STREQUAL "x86_64")
   add_subdirectory(package)  # the installed package's refusals
 endif()

@@ -1,0 +1,46 @@
+# Fails unless every data member of struct STRUCT in HEADER appears in DOC as `PREFIX<name>`
+# (or as `PREFIX<name>.<member>` for a member that is itself a struct documented field by field).
+#   cmake -DHEADER=... -DSTRUCT=... -DDOC=... [-DPREFIX=qp_weights.] -P fields_documented.cmake
+cmake_policy(SET CMP0007 NEW)
+foreach(var HEADER STRUCT DOC)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "fields_documented.cmake: ${var} is not set")
+  endif()
+endforeach()
+file(READ "${HEADER}" header)
+string(FIND "${header}" "struct ${STRUCT} {" begin)
+if(begin EQUAL -1)
+  message(FATAL_ERROR "${HEADER}: no 'struct ${STRUCT} {'")
+endif()
+string(SUBSTRING "${header}" ${begin} -1 header)
+string(FIND "${header}" "\n};" end)
+string(SUBSTRING "${header}" 0 ${end} body)
+file(READ "${DOC}" doc)
+
+# A data member: a line with indentation, a type, a name, an optional initialiser and ';'.
+string(REGEX MATCHALL "\n  [A-Za-z_][A-Za-z0-9_:<>, ]* [a-z_][a-z0-9_]*( = [^;\n]*|\\{\\})?;"
+       members "${body}")
+list(REMOVE_ITEM members "")  # each match ends in ';', a list separator
+set(fields "")
+foreach(member IN LISTS members)
+  string(REGEX REPLACE "^\n  [A-Za-z_][A-Za-z0-9_:<>, ]* ([a-z_][a-z0-9_]*)( = [^;\n]*|\\{\\})?$" "\\1"
+         name "${member}")
+  list(APPEND fields "${name}")
+endforeach()
+list(LENGTH fields count)
+if(count EQUAL 0)
+  message(FATAL_ERROR "${HEADER}: no data member found in struct ${STRUCT}")
+endif()
+set(missing "")
+foreach(field IN LISTS fields)
+  string(FIND "${doc}" "`${PREFIX}${field}`" whole)
+  string(FIND "${doc}" "`${PREFIX}${field}." nested)
+  if(whole EQUAL -1 AND nested EQUAL -1)
+    list(APPEND missing "${PREFIX}${field}")
+  endif()
+endforeach()
+if(missing)
+  list(JOIN missing ", " missing)
+  message(FATAL_ERROR "${DOC} does not document ${STRUCT}'s ${missing}")
+endif()
+message(STATUS "${DOC}: all ${count} fields of ${STRUCT} documented")
