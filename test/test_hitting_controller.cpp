@@ -4,7 +4,9 @@
 // along h.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstring>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -228,6 +230,8 @@ struct Crossing {
   /// |lambda_h - desired_inertia| / desired_inertia from then to the crossing.
   int lambda_settled_step = -1;
   double lambda_deviation = 0.0;
+  /// With c.face_axis: angle between the face normal (from the tool rotation) and h then, rad.
+  double face_misalignment = 0.0;
 };
 
 /// Kinematic closed loop (q += dt qd) from q0 until the tool crosses the plane
@@ -267,6 +271,10 @@ Crossing closed_loop_hit(hitflux::HittingController<Robot>& controller, const Co
       out.offset = (x - c.hit_point).norm();
       out.flux = hitflux::hitting_flux(command.impact_inertia, c.object_mass, out.speed);
       out.limited_at_hit = limited;
+      if (c.face_axis) {
+        const Eigen::Vector3d n = R * c.face_axis->normalized();
+        out.face_misalignment = std::atan2(n.cross(c.direction).norm(), n.dot(c.direction));
+      }
       break;
     }
   }
@@ -329,6 +337,71 @@ TEST_CASE("closed-loop kinematic hit: exact-speed DS delivers the desired flux a
     CHECK(paper.offset < 0.02);
     CHECK(paper.flux < 0.99 * c.desired_flux);
   }
+}
+
+namespace {
+
+/// A hit along +x at (0.7, 0.2, 0.35) m from a start 0.2 m behind and 0.1 m
+/// beside it, where the tool's z axis (the face normal below) is 78 degrees
+/// off h.
+Config flat_striker_config() {
+  Config c = base_config();
+  c.hit_point = Eigen::Vector3d(0.7, 0.2, 0.35);
+  c.face_axis = Eigen::Vector3d(0.0, 0.0, 2.0);  // normalised by configure
+  return c;
+}
+
+Robot::JointVector flat_striker_start() {
+  Robot::JointVector q0;
+  q0 << 0.567, 0.516, -0.029, -1.553, -0.008, 0.842, 0.0;
+  return q0;
+}
+
+}  // namespace
+
+TEST_CASE("a flat striker's face is square to h at the hit in every eq. 13 mode, flux kept") {
+  hitflux::Model<Robot> model;
+  for (const bool limit_motion : {false, true})
+  for (const auto mode :
+       {hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
+        hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kHighSpeedBaseline}) {
+    CAPTURE(limit_motion);
+    CAPTURE(static_cast<int>(mode));
+    Config c = flat_striker_config();
+    c.mode = mode;
+    c.limit_motion = limit_motion;
+    c.baseline_speed = 0.65;
+    if (mode == hitflux::ControlMode::kSpecificInertia) {
+      c.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
+    }
+    hitflux::HittingController<Robot> controller(model);
+    start(controller, c);
+    const Crossing square = closed_loop_hit(controller, c, flat_striker_start(), nullptr);
+    MESSAGE("mode " << static_cast<int>(mode) << std::string(limit_motion ? " shaped" : "")
+                    << ": face angle at the hit " << square.face_misalignment * 180.0 / std::numbers::pi
+                    << " deg, offset " << square.offset << " m, flux " << square.flux
+                    << " m/s, speed " << square.speed << " m/s, " << square.steps << " steps");
+    CHECK(square.face_misalignment < 0.0175);  // 1 degree
+    CHECK(square.offset < c.ds_tube + 1e-3);
+    if (mode == hitflux::ControlMode::kHighSpeedBaseline) {
+      CHECK(square.speed == doctest::Approx(c.baseline_speed).epsilon(0.01));
+    } else {
+      CHECK(square.flux == doctest::Approx(c.desired_flux).epsilon(0.01));
+    }
+  }
+}
+
+TEST_CASE("without the orientation task the face is not square at the same hit") {
+  hitflux::Model<Robot> model;
+  Config measured = flat_striker_config();  // its face_axis only measures the angle
+  Config c = measured;
+  c.face_axis.reset();
+  hitflux::HittingController<Robot> controller(model);
+  start(controller, c);
+  const Crossing free = closed_loop_hit(controller, measured, flat_striker_start(), nullptr);
+  MESSAGE("orientation free: face angle at the hit "
+          << free.face_misalignment * 180.0 / std::numbers::pi << " deg");
+  CHECK(free.face_misalignment > 0.1);
 }
 
 TEST_CASE("after contact the post-impact DS runs on along h, never faster, and stops") {
@@ -523,6 +596,35 @@ TEST_CASE("configure's refusal names the field, its index and the value") {
   CHECK(std::string(r.message()).find("not symmetric: entry (0, 2) differs from (2, 0) = 0") !=
         std::string::npos);
   CHECK(!controller.configured());
+
+  // A flat striker's face axis: finite, non-zero, and not in the inertia-QP mode.
+  c = base_config();
+  c.face_axis = Eigen::Vector3d(0.0, NAN, 1.0);
+  r = controller.configure(c);
+  CHECK(r.status == hitflux::Status::kNonFiniteInput);
+  CHECK(std::string(r.field) == "face_axis");
+  CHECK(r.index == 1);
+  c.face_axis = Eigen::Vector3d::Zero();
+  r = controller.configure(c);
+  CHECK(r.status == hitflux::Status::kInvalidArgument);
+  CHECK(std::string(r.field) == "face_axis");
+  c.face_axis = Eigen::Vector3d::UnitZ();
+  c.face_alignment_rate = 0.0;
+  r = controller.configure(c);
+  CHECK(std::string(r.field) == "face_alignment_rate");
+  CHECK(std::string(r.message()).find("must be > 0 1/s") != std::string::npos);
+  c.face_alignment_rate = 10.0;
+  c.mode = hitflux::ControlMode::kInertiaQp;
+  c.desired_inertia_matrix = Eigen::Matrix3d::Identity();
+  r = controller.configure(c);
+  CHECK(std::string(r.field) == "face_axis");
+  CHECK(std::string(r.message()).find("inertia-QP mode has no orientation task") !=
+        std::string::npos);
+  CHECK(!controller.configured());
+  // Without a face axis its rate is not used, so not checked.
+  c = base_config();
+  c.face_alignment_rate = -1.0;
+  CHECK(controller.configure(c).succeeded());
 }
 
 TEST_CASE("each mode validates only the parameters it uses; non-finite values always refused") {

@@ -100,21 +100,24 @@ TEST_CASE_TEMPLATE("model layer performs no heap allocation", Robot, HITFLUX_ALL
 }
 
 TEST_CASE(
-    "10,000 controller steps in every mode, shaped or not, activate, set_target, deactivate "
-    "allocate nothing") {
+    "10,000 controller steps in every mode, shaped or not, with a flat striker's face task or "
+    "not, activate, set_target, deactivate allocate nothing") {
   using Robot = hitflux::test::Iiwa7;
   hitflux::Model<Robot> model;
   const auto qs = hitflux::test::configurations<Robot>(22, 100);
   long allocations = 0;
   int failures = 0;
   double checksum = 0.0;
+  for (const bool face : {false, true})
   for (const bool limit_motion : {false, true})
   for (const auto mode :
        {hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
         hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kInertiaQp,
         hitflux::ControlMode::kHighSpeedBaseline}) {
+    if (face && mode == hitflux::ControlMode::kInertiaQp) continue;  // no face task there
     auto config = hitflux::test::sample_controller_config(mode);
     config.limit_motion = limit_motion;
+    if (face) config.face_axis = Eigen::Vector3d::UnitZ();
     hitflux::HittingController<Robot> controller(model);
     REQUIRE(controller.configure(config).succeeded());  // setup: may allocate
     hitflux::RobotState<Robot> state;

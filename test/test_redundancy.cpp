@@ -6,6 +6,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <cmath>
+#include <random>
 
 #include "hitflux/face_alignment.hpp"
 #include "hitflux/model.hpp"
@@ -83,6 +85,76 @@ TEST_CASE_TEMPLATE("two tasks by priority: the lexicographic least-squares solut
   }
   MESSAGE(Robot::kName << ": " << compared << " configurations compared with the SVD reference");
   CHECK(compared >= 100);
+}
+
+TEST_CASE_TEMPLATE("the saturated second task: within the bounds, the first task kept, no worse "
+                   "than one scale or none", Robot, HITFLUX_ALL_ROBOTS) {
+  constexpr int N = Robot::kDof;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  std::mt19937 rng(44);
+  std::uniform_real_distribution<double> room(0.0, 1.5);
+  int compared = 0, held = 0;
+  for (const auto& q : configurations<Robot>(45, 300)) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    typename Robot::Jacobian J;
+    Robot::tool_pose_and_jacobian(q, R, x, J);
+    const Eigen::Matrix<double, 3, N> J1 = J.template topRows<3>();
+    if (std::sqrt((J1 * J1.transpose()).determinant()) < 1e-3) continue;
+    hitflux::FaceAlignmentTask<N> face;
+    REQUIRE(hitflux::face_alignment_task<N>(R, J, Eigen::Vector3d::UnitZ(),
+                                            Eigen::Vector3d(0.6, 0.0, -0.8), 3.0,
+                                            face) == hitflux::Status::kOk);
+    Eigen::Matrix<double, N, 3> pinv;
+    REQUIRE(hitflux::damped_pseudo_inverse<N>(J1, 1e-6, 0.05, pinv));
+    const Vec primary = pinv * Eigen::Vector3d(0.3, -0.2, 0.5);
+    // Bounds around the first task's rates with random room on either side.
+    Vec lo, hi;
+    for (int i = 0; i < N; ++i) {
+      lo(i) = primary(i) - room(rng);
+      hi(i) = primary(i) + room(rng);
+    }
+    Vec correction;
+    Eigen::Matrix<double, N, N> both_null;
+    const double scale = hitflux::saturated_second_task<N>(
+        J1, Vec::Ones(), face.jacobian, face.desired_rate, primary, lo, hi, 1e-6, 0.05, correction,
+        both_null);
+    REQUIRE(scale >= 0.0);
+    CHECK(scale <= 1.0);
+    // The first task's velocity is unchanged and every joint stays within its bounds.
+    CHECK((J1 * correction).norm() < 1e-9 * (1.0 + correction.norm()));
+    CHECK(((primary + correction).array() <= hi.array() + 1e-12).all());
+    CHECK(((primary + correction).array() >= lo.array() - 1e-12).all());
+    // The projector keeps both tasks.
+    CHECK((J1 * both_null).cwiseAbs().maxCoeff() < 1e-9);
+    // No worse than scaling the unsaturated solution into the bounds.
+    Vec plain;
+    Eigen::Matrix<double, N, N> plain_null;
+    REQUIRE(hitflux::second_task_in_null_space<N>(face.jacobian, face.desired_rate,
+                                                  hitflux::null_space_projector<N>(J1, pinv),
+                                                  primary, 1e-6, 0.05, plain, plain_null));
+    double fit = 1.0;
+    for (int i = 0; i < N; ++i) {
+      if (plain(i) == 0.0) continue;
+      const double r = (plain(i) > 0.0 ? hi(i) : lo(i)) - primary(i);
+      fit = std::fmin(fit, std::fmax(r / plain(i), 0.0));
+    }
+    const auto error = [&](const Vec& c) {
+      return (face.desired_rate - face.jacobian * (primary + c)).norm();
+    };
+    const double kept = error(correction);
+    const double scaled = std::fmin(error(fit * plain), error(Vec::Zero()));
+    CHECK(kept <= scaled + 1e-12 * (1.0 + scaled));
+    if (fit == 1.0) {
+      // Nothing binds: the unsaturated solution itself.
+      CHECK((correction - plain).norm() < 1e-12 * (1.0 + plain.norm()));
+    }
+    held += kept < scaled - 1e-9 ? 1 : 0;
+    ++compared;
+  }
+  MESSAGE(compared << " states; " << held << " where holding a joint tracked the face task better");
+  CHECK(compared > 100);
+  CHECK(held > 0);
 }
 
 TEST_CASE("damping bounds the joint rates at a singularity") {

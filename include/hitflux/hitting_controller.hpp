@@ -30,6 +30,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "hitflux/face_alignment.hpp"
 #include "hitflux/flux.hpp"
 #include "hitflux/hitting_ds.hpp"
 #include "hitflux/inertia_qp.hpp"
@@ -120,6 +121,20 @@ struct HittingControllerConfig {
   /// much of the joint's measured speed. 0 for an arm that follows each
   /// command within the cycle (position-controlled); a torque loop lags.
   double tracking_lag = 0.0;
+  /// A flat striker's face normal in the tool frame (unit after configure;
+  /// eq. 13 modes): the face is turned square to h by an orientation task by
+  /// priority after the position task (face_alignment.hpp; two rotational
+  /// constraints, the rotation about the normal stays free), and the inertia
+  /// terms and q_m act in the null space of both. Empty: the tool position
+  /// only (a spherical striker).
+  std::optional<Eigen::Vector3d> face_axis;
+  /// k of the face alignment, dn/dt = k (h - (h.n) n), 1/s (> 0; with face_axis).
+  double face_alignment_rate = 10.0;
+  /// p (>= 0; with face_axis): before contact the DS velocity is scaled by
+  /// cos^p of the angle between the face normal and h, so that the tool
+  /// approaches no faster than the face turns (at 1 degree 0.12 % slower, at
+  /// 30 degrees 68 %, at 60 degrees 99.6 %); 0: not coupled.
+  double face_alignment_coupling = 8.0;
 };
 
 template <class Robot>
@@ -142,6 +157,9 @@ struct JointCommand {
   /// limit_motion shaped this command: it differs from the velocity the law
   /// asked for (which the next cycles approach).
   bool motion_limited = false;
+  /// With face_axis: the angle between the face normal and h at the state, rad
+  /// (0 without).
+  double face_misalignment = 0.0;
 };
 
 /// The controller's lifecycle state (ros2_control's primary states).
@@ -237,6 +255,10 @@ class HittingController {
         {"max_damping", config.max_damping, "", eq13_mode, true},
         {"post_impact_distance", config.post_impact_distance, "m", hit_motion, true},
         {"tracking_lag", config.tracking_lag, "s", config.limit_motion, true},
+        {"face_alignment_rate", config.face_alignment_rate, "1/s", config.face_axis.has_value(),
+         false},
+        {"face_alignment_coupling", config.face_alignment_coupling, "",
+         config.face_axis.has_value(), true},
     };
     for (const Rule& rule : rules) {
       if (!std::isfinite(rule.value)) {
@@ -251,6 +273,23 @@ class HittingController {
     if (!eq13_mode && config.qp_iteration_budget < 1) {
       return refusal(kWhere, Status::kInvalidArgument, "qp_iteration_budget", -1,
                      config.qp_iteration_budget, "must be >= 1");
+    }
+    if (config.face_axis) {
+      const Eigen::Vector3d& a = *config.face_axis;
+      for (int k = 0; k < 3; ++k) {
+        if (!std::isfinite(a(k))) {
+          return refusal(kWhere, Status::kNonFiniteInput, "face_axis", k, a(k),
+                         "component %d not finite", k);
+        }
+      }
+      if (!(a.norm() > 1e-9)) {
+        return refusal(kWhere, Status::kInvalidArgument, "face_axis", -1, a.norm(),
+                       "zero vector (the value: its norm)");
+      }
+      if (!eq13_mode) {
+        return refusal(kWhere, Status::kInvalidArgument, "face_axis", -1, a.norm(),
+                       "the inertia-QP mode has no orientation task (the value: its norm)");
+      }
     }
     std::optional<SpdInertia> target;
     if (config.mode == ControlMode::kInertiaQp) {
@@ -314,6 +353,7 @@ class HittingController {
     }
     config_ = config;
     config_.direction = config.direction.normalized();
+    if (config_.face_axis) config_.face_axis = config_.face_axis->normalized();
     target_ = target;
     q_m_ = qm.q;
     state_ = LifecycleState::kInactive;
@@ -452,6 +492,7 @@ class HittingController {
         config_.mode == ControlMode::kHighSpeedBaseline
             ? config_.baseline_speed
             : hitting_speed_for_flux(lambda, config_.object_mass, config_.desired_flux);
+    double misalignment = 0.0;
     Eigen::Vector3d f;
     if (config_.motion == TaskMotion::kReach) {
       f = linear_ds_velocity(
@@ -469,6 +510,19 @@ class HittingController {
       f = hitting_ds_velocity(ds, x);
     }
 
+    FaceAlignmentTask<N> alignment;
+    if (config_.face_axis) {
+      const Status as =
+          face_alignment_task<N>(data_.tool_rotation, data_.jacobian, *config_.face_axis,
+                                 config_.direction, config_.face_alignment_rate, alignment);
+      if (failed(as)) return as;
+      misalignment = alignment.misalignment;
+      // The DS waits for the face (coupled DSs, Shukla and Billard 2012): its
+      // velocity scales with cos^p of the face angle before contact.
+      if (!contact_ && config_.face_alignment_coupling > 0.0) {
+        f *= std::pow(std::fmax(std::cos(misalignment), 0.0), config_.face_alignment_coupling);
+      }
+    }
     JointVector qd, lo, hi;
     detail::joint_velocity_bounds(model_, state.q, dt, lo, hi);
     JointVector hard_lo, hard_hi;  // limit_motion: lo, hi before the braking bound
@@ -537,15 +591,27 @@ class HittingController {
       }
       // Null space of the free joints' Jacobian, held joints excluded.
       const Eigen::Matrix<double, 3, N> Jw = Jv * free_joints.asDiagonal();
-      JointVector null_motion =
-          null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal() * secondary;
+      Eigen::Matrix<double, N, N> null_projector =
+          null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal();
+      if (config_.face_axis) {
+        // The face normal onto h by priority in the position task's null
+        // space; the terms below act in the null space of both. Like them it
+        // yields to the bounds before the position task does.
+        JointVector turn;
+        if (saturated_second_task<N>(Jv, free_joints, alignment.jacobian, alignment.desired_rate,
+                                     qd, lo, hi, config_.singular_threshold,
+                                     config_.max_damping, turn, null_projector) < 0.0) {
+          return Status::kSingularConfiguration;
+        }
+        qd += turn;
+      }
+      JointVector null_motion = null_projector * secondary;
       if (config_.limit_motion && config_.mode == ControlMode::kSpecificInertia) {
         // Eq. 21's descent makes lambda relax at the rate beta2 g^T P g (g its
         // gradient, P the projector). Faster than the joints can reverse under
         // their acceleration limits it overshoots and cycles: the rate is held
         // to 1 / kInertiaResponseTime.
-        const JointVector projected_gradient =
-            null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal() * lambda_gradient;
+        const JointVector projected_gradient = null_projector * lambda_gradient;
         const double rate = config_.beta2 * lambda_gradient.dot(projected_gradient);
         if (rate * kInertiaResponseTime > 1.0) {
           null_motion += (1.0 - 1.0 / (rate * kInertiaResponseTime)) * config_.beta2 *
@@ -559,8 +625,7 @@ class HittingController {
         // cycles, its peaks held for kAscentResponseTime). Faster than the
         // joints can reverse under their acceleration limits it overshoots and
         // cycles: the rate is held to 1 / kAscentResponseTime.
-        const JointVector projected_gradient =
-            null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal() * lambda_gradient;
+        const JointVector projected_gradient = null_projector * lambda_gradient;
         const JointVector moved = state.q - ascent_.q;
         const double moved_squared = moved.squaredNorm();
         if (ascent_.started && moved_squared > 1e-16) {
@@ -638,6 +703,7 @@ class HittingController {
     command.impact_inertia = lambda;
     command.hitting_speed = speed;
     command.saturated_joints = saturated;
+    command.face_misalignment = misalignment;
     last_task_speed_ = f.norm();
     if (!nominal(qp_status)) return qp_status;
     return clipped ? Status::kCommandLimited : Status::kOk;

@@ -154,26 +154,24 @@ int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::V
   return result;
 }
 
-/// Two tasks by priority (Siciliano and Slotine, ICAR 1991), at the velocity
-/// level: the primary J1 qd = v1 (3 rows, e.g. the tool's velocity of eq. 13)
-/// by the damped pseudo-inverse, the secondary J2 qd = v2 (2 rows, e.g. the
-/// face alignment of face_alignment.hpp) in the null space N1 = I - J1^+ J1 of
-/// the first: qd = J1^+ v1 + (J2 N1)^+ (v2 - J2 J1^+ v1). `both_null` (N x N)
-/// receives N12 = N1 - (J2 N1)^+ (J2 N1), the projector that keeps both
-/// tasks (for the inertia terms and q_m, eqs. 15-21). (J2 N1)^+ is damped as
+/// A 2-row task J2 qd = v2 (e.g. the face alignment of face_alignment.hpp) by
+/// priority in the null space of a first task (Siciliano and Slotine, ICAR
+/// 1991): `first_null` (N x N) is the first task's null-space projector N1
+/// (symmetric; e.g. I - J1^+ J1 with held joints' rows and columns zeroed) and
+/// `primary` (N) its solution. `correction` receives (J2 N1)^+ (v2 - J2 primary),
+/// which leaves the first task's velocity unchanged, and `both_null` (N x N)
+/// N12 = N1 - (J2 N1)^+ (J2 N1), the projector that keeps both tasks (for the
+/// inertia terms and q_m, eqs. 15-21). (J2 N1)^+ is damped as
 /// damped_pseudo_inverse does, with its manipulability proxy
 /// sqrt(det(J2 N1 N1^T J2^T))^(1/2) against `threshold` (rad/rad). Returns
-/// false (outputs unspecified) when a pseudo-inverse fails.
+/// false (outputs unspecified) when the pseudo-inverse fails.
 template <int N>
-bool prioritized_two_task_velocity(const Eigen::Matrix<double, 3, N>& J1, const Eigen::Vector3d& v1,
-                                   const Eigen::Matrix<double, 2, N>& J2, const Eigen::Vector2d& v2,
-                                   double threshold, double max_damping,
-                                   Eigen::Matrix<double, N, 1>& qd,
-                                   Eigen::Matrix<double, N, N>& both_null) noexcept {
-  Eigen::Matrix<double, N, 3> pinv1;
-  if (!damped_pseudo_inverse<N>(J1, threshold, max_damping, pinv1)) return false;
-  const Eigen::Matrix<double, N, N> N1 = null_space_projector<N>(J1, pinv1);
-  const Eigen::Matrix<double, 2, N> J2_projected = J2 * N1;
+bool second_task_in_null_space(const Eigen::Matrix<double, 2, N>& J2, const Eigen::Vector2d& v2,
+                               const Eigen::Matrix<double, N, N>& first_null,
+                               const Eigen::Matrix<double, N, 1>& primary, double threshold,
+                               double max_damping, Eigen::Matrix<double, N, 1>& correction,
+                               Eigen::Matrix<double, N, N>& both_null) noexcept {
+  const Eigen::Matrix<double, 2, N> J2_projected = J2 * first_null;
   const Eigen::Matrix2d JJt = J2_projected * J2_projected.transpose();
   const double det = JJt.determinant();
   const double s = det > 0.0 ? std::sqrt(std::sqrt(det)) : 0.0;
@@ -185,9 +183,113 @@ bool prioritized_two_task_velocity(const Eigen::Matrix<double, 3, N>& J1, const 
   inverse << damped(1, 1), -damped(0, 1), -damped(1, 0), damped(0, 0);
   inverse /= damped_det;
   const Eigen::Matrix<double, N, 2> pinv2 = J2_projected.transpose() * inverse;
+  correction.noalias() = pinv2 * (v2 - J2 * primary);
+  both_null.noalias() = first_null - pinv2 * J2_projected;
+  return true;
+}
+
+/// The 2-row task J2 qd = v2 by priority after the 3-row task of J (3 x N)
+/// whose saturated solution `primary` (N) holds the joints with
+/// `free_joints`(i) = 0 (saturated_task_velocity), scaled into the bounds with
+/// saturation in the null space (after Flacco, De Luca and Khatib's SNS, ICRA
+/// 2012): each pass solves the second task in the first task's null space
+/// (second_task_in_null_space) and scales it by the largest s <= 1 that keeps
+/// primary + s correction within [lo, hi] (N, rad/s); the joint that bounds s
+/// is then held at its primary rate and the task re-solved with the others
+/// (while at least four joints are free: three for the first task, one for its
+/// null space; a pass whose solution would change J primary by more than 1e-9
+/// relative is not used). The pass that leaves the smallest second-task error
+/// |v2 - J2 (primary + s correction)| is kept, no correction at all included:
+/// `correction` receives s times its solution (zero when none helps; J primary
+/// unchanged by it, within the bounds) and `both_null` (N x N) the projector
+/// that keeps both tasks and every held joint (for the inertia terms and q_m;
+/// the first task's own when no correction is kept). Returns that scale s in
+/// [0, 1], or -1 when the first task's pseudo-inverse fails (outputs then
+/// unspecified). Fixed work: all N passes run on every call.
+template <int N>
+double saturated_second_task(const Eigen::Matrix<double, 3, N>& J,
+                             const Eigen::Matrix<double, N, 1>& free_joints,
+                             const Eigen::Matrix<double, 2, N>& J2, const Eigen::Vector2d& v2,
+                             const Eigen::Matrix<double, N, 1>& primary,
+                             const Eigen::Matrix<double, N, 1>& lo,
+                             const Eigen::Matrix<double, N, 1>& hi, double threshold,
+                             double max_damping, Eigen::Matrix<double, N, 1>& correction,
+                             Eigen::Matrix<double, N, N>& both_null) noexcept {
+  Eigen::Matrix<double, N, 1> free = free_joints;
+  double best_scale = -1.0;
+  double best_error = (v2 - J2 * primary).squaredNorm();  // no correction
+  for (int pass = 0; pass < N; ++pass) {
+    const Eigen::Matrix<double, 3, N> Jw = J * free.asDiagonal();
+    Eigen::Matrix<double, N, 3> pinv;
+    Eigen::Matrix<double, N, 1> candidate = Eigen::Matrix<double, N, 1>::Zero();
+    Eigen::Matrix<double, N, N> candidate_null = Eigen::Matrix<double, N, N>::Zero();
+    // The first task needs 3 free joints; the second its null space, at least one more.
+    const bool inverted =
+        free.sum() >= 4.0 && damped_pseudo_inverse<N>(Jw, threshold, max_damping, pinv);
+    bool solved = false;
+    if (inverted) {
+      const Eigen::Matrix<double, N, N> first_null =
+          null_space_projector<N>(Jw, pinv) * free.asDiagonal();
+      if (pass == 0) {
+        // Without a correction: the first task's own null space.
+        best_scale = 0.0;
+        correction.setZero();
+        both_null = first_null;
+      }
+      solved = second_task_in_null_space<N>(J2, v2, first_null, primary, threshold, max_damping,
+                                            candidate, candidate_null);
+      // A pass whose reduced Jacobian is too ill-conditioned to keep the first task is not used.
+      solved = solved && (J * candidate).norm() <= 1e-9 * (1.0 + candidate.norm());
+    }
+    if (pass == 0 && !inverted) return -1.0;
+    // The largest scale within the bounds and the joint that sets it.
+    double scale = 1.0;
+    int binding = -1;
+    for (int i = 0; i < N; ++i) {
+      if (!solved || candidate(i) == 0.0) continue;
+      const double room = candidate(i) > 0.0 ? hi(i) - primary(i) : lo(i) - primary(i);
+      const double fit = std::fmax(room / candidate(i), 0.0);
+      if (fit < scale) {
+        scale = fit;
+        binding = i;
+      }
+    }
+    if (solved) {
+      const double error = (v2 - J2 * (primary + scale * candidate)).squaredNorm();
+      if (error < best_error) {
+        best_error = error;
+        best_scale = scale;
+        correction = scale * candidate;
+        both_null = candidate_null;
+      }
+    }
+    if (binding >= 0) free(binding) = 0.0;
+  }
+  return best_scale;
+}
+
+/// Two tasks by priority at the velocity level: the primary J1 qd = v1 (3 rows,
+/// e.g. the tool's velocity of eq. 13) by the damped pseudo-inverse, the
+/// secondary J2 qd = v2 (2 rows) in the null space N1 = I - J1^+ J1 of the
+/// first (second_task_in_null_space): qd = J1^+ v1 + (J2 N1)^+ (v2 - J2 J1^+ v1),
+/// `both_null` N12. Returns false (outputs unspecified) when a pseudo-inverse
+/// fails.
+template <int N>
+bool prioritized_two_task_velocity(const Eigen::Matrix<double, 3, N>& J1, const Eigen::Vector3d& v1,
+                                   const Eigen::Matrix<double, 2, N>& J2, const Eigen::Vector2d& v2,
+                                   double threshold, double max_damping,
+                                   Eigen::Matrix<double, N, 1>& qd,
+                                   Eigen::Matrix<double, N, N>& both_null) noexcept {
+  Eigen::Matrix<double, N, 3> pinv1;
+  if (!damped_pseudo_inverse<N>(J1, threshold, max_damping, pinv1)) return false;
+  const Eigen::Matrix<double, N, N> N1 = null_space_projector<N>(J1, pinv1);
   const Eigen::Matrix<double, N, 1> primary = pinv1 * v1;
-  qd.noalias() = primary + pinv2 * (v2 - J2 * primary);
-  both_null.noalias() = N1 - pinv2 * J2_projected;
+  Eigen::Matrix<double, N, 1> correction;
+  if (!second_task_in_null_space<N>(J2, v2, N1, primary, threshold, max_damping, correction,
+                                    both_null)) {
+    return false;
+  }
+  qd.noalias() = primary + correction;
   return true;
 }
 

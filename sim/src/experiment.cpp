@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <numbers>
 
 #include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/replay.hpp"
@@ -44,6 +46,18 @@ unsigned worker_count(unsigned requested) {
 std::vector<HitRun> run_scenarios(const std::vector<Scenario>& scenarios,
                                   const ExperimentOptions& options, bool keep_samples,
                                   const std::filesystem::path& replays) {
+  if (!replays.empty()) {
+    // One replay file per run: two runs of one name would race for it.
+    std::map<std::string, std::string> writers;
+    for (const Scenario& s : scenarios) {
+      const std::string name = replay_file_name(s.source);
+      const auto [it, inserted] = writers.emplace(name, s.source);
+      if (!inserted) {
+        throw std::invalid_argument("scenarios '" + it->second + "' and '" + s.source +
+                                    "' would both write the replay " + name + ".replay.json");
+      }
+    }
+  }
   std::atomic<std::size_t> done{0};
   return parallel_map(scenarios.size(), options.threads, [&](std::size_t i) {
     HitRun run;
@@ -163,6 +177,51 @@ void place_tool(Scenario& s, const Eigen::Vector3d& x) {
                                   cell(x.z()) + ") m within the joint limits");
     }
     s.controller.initial_q.assign(q->data(), q->data() + Robot::kDof);
+  });
+}
+
+void place_tool_square(Scenario& s, const Eigen::Vector3d& x) {
+  if (!s.striker.face_axis) {
+    throw std::invalid_argument(s.source + ": place_tool_square needs the striker's face_axis");
+  }
+  place_tool(s, x);
+  with_robot(s.robot, [&]<class Robot>(std::type_identity<Robot>) {
+    const Model<Robot> model;
+    HittingController<Robot> controller(model);
+    HittingControllerConfig<Robot> config;
+    config.mode = ControlMode::kInverseKinematics;
+    config.motion = TaskMotion::kReach;
+    config.hit_point = x;
+    config.direction = s.controller.direction;
+    config.face_axis = s.striker.face_axis;
+    config.null_space_posture = joint_vector<Robot>(s.controller.initial_q);
+    const ConfigureResult r = controller.configure(config);
+    if (!r.succeeded()) throw std::invalid_argument(s.source + ": " + r.message());
+    static_cast<void>(controller.activate());
+    RobotState<Robot> state;
+    state.q = joint_vector<Robot>(s.controller.initial_q);
+    JointCommand<Robot> command;
+    constexpr double kDt = 1e-3;
+    for (int k = 0; k < 5000; ++k) {
+      if (failed(controller.step(state, kDt, command))) break;
+      state.q += kDt * command.velocity;
+    }
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    Robot::tool_pose(state.q, R, p);
+    const Eigen::Vector3d n = R * s.striker.face_axis->normalized();
+    const Eigen::Vector3d h = s.controller.direction.normalized();
+    const double angle = std::atan2(n.cross(h).norm(), n.dot(h));
+    const bool inside = (state.q.array() > model.lower_limits().array() + 0.05).all() &&
+                        (state.q.array() < model.upper_limits().array() - 0.05).all();
+    if ((p - x).norm() > 1e-3 || angle > 0.5 * std::numbers::pi / 180.0 || !inside) {
+      throw std::invalid_argument(s.source + ": no configuration of " + s.robot +
+                                  " found with the tool at (" + cell(x.x()) + ", " + cell(x.y()) +
+                                  ", " + cell(x.z()) + ") m and the face square to h 0.05 rad "
+                                  "inside the joint limits (closest: " + cell(1e3 * (p - x).norm(), 3) +
+                                  " mm, " + cell(angle * 180.0 / std::numbers::pi, 3) + " degrees)");
+    }
+    s.controller.initial_q.assign(state.q.data(), state.q.data() + Robot::kDof);
   });
 }
 

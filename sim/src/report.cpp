@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <numbers>
 #include <stdexcept>
 
 namespace hitflux::sim {
@@ -137,6 +138,12 @@ void print_summary(std::FILE* out, const Scenario& scenario, const HitSummary& s
   row("box travel (horizontal)", "m", s.box_travel);
   row("v^2 / (2 mu g) from the simulated speed", "m", s.predicted_travel);
   row("striker-box contact events", "", s.contact_events);
+  if (scenario.striker.face_axis) {
+    row("face normal vs h at contact (flat striker)", "deg",
+        s.face_misalignment_at_contact * 180.0 / std::numbers::pi);
+    row("largest face normal vs h on the hitting line", "deg",
+        s.face_misalignment_on_line * 180.0 / std::numbers::pi);
+  }
   std::fprintf(out,
                "| box final position                             | m     | (%.3f, %.3f, %.3f) %s\n",
                s.box_end.x(), s.box_end.y(), s.box_end.z(),

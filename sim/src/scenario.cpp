@@ -281,6 +281,17 @@ Scenario parse_scenario_fields(std::string_view text, const std::string& source)
     require_positive(source, r.field("size"), s.striker.size);
     s.striker.radius = r.number("radius", s.striker.radius);
     require_positive(source, r.field("radius"), s.striker.radius, "m");
+    if (r.has("face_axis")) {
+      const Eigen::Vector3d axis = r.vector3("face_axis", Eigen::Vector3d::Zero());
+      if (s.striker.shape != StrikerSpec::Shape::kBlock) {
+        fail(source, r.field("face_axis") + " is for a block striker (a sphere has no face)");
+      }
+      if (std::fabs(axis.norm() - 1.0) > 1e-6) {
+        fail(source, r.field("face_axis") + " must be a unit vector in the tool frame, got norm " +
+                         std::to_string(axis.norm()));
+      }
+      s.striker.face_axis = axis;
+    }
     r.finish();
   }
 

@@ -44,9 +44,9 @@ spread="$build/test/bench/hitflux-cycle-spread"
 # MODE+limits: the same with limit_motion on (the joint acceleration and jerk shaping).
 runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
   baseline+limits"
-declare -A worst=([ik]=16988 [increasing]=17029 [specific]=17025
-  [qp]=23172 [baseline]=17004 [ik+limits]=21161 [increasing+limits]=24496
-  [specific+limits]=24407 [qp+limits]=25070 [baseline+limits]=23612)
+declare -A worst=([ik]=17249 [increasing]=17290 [specific]=17288
+  [qp]=23344 [baseline]=17265 [ik+limits]=21377 [increasing+limits]=24069
+  [specific+limits]=23982 [qp+limits]=25224 [baseline+limits]=23800)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |

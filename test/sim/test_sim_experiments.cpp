@@ -200,6 +200,23 @@ TEST_CASE("experiment 2 on the thread pool gives the bytes of a serial run") {
         file_bytes(b.directory / "flux_sweep_fits.csv"));
 }
 
+TEST_CASE("two runs that would write one replay file are refused before any runs") {
+  hitflux::sim::Scenario a = hitflux::sim::scenario_with_box("iiwa7", Eigen::Vector3d(0.55, 0.3, 0.3), 0.4);
+  a.source = "iiwa7 target ik";
+  hitflux::sim::Scenario b = a;
+  b.source = "iiwa7 target+ik";  // the same file name once sanitised
+  const auto options = quick_options("replay-names");
+  const std::filesystem::path replays = options.output / "replays";
+  std::filesystem::remove_all(replays);
+  CHECK_THROWS_WITH_AS(hitflux::sim::run_scenarios({a, b}, options, false, replays),
+                       doctest::Contains("would both write the replay"), std::invalid_argument);
+  CHECK(!std::filesystem::exists(replays));
+  // Distinct names run.
+  b.source = "iiwa7 target qp";
+  b.duration = a.duration = 0.05;
+  CHECK(hitflux::sim::run_scenarios({a, b}, options, false, replays).size() == 2);
+}
+
 TEST_CASE("experiment 3 (same flux, subset): mean within 1 % of 0.6 m/s, sd <= 0.01 m/s") {
   const auto options = quick_options("same-flux");
   const auto report = hitflux::sim::run_same_flux_many_places(options);

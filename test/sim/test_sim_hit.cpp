@@ -3,6 +3,7 @@
 // are byte-identical.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -152,15 +153,33 @@ TEST_CASE("two runs of a scenario give byte-identical trajectories") {
   log_summary("default scenario, determinism", first.summary);
 }
 
-TEST_CASE("the flat block meets the box off its centre line (orientation is not controlled)") {
+TEST_CASE("a flat block kept square to h meets the box on its centre line; without, an edge") {
   hitflux::sim::Scenario s =
       hitflux::sim::load_scenario(std::string(HITFLUX_SIM_SCENARIO_DIR) + "/hit_block.toml");
+  REQUIRE(s.striker.face_axis.has_value());
   s.duration = 2.0;
-  const hitflux::sim::HitRun run = hitflux::sim::run_hit<Iiwa7>(s);
-  log_summary("block striker", run.summary);
-  REQUIRE(run.summary.contact);
-  CHECK(run.summary.contact_offset > 0.005);
-  CHECK(run.summary.box_spin > 1.0);
+  const hitflux::sim::HitRun square = hitflux::sim::run_hit<Iiwa7>(s);
+  log_summary("block striker, face kept square", square.summary);
+  const hitflux::sim::HitSummary& h = square.summary;
+  REQUIRE(h.contact);
+  // One contact of the whole face, on the box's centre line, no spin, eq. 6 and the flux.
+  CHECK(h.contact_offset <= 0.002);
+  CHECK(h.contact_events == 1);
+  CHECK(h.box_spin <= 0.5);
+  CHECK(std::fabs(h.simulated_box_speed / h.predicted_box_speed - 1.0) <= 0.01);
+  CHECK(std::fabs(h.achieved_flux / h.desired_flux - 1.0) <= 0.01);
+  // Aligned from the moment the tool joins the hitting line through contact (1 degree).
+  REQUIRE(!std::isnan(h.face_misalignment_on_line));
+  CHECK(h.face_misalignment_on_line <= 0.0175);
+  CHECK(h.face_misalignment_at_contact <= 0.0175);
+
+  s.striker.face_axis.reset();  // the same hit, the tool position controlled only
+  const hitflux::sim::HitRun tilted = hitflux::sim::run_hit<Iiwa7>(s);
+  log_summary("block striker, orientation free", tilted.summary);
+  REQUIRE(tilted.summary.contact);
+  CHECK(tilted.summary.contact_offset > 0.005);
+  CHECK(tilted.summary.box_spin > 1.0);
+  CHECK(tilted.summary.simulated_box_speed / tilted.summary.predicted_box_speed < 0.9);
 }
 
 TEST_CASE("velocity-motor actuation hits too") {

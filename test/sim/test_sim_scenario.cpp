@@ -224,3 +224,21 @@ TEST_CASE("a scenario names its robot: the shipped set by name, any generated ro
                        doctest::Contains("controller.initial_q must have 6 entries"),
                        std::invalid_argument);
 }
+
+TEST_CASE("a flat striker's face axis: read for a block, refused for a sphere or a non-unit vector") {
+  const std::string block = edited("shape = \"sphere\"\nradius = 0.025",
+                                   "shape = \"block\"\nsize = [0.06, 0.06, 0.05]");
+  CHECK(!parse_scenario(block, "block.toml").striker.face_axis.has_value());
+  const auto with_axis = [&](const std::string& axis) {
+    std::string text = block;
+    const std::string size = "size = [0.06, 0.06, 0.05]";
+    return text.replace(text.find(size), size.size(), size + "\nface_axis = " + axis);
+  };
+  const hitflux::sim::Scenario s = parse_scenario(with_axis("[0.0, 0.0, 1.0]"), "face.toml");
+  REQUIRE(s.striker.face_axis.has_value());
+  CHECK(*s.striker.face_axis == Eigen::Vector3d::UnitZ());
+  expect_rejected(with_axis("[0.0, 0.0, 2.0]"), "striker.face_axis", "unit vector");
+  expect_rejected(with_axis("[0.0, 1.0]"), "striker.face_axis", "3");
+  expect_rejected(edited("radius = 0.025", "radius = 0.025\nface_axis = [0.0, 0.0, 1.0]"),
+                  "striker.face_axis", "a sphere has no face");
+}

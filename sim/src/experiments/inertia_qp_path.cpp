@@ -85,7 +85,8 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
     for (const Target& target : t) {
       for (const ControlMode mode : {ControlMode::kInverseKinematics, ControlMode::kInertiaQp}) {
         Scenario s = scenario_with_box(robot, Eigen::Vector3d(1.2, -0.5, 0.25), 0.4);
-        s.source = robot + " " + target.name;
+        s.source = robot + " " + target.name +
+                   (mode == ControlMode::kInertiaQp ? " qp" : " ik");
         s.controller.motion = TaskMotion::kReach;
         s.controller.target = goal;
         s.controller.mode = mode;

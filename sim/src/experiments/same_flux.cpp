@@ -14,6 +14,7 @@
 // infeasible when its hit point cannot deliver 0.6 m/s (the plan says by how much).
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <numeric>
 
 #include "hitflux/sim/experiment.hpp"
@@ -295,6 +296,105 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
     }
   }
 
+  // The flat striker: the iiwa's 0.06 x 0.06 x 0.05 m block, its +z face kept square to h,
+  // one start per box with the face already square, 0.1 m behind the contact and 0.1 m
+  // beside the hitting line, away from the base (square faces need room for the elbow).
+  std::vector<Scenario> flat;
+  std::vector<std::string> flat_infeasible;
+  for (const std::string& robot : options.robots) {
+    for (const double by : box_y) {
+      for (const double bz : box_z) {
+        Scenario s = scenario_with_box(robot, {0.5, by, bz}, 0.4);
+        s.controller.desired_flux = desired_flux;
+        s.controller.direction = Eigen::Vector3d::UnitX();
+        s.striker.shape = StrikerSpec::Shape::kBlock;
+        s.striker.size = Eigen::Vector3d(0.06, 0.06, 0.05);
+        s.striker.face_axis = Eigen::Vector3d::UnitZ();
+        s.source = robot + " box (" + cell(by, 3) + ", " + cell(bz, 3) + ") flat striker";
+        const double contact_x = 0.5 - 0.05 - 0.5 * s.striker.size.z();
+        const Eigen::Vector3d start(contact_x - 0.1, by + std::copysign(0.1, by), bz);
+        std::string why;
+        try {
+          place_tool_square(s, start);
+          check_scenario(s);
+        } catch (const std::invalid_argument& e) {
+          why = e.what();
+        }
+        flat.push_back(s);
+        flat_infeasible.push_back(why);
+      }
+    }
+  }
+  std::vector<Scenario> flat_runnable;
+  for (std::size_t i = 0; i < flat.size(); ++i) {
+    if (flat_infeasible[i].empty()) flat_runnable.push_back(flat[i]);
+  }
+  if (options.progress) {
+    std::fprintf(options.progress, "  %s: %zu flat-striker hits\n", report.name.c_str(),
+                 flat_runnable.size());
+  }
+  const std::vector<HitRun> flat_runs =
+      run_scenarios(flat_runnable, options, false, report.directory / "replays");
+  tally_joint_motion(report, flat_runnable, flat_runs);
+  Table flat_csv{{"robot", "box_y_m", "box_z_m", "contact", "contact_offset_mm", "contact_events",
+                  "box_spin_radps", "box_speed_ratio", "flux_error_pct",
+                  "face_angle_at_contact_deg", "face_angle_on_line_deg", "infeasible_reason"},
+                 {}};
+  Table flat_md{{"robot", "box (y, z) m", "offset (mm)", "contacts", "spin (rad/s)",
+                 "box / eq. 6", "flux error (%)", "face angle at contact (deg)"},
+                {}};
+  {
+    std::size_t run = 0;
+    const std::size_t per_robot = box_y.size() * box_z.size();
+    for (std::size_t r = 0; r < options.robots.size(); ++r) {
+      int met = 0, started = 0;
+      for (std::size_t b = 0; b < per_robot; ++b) {
+        const std::size_t i = r * per_robot + b;
+        const Scenario& s = flat[i];
+        const Eigen::Vector3d box = s.target_box().position;
+        if (!flat_infeasible[i].empty()) {
+          flat_csv.rows.push_back({options.robots[r], cell(box.y(), 4), cell(box.z(), 4), "0",
+                                   "nan", "0", "nan", "nan", "nan", "nan", "nan",
+                                   "\"" + flat_infeasible[i] + "\""});
+          flat_md.rows.push_back({options.robots[r],
+                                  "(" + fixed(box.y(), 2) + ", " + fixed(box.z(), 2) + ")",
+                                  "no square start", "", "", "", "", ""});
+          continue;
+        }
+        ++started;
+        const HitSummary& h = flat_runs[run++].summary;
+        const double ratio = h.simulated_box_speed / h.predicted_box_speed;
+        const double error = (h.achieved_flux - desired_flux) / desired_flux;
+        const bool ok = h.contact && h.contact_offset <= 0.002 && h.contact_events == 1 &&
+                        h.box_spin <= 0.5 && std::fabs(ratio - 1.0) <= 0.01 &&
+                        std::fabs(error) <= 0.01;
+        met += ok ? 1 : 0;
+        const double deg = 180.0 / std::numbers::pi;
+        flat_csv.rows.push_back(
+            {options.robots[r], cell(box.y(), 4), cell(box.z(), 4), h.contact ? "1" : "0",
+             cell(1e3 * h.contact_offset), std::to_string(h.contact_events), cell(h.box_spin),
+             cell(ratio), cell(100 * error), cell(deg * h.face_misalignment_at_contact),
+             cell(deg * h.face_misalignment_on_line), "\"\""});
+        flat_md.rows.push_back(
+            {options.robots[r], "(" + fixed(box.y(), 2) + ", " + fixed(box.z(), 2) + ")",
+             h.contact ? fixed(1e3 * h.contact_offset, 2) : "no contact",
+             std::to_string(h.contact_events), fixed(h.box_spin, 3), fixed(ratio, 4),
+             fixed(100 * error, 2), fixed(deg * h.face_misalignment_at_contact, 3)});
+      }
+      report.targets.push_back(
+          {options.robots[r],
+           "flat striker: every box with a square start hit within 2 mm of its centre line, one "
+           "contact, spin <= 0.5 rad/s, box speed and flux within 1 %",
+           std::to_string(met) + " of " + std::to_string(started) + " (" +
+               std::to_string(per_robot - started) + " of " + std::to_string(per_robot) +
+               " boxes without a square start)",
+           met == started});
+    }
+  }
+  const std::filesystem::path flat_path = report.directory / "same_flux_flat_striker.csv";
+  write_csv(flat_csv, flat_path);
+  report.files.push_back(flat_path);
+
   report.markdown =
       "Desired flux 0.6 m/s along +x on a 0.4 kg box (0.1 m cube, e = 0.5, mu = 0.3) at 16 "
       "positions (x = 0.5 m; y in {-0.4, -0.2, 0.2, 0.4} m; z in {0.2, 0.33, 0.47, 0.6} m), from "
@@ -315,7 +415,13 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       "moves from the start to the ready configuration in joint space, then hits with the "
       "impact configuration as the eq. 18 posture; the targets are checked on it. The CSV lists "
       "each trajectory with its reason.\n\n" +
-      markdown(md);
+      markdown(md) +
+      "\nFlat striker (same_flux_flat_striker.csv): the 0.06 x 0.06 x 0.05 m block, its +z face "
+      "kept square to h by the controller's orientation task (face_axis), one start per box "
+      "with the face already square, 0.1 m behind the contact point and 0.1 m beside the "
+      "hitting line away from the base; 'no square start' where no configuration puts the tool "
+      "there with the face square 0.05 rad inside the joint limits.\n\n" +
+      markdown(flat_md);
   finish_report(report);
   return report;
 }

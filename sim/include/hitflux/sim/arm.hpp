@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -28,6 +29,9 @@ struct StrikerSpec {
   Shape shape = Shape::kBlock;
   Eigen::Vector3d size{0.06, 0.06, 0.05};  ///< m, in tool-frame axes, centred on the tool point
   double radius = 0.03;                    ///< m
+  /// Block only: the struck face's outward normal in the tool frame (unit). When
+  /// set, the controller keeps that face square to h (its face_axis).
+  std::optional<Eigen::Vector3d> face_axis;
 };
 
 /// Link frames of a chain at q: what the bodies, anchors and axes are placed by.

@@ -201,6 +201,14 @@ std::optional<typename Robot::JointVector> position_ik(const typename Robot::Joi
 /// naming the point when there is none.
 void place_tool(Scenario& s, const Eigen::Vector3d& x);
 
+/// As place_tool, with the face `s.striker.face_axis` (which must be set) along
+/// s.controller.direction as well: from the configuration place_tool finds, the
+/// controller's own orientation task (inverse-kinematics mode, a kinematic
+/// reach to x) turns the face square. Throws std::invalid_argument naming the
+/// point when the result is more than 1 mm or 0.5 degrees off, or within 0.05
+/// rad of a position limit.
+void place_tool_square(Scenario& s, const Eigen::Vector3d& x);
+
 /// Table: a header and rows of already-formatted cells.
 struct Table {
   std::vector<std::string> header;

@@ -48,6 +48,11 @@ struct HitSample {
   double max_effort_ratio = 0.0;  ///< max_i |tau_i| / effort_i (torque mode)
   bool saturated = false;         ///< joints held at bounds, or the command scaled / clipped
   bool after_contact = false;
+  /// Flat striker (striker face_axis): angle between the face normal and h, rad
+  /// (from the tool rotation, not the controller); NaN without a face axis.
+  double face_misalignment = std::numeric_limits<double>::quiet_NaN();
+  /// Distance of the tool point from the hitting line {x* + s h}, m.
+  double line_distance = 0.0;
 };
 
 struct HitSummary {
@@ -133,7 +138,19 @@ struct HitSummary {
   std::vector<double> acceleration_limits, jerk_limits;
   /// max_i |tau_i| / effort_i of the torque loop over the periods before the first contact.
   double max_effort_ratio_before_contact = 0.0;
+  // Flat striker (striker face_axis), from the tool rotation, rad; NaN without a face axis:
+  /// at the last control step before contact;
+  double face_misalignment_at_contact = std::numeric_limits<double>::quiet_NaN();
+  /// the largest from the first step the tool came within kLineReached of the hitting line
+  /// up to contact (NaN when it never did before contact).
+  double face_misalignment_on_line = std::numeric_limits<double>::quiet_NaN();
+  /// s, when the tool first came within kLineReached of the hitting line (NaN: never).
+  double line_reached_time = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// m: the tool has joined the hitting line when it is this close to it (the
+/// default ds_tube, where the DS runs at the exact hitting speed).
+inline constexpr double kLineReached = 0.005;
 
 struct HitRun {
   HitSummary summary;
@@ -178,6 +195,7 @@ HittingControllerConfig<Robot> controller_config(const Scenario& s) {
   config.beta1 = c.beta1;
   config.beta2 = c.beta2;
   config.post_impact_distance = c.post_impact_distance;
+  config.face_axis = s.striker.face_axis;
   config.q_m_seed = joint_vector<Robot>(c.q_m_seed);
   if (!c.posture.empty()) config.null_space_posture = joint_vector<Robot>(c.posture);
   return config;
@@ -282,6 +300,15 @@ class HitWorld {
     Eigen::Matrix3d R;
     Robot::tool_pose_and_jacobian(state.q, R, sample.tool, J);
     sample.tool_velocity = J.template topRows<3>() * state.qd;
+    if (s_.striker.face_axis) {
+      const Eigen::Vector3d n = R * *s_.striker.face_axis;
+      sample.face_misalignment = std::atan2(n.cross(h_).norm(), n.dot(h_));
+    }
+    {
+      const Eigen::Vector3d unit = h_.normalized();
+      const Eigen::Vector3d from_target = sample.tool - s_.hit_point();
+      sample.line_distance = (from_target - from_target.dot(unit) * unit).norm();
+    }
     if (succeeded(compute_translational_task_inertia(model_, data_, state.q))) {
       sample.directional_inertia = directional_inertia(data_.translational_inertia, h_);
       sample.effective_mass = effective_mass(data_, h_);
@@ -424,7 +451,17 @@ class HitWorld {
       if (sample.after_contact) break;
       out.max_effort_ratio_before_contact =
           std::fmax(out.max_effort_ratio_before_contact, sample.max_effort_ratio);
+      if (std::isnan(out.line_reached_time) && sample.line_distance <= kLineReached) {
+        out.line_reached_time = sample.time;
+      }
+      if (!std::isnan(out.line_reached_time) && s.striker.face_axis) {
+        out.face_misalignment_on_line =
+            std::isnan(out.face_misalignment_on_line)
+                ? sample.face_misalignment
+                : std::fmax(out.face_misalignment_on_line, sample.face_misalignment);
+      }
     }
+    out.face_misalignment_at_contact = pre_impact_.face_misalignment;
     const HitSample& pre_impact = pre_impact_;
     out.directional_inertia = pre_impact.directional_inertia;
     out.tool_speed_along_h = pre_impact.tool_velocity.dot(h);
