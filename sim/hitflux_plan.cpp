@@ -8,6 +8,10 @@
 // - `map`: the same over a grid of hit points in a horizontal plane, for one
 //   direction and mass: CSV and heat-map PNGs of the max achievable flux and
 //   of the largest lambda_h (unreachable points left blank).
+// - `square`: what a flat striker's square face costs: at the 16 hit points of
+//   Fig. 8c (experiment 3's boxes, struck along +x by the iiwa's hitting block),
+//   the ranges of lambda_h and m_h and the largest flux with the tool position
+//   only and with the face held along h (FeasibilityOptions::face_axis).
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -29,14 +33,17 @@ constexpr const char* kUsage =
     "usage: hitflux-plan feasibility [--robot NAME] [--point X,Y,Z]\n"
     "                    [--direction X,Y,Z] [--mass KG] [--seeds N] [--random-seed S]\n"
     "                    [--impact-inertia effective|directional] [--velocity-fraction F]\n"
-    "                    [--speed-capacity lp|min-norm]\n"
+    "                    [--speed-capacity lp|min-norm] [--face-axis X,Y,Z]\n"
     "                    [--output DIR]\n"
     "       hitflux-plan map [the same options but --point] [--x MIN,MAX,COUNT]\n"
     "                    [--y MIN,MAX,COUNT] [--z Z]\n"
+    "       hitflux-plan square [--robot NAME] [--mass KG] [--seeds N] [--random-seed S]\n"
+    "                    [--face-axis X,Y,Z] [--output DIR]\n"
     "       hitflux-plan place --help | hitflux-plan calibrate --help\n"
-    "defaults: iiwa7, point 0.5,0.5,0.5, direction 1,0,0, mass 0.4 kg, 100 seeds (map: 20),\n"
-    "          seed 1, effective mass m_h, full velocity limits, output hitflux-out/plan;\n"
-    "          map grid x 0.2..0.8 m, y -0.6..0.6 m, 13 x 13, z 0.5 m\n";
+    "defaults: iiwa7, point 0.5,0.5,0.5, direction 1,0,0, mass 0.4 kg, 100 seeds (map: 20,\n"
+    "          square: 30), seed 1, effective mass m_h, full velocity limits, no face axis\n"
+    "          (square: 0,0,1), output hitflux-out/plan; map grid x 0.2..0.8 m,\n"
+    "          y -0.6..0.6 m, 13 x 13, z 0.5 m\n";
 
 struct Arguments {
   std::string robot = "iiwa7";
@@ -60,15 +67,28 @@ Eigen::Vector3d parse_vector(const std::string& flag, const std::string& text) {
   return {values[0], values[1], values[2]};
 }
 
-Arguments parse(int argc, char** argv, bool map) {
+enum class Command { kFeasibility, kMap, kSquare };
+
+Arguments parse(int argc, char** argv, Command command) {
+  const bool map = command == Command::kMap;
+  const bool square = command == Command::kSquare;
   Arguments a;
   if (map) a.options.seeds = 20;
+  if (square) {
+    a.options.seeds = 30;
+    a.options.face_axis = Eigen::Vector3d::UnitZ();
+  }
   for (int i = 2; i < argc; ++i) {
     const std::string flag = argv[i];
     if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
     const std::string value = argv[++i];
     if (flag == "--robot") {
       a.robot = value;
+    } else if (flag == "--face-axis") {
+      a.options.face_axis = parse_vector(flag, value);
+    } else if (square && flag != "--mass" && flag != "--seeds" && flag != "--random-seed" &&
+               flag != "--output") {
+      throw std::invalid_argument("unknown option '" + flag + "' for square");
     } else if (flag == "--point") {
       a.point = parse_vector(flag, value);
     } else if (flag == "--direction") {
@@ -114,7 +134,7 @@ Arguments parse(int argc, char** argv, bool map) {
       throw std::invalid_argument("unknown option '" + flag + "'");
     }
   }
-  a.options.keep_samples = !map;
+  a.options.keep_samples = command == Command::kFeasibility;
   return a;
 }
 
@@ -122,6 +142,15 @@ std::string joints(const Eigen::VectorXd& q) {
   std::string out;
   for (int i = 0; i < q.size(); ++i) out += (i ? " " : "") + hitflux::sim::fixed(q(i), 3);
   return out;
+}
+
+/// ", the face (a) along h" for a flat striker's options, else "".
+std::string face_note(const hitflux::FeasibilityOptions& options) {
+  if (!options.face_axis) return "";
+  const Eigen::Vector3d& f = *options.face_axis;
+  std::ostringstream text;
+  text << ", the face (" << f.x() << ", " << f.y() << ", " << f.z() << ") along h";
+  return text.str();
 }
 
 template <class Robot>
@@ -133,9 +162,10 @@ int feasibility(const Arguments& a) {
   const hitflux::Status s =
       hitflux::plan_feasibility(model, a.point, a.direction, a.mass, a.options, result);
   const bool effective = a.options.impact_inertia == hitflux::ImpactInertia::kEffectiveMass;
-  std::printf("hit feasibility, %s: x* = (%g, %g, %g) m, h = (%g, %g, %g), m = %g kg, %d seeds\n",
+  std::printf("hit feasibility, %s: x* = (%g, %g, %g) m, h = (%g, %g, %g), m = %g kg, %d seeds%s\n",
               Robot::kName.data(), a.point.x(), a.point.y(), a.point.z(), a.direction.x(),
-              a.direction.y(), a.direction.z(), a.mass, a.options.seeds);
+              a.direction.y(), a.direction.z(), a.mass, a.options.seeds,
+              face_note(a.options).c_str());
   if (hitflux::failed(s)) {
     std::printf("no seed reached x* (%s): it is most likely outside the workspace\n",
                 hitflux::message(s).data());
@@ -214,9 +244,9 @@ int map(const Arguments& a) {
   const int nx = static_cast<int>(a.x_grid(2)), ny = static_cast<int>(a.y_grid(2));
   std::printf(
       "feasibility map, %s: %d x %d hit points at z = %g m, h = (%g, %g, %g), m = %g kg, "
-      "%d seeds each\n",
+      "%d seeds each%s\n",
       Robot::kName.data(), nx, ny, a.z, a.direction.x(), a.direction.y(), a.direction.z(), a.mass,
-      a.options.seeds);
+      a.options.seeds, face_note(a.options).c_str());
   hitflux::sim::Table table{
       {"x_m", "y_m", "z_m", "reached", "max_lambda_h_kg", "max_m_h_kg", "max_flux_mps"}, {}};
   int reachable = 0;
@@ -273,6 +303,70 @@ int map(const Arguments& a) {
   return 0;
 }
 
+/// The Fig. 8c hit points with and without the face held along h.
+template <class Robot>
+int square(const Arguments& a) {
+  using hitflux::sim::cell;
+  using hitflux::sim::fixed;
+  const hitflux::Model<Robot> model;
+  const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
+  // The tool point at contact: the box's face less half the block's 0.05 m depth.
+  const double contact_x = hitflux::sim::kSameFluxBoxX - 0.05 - 0.025;
+  std::printf(
+      "what a square face costs, %s: the 16 hit points of Fig. 8c (x = %g m), h = +x, m = %g kg, "
+      "%d seeds each; free: the tool position only; square%s\n",
+      Robot::kName.data(), contact_x, a.mass, a.options.seeds, face_note(a.options).c_str());
+  hitflux::sim::Table table{{"y_m", "z_m", "reached_free", "reached_square", "lambda_h_free_kg",
+                             "lambda_h_square_kg", "m_h_free_kg", "m_h_square_kg",
+                             "max_flux_free_mps", "max_flux_square_mps"},
+                            {}};
+  const auto range = [](bool ok, double lo, double hi) {
+    return ok ? fixed(lo, 2) + ".." + fixed(hi, 2) : std::string("-");
+  };
+  int both = 0;
+  double ratio_sum = 0.0, ratio_min = INFINITY, ratio_max = 0.0;
+  for (const double y : hitflux::sim::kSameFluxBoxY) {
+    for (const double z : hitflux::sim::kSameFluxBoxZ) {
+      const Eigen::Vector3d point(contact_x, y, z);
+      hitflux::FeasibilityOptions free_options = a.options;
+      free_options.face_axis.reset();
+      hitflux::FeasibilityResult<Robot::kDof> free, square;
+      const bool free_ok = hitflux::succeeded(
+          hitflux::plan_feasibility(model, point, h, a.mass, free_options, free));
+      const bool square_ok = hitflux::succeeded(
+          hitflux::plan_feasibility(model, point, h, a.mass, a.options, square));
+      table.rows.push_back(
+          {fixed(y, 3), fixed(z, 3), std::to_string(free.reached), std::to_string(square.reached),
+           range(free_ok, free.min_directional_inertia, free.max_directional_inertia),
+           range(square_ok, square.min_directional_inertia, square.max_directional_inertia),
+           range(free_ok, free.min_effective_mass, free.max_effective_mass),
+           range(square_ok, square.min_effective_mass, square.max_effective_mass),
+           free_ok ? fixed(free.best_flux.flux, 3) : "-",
+           square_ok ? fixed(square.best_flux.flux, 3) : "-"});
+      if (free_ok && square_ok && free.best_flux.flux > 0.0) {
+        const double ratio = square.best_flux.flux / free.best_flux.flux;
+        ++both;
+        ratio_sum += ratio;
+        ratio_min = std::fmin(ratio_min, ratio);
+        ratio_max = std::fmax(ratio_max, ratio);
+      }
+    }
+  }
+  std::printf("%s", hitflux::sim::markdown(table).c_str());
+  if (both > 0) {
+    std::printf("square / free max flux over the %d points reachable both ways: mean %.3f, "
+                "%.3f to %.3f\n",
+                both, ratio_sum / both, ratio_min, ratio_max);
+  } else {
+    std::printf("no point is reachable both ways\n");
+  }
+  std::filesystem::create_directories(a.output);
+  const std::filesystem::path csv = a.output / "square.csv";
+  hitflux::sim::write_csv(table, csv);
+  std::printf("wrote %s\n", csv.string().c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -285,14 +379,25 @@ int main(int argc, char** argv) {
   try {
     if (std::strcmp(argv[1], "place") == 0) return hitflux::sim::place_command(argc, argv);
     if (std::strcmp(argv[1], "calibrate") == 0) return hitflux::sim::calibrate_command(argc, argv);
-    const bool is_map = std::strcmp(argv[1], "map") == 0;
-    if (!is_map && std::strcmp(argv[1], "feasibility") != 0) {
+    Command command = Command::kFeasibility;
+    if (std::strcmp(argv[1], "map") == 0) {
+      command = Command::kMap;
+    } else if (std::strcmp(argv[1], "square") == 0) {
+      command = Command::kSquare;
+    } else if (std::strcmp(argv[1], "feasibility") != 0) {
       throw std::invalid_argument(std::string("unknown command '") + argv[1] +
-                                  "' (one of feasibility, map, place, calibrate)");
+                                  "' (one of feasibility, map, square, place, calibrate)");
     }
-    const Arguments a = parse(argc, argv, is_map);
+    const Arguments a = parse(argc, argv, command);
     return hitflux::sim::with_robot(a.robot, [&]<class Robot>(std::type_identity<Robot>) {
-      return is_map ? map<Robot>(a) : feasibility<Robot>(a);
+      switch (command) {
+        case Command::kMap:
+          return map<Robot>(a);
+        case Command::kSquare:
+          return square<Robot>(a);
+        default:
+          return feasibility<Robot>(a);
+      }
     });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hitflux-plan: %s\n%srobots (NAME): %s\n", e.what(), kUsage,

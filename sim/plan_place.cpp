@@ -85,6 +85,7 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
 
   // The arm's own limit for comparison: any joint velocities within the limits (the LP).
   FeasibilityOptions lp = options.feasibility;
+  if (base.striker.face_axis) lp.face_axis = base.striker.face_axis;
   lp.speed_capacity = SpeedCapacity::kJointVelocityLp;
   lp.velocity_fraction = 1.0;
   FeasibilityResult<Robot::kDof> arm;
@@ -117,6 +118,13 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
   t.rows.push_back({"tool speed along h at impact (m/s)", fixed(r.tool_speed_along_h, 4)});
   t.rows.push_back({"box speed: eq. 6 / simulated (m/s)",
                     fixed(r.predicted_box_speed, 4) + " / " + fixed(r.simulated_box_speed, 4)});
+  if (base.striker.face_axis) {
+    t.rows.push_back({"face angle to h at contact (deg)",
+                      fixed(r.face_misalignment_at_contact * 180.0 / std::numbers::pi, 3)});
+    t.rows.push_back({"contact off the box's centre line (mm) / contact events",
+                      fixed(1e3 * r.contact_offset, 2) + " / " + std::to_string(r.contact_events)});
+    t.rows.push_back({"box spin after the contact (rad/s)", fixed(r.box_spin, 3)});
+  }
   t.rows.push_back({"box rest position (m)", vec3(outcome.rest)});
   t.rows.push_back({"travel: planned / simulated (m)",
                     fixed(plan.flux.target_distance, 4) + " / " + fixed(outcome.travel, 4)});

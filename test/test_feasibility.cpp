@@ -1,4 +1,5 @@
-// Hit feasibility: the speed LP against an independent basis enumeration, closed
+// Hit feasibility: the speed LP (with a flat striker's face rows too) against an
+// independent basis enumeration, closed
 // forms and degenerate / infeasible inputs; max flux monotone in the object mass;
 // the self-motion sampling against plain random-seed IK (the stored reference of
 // test/data/feasibility_reference_iiwa14_pybullet.csv, checked against the model here).
@@ -8,7 +9,9 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "hitflux/feasibility.hpp"
 #include "hitflux/robots/iiwa14_pybullet.hpp"
@@ -25,17 +28,25 @@ using Iiwa14 = hitflux::robots::iiwa14_pybullet::Robot;
 // solution has s basic and at most 3 joints off their bounds; enumerate all
 // free sets of up to 3 joints and bound patterns of the others, solve the
 // (dynamic, SVD) least-squares system and keep the consistent ones in the box.
+// With `extra` rows E (k x n), also E qd = 0: 3 + k equalities, free sets of
+// up to 3 + k joints.
 double reference_speed(const Eigen::MatrixXd& J, const Eigen::Vector3d& h,
-                       const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+                       const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                       const Eigen::MatrixXd& extra = Eigen::MatrixXd(0, 0)) {
   const int n = static_cast<int>(J.cols());
+  const int rows = 3 + static_cast<int>(extra.rows());
+  Eigen::MatrixXd A(rows, n);
+  A.topRows(3) = J;
+  if (extra.rows() > 0) A.bottomRows(extra.rows()) = extra;
+  Eigen::VectorXd direction = Eigen::VectorXd::Zero(rows);
+  direction.head(3) = h.normalized();
   double best = 0.0;
-  const Eigen::Vector3d u = h.normalized();
   for (int set = 0; set < (1 << n); ++set) {
     std::vector<int> free;
     for (int i = 0; i < n; ++i) {
       if (set >> i & 1) free.push_back(i);
     }
-    if (free.size() > 3) continue;
+    if (static_cast<int>(free.size()) > rows) continue;
     std::vector<int> fixed;
     for (int i = 0; i < n; ++i) {
       if (!(set >> i & 1)) fixed.push_back(i);
@@ -45,10 +56,10 @@ double reference_speed(const Eigen::MatrixXd& J, const Eigen::Vector3d& h,
       for (std::size_t k = 0; k < fixed.size(); ++k) {
         x(fixed[k]) = (pattern >> k & 1) ? hi(fixed[k]) : lo(fixed[k]);
       }
-      Eigen::MatrixXd B(3, free.size() + 1);
-      for (std::size_t k = 0; k < free.size(); ++k) B.col(static_cast<int>(k)) = J.col(free[k]);
-      B.col(static_cast<int>(free.size())) = -u;
-      const Eigen::Vector3d rhs = -J * x;
+      Eigen::MatrixXd B(rows, free.size() + 1);
+      for (std::size_t k = 0; k < free.size(); ++k) B.col(static_cast<int>(k)) = A.col(free[k]);
+      B.col(static_cast<int>(free.size())) = -direction;
+      const Eigen::VectorXd rhs = -A * x;
       const Eigen::VectorXd z = B.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(rhs);
       if ((B * z - rhs).norm() > 1e-9) continue;
       bool inside = true;
@@ -113,6 +124,141 @@ TEST_CASE("max_speed_along equals an independent basis enumeration, N = 2..7") {
   check_random_lps<5>(rng, 40);
   check_random_lps<6>(rng, 25);
   check_random_lps<7>(rng, 25);
+}
+
+TEST_CASE("max_speed_along_square equals the basis enumeration with the face rows, N = 4..7") {
+  std::mt19937_64 rng(20261224);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto run = [&]<int N>(std::integral_constant<int, N>, int cases) {
+    for (int c = 0; c < cases; ++c) {
+      Eigen::Matrix<double, 3, N> J = Eigen::Matrix<double, 3, N>::Zero();
+      Eigen::Matrix<double, 2, N> E = Eigen::Matrix<double, 2, N>::Zero();
+      for (int j = 0; j < N; ++j) {
+        for (int i = 0; i < 3; ++i) J(i, j) = normal(rng);
+        for (int i = 0; i < 2; ++i) E(i, j) = normal(rng);
+      }
+      if (c % 5 == 1) E.col(1) = E.col(0);  // dependent face columns
+      if (c % 5 == 2) E.row(1) = E.row(0);  // a repeated face row
+      if (c % 5 == 3) E.setZero();          // no face constraint: max_speed_along's answer
+      const Eigen::Vector3d h(normal(rng), normal(rng), normal(rng));
+      Eigen::Matrix<double, N, 1> lo, hi;
+      for (int i = 0; i < N; ++i) {
+        lo(i) = -unit(rng) * 2.0;
+        hi(i) = unit(rng) * 2.0;
+      }
+      if (c % 7 == 0) hi(N - 1) = lo(N - 1) = 0.0;  // a locked joint
+      double s = -1.0;
+      Eigen::Matrix<double, N, 1> qd;
+      REQUIRE(hitflux::max_speed_along_square<N>(J, E, h, lo, hi, s, qd) == hitflux::Status::kOk);
+      CAPTURE(N);
+      CAPTURE(c);
+      CHECK(s == doctest::Approx(reference_speed(J, h, lo, hi, E)).epsilon(1e-9).scale(1.0));
+      CHECK((J * qd - s * h.normalized()).norm() < 1e-9);
+      CHECK((E * qd).norm() < 1e-9);
+      CHECK(((qd - lo).minCoeff() >= 0.0));
+      CHECK(((hi - qd).minCoeff() >= 0.0));
+      if (c % 5 == 3) {
+        double free_speed = -1.0;
+        Eigen::Matrix<double, N, 1> free_qd;
+        REQUIRE(hitflux::max_speed_along<N>(J, h, lo, hi, free_speed, free_qd) ==
+                hitflux::Status::kOk);
+        CHECK(s == doctest::Approx(free_speed).epsilon(1e-12).scale(1.0));
+      }
+    }
+  };
+  run(std::integral_constant<int, 4>{}, 40);
+  run(std::integral_constant<int, 5>{}, 30);
+  run(std::integral_constant<int, 6>{}, 20);
+  run(std::integral_constant<int, 7>{}, 20);
+  // Bad input as max_speed_along's, and a non-finite face row.
+  Eigen::Matrix<double, 3, 7> J = Eigen::Matrix<double, 3, 7>::Ones();
+  Eigen::Matrix<double, 2, 7> E = Eigen::Matrix<double, 2, 7>::Zero();
+  const Eigen::Matrix<double, 7, 1> hi = Eigen::Matrix<double, 7, 1>::Ones(), lo = -hi;
+  double s = 7.0;
+  Eigen::Matrix<double, 7, 1> qd = Eigen::Matrix<double, 7, 1>::Constant(7.0);
+  E(1, 3) = NAN;
+  CHECK(hitflux::max_speed_along_square<7>(J, E, Eigen::Vector3d::UnitX(), lo, hi, s, qd) ==
+        hitflux::Status::kNonFiniteInput);
+  E(1, 3) = 0.0;
+  CHECK(hitflux::max_speed_along_square<7>(J, E, Eigen::Vector3d::Zero(), lo, hi, s, qd) ==
+        hitflux::Status::kInvalidArgument);
+  CHECK(hitflux::max_speed_along_square<7>(J, E, Eigen::Vector3d::UnitX(), hi, lo, s, qd) ==
+        hitflux::Status::kInfeasibleBounds);
+  CHECK(s == 7.0);
+  CHECK(qd == Eigen::Matrix<double, 7, 1>::Constant(7.0));
+}
+
+TEST_CASE("with a flat striker every sampled configuration is at x* with the face along h") {
+  const hitflux::Model<Iiwa7> model;
+  hitflux::Data<Iiwa7> data(model);
+  const Eigen::Vector3d point(0.675, 0.0, 0.25), h = Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  hitflux::FeasibilityOptions options;
+  options.seeds = 20;
+  options.keep_samples = true;
+  options.face_axis = 3.0 * axis;  // normalised by the planner
+  hitflux::FeasibilityResult<7> square;
+  REQUIRE(hitflux::plan_feasibility(model, point, h, 0.4, options, square) ==
+          hitflux::Status::kOk);
+  options.face_axis.reset();
+  hitflux::FeasibilityResult<7> free;
+  REQUIRE(hitflux::plan_feasibility(model, point, h, 0.4, options, free) == hitflux::Status::kOk);
+  MESSAGE("iiwa7 at (0.675, 0, 0.25), h = x: " << square.reached << " of 20 seeds square, m_h "
+          << square.min_effective_mass << ".." << square.max_effective_mass << " kg, phi_max "
+          << square.best_flux.flux << " m/s; orientation free: m_h " << free.min_effective_mass
+          << ".." << free.max_effective_mass << " kg, phi_max " << free.best_flux.flux << " m/s");
+  REQUIRE(square.reached > 0);
+  REQUIRE(!square.samples.empty());
+  double worst_angle = 0.0, worst_position = 0.0, worst_turn = 0.0;
+  for (const auto& sample : square.samples) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    Iiwa7::Jacobian J;
+    Iiwa7::tool_pose_and_jacobian(sample.q, R, x, J);
+    const Eigen::Vector3d n = R * axis;
+    worst_angle = std::max(worst_angle, std::atan2(n.cross(h).norm(), n.dot(h)));
+    worst_position = std::max(worst_position, (x - point).norm());
+    // At the impact the face does not turn: the angular velocity is along n.
+    const Eigen::Vector3d omega = J.bottomRows<3>() * sample.capacity.joint_velocity;
+    worst_turn = std::max(worst_turn, (omega - omega.dot(n) * n).norm());
+    CHECK((J.topRows<3>() * sample.capacity.joint_velocity - sample.capacity.speed * h).norm() <
+          1e-9);
+    for (int i = 0; i < 7; ++i) {
+      CHECK(sample.q(i) >= model.lower_limits()(i));
+      CHECK(sample.q(i) <= model.upper_limits()(i));
+    }
+  }
+  CHECK(worst_angle < options.face_tolerance);
+  CHECK(worst_position < options.position_tolerance);
+  CHECK(worst_turn < 1e-9);
+  // Two constraints more on the same manifold: the free sampling reaches at least as far.
+  CHECK(free.max_effective_mass >= square.max_effective_mass * 0.99);
+}
+
+TEST_CASE("a flat striker's face axis is refused when zero, not finite, or with min-norm speeds") {
+  const hitflux::Model<Iiwa7> model;
+  hitflux::FeasibilityResult<7> result;
+  const auto refusal = [&](const hitflux::FeasibilityOptions& o) {
+    try {
+      static_cast<void>(hitflux::plan_feasibility(model, Eigen::Vector3d(0.5, 0.2, 0.4),
+                                                  Eigen::Vector3d::UnitX(), 0.4, o, result));
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  hitflux::FeasibilityOptions o;
+  o.face_axis = Eigen::Vector3d::Zero();
+  CHECK(refusal(o).find("FeasibilityOptions.face_axis = 0") != std::string::npos);
+  o.face_axis = Eigen::Vector3d(0.0, INFINITY, 1.0);
+  CHECK(refusal(o).find("FeasibilityOptions.face_axis = inf: not finite") != std::string::npos);
+  o.face_axis = Eigen::Vector3d::UnitZ();
+  o.speed_capacity = hitflux::SpeedCapacity::kMinimumNormResolution;
+  CHECK(refusal(o).find("FeasibilityOptions.speed_capacity") != std::string::npos);
+  o.speed_capacity = hitflux::SpeedCapacity::kJointVelocityLp;
+  o.face_tolerance = 0.0;
+  CHECK(refusal(o).find("FeasibilityOptions.face_tolerance = 0") != std::string::npos);
 }
 
 TEST_CASE("max_speed_along closed forms: every column along h, every column normal to h") {

@@ -359,18 +359,20 @@ Robot::JointVector flat_striker_start() {
 
 }  // namespace
 
-TEST_CASE("a flat striker's face is square to h at the hit in every eq. 13 mode, flux kept") {
+TEST_CASE("a flat striker's face is square to h at the hit in every mode, flux kept") {
   hitflux::Model<Robot> model;
   for (const bool limit_motion : {false, true})
   for (const auto mode :
        {hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
-        hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kHighSpeedBaseline}) {
+        hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kHighSpeedBaseline,
+        hitflux::ControlMode::kInertiaQp}) {
     CAPTURE(limit_motion);
     CAPTURE(static_cast<int>(mode));
     Config c = flat_striker_config();
     c.mode = mode;
     c.limit_motion = limit_motion;
     c.baseline_speed = 0.65;
+    c.desired_inertia_matrix = Eigen::Matrix3d(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
     if (mode == hitflux::ControlMode::kSpecificInertia) {
       c.impact_inertia = hitflux::ImpactInertia::kDirectionalInertia;
     }
@@ -597,7 +599,7 @@ TEST_CASE("configure's refusal names the field, its index and the value") {
         std::string::npos);
   CHECK(!controller.configured());
 
-  // A flat striker's face axis: finite, non-zero, and not in the inertia-QP mode.
+  // A flat striker's face axis: finite and non-zero.
   c = base_config();
   c.face_axis = Eigen::Vector3d(0.0, NAN, 1.0);
   r = controller.configure(c);
@@ -616,11 +618,7 @@ TEST_CASE("configure's refusal names the field, its index and the value") {
   c.face_alignment_rate = 10.0;
   c.mode = hitflux::ControlMode::kInertiaQp;
   c.desired_inertia_matrix = Eigen::Matrix3d::Identity();
-  r = controller.configure(c);
-  CHECK(std::string(r.field) == "face_axis");
-  CHECK(std::string(r.message()).find("inertia-QP mode has no orientation task") !=
-        std::string::npos);
-  CHECK(!controller.configured());
+  CHECK(controller.configure(c).succeeded());  // the face task runs in every mode
   // Without a face axis its rate is not used, so not checked.
   c = base_config();
   c.face_alignment_rate = -1.0;

@@ -1,9 +1,13 @@
 // The inertia QP (eq. 24) against IK on the same path: it must end closer to
 // the desired inertia (Stein divergence), and every command must respect the
-// joint velocity and position limits.
+// joint velocity and position limits; with a flat striker its solution
+// satisfies the KKT conditions of the cost written out independently.
 #include <doctest/doctest.h>
 
+#include <Eigen/QR>
 #include <algorithm>
+#include <limits>
+#include <random>
 
 #include "hitflux/hitting_controller.hpp"
 #include "hitflux/inertia_qp.hpp"
@@ -222,4 +226,102 @@ TEST_CASE("inertia QP solves within the box QP's default budget on random and cl
                                          << hitflux::box_qp_default_budget<N>());
   CHECK(random > 900);
   CHECK(std::max(most_random, most_loop) <= hitflux::box_qp_default_budget<N>());
+}
+
+TEST_CASE("with a flat striker the inertia QP's own terms act in the null space of both tasks") {
+  // The QP's solution against the KKT conditions of the cost written out here
+  // with dynamic matrices: 1/2 |f - J_v qd|^2 + k1 (Z dg/dq) . qd
+  // + k2 qd^T (Z + 1e-3 I) qd, Z = I - K^+ K for K = [J_v; J_a] (the face rows),
+  // dg/dq by central differences of the Stein divergence; and, with no bound
+  // active, the Stein term's share of qd moves neither the tool nor the face.
+  using Robot = Iiwa7;
+  constexpr int N = Robot::kDof;
+  using JointVector = Robot::JointVector;
+  const hitflux::Model<Robot> model;
+  hitflux::Data<Robot> data(model);
+  const hitflux::SpdInertia target(Eigen::Vector3d(4.0, 3.0, 2.0).asDiagonal());
+  hitflux::InertiaQpWeights weights;
+  weights.stein = 0.5;
+  hitflux::InertiaQpWeights no_stein = weights;
+  no_stein.stein = 0.0;
+  std::mt19937 rng(20261224);
+  std::normal_distribution<double> normal;
+  const auto divergence = [&](const JointVector& q) {
+    REQUIRE(hitflux::compute_translational_task_inertia(model, data, q) == hitflux::Status::kOk);
+    return hitflux::stein_divergence(target, data.translational_inertia);
+  };
+  double worst_kkt = 0.0, worst_leak = 0.0, largest_stein = 0.0;
+  int active = 0, tested = 0;
+  for (const JointVector& q : configurations<Robot>(41, 200)) {
+    for (const double bound : {std::numeric_limits<double>::infinity(), 0.3}) {
+      const Eigen::Vector3d f(normal(rng), normal(rng), normal(rng));
+      const Eigen::Vector3d axis =
+          Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+      const Eigen::Vector3d h = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+      JointVector gradient;
+      for (int i = 0; i < N; ++i) {
+        constexpr double kStep = 1e-6;
+        JointVector plus = q, minus = q;
+        plus(i) += kStep;
+        minus(i) -= kStep;
+        gradient(i) = (divergence(plus) - divergence(minus)) / (2.0 * kStep);
+      }
+      if (hitflux::compute_translational_task_inertia(model, data, q) != hitflux::Status::kOk)
+        continue;
+      hitflux::FaceAlignmentTask<N> face;
+      REQUIRE(hitflux::face_alignment_task<N>(data.tool_rotation, data.jacobian, axis, h, 2.0,
+                                              face) == hitflux::Status::kOk);
+      const JointVector upper = JointVector::Constant(bound), lower = -upper;
+      hitflux::InertiaQpStep<N> step, plain;
+      const hitflux::Status s = hitflux::detail::inertia_qp_step_within(
+          data, q, f, target, weights, lower, upper, JointVector::Zero(), step,
+          hitflux::box_qp_default_budget<N>(), &face);
+      if (s == hitflux::Status::kSingularConfiguration) continue;
+      REQUIRE(s == hitflux::Status::kOk);
+      Eigen::MatrixXd K(5, N);
+      K.topRows(3) = data.jacobian.topRows<3>();
+      K.bottomRows(2) = face.jacobian;
+      const Eigen::MatrixXd Jv = K.topRows(3);
+      const Eigen::MatrixXd Z = Eigen::MatrixXd::Identity(N, N) -
+                                K.completeOrthogonalDecomposition().pseudoInverse() * K;
+      const Eigen::MatrixXd H =
+          Jv.transpose() * Jv +
+          2.0 * weights.velocity * (Z + 1e-3 * Eigen::MatrixXd::Identity(N, N));
+      const Eigen::VectorXd linear = -Jv.transpose() * f + weights.stein * (Z * gradient);
+      const Eigen::VectorXd x = step.joint_velocity;
+      const Eigen::VectorXd grad = H * x + linear;
+      const double scale = 1.0 + H.cwiseAbs().maxCoeff() * (1.0 + x.cwiseAbs().maxCoeff()) +
+                           linear.cwiseAbs().maxCoeff();
+      bool any_active = false;
+      for (int i = 0; i < N; ++i) {
+        CHECK(x(i) >= lower(i));
+        CHECK(x(i) <= upper(i));
+        const bool at_lower = x(i) <= lower(i) + 1e-12;
+        const bool at_upper = x(i) >= upper(i) - 1e-12;
+        any_active = any_active || at_lower || at_upper;
+        const double r = at_lower ? -grad(i) : at_upper ? grad(i) : std::fabs(grad(i));
+        worst_kkt = std::max(worst_kkt, r / scale);
+      }
+      if (any_active) ++active;
+      if (!std::isfinite(bound)) {
+        REQUIRE(hitflux::detail::inertia_qp_step_within(
+                    data, q, f, target, no_stein, lower, upper, JointVector::Zero(), plain,
+                    hitflux::box_qp_default_budget<N>(), &face) == hitflux::Status::kOk);
+        const Eigen::VectorXd stein_share = step.joint_velocity - plain.joint_velocity;
+        largest_stein = std::max(largest_stein, stein_share.norm());
+        worst_leak = std::max(worst_leak, (K * stein_share).norm() / (1.0 + stein_share.norm()));
+      }
+      ++tested;
+    }
+  }
+  MESSAGE("flat-striker inertia QP: " << tested << " problems (" << active
+                                      << " with a bound active), worst KKT residual " << worst_kkt
+                                      << "; the Stein term's share of qd up to " << largest_stein
+                                      << " rad/s moves the tool and the face by at most "
+                                      << worst_leak << " (relative)");
+  CHECK(tested > 350);
+  CHECK(active > 50);
+  CHECK(worst_kkt < 1e-7);
+  CHECK(largest_stein > 0.1);
+  CHECK(worst_leak < 1e-3);
 }

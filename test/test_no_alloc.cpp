@@ -114,7 +114,6 @@ TEST_CASE(
        {hitflux::ControlMode::kInverseKinematics, hitflux::ControlMode::kIncreasingInertia,
         hitflux::ControlMode::kSpecificInertia, hitflux::ControlMode::kInertiaQp,
         hitflux::ControlMode::kHighSpeedBaseline}) {
-    if (face && mode == hitflux::ControlMode::kInertiaQp) continue;  // no face task there
     auto config = hitflux::test::sample_controller_config(mode);
     config.limit_motion = limit_motion;
     if (face) config.face_axis = Eigen::Vector3d::UnitZ();

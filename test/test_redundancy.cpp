@@ -157,6 +157,39 @@ TEST_CASE_TEMPLATE("the saturated second task: within the bounds, the first task
   CHECK(held > 0);
 }
 
+TEST_CASE("the saturated second task with three free joints leaves the first task alone") {
+  // Three free joints solve the first task and leave no null space for the
+  // second: no correction, and the projector is the first task's own.
+  using Robot = Iiwa7;
+  constexpr int N = Robot::kDof;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  Vec q;
+  q << 0.3, 0.7, -0.2, -1.4, 0.4, 0.9, 0.1;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d x;
+  Robot::Jacobian J;
+  Robot::tool_pose_and_jacobian(q, R, x, J);
+  const Eigen::Matrix<double, 3, N> J1 = J.topRows<3>();
+  hitflux::FaceAlignmentTask<N> face;
+  REQUIRE(hitflux::face_alignment_task<N>(R, J, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(),
+                                          3.0, face) == hitflux::Status::kOk);
+  Vec free_joints;
+  free_joints << 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0;
+  const Eigen::Matrix<double, 3, N> Jw = J1 * free_joints.asDiagonal();
+  Eigen::Matrix<double, N, 3> pinv;
+  REQUIRE(hitflux::damped_pseudo_inverse<N>(Jw, 1e-6, 0.05, pinv));
+  const Vec primary = pinv * Eigen::Vector3d(0.1, 0.0, 0.1);
+  Vec correction = Vec::Constant(9.0);
+  Eigen::Matrix<double, N, N> both_null;
+  CHECK(hitflux::saturated_second_task<N>(J1, free_joints, face.jacobian, face.desired_rate,
+                                          primary, -Vec::Constant(2.0), Vec::Constant(2.0), 1e-6,
+                                          0.05, correction, both_null) == 0.0);
+  CHECK(correction == Vec::Zero());
+  const Eigen::Matrix<double, N, N> first_null =
+      hitflux::null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal();
+  CHECK((both_null - first_null).cwiseAbs().maxCoeff() == 0.0);
+}
+
 TEST_CASE("damping bounds the joint rates at a singularity") {
   using Robot = Iiwa7;
   // Stretched straight up: J_v has rank 1.

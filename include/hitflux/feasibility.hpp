@@ -10,23 +10,32 @@
 //   inertia and, separately, of the achievable flux, and reports the reachable range of lambda_h
 //   and m_h and the largest achievable flux with the configuration and joint velocity that achieve
 //   it.
+// - A flat striker (FeasibilityOptions::face_axis): the same with the face normal
+//   held along h, two more constraints on the manifold (solve_square_pose) and
+//   on the speed at the impact (max_speed_along_square), so that the ranges
+//   show what a square face costs.
 //
-// Allocation: max_speed_along, max_flux, solve_position, refine_impact_inertia
-// and refine_flux are noexcept and allocate nothing; plan_feasibility
+// Allocation: max_speed_along, max_speed_along_square, max_flux, solve_position,
+// solve_square_pose, refine_impact_inertia and refine_flux are noexcept and
+// allocate nothing; plan_feasibility
 // is set-up code (it validates its options by throwing std::invalid_argument
 // and reserves the optional sample list once, before the per-seed loop).
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/QR>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "hitflux/face_alignment.hpp"
 #include "hitflux/flux.hpp"
 #include "hitflux/hitting_controller.hpp"
 #include "hitflux/model.hpp"
@@ -35,6 +44,37 @@
 #include "hitflux/status.hpp"
 
 namespace hitflux {
+
+namespace detail {
+/// a, b: an orthonormal basis of the plane normal to the unit vector u.
+inline void plane_normal_to(const Eigen::Vector3d& u, Eigen::Vector3d& a,
+                            Eigen::Vector3d& b) noexcept {
+  int smallest = 0;
+  for (int k = 1; k < 3; ++k) {
+    if (std::fabs(u(k)) < std::fabs(u(smallest))) smallest = k;
+  }
+  a = u.cross(Eigen::Vector3d::Unit(smallest)).normalized();
+  b = u.cross(a);
+}
+
+/// The checks max_speed_along and max_speed_along_square share.
+template <int N>
+Status check_speed_lp(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen::Vector3d& h,
+                      const Eigen::Matrix<double, N, 1>& lo,
+                      const Eigen::Matrix<double, N, 1>& hi) noexcept {
+  if (!jacobian.allFinite() || !h.allFinite() || !lo.allFinite() || !hi.allFinite()) {
+    return Status::kNonFiniteInput;
+  }
+  if (!(h.norm() > 0.0)) return Status::kInvalidArgument;
+  for (int i = 0; i < N; ++i) {
+    if (lo(i) > hi(i)) return Status::kInfeasibleBounds;
+  }
+  for (int i = 0; i < N; ++i) {
+    if (lo(i) > 0.0 || hi(i) < 0.0) return Status::kInvalidArgument;
+  }
+  return Status::kOk;
+}
+}  // namespace detail
 
 /// Largest speed s (m/s) along h (3, non-zero; normalised here) with
 /// J_v qd = s h and lo <= qd <= hi (N each, rad/s; lo <= 0 <= hi), and the qd
@@ -59,24 +99,11 @@ Status max_speed_along(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen:
                        double& speed, Eigen::Matrix<double, N, 1>& joint_velocity) noexcept {
   static_assert(N >= 1 && N <= 16, "max_speed_along enumerates 2^N bound patterns");
   using Vec = Eigen::Matrix<double, N, 1>;
-  if (!jacobian.allFinite() || !h.allFinite() || !lo.allFinite() || !hi.allFinite()) {
-    return Status::kNonFiniteInput;
-  }
+  if (const Status c = detail::check_speed_lp<N>(jacobian, h, lo, hi); failed(c)) return c;
   const double h_norm = h.norm();
-  if (!(h_norm > 0.0)) return Status::kInvalidArgument;
-  for (int i = 0; i < N; ++i) {
-    if (lo(i) > hi(i)) return Status::kInfeasibleBounds;
-  }
-  for (int i = 0; i < N; ++i) {
-    if (lo(i) > 0.0 || hi(i) < 0.0) return Status::kInvalidArgument;
-  }
   const Eigen::Vector3d unit = h / h_norm;
-  int smallest = 0;
-  for (int k = 1; k < 3; ++k) {
-    if (std::fabs(unit(k)) < std::fabs(unit(smallest))) smallest = k;
-  }
-  const Eigen::Vector3d a = unit.cross(Eigen::Vector3d::Unit(smallest)).normalized();
-  const Eigen::Vector3d b = unit.cross(a);
+  Eigen::Vector3d a, b;
+  detail::plane_normal_to(unit, a, b);
   Eigen::Matrix<double, 2, N> A;
   A.row(0) = a.transpose() * jacobian;
   A.row(1) = b.transpose() * jacobian;
@@ -143,6 +170,87 @@ Status max_speed_along(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen:
   return Status::kOk;
 }
 
+/// As max_speed_along, with a flat striker's face kept from turning at the
+/// impact: also J_a qd = 0 for the face alignment rows J_a (2 x N,
+/// FaceAlignmentTask::jacobian: the angular velocity normal to the face).
+///
+/// Method: the same exact basis enumeration with A = [a^T J_v; b^T J_v; J_a]
+/// (4 x N): every free set of at most 4 joints with independent columns of A
+/// (sum over k <= 4 of C(N, k) 2^(N - k) candidates, 2,088 for N = 7), the free
+/// joints solved by a column-pivoting QR of their columns. Status as
+/// max_speed_along; kNonFiniteInput also for a non-finite J_a.
+template <int N>
+Status max_speed_along_square(const Eigen::Matrix<double, 3, N>& jacobian,
+                              const Eigen::Matrix<double, 2, N>& face_jacobian,
+                              const Eigen::Vector3d& h, const Eigen::Matrix<double, N, 1>& lo,
+                              const Eigen::Matrix<double, N, 1>& hi, double& speed,
+                              Eigen::Matrix<double, N, 1>& joint_velocity) noexcept {
+  static_assert(N >= 1 && N <= 16, "max_speed_along_square enumerates 2^N bound patterns");
+  using Vec = Eigen::Matrix<double, N, 1>;
+  constexpr int kRows = 4;
+  if (!face_jacobian.allFinite()) return Status::kNonFiniteInput;
+  if (const Status c = detail::check_speed_lp<N>(jacobian, h, lo, hi); failed(c)) return c;
+  const Eigen::Vector3d unit = h.normalized();
+  Eigen::Vector3d a, b;
+  detail::plane_normal_to(unit, a, b);
+  Eigen::Matrix<double, kRows, N> A;
+  A.row(0) = a.transpose() * jacobian;
+  A.row(1) = b.transpose() * jacobian;
+  A.template bottomRows<2>() = face_jacobian;
+  const Vec c = jacobian.transpose() * unit;
+  const double bound_scale = std::fmax(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+  const double a_scale = A.cwiseAbs().maxCoeff();
+  const double residual_tolerance = 1e-12 * (a_scale * bound_scale * N + 1e-300);
+  const double bound_tolerance = 1e-12 * (bound_scale + 1e-300);
+  using Columns = Eigen::Matrix<double, kRows, Eigen::Dynamic, 0, kRows, kRows>;
+  double best = 0.0;
+  Vec best_x = Vec::Zero();
+  const std::uint32_t patterns = 1u << N;
+  for (std::uint32_t free = 0; free < patterns; ++free) {
+    int columns[kRows];
+    int k = 0;
+    for (int i = 0; i < N && k <= kRows; ++i) {
+      if (free >> i & 1u) {
+        if (k < kRows) columns[k] = i;
+        ++k;
+      }
+    }
+    if (k > kRows) continue;
+    Columns AF(kRows, k);
+    for (int j = 0; j < k; ++j) AF.col(j) = A.col(columns[j]);
+    Eigen::ColPivHouseholderQR<Columns> qr(kRows, k);
+    if (k > 0) {
+      qr.setThreshold(1e-10);
+      qr.compute(AF);
+      if (qr.rank() < k) continue;
+    }
+    for (std::uint32_t mask = 0; mask < patterns; ++mask) {
+      if (mask & free) continue;  // free joints take bit value 0 only
+      Vec x;
+      for (int i = 0; i < N; ++i) x(i) = (mask >> i & 1u) ? hi(i) : lo(i);
+      for (int j = 0; j < k; ++j) x(columns[j]) = 0.0;
+      bool inside = true;
+      if (k > 0) {
+        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kRows, 1> xf = qr.solve(-(A * x));
+        for (int j = 0; j < k && inside; ++j) {
+          const int i = columns[j];
+          if (xf(j) < lo(i) - bound_tolerance || xf(j) > hi(i) + bound_tolerance) inside = false;
+          x(i) = std::fmin(std::fmax(xf(j), lo(i)), hi(i));
+        }
+      }
+      if (!inside || (A * x).cwiseAbs().maxCoeff() > residual_tolerance) continue;
+      const double value = c.dot(x);
+      if (value > best) {
+        best = value;
+        best_x = x;
+      }
+    }
+  }
+  speed = best;
+  joint_velocity = best_x;
+  return Status::kOk;
+}
+
 /// Largest achievable flux at one configuration.
 template <int N>
 struct FluxCapacity {
@@ -191,16 +299,23 @@ Status max_speed_minimum_norm(const Eigen::Matrix<double, 3, N>& Jv, const Eigen
 /// Eq. 7 at the largest speed along h (3, non-zero) that lo <= qd <= hi (N each,
 /// rad/s) allows at q (N, rad), for an object of mass object_mass (kg, >= 0),
 /// with the impact inertia `inertia`, counting the joint velocities `capacity`
-/// admits. Result in `out` (untouched on failure).
+/// admits. With `face_axis` (a flat striker's face normal, tool frame, unit)
+/// the speed is max_speed_along_square's, the face kept from turning at the
+/// impact (the joint velocity LP only; kInvalidArgument otherwise). Result in
+/// `out` (untouched on failure).
 template <class Robot>
 Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Robot::JointVector& q,
                 const Eigen::Vector3d& h, double object_mass, ImpactInertia inertia,
                 const typename Robot::JointVector& lo, const typename Robot::JointVector& hi,
                 FluxCapacity<Robot::kDof>& out,
-                SpeedCapacity capacity = SpeedCapacity::kJointVelocityLp) noexcept {
+                SpeedCapacity capacity = SpeedCapacity::kJointVelocityLp,
+                const Eigen::Vector3d* face_axis = nullptr) noexcept {
   constexpr int N = Robot::kDof;
   if (!std::isfinite(object_mass) || !h.allFinite()) return Status::kNonFiniteInput;
   if (object_mass < 0.0 || !(h.norm() > 0.0)) return Status::kInvalidArgument;
+  if (face_axis != nullptr && capacity != SpeedCapacity::kJointVelocityLp) {
+    return Status::kInvalidArgument;
+  }
   const Eigen::Vector3d unit = h.normalized();
   const Status s = compute_translational_task_inertia(model, data, q);
   if (failed(s)) return s;
@@ -213,10 +328,18 @@ Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Rob
   result.impact_inertia =
       inertia == ImpactInertia::kEffectiveMass ? result.effective_mass : result.directional_inertia;
   const Eigen::Matrix<double, 3, N> Jv = data.jacobian.template topRows<3>();
-  const Status lp =
-      capacity == SpeedCapacity::kJointVelocityLp
-          ? max_speed_along<N>(Jv, unit, lo, hi, result.speed, result.joint_velocity)
-          : max_speed_minimum_norm<N>(Jv, unit, lo, hi, result.speed, result.joint_velocity);
+  Status lp;
+  if (face_axis != nullptr) {
+    FaceAlignmentTask<N> face;
+    lp = face_alignment_task<N>(data.tool_rotation, data.jacobian, *face_axis, unit, 0.0, face);
+    if (failed(lp)) return lp;
+    lp = max_speed_along_square<N>(Jv, face.jacobian, unit, lo, hi, result.speed,
+                                   result.joint_velocity);
+  } else {
+    lp = capacity == SpeedCapacity::kJointVelocityLp
+             ? max_speed_along<N>(Jv, unit, lo, hi, result.speed, result.joint_velocity)
+             : max_speed_minimum_norm<N>(Jv, unit, lo, hi, result.speed, result.joint_velocity);
+  }
   if (failed(lp)) return lp;
   result.flux = hitting_flux(result.impact_inertia, object_mass, result.speed);
   out = result;
@@ -241,6 +364,12 @@ struct FeasibilityOptions {
   /// Joint velocities counted in the largest speed (and flux) of a configuration.
   SpeedCapacity speed_capacity = SpeedCapacity::kJointVelocityLp;
   bool keep_samples = false;  ///< store every evaluated configuration in the result
+  /// A flat striker's face normal in the tool frame (non-zero; normalised): every configuration
+  /// has it along h within face_tolerance (solve_square_pose), the refinements move in the null
+  /// space of the position and the face, and the speed LP keeps the face from turning at the
+  /// impact (max_speed_along_square). Empty: the tool position only (a spherical striker).
+  std::optional<Eigen::Vector3d> face_axis;
+  double face_tolerance = 1e-6;  ///< rad, the face angle for a configuration to count
 };
 
 template <int N>
@@ -267,6 +396,17 @@ struct FeasibilityResult {
   std::vector<FeasibilitySample<N>> samples;  ///< when options.keep_samples
 };
 
+namespace detail {
+/// lo, hi: the position limits shrunk by `margin` (rad); q (N) clamped into them.
+template <class Robot>
+void clamp_into_limits(const Model<Robot>& model, double margin, typename Robot::JointVector& lo,
+                       typename Robot::JointVector& hi, typename Robot::JointVector& q) noexcept {
+  lo = model.lower_limits().array() + margin;
+  hi = model.upper_limits().array() - margin;
+  q = q.cwiseMax(lo).cwiseMin(hi);
+}
+}  // namespace detail
+
 /// Damped least-squares position IK from q (N, rad, updated in place) to x* (3,
 /// m), each step clamped into the position limits shrunk by `margin` (rad);
 /// the tool moves at most 0.05 m per step toward x*. kOk when |FK(q) - x*| <
@@ -277,9 +417,8 @@ Status solve_position(const Model<Robot>& model, const Eigen::Vector3d& target, 
   constexpr int N = Robot::kDof;
   using Vec = typename Robot::JointVector;
   if (!q.allFinite() || !target.allFinite()) return Status::kNonFiniteInput;
-  const Vec lo = model.lower_limits().array() + margin;
-  const Vec hi = model.upper_limits().array() - margin;
-  q = q.cwiseMax(lo).cwiseMin(hi);
+  Vec lo, hi;
+  detail::clamp_into_limits(model, margin, lo, hi, q);
   Eigen::Matrix3d R;
   Eigen::Vector3d x;
   typename Robot::Jacobian J;
@@ -299,7 +438,106 @@ Status solve_position(const Model<Robot>& model, const Eigen::Vector3d& target, 
   return (target - x).norm() < tolerance ? Status::kOk : Status::kIterationLimit;
 }
 
+/// A flat striker's face to hold square to the hit direction.
+struct SquareFace {
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();       ///< face normal a, tool frame, unit
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  ///< h, base frame, unit
+};
+
+/// Damped least-squares IK of the tool position and the face: from q (N, rad,
+/// updated in place) to FK(q) = x* (3, m) with the face normal R a along h,
+/// each step clamped into the position limits shrunk by `margin` (rad); per
+/// step the tool moves at most 0.05 m and the face turns at most 0.3 rad. kOk
+/// when |FK(q) - x*| < tolerance (m) and the face angle < angle_tolerance (rad)
+/// within `iterations`, kIterationLimit otherwise.
+template <class Robot>
+Status solve_square_pose(const Model<Robot>& model, const Eigen::Vector3d& target,
+                         const SquareFace& face, int iterations, double tolerance,
+                         double angle_tolerance, double margin,
+                         typename Robot::JointVector& q) noexcept {
+  constexpr int N = Robot::kDof;
+  using Vec = typename Robot::JointVector;
+  if (!q.allFinite() || !target.allFinite()) return Status::kNonFiniteInput;
+  Vec lo, hi;
+  detail::clamp_into_limits(model, margin, lo, hi, q);
+  Eigen::Matrix3d R;
+  Eigen::Vector3d x;
+  typename Robot::Jacobian J;
+  FaceAlignmentTask<N> task;
+  const auto evaluate = [&]() noexcept {
+    Robot::tool_pose_and_jacobian(q, R, x, J);
+    return face_alignment_task<N>(R, J, face.axis, face.direction, 1.0, task);
+  };
+  for (int k = 0; k < iterations; ++k) {
+    if (const Status s = evaluate(); failed(s)) return s;
+    const Eigen::Vector3d error = target - x;
+    if (error.norm() < tolerance && task.misalignment < angle_tolerance) return Status::kOk;
+    // The turn about n x h by the face angle (the task's rate at gain 1 has
+    // magnitude sin theta), any turn within the plane when n is opposite h.
+    Eigen::Vector2d turn = task.desired_rate;
+    const double sine = turn.norm();
+    if (sine > 1e-9) {
+      turn *= task.misalignment / sine;
+    } else if (task.misalignment > 1.0) {
+      turn = Eigen::Vector2d(task.misalignment, 0.0);
+    }
+    if (turn.norm() > 0.3) turn *= 0.3 / turn.norm();
+    Eigen::Matrix<double, 5, 1> step;
+    step << (error.norm() > 0.05 ? Eigen::Vector3d(0.05 * error.normalized()) : error), turn;
+    Eigen::Matrix<double, 5, N> A;
+    A.template topRows<3>() = J.template topRows<3>();
+    A.template bottomRows<2>() = task.jacobian;
+    const Eigen::LLT<Eigen::Matrix<double, 5, 5>> llt(A * A.transpose() +
+                                                      1e-4 * Eigen::Matrix<double, 5, 5>::Identity());
+    if (llt.info() != Eigen::Success) return Status::kSingularConfiguration;
+    q += A.transpose() * llt.solve(step);
+    q = q.cwiseMax(lo).cwiseMin(hi);
+  }
+  if (const Status s = evaluate(); failed(s)) return s;
+  return (target - x).norm() < tolerance && task.misalignment < angle_tolerance
+             ? Status::kOk
+             : Status::kIterationLimit;
+}
+
 namespace detail {
+/// The face of options.face_axis for direction h (3, non-zero), or false
+/// when the options hold none.
+inline bool square_face(const FeasibilityOptions& options, const Eigen::Vector3d& h,
+                        SquareFace& face) noexcept {
+  if (!options.face_axis) return false;
+  face.axis = options.face_axis->normalized();
+  face.direction = h.normalized();
+  return true;
+}
+
+/// `gradient` (N) projected onto the null space of the position and face rows
+/// A (5 x N) with the `locked` joints' columns removed and their components
+/// zeroed (lightly damped: a reduced A may lose rank). False when the solve
+/// fails.
+template <int N>
+bool locked_square_null_space_gradient(const Eigen::Matrix<double, 5, N>& A,
+                                       const Eigen::Matrix<double, N, 1>& gradient,
+                                       const std::array<bool, N>& locked,
+                                       Eigen::Matrix<double, N, 1>& null_gradient) noexcept {
+  Eigen::Matrix<double, 5, N> reduced = A;
+  Eigen::Matrix<double, N, 1> g = gradient;
+  for (int i = 0; i < N; ++i) {
+    if (locked[static_cast<std::size_t>(i)]) {
+      reduced.col(i).setZero();
+      g(i) = 0.0;
+    }
+  }
+  const Eigen::LLT<Eigen::Matrix<double, 5, 5>> llt(
+      reduced * reduced.transpose() + 1e-8 * Eigen::Matrix<double, 5, 5>::Identity());
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::Matrix<double, 5, 1> task = reduced * g;
+  null_gradient = g - reduced.transpose() * llt.solve(task);
+  for (int i = 0; i < N; ++i) {
+    if (locked[static_cast<std::size_t>(i)]) null_gradient(i) = 0.0;
+  }
+  return null_gradient.allFinite();
+}
+
 template <class Robot>
 Status impact_inertia_gradient(const Model<Robot>& model, Data<Robot>& data,
                                const typename Robot::JointVector& q, const Eigen::Vector3d& unit,
@@ -325,12 +563,15 @@ namespace detail {
 /// the self-motion manifold at x* (3, m), from q (N, rad) with FK(q) = x*:
 /// each step is the gradient projected into the null space of J_v (joints held
 /// at a limit are locked), cut to the per-joint trust region, followed by
-/// position IK back to x*; it is taken only when the objective rises (the step
+/// position IK back to x*; with options.face_axis, the null space of J_v and
+/// the face rows and solve_square_pose back, for the hit direction
+/// `options_direction` (3, non-zero); it is taken only when the objective rises (the step
 /// size then grows by 1.5) and halves otherwise. q is replaced by the final
 /// configuration. kOk when it stops on the gradient tolerance or a vanishing
 /// step, kIterationLimit when the cap stops it (q still improved).
 template <class Robot, class Objective>
 Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& target,
+                          const Eigen::Vector3d& options_direction,
                           const FeasibilityOptions& options, int iterations, Objective&& objective,
                           typename Robot::JointVector& q) noexcept {
   constexpr int N = Robot::kDof;
@@ -348,15 +589,29 @@ Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& targ
   typename Robot::Jacobian J;
   Eigen::Matrix<double, N, 3> pinv;
   Status outcome = Status::kIterationLimit;
+  SquareFace face;
+  const bool square = square_face(options, options_direction, face);
+  Eigen::Matrix<double, 5, N> square_rows;
   for (int iteration = 0; iteration < iterations; ++iteration) {
     Robot::tool_pose_and_jacobian(current, R, x, J);
+    if (square) {
+      FaceAlignmentTask<N> task;
+      if (const Status s = face_alignment_task<N>(R, J, face.axis, face.direction, 0.0, task);
+          failed(s)) {
+        return s;
+      }
+      square_rows.template topRows<3>() = J.template topRows<3>();
+      square_rows.template bottomRows<2>() = task.jacobian;
+    }
     std::array<bool, N> locked{};
     Vec null_gradient = Vec::Zero();
     for (int pass = 0; pass < N; ++pass) {
-      if (!locked_null_space_gradient<N>(J.template topRows<3>(), gradient, locked, 1e-3, 1e-2,
-                                         pinv, null_gradient)) {
-        return Status::kSingularConfiguration;
-      }
+      const bool projected =
+          square ? locked_square_null_space_gradient<N>(square_rows, gradient, locked,
+                                                        null_gradient)
+                 : locked_null_space_gradient<N>(J.template topRows<3>(), gradient, locked, 1e-3,
+                                                 1e-2, pinv, null_gradient);
+      if (!projected) return Status::kSingularConfiguration;
       bool changed = false;
       for (int i = 0; i < N; ++i) {
         const bool pushes_lower = current(i) <= lo(i) && null_gradient(i) < 0.0;
@@ -378,8 +633,12 @@ Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& targ
     Vec candidate = (current + step).cwiseMax(lo).cwiseMin(hi);
     double candidate_value = 0.0;
     Vec candidate_gradient;
-    if (solve_position(model, target, 50, options.position_tolerance, options.limit_margin,
-                       candidate) == Status::kOk &&
+    const Status back =
+        square ? solve_square_pose(model, target, face, 50, options.position_tolerance,
+                                   options.face_tolerance, options.limit_margin, candidate)
+               : solve_position(model, target, 50, options.position_tolerance,
+                                options.limit_margin, candidate);
+    if (back == Status::kOk &&
         succeeded(objective(candidate, candidate_value, candidate_gradient)) &&
         candidate_value > value) {
       current = candidate;
@@ -408,7 +667,7 @@ Status refine_impact_inertia(const Model<Robot>& model, Data<Robot>& data,
   if (!(h.norm() > 0.0)) return Status::kInvalidArgument;
   const Eigen::Vector3d unit = h.normalized();
   return detail::ascend_self_motion(
-      model, target, options, options.refine_iterations,
+      model, target, unit, options, options.refine_iterations,
       [&](const typename Robot::JointVector& at, double& value,
           typename Robot::JointVector& gradient) noexcept {
         return detail::impact_inertia_gradient(model, data, at, unit, options.impact_inertia, value,
@@ -428,14 +687,19 @@ Status refine_flux(const Model<Robot>& model, Data<Robot>& data, const Eigen::Ve
                    const Eigen::Vector3d& h, double object_mass, const FeasibilityOptions& options,
                    typename Robot::JointVector& q) noexcept {
   using Vec = typename Robot::JointVector;
+  if (!h.allFinite()) return Status::kNonFiniteInput;
+  if (!(h.norm() > 0.0)) return Status::kInvalidArgument;
   const Vec hi = options.velocity_fraction * model.velocity_limits();
   const Vec lo = -hi;
+  SquareFace face;
+  const bool square = detail::square_face(options, h, face);
+  const Eigen::Vector3d* face_axis = square ? &face.axis : nullptr;
   return detail::ascend_self_motion(
-      model, target, options, options.refine_flux_iterations,
+      model, target, h, options, options.refine_flux_iterations,
       [&](const Vec& at, double& value, Vec& gradient) noexcept {
         FluxCapacity<Robot::kDof> capacity;
         const Status s = max_flux(model, data, at, h, object_mass, options.impact_inertia, lo, hi,
-                                  capacity, options.speed_capacity);
+                                  capacity, options.speed_capacity, face_axis);
         if (failed(s)) return s;
         value = capacity.flux;
         constexpr double kStep = 1e-6;
@@ -444,7 +708,7 @@ Status refine_flux(const Model<Robot>& model, Data<Robot>& data, const Eigen::Ve
           shifted(k) += kStep;
           if (const Status sk =
                   max_flux(model, data, shifted, h, object_mass, options.impact_inertia, lo, hi,
-                           capacity, options.speed_capacity);
+                           capacity, options.speed_capacity, face_axis);
               failed(sk)) {
             return sk;
           }
@@ -468,7 +732,8 @@ inline void require(bool condition, const std::string& field, double value,
 
 /// Samples the self-motion manifold at hit point x* (3, m) for hit direction h
 /// (3, non-zero) and object mass object_mass (kg, >= 0): options.seeds random
-/// configurations within the position limits, position IK to x*, then the
+/// configurations within the position limits, position IK to x* (with
+/// options.face_axis: solve_square_pose, the face along h), then the
 /// null-space refinements of the impact inertia and of the flux; the IK
 /// solution and both refined ones are evaluated (max_flux with +-velocity_fraction times the
 /// velocity limits). Throws std::invalid_argument naming a bad option or input.
@@ -498,6 +763,16 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
                   options.refine_gradient_tolerance, "must be >= 0 (kg/rad)");
   detail::require(options.velocity_fraction > 0.0 && options.velocity_fraction <= 1.0,
                   "velocity_fraction", options.velocity_fraction, "must be in (0, 1]");
+  if (options.face_axis) {
+    const Eigen::Vector3d& a = *options.face_axis;
+    for (int k = 0; k < 3; ++k) detail::require(std::isfinite(a(k)), "face_axis", a(k), "not finite");
+    detail::require(a.norm() > 1e-9, "face_axis", a.norm(), "must be non-zero (the value: its norm)");
+    detail::require(options.speed_capacity == SpeedCapacity::kJointVelocityLp, "speed_capacity",
+                    static_cast<double>(options.speed_capacity),
+                    "must be the joint velocity LP with face_axis");
+  }
+  detail::require(options.face_tolerance > 0.0, "face_tolerance", options.face_tolerance,
+                  "must be positive (rad)");
   if (!target.allFinite()) throw_invalid_argument("plan_feasibility: hit point is not finite");
   if (!h.allFinite() || !(h.norm() > 0.0)) {
     throw_invalid_argument("plan_feasibility: hit direction must be finite and non-zero");
@@ -523,10 +798,13 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
   std::mt19937_64 generator(options.random_seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   bool any = false;
+  SquareFace face;
+  const bool square = detail::square_face(options, h, face);
   const auto record = [&](const Vec& q, typename FeasibilitySample<N>::Origin origin) {
     FluxCapacity<N> capacity;
     if (failed(max_flux(model, data, q, h, object_mass, options.impact_inertia, lo_velocity,
-                        hi_velocity, capacity, options.speed_capacity))) {
+                        hi_velocity, capacity, options.speed_capacity,
+                        square ? &face.axis : nullptr))) {
       return;
     }
     if (!any || capacity.directional_inertia < out.min_directional_inertia) {
@@ -557,10 +835,13 @@ Status plan_feasibility(const Model<Robot>& model, const Eigen::Vector3d& target
       const double hi = model.upper_limits()(i) - options.limit_margin;
       q(i) = lo + (hi - lo) * uniform(generator);
     }
-    if (solve_position(model, target, options.ik_iterations, options.position_tolerance,
-                       options.limit_margin, q) != Status::kOk) {
-      continue;
-    }
+    const Status ik =
+        square ? solve_square_pose(model, target, face, options.ik_iterations,
+                                   options.position_tolerance, options.face_tolerance,
+                                   options.limit_margin, q)
+               : solve_position(model, target, options.ik_iterations, options.position_tolerance,
+                                options.limit_margin, q);
+    if (ik != Status::kOk) continue;
     ++out.reached;
     record(q, FeasibilitySample<N>::Origin::kIk);
     using Origin = typename FeasibilitySample<N>::Origin;

@@ -51,6 +51,11 @@ struct PlacementRequest {
   /// m, >= 0: the tool point is this far behind the contact point along h (a spherical striker's
   /// radius about the tool point).
   double striker_radius = 0.0;
+  /// A flat striker's face normal in the tool frame (non-zero): the impact and the ready
+  /// configurations have it along h (FeasibilityOptions::face_axis) and the planned controller
+  /// keeps it square (HittingControllerConfig::face_axis). striker_radius is then the tool
+  /// point's distance behind the face. Empty: a spherical striker.
+  std::optional<Eigen::Vector3d> face_axis;
   /// theta = (1 + e)^2 / (2 mu g), s^2/m, > 0: the placement model's gain (placement_gain of
   /// known contact parameters, or a calibration's estimate).
   double placement_gain = 0.0;
@@ -169,6 +174,10 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
     throw_invalid_argument("PlacementRequest.striker_radius = " +
                            std::to_string(request.striker_radius) + " m: must be finite and >= 0");
   }
+  if (request.face_axis && !(request.face_axis->allFinite() && request.face_axis->norm() > 1e-9)) {
+    throw_invalid_argument("PlacementRequest.face_axis: must be finite and non-zero, got norm " +
+                           std::to_string(request.face_axis->norm()));
+  }
   if (request.flux && !(std::isfinite(*request.flux) && *request.flux > 0.0)) {
     throw_invalid_argument("PlacementRequest.flux = " + std::to_string(*request.flux) +
                            " m/s: must be finite and > 0");
@@ -203,7 +212,11 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
   }
   out.contact_tool_point = out.geometry.hit_point - request.striker_radius * h;
 
-  s = plan_feasibility(model, out.contact_tool_point, h, request.object_mass, options.feasibility,
+  FeasibilityOptions feasibility = options.feasibility;
+  if (request.face_axis) feasibility.face_axis = request.face_axis->normalized();
+  SquareFace face;
+  const bool square = detail::square_face(feasibility, h, face);
+  s = plan_feasibility(model, out.contact_tool_point, h, request.object_mass, feasibility,
                        out.feasibility);
   if (failed(s))
     return finish(s, "no configuration within the joint limits reaches the contact point");
@@ -253,12 +266,18 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
         const Eigen::Vector3d point = out.contact_tool_point + (static_cast<double>(i) / steps) *
                                                                    (ready - out.contact_tool_point);
         const auto reach_point = [&] {
-          return solve_position(model, point, options.feasibility.ik_iterations,
-                                options.feasibility.position_tolerance,
-                                options.feasibility.limit_margin, q);
+          return square ? solve_square_pose(model, point, face, options.feasibility.ik_iterations,
+                                            options.feasibility.position_tolerance,
+                                            feasibility.face_tolerance,
+                                            options.feasibility.limit_margin, q)
+                        : solve_position(model, point, options.feasibility.ik_iterations,
+                                         options.feasibility.position_tolerance,
+                                         options.feasibility.limit_margin, q);
         };
         m = reach_point();
-        for (int pull = 0; pull < 10 && succeeded(m); ++pull) {
+        // With a square face two joints' worth of self-motion is left, and each step starts
+        // from the last one's configuration: no pull.
+        for (int pull = 0; pull < 10 && succeeded(m) && !square; ++pull) {
           Eigen::Matrix3d R;
           Eigen::Vector3d x;
           typename Robot::Jacobian J;
@@ -353,6 +372,7 @@ Status plan_placement(const Model<Robot>& model, const PlacementRequest<Robot::k
   c.post_impact_distance = options.post_impact_distance;
   c.q_m_seed = out.impact_q;
   c.null_space_posture = JointVector(out.impact_q);
+  if (square) c.face_axis = face.axis;
   if (!out.aligned) {
     return finish(Status::kInvalidArgument,
                   "no sigma guarantees alignment with the hitting line before the contact");

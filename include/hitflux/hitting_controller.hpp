@@ -121,12 +121,13 @@ struct HittingControllerConfig {
   /// much of the joint's measured speed. 0 for an arm that follows each
   /// command within the cycle (position-controlled); a torque loop lags.
   double tracking_lag = 0.0;
-  /// A flat striker's face normal in the tool frame (unit after configure;
-  /// eq. 13 modes): the face is turned square to h by an orientation task by
-  /// priority after the position task (face_alignment.hpp; two rotational
-  /// constraints, the rotation about the normal stays free), and the inertia
-  /// terms and q_m act in the null space of both. Empty: the tool position
-  /// only (a spherical striker).
+  /// A flat striker's face normal in the tool frame (unit after configure):
+  /// the face is turned square to h by an orientation task (face_alignment.hpp;
+  /// two rotational constraints, the rotation about the normal stays free), by
+  /// priority after the position task (in the QP mode after the eq. 24
+  /// solution, whose Stein and k2 terms act in the null space of both), and
+  /// the inertia terms and q_m act in the null space of both. Empty: the tool
+  /// position only (a spherical striker).
   std::optional<Eigen::Vector3d> face_axis;
   /// k of the face alignment, dn/dt = k (h - (h.n) n), 1/s (> 0; with face_axis).
   double face_alignment_rate = 10.0;
@@ -285,10 +286,6 @@ class HittingController {
       if (!(a.norm() > 1e-9)) {
         return refusal(kWhere, Status::kInvalidArgument, "face_axis", -1, a.norm(),
                        "zero vector (the value: its norm)");
-      }
-      if (!eq13_mode) {
-        return refusal(kWhere, Status::kInvalidArgument, "face_axis", -1, a.norm(),
-                       "the inertia-QP mode has no orientation task (the value: its norm)");
       }
     }
     std::optional<SpdInertia> target;
@@ -560,11 +557,27 @@ class HittingController {
       InertiaQpStep<N> qp;
       const Status qs =
           detail::inertia_qp_step_within(data_, state.q, f, *target_, config_.qp_weights, lo, hi,
-                                         warm_start_, qp, config_.qp_iteration_budget);
+                                         warm_start_, qp, config_.qp_iteration_budget,
+                                         config_.face_axis ? &alignment : nullptr);
       if (failed(qs)) return qs;
       qp_status = qs;
       qd = qp.joint_velocity;
       warm_start_ = qd;
+      if (config_.face_axis) {
+        // The face by priority in the position task's null space, scaled into
+        // what the bounds leave, the joints the QP put at a bound held (as in
+        // the eq. 13 modes); the QP's own terms have left the face alone.
+        JointVector free_joints;
+        for (int i = 0; i < N; ++i) free_joints(i) = qd(i) > lo(i) && qd(i) < hi(i) ? 1.0 : 0.0;
+        JointVector turn;
+        Eigen::Matrix<double, N, N> both_null;
+        if (saturated_second_task<N>(Jv, free_joints, alignment.jacobian, alignment.desired_rate,
+                                     qd, lo, hi, config_.singular_threshold, config_.max_damping,
+                                     turn, both_null) < 0.0) {
+          return Status::kSingularConfiguration;
+        }
+        qd += turn;
+      }
     } else {
       // Eq. 13 with saturation in the null space: joints the task would drive
       // past their velocity or position limits are held at the bound and the

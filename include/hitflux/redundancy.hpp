@@ -204,8 +204,9 @@ bool second_task_in_null_space(const Eigen::Matrix<double, 2, N>& J2, const Eige
 /// unchanged by it, within the bounds) and `both_null` (N x N) the projector
 /// that keeps both tasks and every held joint (for the inertia terms and q_m;
 /// the first task's own when no correction is kept). Returns that scale s in
-/// [0, 1], or -1 when the first task's pseudo-inverse fails (outputs then
-/// unspecified). Fixed work: all N passes run on every call.
+/// [0, 1] (0 also when fewer than four joints are free to begin with), or -1
+/// when the first task's pseudo-inverse fails (outputs then unspecified).
+/// Fixed work: all N passes run on every call.
 template <int N>
 double saturated_second_task(const Eigen::Matrix<double, 3, N>& J,
                              const Eigen::Matrix<double, N, 1>& free_joints,
@@ -223,9 +224,8 @@ double saturated_second_task(const Eigen::Matrix<double, 3, N>& J,
     Eigen::Matrix<double, N, 3> pinv;
     Eigen::Matrix<double, N, 1> candidate = Eigen::Matrix<double, N, 1>::Zero();
     Eigen::Matrix<double, N, N> candidate_null = Eigen::Matrix<double, N, N>::Zero();
-    // The first task needs 3 free joints; the second its null space, at least one more.
-    const bool inverted =
-        free.sum() >= 4.0 && damped_pseudo_inverse<N>(Jw, threshold, max_damping, pinv);
+    const bool inverted = damped_pseudo_inverse<N>(Jw, threshold, max_damping, pinv);
+    if (pass == 0 && !inverted) return -1.0;
     bool solved = false;
     if (inverted) {
       const Eigen::Matrix<double, N, N> first_null =
@@ -236,12 +236,14 @@ double saturated_second_task(const Eigen::Matrix<double, 3, N>& J,
         correction.setZero();
         both_null = first_null;
       }
-      solved = second_task_in_null_space<N>(J2, v2, first_null, primary, threshold, max_damping,
-                                            candidate, candidate_null);
-      // A pass whose reduced Jacobian is too ill-conditioned to keep the first task is not used.
-      solved = solved && (J * candidate).norm() <= 1e-9 * (1.0 + candidate.norm());
+      // The first task needs 3 free joints; the second its null space, at least one more.
+      if (free.sum() >= 4.0) {
+        solved = second_task_in_null_space<N>(J2, v2, first_null, primary, threshold,
+                                              max_damping, candidate, candidate_null);
+        // A pass whose reduced Jacobian is too ill-conditioned to keep the first task is not used.
+        solved = solved && (J * candidate).norm() <= 1e-9 * (1.0 + candidate.norm());
+      }
     }
-    if (pass == 0 && !inverted) return -1.0;
     // The largest scale within the bounds and the joint that sets it.
     double scale = 1.0;
     int binding = -1;

@@ -6,9 +6,10 @@
 // Outside valgrind the client requests do nothing; with --print the program writes every
 // state's command in hexadecimal floating point instead, to compare the outputs of two builds
 // bitwise.
-//   hitflux-cycle-spread MODE [--limit-motion] [--print]
+//   hitflux-cycle-spread MODE [--limit-motion] [--face] [--print]
 //   MODE: ik increasing specific qp baseline; --limit-motion turns on the hit's joint
-//   acceleration and jerk shaping (HittingControllerConfig::limit_motion).
+//   acceleration and jerk shaping (HittingControllerConfig::limit_motion); --face, a flat
+//   striker's orientation task (face_axis, the tool's z axis).
 // The states: the sets of timing_states.hpp, 1,000 random configurations, 100 near q_m and
 // 1,000 along closed-loop hits (two runs from 0.3 and 0.36 rad below the test suite's start
 // configuration), then the fuzz corpus: every iiwa7 input of test/fuzz/corpus/fuzz_controller
@@ -118,12 +119,14 @@ int main(int argc, char** argv) {
   for (int m = 0; m < 5 && argc >= 2; ++m) {
     if (std::strcmp(argv[1], modes[m]) == 0) mode = m;
   }
-  bool print = false, limit_motion = false, known = true;
+  bool print = false, limit_motion = false, face = false, known = true;
   for (int a = 2; a < argc; ++a) {
     if (std::strcmp(argv[a], "--print") == 0) {
       print = true;
     } else if (std::strcmp(argv[a], "--limit-motion") == 0) {
       limit_motion = true;
+    } else if (std::strcmp(argv[a], "--face") == 0) {
+      face = true;
     } else {
       std::fprintf(stderr, "%s: unknown option '%s'\n", argv[0], argv[a]);
       known = false;
@@ -131,7 +134,7 @@ int main(int argc, char** argv) {
   }
   if (mode < 0 || !known) {
     std::fprintf(stderr,
-                 "usage: %s MODE [--limit-motion] [--print]\n"
+                 "usage: %s MODE [--limit-motion] [--face] [--print]\n"
                  "  MODE: ik increasing specific qp baseline\n",
                  argv[0]);
     return 2;
@@ -142,6 +145,7 @@ int main(int argc, char** argv) {
     if (inputs.empty()) throw std::runtime_error("no iiwa7 input in the fuzz_controller corpus");
     auto config = hitflux::test::sample_controller_config(values[mode]);
     config.limit_motion = limit_motion;
+    if (face) config.face_axis = Eigen::Vector3d::UnitZ();
     hitflux::Model<Robot> model;
     hitflux::HittingController<Robot> controller(model);
     hitflux::test::start_controller(controller, config);
@@ -163,8 +167,9 @@ int main(int argc, char** argv) {
       fuzz_states += static_cast<long>(states.size());
     }
     std::fprintf(print ? stderr : stdout,
-                 "%s%s: %ld states counted (%ld from %zu fuzz corpus inputs), %d steps failed\n",
-                 modes[mode], limit_motion ? "+limits" : "", run.index, fuzz_states, inputs.size(), run.failures);
+                 "%s%s%s: %ld states counted (%ld from %zu fuzz corpus inputs), %d steps failed\n",
+                 modes[mode], limit_motion ? "+limits" : "", face ? "+face" : "", run.index,
+                 fuzz_states, inputs.size(), run.failures);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", argv[0], e.what());

@@ -39,20 +39,25 @@ awk -v fd="${per_call[gradient_fd]}" -v an="${per_call[gradient]}" \
 # mode: min, median, max and max/min over the steps that gave a command (ok or degraded), the set
 # of that max, and the max over the steps that failed (their early exits are the minima). The
 # run fails when either max exceeds the mode's documented worst case (docs/benchmarks.md) by
-# more than the margin. Each mode runs twice: as configured by default and with limit_motion on.
+# more than the margin. Each mode runs three times: as configured by default, with limit_motion
+# on, and with a flat striker's face task (face_axis).
 spread="$build/test/bench/hitflux-cycle-spread"
-# MODE+limits: the same with limit_motion on (the joint acceleration and jerk shaping).
+# MODE+limits: the same with limit_motion on (the joint acceleration and jerk shaping);
+# MODE+face: with the face task.
 runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
-  baseline+limits"
-declare -A worst=([ik]=17249 [increasing]=17290 [specific]=17288
-  [qp]=23344 [baseline]=17265 [ik+limits]=21377 [increasing+limits]=24069
-  [specific+limits]=23982 [qp+limits]=25224 [baseline+limits]=23800)
+  baseline+limits ik+face increasing+face specific+face qp+face baseline+face"
+declare -A worst=([ik]=17003 [increasing]=17044 [specific]=17040
+  [qp]=22552 [baseline]=17019 [ik+limits]=21162 [increasing+limits]=23864
+  [specific+limits]=23772 [qp+limits]=24452 [baseline+limits]=23591 [ik+face]=37102
+  [increasing+face]=37257 [specific+face]=37250 [qp+face]=47463 [baseline+face]=37232)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |
-  xargs -P 2 -I RUN sh -c 'mode="${3%+limits}"; shaping=""; [ "$mode" = "$3" ] || shaping=--limit-motion
+  xargs -P 2 -I RUN sh -c 'mode="${3%%+*}"; options=""
+    case "$3" in *+limits*) options="$options --limit-motion" ;; esac
+    case "$3" in *+face*) options="$options --face" ;; esac
     valgrind --tool=callgrind --collect-atstart=no --combine-dumps=yes \
-    --callgrind-out-file="$1/$3" --log-file="$1/$3.log" "$2" "$mode" $shaping > "$1/$3.out"' sh \
+    --callgrind-out-file="$1/$3" --log-file="$1/$3.log" "$2" "$mode" $options > "$1/$3.out"' sh \
     "$dumps" "$spread" RUN
 printf "\n%-17s %8s %8s %8s %8s  %-12s %11s  (instructions per controller cycle)\n" \
   mode min median max max/min "max from" "failed max"

@@ -35,6 +35,13 @@ add_test(NAME hitflux_plan_map
                  --output ${HITFLUX_TEST_SCRATCH_DIR}/plan_map)
 set_tests_properties(hitflux_plan_map PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "[1-4] of 4 hit points reachable.*wrote .*map.csv")
+add_test(NAME hitflux_plan_square
+         COMMAND hitflux-plan square --seeds 3 --output ${HITFLUX_TEST_SCRATCH_DIR}/plan_square)
+set_tests_properties(hitflux_plan_square PROPERTIES LABELS sim
+                     PASS_REGULAR_EXPRESSION "square / free max flux over the [0-9]+ points reachable both ways: mean 0\\.[0-9]+.*wrote .*square.csv")
+add_test(NAME hitflux_plan_square_rejects_zero_face COMMAND hitflux-plan square --face-axis 0,0,0)
+set_tests_properties(hitflux_plan_square_rejects_zero_face PROPERTIES LABELS sim
+                     PASS_REGULAR_EXPRESSION "FeasibilityOptions.face_axis = 0: must be non-zero")
 add_test(NAME hitflux_plan_rejects_bad_mass COMMAND hitflux-plan feasibility --mass -2)
 set_tests_properties(hitflux_plan_rejects_bad_mass PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "object mass -2 kg must be finite and >= 0")
@@ -42,6 +49,11 @@ add_test(NAME hitflux_plan_place COMMAND hitflux-plan place --seeds 30
          --output ${HITFLUX_TEST_SCRATCH_DIR}/place)
 set_tests_properties(hitflux_plan_place PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "placement error \\(m\\) \\| 0\\.0[0-2].*wrote .*place_trajectory.csv")
+add_test(NAME hitflux_plan_place_flat COMMAND hitflux-plan place --seeds 30
+         --scenario ${PROJECT_SOURCE_DIR}/sim/scenarios/place_flat.toml
+         --output ${HITFLUX_TEST_SCRATCH_DIR}/place_flat)
+set_tests_properties(hitflux_plan_place_flat PROPERTIES LABELS sim
+                     PASS_REGULAR_EXPRESSION "face angle to h at contact \\(deg\\) \\| 0\\.0[0-9]+ \\|.*/ 1 \\|.*placement error \\(m\\) \\| 0\\.00[0-4]")
 add_test(NAME hitflux_plan_place_out_of_reach COMMAND hitflux-plan place --target 3.6,0.6 --seeds 30)
 set_tests_properties(hitflux_plan_place_out_of_reach PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "needs flux [0-9.]+ m/s, but at most [0-9.]+ m/s is achievable")

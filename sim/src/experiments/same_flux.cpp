@@ -97,7 +97,8 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   // Starts: y in {-0.4, -0.3, 0.3, 0.4} x z in {0.2, 0.4, 0.6} at x = -0.2;
   // behind the base, points with |y| < 0.3 at z <= 0.4 are out of reach of
   // both arms (position IK from four seeds finds none 0.1 rad inside the limits).
-  std::vector<double> box_y{-0.4, -0.2, 0.2, 0.4}, box_z{0.2, 0.2 + 0.4 / 3, 0.2 + 0.8 / 3, 0.6};
+  std::vector<double> box_y(kSameFluxBoxY.begin(), kSameFluxBoxY.end());
+  std::vector<double> box_z(kSameFluxBoxZ.begin(), kSameFluxBoxZ.end());
   std::vector<double> start_y{-0.4, -0.3, 0.3, 0.4}, start_z{0.2, 0.4, 0.6};
   if (options.quick) {
     box_y = {-0.3, 0.3};
@@ -110,8 +111,8 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
     for (const double bz : box_z) {
       for (const double sy : start_y) {
         for (const double sz : start_z) {
-          plan.push_back({{0.5, by, bz}, {-0.2, sy, sz}, false, {}});
-          plan.push_back({{0.5, by, bz}, {-0.2, sy, sz}, true, {}});
+          plan.push_back({{kSameFluxBoxX, by, bz}, {-0.2, sy, sz}, false, {}});
+          plan.push_back({{kSameFluxBoxX, by, bz}, {-0.2, sy, sz}, true, {}});
         }
       }
     }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <exception>
@@ -208,6 +209,12 @@ void place_tool(Scenario& s, const Eigen::Vector3d& x);
 /// point when the result is more than 1 mm or 0.5 degrees off, or within 0.05
 /// rad of a position limit.
 void place_tool_square(Scenario& s, const Eigen::Vector3d& x);
+
+/// Experiment 3's box grid (Fig. 8c), m: centres at x = kSameFluxBoxX, y in
+/// kSameFluxBoxY, z in kSameFluxBoxZ, on boxes 0.1 m wide.
+inline constexpr double kSameFluxBoxX = 0.5;
+inline constexpr std::array<double, 4> kSameFluxBoxY{-0.4, -0.2, 0.2, 0.4};
+inline constexpr std::array<double, 4> kSameFluxBoxZ{0.2, 0.2 + 0.4 / 3, 0.2 + 0.8 / 3, 0.6};
 
 /// Table: a header and rows of already-formatted cells.
 struct Table {

@@ -21,14 +21,17 @@ namespace hitflux::sim {
 
 /// The request to send scenario `base`'s target box to `target` (3, m; z ignored) with placement
 /// gain theta (s^2/m). The striker must be a sphere (its radius separates the tool point from the
-/// contact); the mass is the one the scenario's controller assumes.
+/// contact) or a block with a face_axis (the face kept along h, half the block's extent along
+/// that axis behind it); the mass is the one the scenario's controller assumes.
 template <class Robot>
 PlacementRequest<Robot::kDof> placement_request(const Scenario& base, const Eigen::Vector3d& target,
                                                 double placement_gain) {
-  if (base.striker.shape != StrikerSpec::Shape::kSphere) {
+  const bool flat = base.striker.shape == StrikerSpec::Shape::kBlock && base.striker.face_axis;
+  if (base.striker.shape != StrikerSpec::Shape::kSphere && !flat) {
     throw std::invalid_argument(base.source +
                                 ": placement needs a spherical striker ([striker] shape = "
-                                "\"sphere\"), whose contact lies on the hit direction");
+                                "\"sphere\") or a block whose face is kept square ([striker] "
+                                "face_axis), so that the contact lies on the hit direction");
   }
   const BoxSpec& box = base.target_box();
   PlacementRequest<Robot::kDof> r;
@@ -37,7 +40,13 @@ PlacementRequest<Robot::kDof> placement_request(const Scenario& base, const Eige
   r.box_yaw = box.yaw;
   r.object_mass = base.controller.object_mass;
   r.target = target;
-  r.striker_radius = base.striker.radius;
+  if (flat) {
+    const Eigen::Vector3d a = base.striker.face_axis->normalized();
+    r.striker_radius = 0.5 * a.cwiseAbs().dot(base.striker.size);
+    r.face_axis = a;
+  } else {
+    r.striker_radius = base.striker.radius;
+  }
   r.placement_gain = placement_gain;
   return r;
 }
