@@ -36,18 +36,8 @@ struct Trajectory {
 /// Throws std::invalid_argument with the plan's verdict when there is no plan.
 Scenario planned_scenario(const Scenario& s, double desired_flux) {
   return with_robot(s.robot, [&]<class Robot>(std::type_identity<Robot>) {
-    const Model<Robot> model;
-    PlacementRequest<Robot::kDof> request =
-        placement_request<Robot>(s, s.target_box().position + Eigen::Vector3d::UnitX(), 1.0);
-    request.flux = desired_flux;
-    PlacementPlanOptions options;
-    options.feasibility.seeds = 60;
-    options.post_impact_distance = s.controller.post_impact_distance;
     PlacementPlan<Robot> plan;
-    if (failed(plan_placement(model, request, options, plan))) {
-      throw std::invalid_argument(describe(plan));
-    }
-    Scenario out = placement_scenario(s, plan);
+    Scenario out = planned_flux_hit<Robot>(s, desired_flux, 60, plan);
     out.controller.initial_q = s.controller.initial_q;
     out.controller.ready_q.assign(plan.start_q.data(), plan.start_q.data() + Robot::kDof);
     out.duration = s.duration + 6.0;
@@ -300,36 +290,27 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   // The flat striker: the iiwa's 0.06 x 0.06 x 0.05 m block, its +z face kept square to h,
   // one start per box with the face already square, 0.1 m behind the contact and 0.1 m
   // beside the hitting line, away from the base (square faces need room for the elbow).
-  std::vector<Scenario> flat;
-  std::vector<std::string> flat_infeasible;
+  PreparedScenarios prepared;
   for (const std::string& robot : options.robots) {
     for (const double by : box_y) {
       for (const double bz : box_z) {
         Scenario s = scenario_with_box(robot, {0.5, by, bz}, 0.4);
         s.controller.desired_flux = desired_flux;
         s.controller.direction = Eigen::Vector3d::UnitX();
-        s.striker.shape = StrikerSpec::Shape::kBlock;
-        s.striker.size = Eigen::Vector3d(0.06, 0.06, 0.05);
-        s.striker.face_axis = Eigen::Vector3d::UnitZ();
+        use_flat_striker(s);
         s.source = robot + " box (" + cell(by, 3) + ", " + cell(bz, 3) + ") flat striker";
         const double contact_x = 0.5 - 0.05 - 0.5 * s.striker.size.z();
         const Eigen::Vector3d start(contact_x - 0.1, by + std::copysign(0.1, by), bz);
-        std::string why;
-        try {
-          place_tool_square(s, start);
-          check_scenario(s);
-        } catch (const std::invalid_argument& e) {
-          why = e.what();
-        }
-        flat.push_back(s);
-        flat_infeasible.push_back(why);
+        prepared.add(s, [&](Scenario& t) {
+          place_tool_square(t, start);
+          check_scenario(t);
+        });
       }
     }
   }
-  std::vector<Scenario> flat_runnable;
-  for (std::size_t i = 0; i < flat.size(); ++i) {
-    if (flat_infeasible[i].empty()) flat_runnable.push_back(flat[i]);
-  }
+  const std::vector<Scenario>& flat = prepared.all;
+  const std::vector<std::string>& flat_infeasible = prepared.infeasible;
+  const std::vector<Scenario> flat_runnable = prepared.runnable();
   if (options.progress) {
     std::fprintf(options.progress, "  %s: %zu flat-striker hits\n", report.name.c_str(),
                  flat_runnable.size());

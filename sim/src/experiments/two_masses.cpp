@@ -5,8 +5,11 @@
 // (eq. 25), which sends them off at speeds in the ratio
 // (1 + m2 / lambda) / (1 + m1 / lambda).
 #include <cmath>
+#include <numbers>
+#include <stdexcept>
 
 #include "hitflux/sim/experiment.hpp"
+#include "hitflux/sim/placement.hpp"
 
 namespace hitflux::sim {
 
@@ -273,6 +276,97 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
          "worst " + fixed(100 * worst, 2) + " %", all_contact && worst <= 0.05});
   }
 
+  // (c) Same flux with the flat striker: the iiwa's 0.06 x 0.06 x 0.05 m block, its +z face
+  // kept square to h, from the hit planner's ready configuration with the face square.
+  const std::vector<double> flat_fluxes =
+      options.quick ? std::vector<double>{0.3} : std::vector<double>{0.3, 0.5};
+  PreparedScenarios prepared;
+  for (const std::string& robot : options.robots) {
+    for (const double flux : flat_fluxes) {
+      for (const double mass : kMasses) {
+        Scenario s = scenario_with_box(robot, box_centre_of(robot), mass);
+        s.controller.desired_flux = flux;
+        s.controller.direction = Eigen::Vector3d::UnitX();
+        use_flat_striker(s);
+        s.source = robot + " " + mass_label(mass) + " flux " + cell(flux) + " flat striker";
+        // Started at rest at the hit planner's ready configuration with the face square.
+        prepared.add(s, [](Scenario& t) {
+          t = with_robot(t.robot, [&]<class Robot>(std::type_identity<Robot>) {
+            PlacementPlan<Robot> plan;
+            return planned_flux_hit<Robot>(t, t.controller.desired_flux, 30, plan);
+          });
+        });
+      }
+    }
+  }
+  const std::vector<std::string>& flat_infeasible = prepared.infeasible;
+  const std::vector<Scenario> flat_runnable = prepared.runnable();
+  const std::vector<HitRun> flat_runs =
+      run_scenarios(flat_runnable, options, false, report.directory / "replays");
+  tally_joint_motion(report, flat_runnable, flat_runs);
+  Table flat_csv{{"robot", "desired_flux_mps", "box_mass_kg", "achieved_flux_mps",
+                  "simulated_box_speed_mps", "box_speed_ratio", "contact_offset_mm",
+                  "contact_events", "box_spin_radps", "face_angle_at_contact_deg",
+                  "line_reached_s", "contact_time_s", "infeasible_reason"},
+                 {}};
+  Table flat_md{{"robot", "phi* (m/s)", "mass", "phi (m/s)", "v_box (m/s)", "box / eq. 6",
+                 "offset (mm)", "contacts", "spin (rad/s)", "face angle (deg)"},
+                {}};
+  {
+    std::size_t run = 0, i = 0;
+    for (const std::string& robot : options.robots) {
+      double worst_ratio = 0.0;
+      bool all = true, compared_all = true;
+      for (std::size_t k = 0; k < flat_fluxes.size(); ++k) {
+        double speeds_of[2] = {std::nan(""), std::nan("")};
+        for (std::size_t m = 0; m < 2; ++m, ++i) {
+          if (!flat_infeasible[i].empty()) {
+            all = false;
+            flat_csv.rows.push_back({robot, cell(flat_fluxes[k]), cell(kMasses[m]), "nan", "nan",
+                                     "nan", "nan", "0", "nan", "nan", "nan", "nan",
+                                     "\"" + flat_infeasible[i] + "\""});
+            flat_md.rows.push_back({robot, fixed(flat_fluxes[k], 2), mass_label(kMasses[m]),
+                                    "no square start", "", "", "", "", "", ""});
+            continue;
+          }
+          const HitSummary& h = flat_runs[run++].summary;
+          const double ratio = h.simulated_box_speed / h.predicted_box_speed;
+          speeds_of[m] = h.simulated_box_speed;
+          all = all && h.contact && h.contact_events == 1 && h.contact_offset <= 0.002 &&
+                std::fabs(h.achieved_flux / h.desired_flux - 1.0) <= 0.05;
+          const double deg = 180.0 / std::numbers::pi;
+          flat_csv.rows.push_back(
+              {robot, cell(flat_fluxes[k]), cell(kMasses[m]), cell(h.achieved_flux),
+               cell(h.simulated_box_speed), cell(ratio), cell(1e3 * h.contact_offset),
+               std::to_string(h.contact_events), cell(h.box_spin),
+               cell(deg * h.face_misalignment_at_contact), cell(h.line_reached_time),
+               cell(h.contact_time), "\"\""});
+          flat_md.rows.push_back(
+              {robot, fixed(flat_fluxes[k], 2), mass_label(kMasses[m]), fixed(h.achieved_flux, 3),
+               fixed(h.simulated_box_speed, 3), fixed(ratio, 4),
+               h.contact ? fixed(1e3 * h.contact_offset, 2) : "no contact",
+               std::to_string(h.contact_events), fixed(h.box_spin, 3),
+               fixed(deg * h.face_misalignment_at_contact, 3)});
+        }
+        if (std::isnan(speeds_of[0]) || std::isnan(speeds_of[1])) {
+          compared_all = false;
+        } else {
+          worst_ratio = std::fmax(worst_ratio, std::fabs(speeds_of[0] / speeds_of[1] - 1.0));
+        }
+      }
+      report.targets.push_back(
+          {robot,
+           "flat striker, same flux: every hit within 5 % of phi*, one contact within 2 mm of the "
+           "box's centre line; box speeds of 0.4 kg and 2.0 kg within 5 % of each other",
+           compared_all ? "worst speed ratio " + fixed(100 * worst_ratio, 2) + " %"
+                        : std::string("a hit without a square start"),
+           all && compared_all && worst_ratio <= 0.05});
+    }
+  }
+  const std::filesystem::path flat_path = report.directory / "two_masses_flat_striker.csv";
+  write_csv(flat_csv, flat_path);
+  report.files.push_back(flat_path);
+
   const std::filesystem::path flux_path = report.directory / "two_masses_flux.csv";
   const std::filesystem::path speed_path = report.directory / "two_masses_speed.csv";
   write_csv(flux_csv, flux_path);
@@ -349,7 +443,14 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       fixed(kPaperTableVSpeed, 1) +
       " m/s): 0.65 m (0.4 kg) and 0.32 m (2.0 kg), a distance "
       "ratio of 2.03.\n\n" +
-      markdown(speed_md);
+      markdown(speed_md) +
+      "\n## Same flux with the flat striker\n\n"
+      "The iiwa's 0.06 x 0.06 x 0.05 m hitting block, its +z face kept square to h by the "
+      "controller's orientation task (face_axis), from the hit planner's ready configuration "
+      "with the face square (plan_placement with the striker's face: 0.2 m behind the contact, "
+      "0.05 m beside the line); 'box / eq. 6' is the simulated over the predicted box speed, "
+      "'offset' the contact's distance from the box's centre line.\n\n" +
+      markdown(flat_md);
   finish_report(report);
   return report;
 }

@@ -210,6 +210,40 @@ void place_tool(Scenario& s, const Eigen::Vector3d& x);
 /// rad of a position limit.
 void place_tool_square(Scenario& s, const Eigen::Vector3d& x);
 
+/// The iiwa's flat hitting block (0.06 x 0.06 x 0.05 m, tool axes) as the striker of `s`, its
+/// +z face kept square to h (the controller's face_axis).
+inline void use_flat_striker(Scenario& s) {
+  s.striker.shape = StrikerSpec::Shape::kBlock;
+  s.striker.size = Eigen::Vector3d(0.06, 0.06, 0.05);
+  s.striker.face_axis = Eigen::Vector3d::UnitZ();
+}
+
+/// Scenarios prepared one by one, those that cannot be kept with why: `prepare(s)` turns `s`
+/// into its runnable form or throws std::invalid_argument saying why there is none.
+struct PreparedScenarios {
+  std::vector<Scenario> all;             ///< every scenario, prepared or as given
+  std::vector<std::string> infeasible;   ///< per scenario: why not runnable, or empty
+  template <class Prepare>
+  void add(Scenario s, Prepare&& prepare) {
+    std::string why;
+    try {
+      prepare(s);
+    } catch (const std::invalid_argument& e) {
+      why = e.what();
+    }
+    all.push_back(std::move(s));
+    infeasible.push_back(std::move(why));
+  }
+  /// The runnable ones, in order.
+  std::vector<Scenario> runnable() const {
+    std::vector<Scenario> out;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (infeasible[i].empty()) out.push_back(all[i]);
+    }
+    return out;
+  }
+};
+
 /// Experiment 3's box grid (Fig. 8c), m: centres at x = kSameFluxBoxX, y in
 /// kSameFluxBoxY, z in kSameFluxBoxZ, on boxes 0.1 m wide.
 inline constexpr double kSameFluxBoxX = 0.5;

@@ -85,6 +85,26 @@ Scenario placement_scenario(const Scenario& base, const PlacementPlan<Robot>& pl
   return s;
 }
 
+/// Scenario `s` with the plan of a hit of its box along +x at flux `desired_flux` (m/s;
+/// plan_placement from `seeds` IK seeds, the striker's face held along h when it has one): the
+/// plan's controller, the arm at rest at the plan's ready configuration. Throws
+/// std::invalid_argument with the plan's verdict when there is no plan.
+template <class Robot>
+Scenario planned_flux_hit(const Scenario& s, double desired_flux, int seeds,
+                          PlacementPlan<Robot>& plan) {
+  const Model<Robot> model;
+  PlacementRequest<Robot::kDof> request =
+      placement_request<Robot>(s, s.target_box().position + Eigen::Vector3d::UnitX(), 1.0);
+  request.flux = desired_flux;
+  PlacementPlanOptions options;
+  options.feasibility.seeds = seeds;
+  options.post_impact_distance = s.controller.post_impact_distance;
+  if (failed(plan_placement(model, request, options, plan))) {
+    throw std::invalid_argument(describe(plan));
+  }
+  return placement_scenario(s, plan);
+}
+
 /// Where the box came to rest against the target.
 struct PlacementOutcome {
   HitRun run;
