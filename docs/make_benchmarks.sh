@@ -31,7 +31,7 @@ status=0
 load_before="$(cut -d ' ' -f 1-3 /proc/loadavg)"
 
 echo "running hitflux-bench-model" >&2
-"$bench/hitflux-bench-model" --benchmark_color=false > "$scratch/model.txt"
+"$bench/hitflux-bench-model" > "$scratch/model.txt"
 echo "running hitflux-bench-controller" >&2
 "$bench/hitflux-bench-controller" > "$scratch/controller.txt"
 if command -v valgrind > /dev/null; then

@@ -268,6 +268,8 @@ HITFLUX_BENCH(step_baseline);
 /// Console output as usual, plus the per-call medians for the summary.
 class MedianCollector : public benchmark::ConsoleReporter {
  public:
+  // Tabular without terminal colours: the output goes to files and docs.
+  MedianCollector() : benchmark::ConsoleReporter(OO_Tabular) {}
   std::map<std::string, double> median_ns;
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
