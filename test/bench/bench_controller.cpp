@@ -629,6 +629,8 @@ BENCHMARK(inertia_qp_step_kdl_forward_fd)->Repetitions(5)->ReportAggregatesOnly(
 /// benchmarks for the summary.
 class Collector : public benchmark::ConsoleReporter {
  public:
+  // Tabular without terminal colours: the output goes to files and docs.
+  Collector() : benchmark::ConsoleReporter(OO_Tabular) {}
   std::map<std::string, double> median_ns, median_cpu_ns;
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
