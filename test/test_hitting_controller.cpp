@@ -383,7 +383,7 @@ TEST_CASE("a flat striker's face is square to h at the hit in every mode, flux k
                     << ": face angle at the hit " << square.face_misalignment * 180.0 / std::numbers::pi
                     << " deg, offset " << square.offset << " m, flux " << square.flux
                     << " m/s, speed " << square.speed << " m/s, " << square.steps << " steps");
-    CHECK(square.face_misalignment < 0.0175);  // 1 degree
+    CHECK(square.face_misalignment < 0.05 * std::numbers::pi / 180.0);
     CHECK(square.offset < c.ds_tube + 1e-3);
     if (mode == hitflux::ControlMode::kHighSpeedBaseline) {
       CHECK(square.speed == doctest::Approx(c.baseline_speed).epsilon(0.01));

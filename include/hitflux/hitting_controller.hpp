@@ -65,6 +65,11 @@ enum class ImpactInertia : std::uint8_t {
   kDirectionalInertia,
 };
 
+/// 1/s: the default face_alignment_rate. A rigid flat face still tilted by
+/// more than a few tenths of a degree at contact meets the box with its leading
+/// edge, off the box's centre line; the angle decays as exp(-k t).
+inline constexpr double kDefaultFaceAlignmentRate = 40.0;
+
 template <class Robot>
 struct HittingControllerConfig {
   using JointVector = typename Robot::JointVector;
@@ -129,8 +134,9 @@ struct HittingControllerConfig {
   /// the inertia terms and q_m act in the null space of both. Empty: the tool
   /// position only (a spherical striker).
   std::optional<Eigen::Vector3d> face_axis;
-  /// k of the face alignment, dn/dt = k (h - (h.n) n), 1/s (> 0; with face_axis).
-  double face_alignment_rate = 10.0;
+  /// k of the face alignment, dn/dt = k (h - (h.n) n), 1/s (> 0; with face_axis;
+  /// with limit_motion at most kShapedFaceAlignmentRate is used).
+  double face_alignment_rate = kDefaultFaceAlignmentRate;
   /// p (>= 0; with face_axis): before contact the DS velocity is scaled by
   /// cos^p of the angle between the face normal and h, so that the tool
   /// approaches no faster than the face turns (at 1 degree 0.12 % slower, at
@@ -205,6 +211,10 @@ class HittingController {
   /// m/s per (m/s + 1): the task-velocity error the null-space motion may add
   /// to what the limits impose on the task alone.
   static constexpr double kNullSpaceTaskTolerance = 1e-3;
+  /// 1/s: the fastest face alignment with the commands shaped: faster, the
+  /// face's demands outrun what the acceleration limits let the joints follow
+  /// and the loop oscillates.
+  static constexpr double kShapedFaceAlignmentRate = 20.0;
   /// s: the shortest time constant of the eq. 21 descent towards lambda*.
   static constexpr double kInertiaResponseTime = 0.05;
   /// s: the shortest time constant of the eq. 18 ascent near its maximum, and
@@ -511,7 +521,11 @@ class HittingController {
     if (config_.face_axis) {
       const Status as =
           face_alignment_task<N>(data_.tool_rotation, data_.jacobian, *config_.face_axis,
-                                 config_.direction, config_.face_alignment_rate, alignment);
+                                 config_.direction,
+                                 config_.limit_motion ? std::fmin(config_.face_alignment_rate,
+                                                                  kShapedFaceAlignmentRate)
+                                                      : config_.face_alignment_rate,
+                                 alignment);
       if (failed(as)) return as;
       misalignment = alignment.misalignment;
       // The DS waits for the face (coupled DSs, Shukla and Billard 2012): its

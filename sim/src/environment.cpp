@@ -61,6 +61,59 @@ Eigen::Vector3d point_velocity(dBodyID body, const dReal* point) {
   return from_ode(v);
 }
 
+// m: a corner of a flat striker's face this close to the struck box face counts as touching it.
+constexpr double kFaceContactTolerance = 1e-4;
+
+// A flat striker's face nearly parallel to the box face it meets. ODE's box-box test returns
+// only the points that penetrate in the step that first detects the contact, and that step's
+// penetration is any fraction of v dt: a face a hundredth of a degree off square can meet the box
+// at one corner, and the rigid impulse there spins the box. A real contact deforms by more than
+// such a tilt across the face. So when all four corners of the striker face that looks at the box
+// lie over the box's face and within kFaceContactTolerance of its plane, the contact points are
+// those corners (on that plane, each with ODE's normal and its own depth, >= 0). Returns the
+// number of points in `contact` (n when the face is not met that way; `contact` has room for 4).
+int flat_face_contacts(dGeomID striker, dGeomID box, dContact* contact, int n) {
+  if (n == 0 || dGeomGetClass(striker) != dBoxClass || dGeomGetClass(box) != dBoxClass) return n;
+  // ODE's normal points from the box into the striker.
+  const Eigen::Vector3d into_box = -from_ode(contact[0].geom.normal);
+  const Eigen::Matrix3d Rb = from_ode_rotation(dGeomGetRotation(box));
+  const Eigen::Matrix3d Rs = from_ode_rotation(dGeomGetRotation(striker));
+  const Eigen::Vector3d pb = from_ode(dGeomGetPosition(box));
+  const Eigen::Vector3d ps = from_ode(dGeomGetPosition(striker));
+  dVector3 box_lengths, striker_lengths;
+  dGeomBoxGetLengths(box, box_lengths);
+  dGeomBoxGetLengths(striker, striker_lengths);
+  int k = 0, m = 0;  // the box axis and the striker axis closest to the normal
+  for (int i = 1; i < 3; ++i) {
+    if (std::fabs(Rb.col(i).dot(into_box)) > std::fabs(Rb.col(k).dot(into_box))) k = i;
+    if (std::fabs(Rs.col(i).dot(into_box)) > std::fabs(Rs.col(m).dot(into_box))) m = i;
+  }
+  // u from the struck face into the box; w the striker face's outward normal.
+  const Eigen::Vector3d u = (Rb.col(k).dot(into_box) > 0.0 ? 1.0 : -1.0) * Rb.col(k);
+  const Eigen::Vector3d w = (Rs.col(m).dot(into_box) > 0.0 ? 1.0 : -1.0) * Rs.col(m);
+  const int a = (m + 1) % 3, b = (m + 2) % 3;
+  dContact face[4];
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Vector3d corner = ps + 0.5 * striker_lengths[m] * w +
+                                   (c & 1 ? 0.5 : -0.5) * striker_lengths[a] * Rs.col(a) +
+                                   (c & 2 ? 0.5 : -0.5) * striker_lengths[b] * Rs.col(b);
+    const Eigen::Vector3d local = corner - pb;
+    const double depth = local.dot(u) + 0.5 * box_lengths[k];
+    if (depth < -kFaceContactTolerance) return n;
+    for (int i = 0; i < 3; ++i) {
+      if (i != k && std::fabs(local.dot(Rb.col(i))) > 0.5 * box_lengths[i]) return n;
+    }
+    const Eigen::Vector3d on_face = corner - depth * u;
+    face[c] = contact[0];
+    face[c].geom.pos[0] = on_face.x();
+    face[c].geom.pos[1] = on_face.y();
+    face[c].geom.pos[2] = on_face.z();
+    face[c].geom.depth = std::fmax(depth, 0.0);
+  }
+  for (int c = 0; c < 4; ++c) contact[c] = face[c];
+  return 4;
+}
+
 }  // namespace
 
 void ensure_ode_initialised() {
@@ -167,8 +220,9 @@ void Environment::collide_pair(dGeomID a, dGeomID b) {
   if (rb != kBox) return;
   constexpr int kMaxContacts = 8;
   dContact contact[kMaxContacts];
-  const int n = dCollide(a, b, kMaxContacts, &contact[0].geom, sizeof(dContact));
+  int n = dCollide(a, b, kMaxContacts, &contact[0].geom, sizeof(dContact));
   if (n == 0) return;
+  if (ra == kStriker) n = flat_face_contacts(a, b, contact, n);
   const dBodyID body_a = dGeomGetBody(a), body_b = dGeomGetBody(b);
   const BoxSpec& box_b = boxes_[static_cast<std::size_t>(box_of(b))].spec;
   if (ra == kStriker) {

@@ -413,6 +413,7 @@ Scenario parse_scenario_fields(std::string_view text, const std::string& source)
     c.limit_motion = r.boolean("limit_motion", c.limit_motion);
     non_negative("beta1", c.beta1, "1/s");
     non_negative("beta2", c.beta2, "");
+    positive("face_alignment_rate", c.face_alignment_rate, "1/s");
     non_negative("post_impact_distance", c.post_impact_distance, "m");
     c.q_m_seed = r.numbers("q_m_seed", {});
     c.initial_q = r.numbers("initial_q", {});

@@ -46,10 +46,10 @@ spread="$build/test/bench/hitflux-cycle-spread"
 # MODE+face: with the face task.
 runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
   baseline+limits ik+face increasing+face specific+face qp+face baseline+face"
-declare -A worst=([ik]=17003 [increasing]=17044 [specific]=17040
-  [qp]=22552 [baseline]=17019 [ik+limits]=21162 [increasing+limits]=23864
-  [specific+limits]=23772 [qp+limits]=24452 [baseline+limits]=23591 [ik+face]=37102
-  [increasing+face]=37257 [specific+face]=37250 [qp+face]=47463 [baseline+face]=37232)
+declare -A worst=([ik]=17001 [increasing]=17041 [specific]=17040
+  [qp]=22553 [baseline]=17017 [ik+limits]=21162 [increasing+limits]=23863
+  [specific+limits]=23774 [qp+limits]=24453 [baseline+limits]=23591 [ik+face]=37106
+  [increasing+face]=37260 [specific+face]=37256 [qp+face]=47421 [baseline+face]=37236)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |

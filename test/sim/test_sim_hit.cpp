@@ -7,9 +7,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
+#include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/hit_run.hpp"
+#include "hitflux/sim/placement.hpp"
 #include "hitflux/sim/report.hpp"
 #include "hitflux/sim/scenario.hpp"
 #include "hitflux/robots/iiwa7.hpp"
@@ -180,6 +183,71 @@ TEST_CASE("a flat block kept square to h meets the box on its centre line; witho
   CHECK(tilted.summary.contact_offset > 0.005);
   CHECK(tilted.summary.box_spin > 1.0);
   CHECK(tilted.summary.simulated_box_speed / tilted.summary.predicted_box_speed < 0.9);
+}
+
+TEST_CASE("a flat block from the planner's square start meets the box square; turned slowly, "
+          "with its leading edge") {
+  // Experiment 4's heavier box at its higher flux on the iiwa7.
+  hitflux::sim::Scenario s =
+      hitflux::sim::scenario_with_box("iiwa7", Eigen::Vector3d(0.55, 0.3, 0.3), 2.0);
+  s.controller.desired_flux = 0.5;
+  s.controller.direction = Eigen::Vector3d::UnitX();
+  hitflux::sim::use_flat_striker(s);
+  hitflux::PlacementPlan<Iiwa7> plan;
+  s = hitflux::sim::planned_flux_hit<Iiwa7>(s, s.controller.desired_flux, 30, plan);
+  const hitflux::sim::HitSummary square = hitflux::sim::run_hit<Iiwa7>(s).summary;
+  log_summary("planned flat hit, default face rate", square);
+  MESSAGE("face angle at contact " << square.face_misalignment_at_contact * 180.0 / std::numbers::pi
+                                   << " deg, contact " << 1e3 * square.contact_offset
+                                   << " mm off the centre line, spin " << square.box_spin
+                                   << " rad/s");
+  REQUIRE(square.contact);
+  CHECK(square.face_misalignment_at_contact <= 0.1 * std::numbers::pi / 180.0);
+  // The whole face in one contact, the box at eq. 6 (the bounds leave room for another
+  // compiler's rounding).
+  CHECK(square.contact_offset <= 0.003);
+  CHECK(square.contact_events == 1);
+  CHECK(square.box_spin <= 1.0);
+  CHECK(std::fabs(square.simulated_box_speed / square.predicted_box_speed - 1.0) <= 0.01);
+
+  // Turned four times slower, the face is still tilted by tenths of a degree at contact: the
+  // block's leading edge meets the box, off its centre line, and spins it.
+  s.controller.face_alignment_rate = hitflux::kDefaultFaceAlignmentRate / 4.0;
+  const hitflux::sim::HitSummary slow = hitflux::sim::run_hit<Iiwa7>(s).summary;
+  MESSAGE("turned at " << s.controller.face_alignment_rate << " 1/s: face angle at contact "
+                       << slow.face_misalignment_at_contact * 180.0 / std::numbers::pi
+                       << " deg, contact " << 1e3 * slow.contact_offset
+                       << " mm off the centre line, spin " << slow.box_spin << " rad/s");
+  REQUIRE(slow.contact);
+  CHECK(slow.face_misalignment_at_contact > 0.3 * std::numbers::pi / 180.0);
+  CHECK(slow.contact_offset > 0.02);
+  CHECK(slow.box_spin > 1.0);
+}
+
+TEST_CASE("a face a hundredth of a degree off square meets the box with the whole face") {
+  // Experiment 3's box at (y, z) = (0.4, 0.2) m: the first step that detects the contact
+  // penetrates 0.01 mm, less than the face's tilt across it, and ODE's box-box test alone returns
+  // one corner (the box then left 42 mm off its centre line, spinning at 6 rad/s).
+  hitflux::sim::Scenario s =
+      hitflux::sim::scenario_with_box("iiwa7", Eigen::Vector3d(0.5, 0.4, 0.2), 0.4);
+  s.controller.desired_flux = 0.6;
+  s.controller.direction = Eigen::Vector3d::UnitX();
+  hitflux::sim::use_flat_striker(s);
+  const double contact_x = 0.5 - 0.05 - 0.5 * s.striker.size.z();
+  hitflux::sim::place_tool_square(s, Eigen::Vector3d(contact_x - 0.1, 0.5, 0.2));
+  const hitflux::sim::HitSummary h = hitflux::sim::run_hit<Iiwa7>(s).summary;
+  log_summary("flat hit, face nearly square", h);
+  REQUIRE(h.contact);
+  const double face_degrees = h.face_misalignment_at_contact * 180.0 / std::numbers::pi;
+  MESSAGE("face angle at contact " << face_degrees << " deg, contact "
+                                   << 1e3 * h.contact_offset << " mm off the centre line, spin "
+                                   << h.box_spin << " rad/s");
+  CHECK(face_degrees > 0.005);
+  CHECK(face_degrees < 0.05);
+  CHECK(h.contact_offset <= 0.003);
+  CHECK(h.contact_events == 1);
+  CHECK(h.box_spin <= 1.0);
+  CHECK(std::fabs(h.simulated_box_speed / h.predicted_box_speed - 1.0) <= 0.01);
 }
 
 TEST_CASE("velocity-motor actuation hits too") {

@@ -122,6 +122,8 @@ TEST_CASE("bad scenario files are rejected naming the field") {
     expect_rejected(edited("desired_flux = 0.5", "desired_flux = 0.5\ntarget_box = 2"),
                     "controller.target_box", "names no box");
     expect_rejected(edited("shape = \"sphere\"", "shape = \"cone\""), "striker.shape", "'cone'");
+    expect_rejected(edited("desired_flux = 0.5", "desired_flux = 0.5\nface_alignment_rate = 0"),
+                    "controller.face_alignment_rate", "> 0 1/s");
   }
   SUBCASE("joint vectors checked against the robot") {
     expect_rejected(

@@ -196,6 +196,7 @@ HittingControllerConfig<Robot> controller_config(const Scenario& s) {
   config.beta2 = c.beta2;
   config.post_impact_distance = c.post_impact_distance;
   config.face_axis = s.striker.face_axis;
+  config.face_alignment_rate = c.face_alignment_rate;
   config.q_m_seed = joint_vector<Robot>(c.q_m_seed);
   if (!c.posture.empty()) config.null_space_posture = joint_vector<Robot>(c.posture);
   return config;

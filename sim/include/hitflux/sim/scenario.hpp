@@ -56,6 +56,9 @@ struct ControllerSpec {
   bool limit_motion = false;
   double beta1 = 1.0;
   double beta2 = 1.0;
+  /// 1/s, > 0: the face alignment's rate (the controller's face_alignment_rate), with the
+  /// striker's face_axis.
+  double face_alignment_rate = kDefaultFaceAlignmentRate;
   double post_impact_distance = 0.05;
   std::vector<double> q_m_seed;   ///< rad, one per joint
   std::vector<double> initial_q;  ///< rad, the arm's start (at rest)
