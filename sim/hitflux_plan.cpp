@@ -310,8 +310,7 @@ int square(const Arguments& a) {
   using hitflux::sim::fixed;
   const hitflux::Model<Robot> model;
   const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
-  // The tool point at contact: the box's face less half the block's 0.05 m depth.
-  const double contact_x = hitflux::sim::kSameFluxBoxX - 0.05 - 0.025;
+  const double contact_x = hitflux::sim::kSameFluxFlatContactX;
   std::printf(
       "what a square face costs, %s: the 16 hit points of Fig. 8c (x = %g m), h = +x, m = %g kg, "
       "%d seeds each; free: the tool position only; square%s\n",

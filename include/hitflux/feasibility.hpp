@@ -565,13 +565,13 @@ namespace detail {
 /// at a limit are locked), cut to the per-joint trust region, followed by
 /// position IK back to x*; with options.face_axis, the null space of J_v and
 /// the face rows and solve_square_pose back, for the hit direction
-/// `options_direction` (3, non-zero); it is taken only when the objective rises (the step
+/// `direction` (3, non-zero); it is taken only when the objective rises (the step
 /// size then grows by 1.5) and halves otherwise. q is replaced by the final
 /// configuration. kOk when it stops on the gradient tolerance or a vanishing
 /// step, kIterationLimit when the cap stops it (q still improved).
 template <class Robot, class Objective>
 Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& target,
-                          const Eigen::Vector3d& options_direction,
+                          const Eigen::Vector3d& direction,
                           const FeasibilityOptions& options, int iterations, Objective&& objective,
                           typename Robot::JointVector& q) noexcept {
   constexpr int N = Robot::kDof;
@@ -590,7 +590,7 @@ Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& targ
   Eigen::Matrix<double, N, 3> pinv;
   Status outcome = Status::kIterationLimit;
   SquareFace face;
-  const bool square = square_face(options, options_direction, face);
+  const bool square = square_face(options, direction, face);
   Eigen::Matrix<double, 5, N> square_rows;
   for (int iteration = 0; iteration < iterations; ++iteration) {
     Robot::tool_pose_and_jacobian(current, R, x, J);

@@ -229,12 +229,12 @@ TEST_CASE("a face a hundredth of a degree off square meets the box with the whol
   // penetrates 0.01 mm, less than the face's tilt across it, and ODE's box-box test alone returns
   // one corner (the box then left 42 mm off its centre line, spinning at 6 rad/s).
   hitflux::sim::Scenario s =
-      hitflux::sim::scenario_with_box("iiwa7", Eigen::Vector3d(0.5, 0.4, 0.2), 0.4);
+      hitflux::sim::scenario_with_box("iiwa7", {hitflux::sim::kSameFluxBoxX, 0.4, 0.2}, 0.4);
   s.controller.desired_flux = 0.6;
   s.controller.direction = Eigen::Vector3d::UnitX();
   hitflux::sim::use_flat_striker(s);
-  const double contact_x = 0.5 - 0.05 - 0.5 * s.striker.size.z();
-  hitflux::sim::place_tool_square(s, Eigen::Vector3d(contact_x - 0.1, 0.5, 0.2));
+  hitflux::sim::place_tool_square(
+      s, Eigen::Vector3d(hitflux::sim::kSameFluxFlatContactX - 0.1, 0.5, 0.2));
   const hitflux::sim::HitSummary h = hitflux::sim::run_hit<Iiwa7>(s).summary;
   log_summary("flat hit, face nearly square", h);
   REQUIRE(h.contact);

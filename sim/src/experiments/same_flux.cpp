@@ -299,8 +299,7 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
         s.controller.direction = Eigen::Vector3d::UnitX();
         use_flat_striker(s);
         s.source = robot + " box (" + cell(by, 3) + ", " + cell(bz, 3) + ") flat striker";
-        const double contact_x = 0.5 - 0.05 - 0.5 * s.striker.size.z();
-        const Eigen::Vector3d start(contact_x - 0.1, by + std::copysign(0.1, by), bz);
+        const Eigen::Vector3d start(kSameFluxFlatContactX - 0.1, by + std::copysign(0.1, by), bz);
         prepared.add(s, [&](Scenario& t) {
           place_tool_square(t, start);
           check_scenario(t);

@@ -210,11 +210,16 @@ void place_tool(Scenario& s, const Eigen::Vector3d& x);
 /// rad of a position limit.
 void place_tool_square(Scenario& s, const Eigen::Vector3d& x);
 
-/// The iiwa's flat hitting block (0.06 x 0.06 x 0.05 m, tool axes) as the striker of `s`, its
-/// +z face kept square to h (the controller's face_axis).
+/// m: the iiwa's flat block (use_flat_striker): its depth along the struck +z face's normal,
+/// and its edges along the tool frame's x, y, z.
+inline constexpr double kFlatStrikerDepth = 0.05;
+inline const Eigen::Vector3d kFlatStrikerSize{0.06, 0.06, kFlatStrikerDepth};
+
+/// The iiwa's flat hitting block (kFlatStrikerSize) as the striker of `s`, its +z face kept
+/// square to h (the controller's face_axis).
 inline void use_flat_striker(Scenario& s) {
   s.striker.shape = StrikerSpec::Shape::kBlock;
-  s.striker.size = Eigen::Vector3d(0.06, 0.06, 0.05);
+  s.striker.size = kFlatStrikerSize;
   s.striker.face_axis = Eigen::Vector3d::UnitZ();
 }
 
@@ -245,10 +250,15 @@ struct PreparedScenarios {
 };
 
 /// Experiment 3's box grid (Fig. 8c), m: centres at x = kSameFluxBoxX, y in
-/// kSameFluxBoxY, z in kSameFluxBoxZ, on boxes 0.1 m wide.
+/// kSameFluxBoxY, z in kSameFluxBoxZ, on boxes kSameFluxBoxSize wide.
 inline constexpr double kSameFluxBoxX = 0.5;
 inline constexpr std::array<double, 4> kSameFluxBoxY{-0.4, -0.2, 0.2, 0.4};
 inline constexpr std::array<double, 4> kSameFluxBoxZ{0.2, 0.2 + 0.4 / 3, 0.2 + 0.8 / 3, 0.6};
+inline constexpr double kSameFluxBoxSize = 0.1;
+/// m: the tool point's x when the flat striker's face (use_flat_striker) meets the rear face
+/// of a box of experiment 3's grid along +x.
+inline constexpr double kSameFluxFlatContactX =
+    kSameFluxBoxX - 0.5 * kSameFluxBoxSize - 0.5 * kFlatStrikerDepth;
 
 /// Table: a header and rows of already-formatted cells.
 struct Table {
