@@ -66,15 +66,20 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   const std::size_t per_robot_flux = 2 * fluxes.size();
   const std::size_t per_robot_speed = 2 * speeds.size();
   const std::size_t per_robot = per_robot_flux + per_robot_speed;
+  // A hit of the robot's box of `mass` along +x at `flux`.
+  auto flux_hit = [&](const std::string& robot, double mass, double flux) {
+    Scenario s = scenario_with_box(robot, box_centre_of(robot), mass);
+    s.controller.desired_flux = flux;
+    s.controller.direction = Eigen::Vector3d::UnitX();
+    s.source = robot + " " + mass_label(mass) + " flux " + cell(flux);
+    return s;
+  };
   // Per robot: [mass][flux] flux runs, then [speed][mass] baseline runs.
   std::vector<Scenario> scenarios;
   for (const std::string& robot : options.robots) {
     for (const double mass : kMasses) {
       for (const double flux : fluxes) {
-        Scenario s = scenario_with_box(robot, box_centre_of(robot), mass);
-        s.controller.desired_flux = flux;
-        s.controller.direction = Eigen::Vector3d::UnitX();
-        s.source = robot + " " + mass_label(mass) + " flux " + cell(flux);
+        Scenario s = flux_hit(robot, mass, flux);
         place_tool(s, start_of(robot));
         check_scenario(s);
         scenarios.push_back(s);
@@ -276,19 +281,17 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
          "worst " + fixed(100 * worst, 2) + " %", all_contact && worst <= 0.05});
   }
 
-  // (c) Same flux with the flat striker: the iiwa's 0.06 x 0.06 x 0.05 m block, its +z face
-  // kept square to h, from the hit planner's ready configuration with the face square.
+  // (c) Same flux with the flat striker (use_flat_striker), its face kept square to h, from
+  // the hit planner's ready configuration with the face square.
   const std::vector<double> flat_fluxes =
       options.quick ? std::vector<double>{0.3} : std::vector<double>{0.3, 0.5};
   PreparedScenarios prepared;
   for (const std::string& robot : options.robots) {
     for (const double flux : flat_fluxes) {
       for (const double mass : kMasses) {
-        Scenario s = scenario_with_box(robot, box_centre_of(robot), mass);
-        s.controller.desired_flux = flux;
-        s.controller.direction = Eigen::Vector3d::UnitX();
+        Scenario s = flux_hit(robot, mass, flux);
         use_flat_striker(s);
-        s.source = robot + " " + mass_label(mass) + " flux " + cell(flux) + " flat striker";
+        s.source += " flat striker";
         // Started at rest at the hit planner's ready configuration with the face square.
         prepared.add(s, [](Scenario& t) {
           t = with_robot(t.robot, [&]<class Robot>(std::type_identity<Robot>) {
