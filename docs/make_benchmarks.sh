@@ -13,8 +13,8 @@ build="$(cd "$1" && pwd)"
 out="${2:-$repo/docs/benchmark-tables.md}"
 [ "$out" = "-" ] && out=/dev/stdout
 bench="$build/test/bench"
-for exe in hitflux-bench-model hitflux-bench-controller hitflux-instruction-counts \
-  hitflux-cycle-spread; do
+for exe in hitflux-bench-model hitflux-bench-controller hitflux-bench-planner \
+  hitflux-instruction-counts hitflux-cycle-spread; do
   [ -x "$bench/$exe" ] || { echo "missing $bench/$exe: build the benchmarks first" >&2; exit 1; }
 done
 
@@ -34,6 +34,8 @@ echo "running hitflux-bench-model" >&2
 "$bench/hitflux-bench-model" > "$scratch/model.txt"
 echo "running hitflux-bench-controller" >&2
 "$bench/hitflux-bench-controller" > "$scratch/controller.txt"
+echo "running hitflux-bench-planner" >&2
+"$bench/hitflux-bench-planner" > "$scratch/planner.txt"
 if command -v valgrind > /dev/null; then
   echo "running test/bench/instruction_counts.sh" >&2
   if ! bash "$repo/test/bench/instruction_counts.sh" "$build" > "$scratch/instructions.txt" 2>&1; then
@@ -80,6 +82,13 @@ raw() { awk -v start="$2" 'index($0, start) == 1 { exit } { print }' "$1"; }
   echo '```'
   summary "$scratch/controller.txt" "hitflux controller, iiwa7"
   echo '```'
+  echo
+  echo "## Feasibility queries (\`hitflux-bench-planner\`)"
+  echo
+  echo "plan_feasibility (100 seeds) at the 16 hit points of Fig. 8c on both robots: wall time and"
+  echo "the largest flux, the flux ascent on the analytic gradient beside forward differences."
+  echo
+  tail -n +2 "$scratch/planner.txt"
   echo
   echo "## Instructions per call (\`test/bench/instruction_counts.sh\`, callgrind)"
   echo

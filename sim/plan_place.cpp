@@ -1,6 +1,7 @@
 // hitflux-plan place / calibrate: plan a placing hit and run it in the ODE simulator;
 // the 5-hit calibration loop over many targets.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -75,11 +76,16 @@ int place(const Scenario& base_in, const Eigen::Vector3d& target, double restitu
   PlacementPlanOptions options;
   options.feasibility.seeds = seeds;
   PlacementPlan<Robot> plan;
+  const auto planning_start = std::chrono::steady_clock::now();
   const Status s = plan_placement(
       model, placement_request<Robot>(base, target, placement_gain(belief)), options, plan);
-  std::printf("placement plan, %s: box %.3g kg at %s m, target %s m, planner's e = %g, mu = %g\n",
+  const double planning_ms = std::chrono::duration<double, std::milli>(
+                                 std::chrono::steady_clock::now() - planning_start)
+                                 .count();
+  std::printf("placement plan, %s: box %.3g kg at %s m, target %s m, planner's e = %g, mu = %g "
+              "(planned in %.0f ms wall)\n",
               Robot::kName.data(), box.mass, vec3(box.position).c_str(), vec3(target).c_str(),
-              restitution, friction);
+              restitution, friction, planning_ms);
   std::printf("%s\n", describe(plan).c_str());
   if (failed(s)) return 1;
 

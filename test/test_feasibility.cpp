@@ -329,6 +329,128 @@ TEST_CASE("max flux is eq. 7 at the LP speed and decreases with the object mass"
   }
 }
 
+TEST_CASE_TEMPLATE("the dual crossings give the bases' optimum on the arms' Jacobians", Robot,
+                   Iiwa7, Iiwa14) {
+  // Both solvers of max_speed_along's LP on 2,000 arm Jacobians and directions: the dual's
+  // minimum (the value max_speed_gradient's dual stands for) and the joint rates recovered from
+  // it against the full basis enumeration.
+  constexpr int N = Robot::kDof;
+  std::mt19937_64 rng(20261217);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int resolved = 0;
+  double worst = 0.0;
+  constexpr int kCases = 2000;
+  for (int c = 0; c < kCases; ++c) {
+    typename Robot::JointVector q;
+    for (int i = 0; i < N; ++i) q(i) = -2.0 + 4.0 * unit(rng);
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    typename Robot::Jacobian J;
+    Robot::tool_pose_and_jacobian(q, R, x, J);
+    const Eigen::Vector3d h = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    typename Robot::JointVector lo, hi;
+    for (int i = 0; i < N; ++i) {
+      hi(i) = 0.5 + 2.0 * unit(rng);
+      lo(i) = -(0.5 + 2.0 * unit(rng));
+    }
+    hitflux::detail::SpeedLp<N> lp;
+    hitflux::detail::speed_lp<N>(J.template topRows<3>(), h, lo, hi, lp);
+    double by_bases = -1.0, by_crossings = -1.0;
+    typename Robot::JointVector x_bases, x_crossings;
+    hitflux::detail::max_speed_by_bases<N>(lp, by_bases, x_bases);
+    CAPTURE(c);
+    Eigen::Vector2d y;
+    int i = -1, j = -1;
+    REQUIRE(hitflux::detail::dual_crossing<N>(lp, hitflux::detail::negligible_columns<N>(lp), y,
+                                              i, j));
+    double dual = 0.0;
+    for (int k = 0; k < N; ++k) {
+      const double r = lp.c(k) - lp.A.col(k).dot(y);
+      dual += r > 0.0 ? hi(k) * r : lo(k) * r;
+    }
+    CHECK(dual == doctest::Approx(by_bases).epsilon(1e-9));
+    if (!hitflux::detail::max_speed_by_dual_crossings<N>(lp, by_crossings, x_crossings)) continue;
+    ++resolved;
+    // The bases accept a residual within the tolerance, so they may exceed the exact
+    // optimum by as much; the crossings' qd satisfies A qd = 0 to rounding.
+    worst = std::max(worst, std::fabs(by_crossings - by_bases) / std::max(by_bases, 1e-300));
+    CHECK(by_crossings == doctest::Approx(by_bases).epsilon(1e-9));
+    CHECK((lp.A * x_crossings).cwiseAbs().maxCoeff() <= lp.residual_tolerance);
+    CHECK((x_crossings - lp.lo).minCoeff() >= 0.0);
+    CHECK((lp.hi - x_crossings).minCoeff() >= 0.0);
+  }
+  MESSAGE(std::string(Robot::kName) << ": the dual crossings resolved " << resolved << " of "
+                                    << kCases << " LPs (the rest went to the basis enumeration), "
+                                    << "values within " << worst << " of the enumeration's");
+  CHECK(resolved >= kCases * 99 / 100);
+}
+
+TEST_CASE("the analytic flux gradient equals central differences of max_flux where the LP basis holds") {
+  // Reference: central differences (1e-5 rad) of max_flux (its LP values, not its dual);
+  // where the optimal basis changes inside the stencil the two one-sided differences disagree
+  // and the joint is not compared.
+  const auto check = [](auto robot_tag, const char* name) {
+    using Robot = typename decltype(robot_tag)::type;
+    const hitflux::Model<Robot> model;
+    hitflux::Data<Robot> data(model);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const typename Robot::JointVector hi = model.velocity_limits(), lo = -hi;
+    int compared = 0;
+    double worst = 0.0;
+    for (int t = 0; t < 200; ++t) {
+      typename Robot::JointVector q;
+      for (int i = 0; i < Robot::kDof; ++i) {
+        const double l = model.lower_limits()(i), u = model.upper_limits()(i);
+        q(i) = l + 0.1 + (u - l - 0.2) * unit(rng);
+      }
+      const Eigen::Vector3d h =
+          Eigen::Vector3d(2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0, unit(rng) - 0.5)
+              .normalized();
+      const auto inertia = t % 2 == 0 ? hitflux::ImpactInertia::kEffectiveMass
+                                      : hitflux::ImpactInertia::kDirectionalInertia;
+      const double mass = 0.2 + 2.0 * unit(rng);
+      hitflux::FluxCapacity<Robot::kDof> at, plain;
+      typename Robot::JointVector gradient;
+      if (hitflux::max_flux_gradient(model, data, q, h, mass, inertia, lo, hi, at, gradient) !=
+          hitflux::Status::kOk) {
+        continue;
+      }
+      REQUIRE(hitflux::max_flux(model, data, q, h, mass, inertia, lo, hi, plain) ==
+              hitflux::Status::kOk);
+      CHECK(at.flux == plain.flux);
+      CHECK(at.joint_velocity == plain.joint_velocity);
+      constexpr double kStep = 1e-5;
+      for (int k = 0; k < Robot::kDof; ++k) {
+        typename Robot::JointVector up = q, down = q;
+        up(k) += kStep;
+        down(k) -= kStep;
+        hitflux::FluxCapacity<Robot::kDof> fu, fd;
+        REQUIRE(hitflux::max_flux(model, data, up, h, mass, inertia, lo, hi, fu) ==
+                hitflux::Status::kOk);
+        REQUIRE(hitflux::max_flux(model, data, down, h, mass, inertia, lo, hi, fd) ==
+                hitflux::Status::kOk);
+        const double forward = (fu.flux - at.flux) / kStep, backward = (at.flux - fd.flux) / kStep;
+        const double scale = std::fabs(forward) + std::fabs(backward) + 1e-3;
+        if (std::fabs(forward - backward) > 1e-4 * scale) continue;
+        const double central = (fu.flux - fd.flux) / (2.0 * kStep);
+        const double error = std::fabs(gradient(k) - central) / (std::fabs(central) + 1e-3);
+        worst = std::fmax(worst, error);
+        CAPTURE(t);
+        CAPTURE(k);
+        CHECK(error < 1e-5);
+        ++compared;
+      }
+    }
+    MESSAGE(std::string(name) << ": " << compared << " partial derivatives compared, worst relative error "
+                 << worst);
+    CHECK(compared > 1000);
+  };
+  check(std::type_identity<Iiwa7>{}, "iiwa7");
+  check(std::type_identity<Iiwa14>{}, "iiwa14_pybullet");
+}
+
 TEST_CASE("self-motion sampling: monotone in mass, configurations at x* within limits") {
   const hitflux::Model<Iiwa7> model;
   const Eigen::Vector3d target(0.5, 0.2, 0.4), h = Eigen::Vector3d::UnitX();

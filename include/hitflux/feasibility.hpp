@@ -76,58 +76,58 @@ Status check_speed_lp(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen::
 }
 }  // namespace detail
 
-/// Largest speed s (m/s) along h (3, non-zero; normalised here) with
-/// J_v qd = s h and lo <= qd <= hi (N each, rad/s; lo <= 0 <= hi), and the qd
-/// achieving it, written to `speed` and `joint_velocity` (left untouched on failure).
-///
-/// Method: with a, b an orthonormal basis of the plane normal to h, the LP is
-/// max c^T qd s.t. A qd = 0 (A = [a^T J_v; b^T J_v], 2 x N), lo <= qd <= hi,
-/// c = J_v^T h. qd = 0 is feasible and the box is bounded, so an optimal basic
-/// solution exists: its joints strictly inside their bounds have linearly
-/// independent columns of A, hence at most rank(A) <= 2 of them. The solver
-/// enumerates every such basis (0, 1 or 2 free joints, the others at a bound:
-/// sum over k <= 2 of C(N, k) 2^(N - k) candidates, 1,248 for N = 7), solves for the
-/// free joints and keeps the best feasible one. This is exact (no pivoting
-/// rule, no cycling on degenerate problems, rank-deficient A included) and its
-/// work is fixed by N, which a simplex method's is not.
-///
-/// Status: kNonFiniteInput (NaN/Inf in any input), kInvalidArgument (zero h, or a
-/// bound on the wrong side of 0), kInfeasibleBounds (lo_i > hi_i).
-template <int N>
-Status max_speed_along(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen::Vector3d& h,
-                       const Eigen::Matrix<double, N, 1>& lo, const Eigen::Matrix<double, N, 1>& hi,
-                       double& speed, Eigen::Matrix<double, N, 1>& joint_velocity) noexcept {
-  static_assert(N >= 1 && N <= 16, "max_speed_along enumerates 2^N bound patterns");
-  using Vec = Eigen::Matrix<double, N, 1>;
-  if (const Status c = detail::check_speed_lp<N>(jacobian, h, lo, hi); failed(c)) return c;
-  const double h_norm = h.norm();
-  const Eigen::Vector3d unit = h / h_norm;
-  Eigen::Vector3d a, b;
-  detail::plane_normal_to(unit, a, b);
-  Eigen::Matrix<double, 2, N> A;
-  A.row(0) = a.transpose() * jacobian;
-  A.row(1) = b.transpose() * jacobian;
-  const Vec c = jacobian.transpose() * unit;
+namespace detail {
 
+/// max_speed_along's LP in its reduced form, max c^T qd s.t. A qd = 0, lo <= qd
+/// <= hi (A = [a^T J_v; b^T J_v], c = J_v^T h, a, b the plane_normal_to basis),
+/// and the tolerances its solvers share.
+template <int N>
+struct SpeedLp {
+  Eigen::Matrix<double, 2, N> A;
+  Eigen::Matrix<double, N, 1> c, lo, hi;
+  Eigen::Vector3d a, b;  ///< the basis of the plane normal to h
+  double residual_tolerance = 0.0;
+  double bound_tolerance = 0.0;
+};
+
+/// The LP for J_v (3 x N), unit h and the bounds (checked by check_speed_lp).
+template <int N>
+void speed_lp(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen::Vector3d& unit,
+              const Eigen::Matrix<double, N, 1>& lo, const Eigen::Matrix<double, N, 1>& hi,
+              SpeedLp<N>& lp) noexcept {
+  plane_normal_to(unit, lp.a, lp.b);
+  lp.A.row(0) = lp.a.transpose() * jacobian;
+  lp.A.row(1) = lp.b.transpose() * jacobian;
+  lp.c = jacobian.transpose() * unit;
+  lp.lo = lo;
+  lp.hi = hi;
   // Tolerances relative to the problem's scale: |A| times the widest bound.
   const double bound_scale = std::fmax(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
-  const double a_scale = A.cwiseAbs().maxCoeff();
-  const double residual_tolerance = 1e-12 * (a_scale * bound_scale * N + 1e-300);
-  const double bound_tolerance = 1e-12 * (bound_scale + 1e-300);
+  const double a_scale = lp.A.cwiseAbs().maxCoeff();
+  lp.residual_tolerance = 1e-12 * (a_scale * bound_scale * N + 1e-300);
+  lp.bound_tolerance = 1e-12 * (bound_scale + 1e-300);
+}
 
-  double best = 0.0;
-  Vec best_x = Vec::Zero();
+/// Every basis of the LP (0, 1 or 2 free joints, the others at a bound): the
+/// best feasible one. Exact whatever the rank of A or the degeneracy.
+template <int N>
+void max_speed_by_bases(const SpeedLp<N>& lp, double& best,
+                        Eigen::Matrix<double, N, 1>& best_x) noexcept {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const auto& A = lp.A;
+  best = 0.0;
+  best_x.setZero();
   const auto consider = [&](const Vec& x) {
-    if ((A * x).cwiseAbs().maxCoeff() > residual_tolerance) return;
-    const double value = c.dot(x);
+    if ((A * x).cwiseAbs().maxCoeff() > lp.residual_tolerance) return;
+    const double value = lp.c.dot(x);
     if (value > best) {
       best = value;
       best_x = x;
     }
   };
   const auto within = [&](double v, int i, double& clipped) {
-    if (v < lo(i) - bound_tolerance || v > hi(i) + bound_tolerance) return false;
-    clipped = std::fmin(std::fmax(v, lo(i)), hi(i));
+    if (v < lp.lo(i) - lp.bound_tolerance || v > lp.hi(i) + lp.bound_tolerance) return false;
+    clipped = std::fmin(std::fmax(v, lp.lo(i)), lp.hi(i));
     return true;
   };
   // Free set {i, j}: -1 means "no joint"; {-1, -1}, {i, -1} and {i, j} with i < j.
@@ -149,7 +149,7 @@ Status max_speed_along(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen:
         if (i >= 0 && (mask >> i & 1u)) continue;
         if (j >= 0 && (mask >> j & 1u)) continue;
         Vec x;
-        for (int k = 0; k < N; ++k) x(k) = (mask >> k & 1u) ? hi(k) : lo(k);
+        for (int k = 0; k < N; ++k) x(k) = (mask >> k & 1u) ? lp.hi(k) : lp.lo(k);
         if (i >= 0) x(i) = 0.0;
         if (j >= 0) x(j) = 0.0;
         const Eigen::Vector2d r = -(A * x);
@@ -164,6 +164,190 @@ Status max_speed_along(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen:
         consider(x);
       }
     }
+  }
+}
+
+/// Joints whose column of A is too small to move A qd beyond the residual
+/// tolerance at any bound (e.g. one that moves the tool along h only, or not
+/// at all): they have no kink line in the dual (r_k = c_k).
+template <int N>
+std::array<bool, N> negligible_columns(const SpeedLp<N>& lp) noexcept {
+  std::array<bool, N> negligible{};
+  for (int k = 0; k < N; ++k) {
+    const double reach = std::fmax(-lp.lo(k), lp.hi(k));
+    negligible[static_cast<std::size_t>(k)] =
+        lp.A.col(k).cwiseAbs().maxCoeff() * reach <= lp.residual_tolerance / N;
+  }
+  return negligible;
+}
+
+/// An optimal dual y (2) of the LP: a minimiser of D(y) = sum_k hi_k (r_k)_+ +
+/// lo_k (r_k)_-, r_k = c_k - a_k^T y, whose minimum is the LP's value (strong
+/// duality). D is convex and piecewise linear; when the columns of the joints
+/// that are not negligible have rank 2 its minimum lies at a crossing of two
+/// kink lines r_i = r_j = 0 (a minimum set without a vertex would hold a line
+/// along which every such a_k is constant), so the C(N, 2) crossings are
+/// compared; i, j: the two joints of the minimising one. False when no two of
+/// those columns are independent.
+template <int N>
+bool dual_crossing(const SpeedLp<N>& lp, const std::array<bool, N>& negligible,
+                   Eigen::Vector2d& y, int& best_i, int& best_j) noexcept {
+  const auto& A = lp.A;
+  double best_dual = INFINITY;
+  best_i = -1;
+  best_j = -1;
+  for (int i = 0; i < N; ++i) {
+    if (negligible[static_cast<std::size_t>(i)]) continue;
+    for (int j = i + 1; j < N; ++j) {
+      if (negligible[static_cast<std::size_t>(j)]) continue;
+      const double det = A(0, i) * A(1, j) - A(0, j) * A(1, i);
+      if (std::fabs(det) <= 1e-12 * A.col(i).norm() * A.col(j).norm() || det == 0.0) continue;
+      // a_i^T y = c_i, a_j^T y = c_j.
+      const Eigen::Vector2d crossing((lp.c(i) * A(1, j) - lp.c(j) * A(1, i)) / det,
+                                     (A(0, i) * lp.c(j) - A(0, j) * lp.c(i)) / det);
+      double dual = 0.0;
+      for (int k = 0; k < N; ++k) {
+        if (k == i || k == j) continue;
+        const double r = lp.c(k) - A.col(k).dot(crossing);
+        dual += r > 0.0 ? lp.hi(k) * r : lp.lo(k) * r;
+      }
+      if (dual < best_dual) {
+        best_dual = dual;
+        best_i = i;
+        best_j = j;
+        y = crossing;
+      }
+    }
+  }
+  return best_i >= 0;
+}
+
+/// The LP through its dual: at dual_crossing's y the optimal qd follows from
+/// complementary slackness, the other joints at hi_k (r_k > 0) or lo_k (r_k <
+/// 0), the two crossing joints solved from A qd = 0. A third line through the
+/// crossing leaves one degree of freedom, set to the feasible value nearest
+/// rest. False when the minimum is more degenerate (four lines through it, rank
+/// A < 2, or a recovered joint outside its bounds beyond the tolerance): the
+/// caller then enumerates.
+template <int N>
+bool max_speed_by_dual_crossings(const SpeedLp<N>& lp, double& best,
+                                 Eigen::Matrix<double, N, 1>& best_x) noexcept {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const auto& A = lp.A;
+  const std::array<bool, N> negligible = negligible_columns<N>(lp);
+  Eigen::Vector2d best_y;
+  int best_i = -1, best_j = -1;
+  if (!dual_crossing<N>(lp, negligible, best_y, best_i, best_j)) return false;
+  Vec x;
+  int third = -1;  // a third line through the crossing, if any
+  for (int k = 0; k < N; ++k) {
+    if (k == best_i || k == best_j) {
+      x(k) = 0.0;
+      continue;
+    }
+    const double r = lp.c(k) - A.col(k).dot(best_y);
+    const double tolerance =
+        1e-9 * (std::fabs(lp.c(k)) + A.col(k).norm() * best_y.norm()) + 1e-300;
+    if (std::fabs(r) <= tolerance) {
+      x(k) = 0.0;
+      // A joint that moves the tool neither along h nor across it (e.g. the last
+      // joint's axis through the tool point): any value is optimal; keep it at rest.
+      if (negligible[static_cast<std::size_t>(k)]) continue;
+      if (third >= 0) return false;  // four lines through the crossing
+      third = k;
+      continue;
+    }
+    x(k) = r > 0.0 ? lp.hi(k) : lp.lo(k);
+  }
+  // Every x with the others as set and A x = 0 in the box is optimal. The two
+  // crossing joints solve a_i x_i + a_j x_j = -A x - a_k t for the third joint's
+  // value t: x_i = u - alpha t, x_j = w - beta t, with a_k = alpha a_i + beta a_j
+  // (three shoulder axes through one point make such a triple on the iiwa).
+  const int i = best_i, j = best_j;
+  const double det = A(0, i) * A(1, j) - A(0, j) * A(1, i);
+  const auto solve_pair = [&](const Eigen::Vector2d& v) {
+    return Eigen::Vector2d((v(0) * A(1, j) - A(0, j) * v(1)) / det,
+                           (A(0, i) * v(1) - v(0) * A(1, i)) / det);
+  };
+  const Eigen::Vector2d uw = solve_pair(-(A * x));
+  double t = 0.0;
+  Eigen::Vector2d alpha_beta = Eigen::Vector2d::Zero();
+  if (third >= 0) {
+    alpha_beta = solve_pair(A.col(third));
+    double t_lo = lp.lo(third), t_hi = lp.hi(third);
+    const auto restrict = [&](double base, double slope, int joint) {
+      const double lo = lp.lo(joint) - lp.bound_tolerance, hi = lp.hi(joint) + lp.bound_tolerance;
+      if (slope == 0.0) {
+        if (base < lo || base > hi) t_hi = -INFINITY;
+        return;
+      }
+      const double a = (base - hi) / slope, b = (base - lo) / slope;
+      t_lo = std::fmax(t_lo, std::fmin(a, b));
+      t_hi = std::fmin(t_hi, std::fmax(a, b));
+    };
+    restrict(uw(0), alpha_beta(0), i);
+    restrict(uw(1), alpha_beta(1), j);
+    if (!(t_lo <= t_hi)) return false;
+    t = std::fmin(std::fmax(0.0, t_lo), t_hi);  // the feasible value nearest rest
+    x(third) = t;
+  }
+  const double xi = uw(0) - alpha_beta(0) * t;
+  const double xj = uw(1) - alpha_beta(1) * t;
+  // Within the bounds up to the rounding of the solve (the final residual check
+  // keeps what clipping moves within A's tolerance).
+  const auto clip = [&](double v, double magnitude, int k, double& out) {
+    const double tolerance = lp.bound_tolerance + 1e-12 * magnitude;
+    if (v < lp.lo(k) - tolerance || v > lp.hi(k) + tolerance) return false;
+    out = std::fmin(std::fmax(v, lp.lo(k)), lp.hi(k));
+    return true;
+  };
+  if (!clip(xi, std::fabs(uw(0)) + std::fabs(alpha_beta(0) * t), i, x(i)) ||
+      !clip(xj, std::fabs(uw(1)) + std::fabs(alpha_beta(1) * t), j, x(j))) {
+    return false;
+  }
+  if ((A * x).cwiseAbs().maxCoeff() > lp.residual_tolerance) return false;
+  const double value = lp.c.dot(x);
+  if (!(value >= 0.0)) return false;
+  best = value;
+  best_x = x;
+  return true;
+}
+
+}  // namespace detail
+
+/// Largest speed s (m/s) along h (3, non-zero; normalised here) with
+/// J_v qd = s h and lo <= qd <= hi (N each, rad/s; lo <= 0 <= hi), and the qd
+/// achieving it, written to `speed` and `joint_velocity` (left untouched on failure).
+///
+/// Method: with a, b an orthonormal basis of the plane normal to h, the LP is
+/// max c^T qd s.t. A qd = 0 (A = [a^T J_v; b^T J_v], 2 x N), lo <= qd <= hi,
+/// c = J_v^T h. qd = 0 is feasible and the box is bounded, so an optimal basic
+/// solution exists: its joints strictly inside their bounds have linearly
+/// independent columns of A, hence at most rank(A) <= 2 of them. The solver
+/// first minimises the LP's dual over the C(N, 2) crossings of its kink lines
+/// and recovers the primal optimum by complementary slackness
+/// (detail::max_speed_by_dual_crossings); where that optimum is degenerate, it
+/// enumerates every basis (0, 1 or 2 free joints, the others at a bound: sum
+/// over k <= 2 of C(N, k) 2^(N - k) candidates, 1,248 for N = 7) and keeps the
+/// best feasible one (detail::max_speed_by_bases). Both are exact (no pivoting
+/// rule, no cycling, rank-deficient A included) and bounded by N. Where the
+/// optimum is not unique the joint rates are one optimal choice.
+///
+/// Status: kNonFiniteInput (NaN/Inf in any input), kInvalidArgument (zero h, or a
+/// bound on the wrong side of 0), kInfeasibleBounds (lo_i > hi_i).
+template <int N>
+Status max_speed_along(const Eigen::Matrix<double, 3, N>& jacobian, const Eigen::Vector3d& h,
+                       const Eigen::Matrix<double, N, 1>& lo, const Eigen::Matrix<double, N, 1>& hi,
+                       double& speed, Eigen::Matrix<double, N, 1>& joint_velocity) noexcept {
+  static_assert(N >= 1 && N <= 16, "max_speed_along enumerates 2^N bound patterns");
+  using Vec = Eigen::Matrix<double, N, 1>;
+  if (const Status c = detail::check_speed_lp<N>(jacobian, h, lo, hi); failed(c)) return c;
+  detail::SpeedLp<N> lp;
+  detail::speed_lp<N>(jacobian, h / h.norm(), lo, hi, lp);
+  double best = 0.0;
+  Vec best_x = Vec::Zero();
+  if (!detail::max_speed_by_dual_crossings<N>(lp, best, best_x)) {
+    detail::max_speed_by_bases<N>(lp, best, best_x);
   }
   speed = best;
   joint_velocity = best_x;
@@ -251,6 +435,44 @@ Status max_speed_along_square(const Eigen::Matrix<double, 3, N>& jacobian,
   return Status::kOk;
 }
 
+/// Gradient (N, m/s per rad) over q (N, rad) of the largest speed along h (3,
+/// non-zero) that lo <= qd <= hi allows (max_speed_along), from its optimal
+/// joint rates `joint_velocity` at q and J (the tool Jacobian at q). By the
+/// envelope theorem, with y an optimal dual of the LP and w = h - y_1 a - y_2 b
+/// (a, b the basis of the plane normal to h that max_speed_along uses), d
+/// speed / dq_k = w^T (dJ_v / dq_k) qd*: one pass of the generated
+/// mobility_gradient and one of kinetic_energy_gradient (2 w^T dJ_v,k qd* is
+/// their sum, as in manipulability_gradient). Where the LP's optimal basis
+/// changes the speed is not differentiable and this is one of its one-sided
+/// slopes. kSingularConfiguration when the LP has no dual vertex (J_v of rank
+/// < 2 on the joints that can move).
+template <class Robot>
+Status max_speed_gradient(const typename Robot::JointVector& q, const typename Robot::Jacobian& J,
+                          const Eigen::Vector3d& h, const typename Robot::JointVector& lo,
+                          const typename Robot::JointVector& hi,
+                          const typename Robot::JointVector& joint_velocity,
+                          typename Robot::JointVector& gradient) noexcept {
+  constexpr int N = Robot::kDof;
+  using Vec = typename Robot::JointVector;
+  const Eigen::Matrix<double, 3, N> Jv = J.template topRows<3>();
+  if (const Status c = detail::check_speed_lp<N>(Jv, h, lo, hi); failed(c)) return c;
+  if (!q.allFinite() || !joint_velocity.allFinite()) return Status::kNonFiniteInput;
+  const Eigen::Vector3d unit = h.normalized();
+  detail::SpeedLp<N> lp;
+  detail::speed_lp<N>(Jv, unit, lo, hi, lp);
+  Eigen::Vector2d y;
+  int i = -1, j = -1;
+  if (!detail::dual_crossing<N>(lp, detail::negligible_columns<N>(lp), y, i, j)) {
+    return Status::kSingularConfiguration;
+  }
+  const Eigen::Vector3d w = unit - y(0) * lp.a - y(1) * lp.b;
+  Vec mobility, energy;
+  Robot::mobility_gradient(q, w, joint_velocity, mobility);
+  Robot::kinetic_energy_gradient(q, joint_velocity, energy);
+  gradient = 0.5 * mobility + energy;
+  return Status::kOk;
+}
+
 /// Largest achievable flux at one configuration.
 template <int N>
 struct FluxCapacity {
@@ -296,29 +518,16 @@ Status max_speed_minimum_norm(const Eigen::Matrix<double, 3, N>& Jv, const Eigen
   return Status::kOk;
 }
 
-/// Eq. 7 at the largest speed along h (3, non-zero) that lo <= qd <= hi (N each,
-/// rad/s) allows at q (N, rad), for an object of mass object_mass (kg, >= 0),
-/// with the impact inertia `inertia`, counting the joint velocities `capacity`
-/// admits. With `face_axis` (a flat striker's face normal, tool frame, unit)
-/// the speed is max_speed_along_square's, the face kept from turning at the
-/// impact (the joint velocity LP only; kInvalidArgument otherwise). Result in
-/// `out` (untouched on failure).
+namespace detail {
+/// max_flux at the configuration whose J, Lambda_t and M^-1 J_t^T `data` holds
+/// (after compute_translational_task_inertia), for a unit h.
 template <class Robot>
-Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Robot::JointVector& q,
-                const Eigen::Vector3d& h, double object_mass, ImpactInertia inertia,
-                const typename Robot::JointVector& lo, const typename Robot::JointVector& hi,
-                FluxCapacity<Robot::kDof>& out,
-                SpeedCapacity capacity = SpeedCapacity::kJointVelocityLp,
-                const Eigen::Vector3d* face_axis = nullptr) noexcept {
+Status flux_capacity_from_data(Data<Robot>& data, const Eigen::Vector3d& unit, double object_mass,
+                               ImpactInertia inertia, const typename Robot::JointVector& lo,
+                               const typename Robot::JointVector& hi,
+                               FluxCapacity<Robot::kDof>& out, SpeedCapacity capacity,
+                               const Eigen::Vector3d* face_axis) noexcept {
   constexpr int N = Robot::kDof;
-  if (!std::isfinite(object_mass) || !h.allFinite()) return Status::kNonFiniteInput;
-  if (object_mass < 0.0 || !(h.norm() > 0.0)) return Status::kInvalidArgument;
-  if (face_axis != nullptr && capacity != SpeedCapacity::kJointVelocityLp) {
-    return Status::kInvalidArgument;
-  }
-  const Eigen::Vector3d unit = h.normalized();
-  const Status s = compute_translational_task_inertia(model, data, q);
-  if (failed(s)) return s;
   FluxCapacity<N> result;
   result.directional_inertia = directional_inertia(data.translational_inertia, unit);
   result.effective_mass = effective_mass(data, unit);
@@ -343,8 +552,45 @@ Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Rob
   if (failed(lp)) return lp;
   result.flux = hitting_flux(result.impact_inertia, object_mass, result.speed);
   out = result;
-  return s;
+  return Status::kOk;
 }
+}  // namespace detail
+
+/// Eq. 7 at the largest speed along h (3, non-zero) that lo <= qd <= hi (N each,
+/// rad/s) allows at q (N, rad), for an object of mass object_mass (kg, >= 0),
+/// with the impact inertia `inertia`, counting the joint velocities `capacity`
+/// admits. With `face_axis` (a flat striker's face normal, tool frame, unit)
+/// the speed is max_speed_along_square's, the face kept from turning at the
+/// impact (the joint velocity LP only; kInvalidArgument otherwise). Result in
+/// `out` (untouched on failure).
+template <class Robot>
+Status max_flux(const Model<Robot>& model, Data<Robot>& data, const typename Robot::JointVector& q,
+                const Eigen::Vector3d& h, double object_mass, ImpactInertia inertia,
+                const typename Robot::JointVector& lo, const typename Robot::JointVector& hi,
+                FluxCapacity<Robot::kDof>& out,
+                SpeedCapacity capacity = SpeedCapacity::kJointVelocityLp,
+                const Eigen::Vector3d* face_axis = nullptr) noexcept {
+  if (!std::isfinite(object_mass) || !h.allFinite()) return Status::kNonFiniteInput;
+  if (object_mass < 0.0 || !(h.norm() > 0.0)) return Status::kInvalidArgument;
+  if (face_axis != nullptr && capacity != SpeedCapacity::kJointVelocityLp) {
+    return Status::kInvalidArgument;
+  }
+  const Status s = compute_translational_task_inertia(model, data, q);
+  if (failed(s)) return s;
+  const Status f =
+      detail::flux_capacity_from_data(data, h.normalized(), object_mass, inertia, lo, hi, out,
+                                      capacity, face_axis);
+  return failed(f) ? f : s;
+}
+
+/// How refine_flux differentiates the largest flux of a configuration.
+enum class FluxGradient : std::uint8_t {
+  /// max_flux_gradient (the LP's dual): one evaluation per step. With a face or
+  /// the minimum-norm capacity, which it does not cover, the forward difference.
+  kAnalytic,
+  /// Forward differences of max_flux, step 1e-6 rad: N + 1 evaluations per step.
+  kForwardDifference,
+};
 
 struct FeasibilityOptions {
   int seeds = 100;                   ///< random IK seeds, uniform within the position limits
@@ -363,6 +609,8 @@ struct FeasibilityOptions {
   ImpactInertia impact_inertia = ImpactInertia::kEffectiveMass;
   /// Joint velocities counted in the largest speed (and flux) of a configuration.
   SpeedCapacity speed_capacity = SpeedCapacity::kJointVelocityLp;
+  /// How the flux ascent takes its gradient.
+  FluxGradient flux_gradient = FluxGradient::kAnalytic;
   bool keep_samples = false;  ///< store every evaluated configuration in the result
   /// A flat striker's face normal in the tool frame (non-zero; normalised): every configuration
   /// has it along h within face_tolerance (solve_square_pose), the refinements move in the null
@@ -437,6 +685,47 @@ Status solve_position(const Model<Robot>& model, const Eigen::Vector3d& target, 
   Robot::tool_pose_and_jacobian(q, R, x, J);
   return (target - x).norm() < tolerance ? Status::kOk : Status::kIterationLimit;
 }
+
+namespace detail {
+/// solve_position for a q (N, rad, updated in place) near x*: a joint that a
+/// step clamps at the position limits (shrunk by `margin`) is held there and
+/// the next steps are solved with the others, so that the error keeps its
+/// Newton-like decrease instead of losing the held joint's share every step.
+/// The joints `held` marks are held from the start. Returns as solve_position.
+template <class Robot>
+Status return_to_position(const Model<Robot>& model, const Eigen::Vector3d& target,
+                          int iterations, double tolerance, double margin,
+                          std::array<bool, Robot::kDof> held,
+                          typename Robot::JointVector& q) noexcept {
+  constexpr int N = Robot::kDof;
+  using Vec = typename Robot::JointVector;
+  Vec lo, hi;
+  clamp_into_limits(model, margin, lo, hi, q);
+  Eigen::Matrix3d R;
+  Eigen::Vector3d x;
+  typename Robot::Jacobian J;
+  Eigen::Matrix<double, N, 3> pinv;
+  for (int k = 0; k < iterations; ++k) {
+    Robot::tool_pose_and_jacobian(q, R, x, J);
+    const Eigen::Vector3d error = target - x;
+    if (error.norm() < tolerance) return Status::kOk;
+    Eigen::Matrix<double, 3, N> Jv = J.template topRows<3>();
+    for (int i = 0; i < N; ++i) {
+      if (held[static_cast<std::size_t>(i)]) Jv.col(i).setZero();
+    }
+    if (!damped_pseudo_inverse<N>(Jv, 0.02, 0.05, pinv)) return Status::kSingularConfiguration;
+    const Eigen::Vector3d step =
+        error.norm() > 0.05 ? Eigen::Vector3d(0.05 * error.normalized()) : error;
+    q += pinv * step;
+    for (int i = 0; i < N; ++i) {
+      if (q(i) <= lo(i) || q(i) >= hi(i)) held[static_cast<std::size_t>(i)] = true;
+    }
+    q = q.cwiseMax(lo).cwiseMin(hi);
+  }
+  Robot::tool_pose_and_jacobian(q, R, x, J);
+  return (target - x).norm() < tolerance ? Status::kOk : Status::kIterationLimit;
+}
+}  // namespace detail
 
 /// A flat striker's face to hold square to the hit direction.
 struct SquareFace {
@@ -558,12 +847,55 @@ Status impact_inertia_gradient(const Model<Robot>& model, Data<Robot>& data,
 }
 }  // namespace detail
 
+/// max_flux (joint velocity LP, no face) and its gradient over q (N, m/s per
+/// rad): phi = I / (I + m_o) s (eq. 7, I the impact inertia, s the LP speed)
+/// gives d phi = m_o s / (I + m_o)^2 dI + I / (I + m_o) ds, dI from the
+/// analytic inertia gradients (model.hpp) and ds from max_speed_gradient.
+/// Results in `out` and `gradient` (untouched on failure); statuses as
+/// max_flux and max_speed_gradient.
+template <class Robot>
+Status max_flux_gradient(const Model<Robot>& model, Data<Robot>& data,
+                         const typename Robot::JointVector& q, const Eigen::Vector3d& h,
+                         double object_mass, ImpactInertia inertia,
+                         const typename Robot::JointVector& lo,
+                         const typename Robot::JointVector& hi, FluxCapacity<Robot::kDof>& out,
+                         typename Robot::JointVector& gradient) noexcept {
+  using Vec = typename Robot::JointVector;
+  if (!std::isfinite(object_mass) || !h.allFinite()) return Status::kNonFiniteInput;
+  if (object_mass < 0.0 || !(h.norm() > 0.0)) return Status::kInvalidArgument;
+  const Eigen::Vector3d unit = h.normalized();
+  // The inertia gradient evaluates Lambda_t at q, which the capacity then reads.
+  double value = 0.0;
+  Vec inertia_gradient;
+  const Status s =
+      detail::impact_inertia_gradient(model, data, q, unit, inertia, value, inertia_gradient);
+  if (failed(s)) return s;
+  FluxCapacity<Robot::kDof> capacity;
+  if (const Status f = detail::flux_capacity_from_data(data, unit, object_mass, inertia, lo, hi,
+                                                       capacity, SpeedCapacity::kJointVelocityLp,
+                                                       nullptr);
+      failed(f)) {
+    return f;
+  }
+  Vec speed_gradient;
+  if (const Status d = max_speed_gradient<Robot>(q, data.jacobian, unit, lo, hi,
+                                                 capacity.joint_velocity, speed_gradient);
+      failed(d)) {
+    return d;
+  }
+  const double total = capacity.impact_inertia + object_mass;
+  gradient = (capacity.impact_inertia / total) * speed_gradient +
+             (object_mass * capacity.speed / (total * total)) * inertia_gradient;
+  out = capacity;
+  return s;
+}
+
 namespace detail {
 /// Monotone projected ascent of objective(q, value, gradient) -> Status along
 /// the self-motion manifold at x* (3, m), from q (N, rad) with FK(q) = x*:
 /// each step is the gradient projected into the null space of J_v (joints held
 /// at a limit are locked), cut to the per-joint trust region, followed by
-/// position IK back to x*; with options.face_axis, the null space of J_v and
+/// position IK back to x* (return_to_position, the locked joints held); with options.face_axis, the null space of J_v and
 /// the face rows and solve_square_pose back, for the hit direction
 /// `direction` (3, non-zero); it is taken only when the objective rises (the step
 /// size then grows by 1.5) and halves otherwise. q is replaced by the final
@@ -636,8 +968,8 @@ Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& targ
     const Status back =
         square ? solve_square_pose(model, target, face, 50, options.position_tolerance,
                                    options.face_tolerance, options.limit_margin, candidate)
-               : solve_position(model, target, 50, options.position_tolerance,
-                                options.limit_margin, candidate);
+               : return_to_position(model, target, 50, options.position_tolerance,
+                                    options.limit_margin, locked, candidate);
     if (back == Status::kOk &&
         succeeded(objective(candidate, candidate_value, candidate_gradient)) &&
         candidate_value > value) {
@@ -678,9 +1010,12 @@ Status refine_impact_inertia(const Model<Robot>& model, Data<Robot>& data,
 
 /// Local maximisation of the achievable flux (max_flux for object_mass, kg,
 /// with +-velocity_fraction times the velocity limits) along the self-motion
-/// manifold, like refine_impact_inertia. The LP optimum is only piecewise
-/// smooth in q (its basis changes), so the gradient is a forward difference
-/// (step 1e-6 rad, N + 1 evaluations of Lambda_t and the LP); the monotone
+/// manifold, like refine_impact_inertia. The gradient (options.flux_gradient)
+/// is max_flux_gradient's (analytic: the envelope theorem for the LP speed) for
+/// the joint velocity LP without a face; with a face, the minimum-norm capacity
+/// or kForwardDifference it is a forward difference (step 1e-6 rad, N + 1
+/// evaluations of Lambda_t and the LP). The
+/// LP optimum is only piecewise smooth in q (its basis changes); the monotone
 /// acceptance keeps the flux from decreasing across a basis change.
 template <class Robot>
 Status refine_flux(const Model<Robot>& model, Data<Robot>& data, const Eigen::Vector3d& target,
@@ -698,6 +1033,13 @@ Status refine_flux(const Model<Robot>& model, Data<Robot>& data, const Eigen::Ve
       model, target, h, options, options.refine_flux_iterations,
       [&](const Vec& at, double& value, Vec& gradient) noexcept {
         FluxCapacity<Robot::kDof> capacity;
+        if (options.flux_gradient == FluxGradient::kAnalytic && !square &&
+            options.speed_capacity == SpeedCapacity::kJointVelocityLp) {
+          const Status s = max_flux_gradient(model, data, at, h, object_mass,
+                                             options.impact_inertia, lo, hi, capacity, gradient);
+          value = capacity.flux;
+          return s;
+        }
         const Status s = max_flux(model, data, at, h, object_mass, options.impact_inertia, lo, hi,
                                   capacity, options.speed_capacity, face_axis);
         if (failed(s)) return s;

@@ -46,3 +46,11 @@ if(HITFLUX_TEST_VALGRIND)
   set_tests_properties(hitflux_timing_testarm6 PROPERTIES PASS_REGULAR_EXPRESSION
     "baseline +[0-9]+ +[0-9]+ +[0-9]+ +[0-9]+\\.[0-9][0-9][0-9].*baseline +[0-9.]+ +[0-9.]+")
 endif()
+
+# Feasibility queries at the Fig. 8c hit points: wall time and phi_max, analytic flux gradient
+# beside forward differences.
+if(TARGET hitflux_sim)
+  add_executable(hitflux-bench-planner bench_planner.cpp)
+  target_link_libraries(hitflux-bench-planner PRIVATE hitflux_sim hitflux_iiwa7
+                        hitflux_iiwa14_pybullet hitflux_warnings)
+endif()
