@@ -386,7 +386,7 @@ TEST_CASE_TEMPLATE("the dual crossings give the bases' optimum on the arms' Jaco
   CHECK(resolved >= kCases * 99 / 100);
 }
 
-TEST_CASE("the analytic flux gradient equals central differences of max_flux where the LP basis holds") {
+TEST_CASE("the flux gradient equals central differences of max_flux where the LP basis holds") {
   // Reference: central differences (1e-5 rad) of max_flux (its LP values, not its dual);
   // where the optimal basis changes inside the stencil the two one-sided differences disagree
   // and the joint is not compared.
@@ -443,8 +443,8 @@ TEST_CASE("the analytic flux gradient equals central differences of max_flux whe
         ++compared;
       }
     }
-    MESSAGE(std::string(name) << ": " << compared << " partial derivatives compared, worst relative error "
-                 << worst);
+    MESSAGE(std::string(name) << ": " << compared
+                              << " partial derivatives compared, worst relative error " << worst);
     CHECK(compared > 1000);
   };
   check(std::type_identity<Iiwa7>{}, "iiwa7");

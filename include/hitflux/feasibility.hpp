@@ -185,8 +185,8 @@ std::array<bool, N> negligible_columns(const SpeedLp<N>& lp) noexcept {
 /// lo_k (r_k)_-, r_k = c_k - a_k^T y, whose minimum is the LP's value (strong
 /// duality). D is convex and piecewise linear; when the columns of the joints
 /// that are not negligible have rank 2 its minimum lies at a crossing of two
-/// kink lines r_i = r_j = 0 (a minimum set without a vertex would hold a line
-/// along which every such a_k is constant), so the C(N, 2) crossings are
+/// kink lines r_i = r_j = 0 (a minimum set without a vertex would contain a
+/// line orthogonal to every such a_k), so the C(N, 2) crossings are
 /// compared; i, j: the two joints of the minimising one. False when no two of
 /// those columns are independent.
 template <int N>
@@ -895,9 +895,10 @@ namespace detail {
 /// the self-motion manifold at x* (3, m), from q (N, rad) with FK(q) = x*:
 /// each step is the gradient projected into the null space of J_v (joints held
 /// at a limit are locked), cut to the per-joint trust region, followed by
-/// position IK back to x* (return_to_position, the locked joints held); with options.face_axis, the null space of J_v and
-/// the face rows and solve_square_pose back, for the hit direction
-/// `direction` (3, non-zero); it is taken only when the objective rises (the step
+/// position IK back to x* (return_to_position, the locked joints held); with
+/// options.face_axis, the null space of J_v and the face rows and
+/// solve_square_pose back, for the hit direction `direction` (3, non-zero);
+/// it is taken only when the objective rises (the step
 /// size then grows by 1.5) and halves otherwise. q is replaced by the final
 /// configuration. kOk when it stops on the gradient tolerance or a vanishing
 /// step, kIterationLimit when the cap stops it (q still improved).
@@ -1014,9 +1015,9 @@ Status refine_impact_inertia(const Model<Robot>& model, Data<Robot>& data,
 /// is max_flux_gradient's (analytic: the envelope theorem for the LP speed) for
 /// the joint velocity LP without a face; with a face, the minimum-norm capacity
 /// or kForwardDifference it is a forward difference (step 1e-6 rad, N + 1
-/// evaluations of Lambda_t and the LP). The
-/// LP optimum is only piecewise smooth in q (its basis changes); the monotone
-/// acceptance keeps the flux from decreasing across a basis change.
+/// evaluations of Lambda_t and the LP). The LP optimum is only piecewise
+/// smooth in q (its basis changes); the monotone acceptance keeps the flux
+/// from decreasing across a basis change.
 template <class Robot>
 Status refine_flux(const Model<Robot>& model, Data<Robot>& data, const Eigen::Vector3d& target,
                    const Eigen::Vector3d& h, double object_mass, const FeasibilityOptions& options,

@@ -62,8 +62,9 @@ void run(int seeds) {
   differences.flux_gradient = hitflux::FluxGradient::kForwardDifference;
   std::printf("\n%s: %d seeds per query, m = 0.4 kg, h = +x, x = %.3f m\n\n", Robot::kName.data(),
               seeds, hitflux::sim::kSameFluxFlatContactX);
-  std::printf("| y m | z m | analytic ms | forward-difference ms | phi_max analytic m/s | "
-              "phi_max forward-difference m/s | change %% |\n");
+  std::printf(
+      "| y m | z m | analytic ms | forward-difference ms | phi_max analytic m/s | "
+      "phi_max forward-difference m/s | change %% |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|---:|\n");
   std::vector<double> fast, slow;
   double worst_change = 0.0;
@@ -81,13 +82,13 @@ void run(int seeds) {
     }
   }
   const double fast_median = median(fast), slow_median = median(slow);
-  std::printf("\n%s: query median %.1f ms, largest %.1f ms, %.1f queries/s (forward "
-              "difference: median %.1f ms, largest %.1f ms, %.2f queries/s; %.1fx); largest phi_max "
-              "change %.3f %%\n",
-              Robot::kName.data(), 1e3 * fast_median,
-              1e3 * *std::max_element(fast.begin(), fast.end()), 1.0 / fast_median,
-              1e3 * slow_median, 1e3 * *std::max_element(slow.begin(), slow.end()),
-              1.0 / slow_median, slow_median / fast_median, worst_change);
+  std::printf(
+      "\n%s: query median %.1f ms, largest %.1f ms, %.1f queries/s (forward "
+      "difference: median %.1f ms, largest %.1f ms, %.2f queries/s; %.1fx); largest phi_max "
+      "change %.3f %%\n",
+      Robot::kName.data(), 1e3 * fast_median, 1e3 * *std::max_element(fast.begin(), fast.end()),
+      1.0 / fast_median, 1e3 * slow_median, 1e3 * *std::max_element(slow.begin(), slow.end()),
+      1.0 / slow_median, slow_median / fast_median, worst_change);
 }
 
 }  // namespace
@@ -99,8 +100,10 @@ int main(int argc, char** argv) {
       char* end = nullptr;
       const long n = std::strtol(argv[++i], &end, 10);
       if (end == argv[i] || *end != '\0' || n < 1 || n > 100000) {
-        std::fprintf(stderr, "hitflux-bench-planner: --seeds must be an integer in [1, 100000], "
-                             "got '%s'\n", argv[i]);
+        std::fprintf(stderr,
+                     "hitflux-bench-planner: --seeds must be an integer in [1, 100000], "
+                     "got '%s'\n",
+                     argv[i]);
         return 2;
       }
       seeds = static_cast<int>(n);
@@ -109,8 +112,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("plan_feasibility at the 16 hit points of Fig. 8c: the flux ascent on the analytic "
-              "gradient and on forward differences\n");
+  std::printf(
+      "plan_feasibility at the 16 hit points of Fig. 8c: the flux ascent on the analytic "
+      "gradient and on forward differences\n");
   run<hitflux::robots::iiwa7::Robot>(seeds);
   run<hitflux::robots::iiwa14_pybullet::Robot>(seeds);
   return 0;
