@@ -655,48 +655,17 @@ void clamp_into_limits(const Model<Robot>& model, double margin, typename Robot:
 }
 }  // namespace detail
 
-/// Damped least-squares position IK from q (N, rad, updated in place) to x* (3,
-/// m), each step clamped into the position limits shrunk by `margin` (rad);
-/// the tool moves at most 0.05 m per step toward x*. kOk when |FK(q) - x*| <
-/// tolerance (m) within `iterations`, kIterationLimit otherwise.
-template <class Robot>
-Status solve_position(const Model<Robot>& model, const Eigen::Vector3d& target, int iterations,
-                      double tolerance, double margin, typename Robot::JointVector& q) noexcept {
-  constexpr int N = Robot::kDof;
-  using Vec = typename Robot::JointVector;
-  if (!q.allFinite() || !target.allFinite()) return Status::kNonFiniteInput;
-  Vec lo, hi;
-  detail::clamp_into_limits(model, margin, lo, hi, q);
-  Eigen::Matrix3d R;
-  Eigen::Vector3d x;
-  typename Robot::Jacobian J;
-  Eigen::Matrix<double, N, 3> pinv;
-  for (int k = 0; k < iterations; ++k) {
-    Robot::tool_pose_and_jacobian(q, R, x, J);
-    const Eigen::Vector3d error = target - x;
-    if (error.norm() < tolerance) return Status::kOk;
-    const Eigen::Matrix<double, 3, N> Jv = J.template topRows<3>();
-    if (!damped_pseudo_inverse<N>(Jv, 0.02, 0.05, pinv)) return Status::kSingularConfiguration;
-    const Eigen::Vector3d step =
-        error.norm() > 0.05 ? Eigen::Vector3d(0.05 * error.normalized()) : error;
-    q += pinv * step;
-    q = q.cwiseMax(lo).cwiseMin(hi);
-  }
-  Robot::tool_pose_and_jacobian(q, R, x, J);
-  return (target - x).norm() < tolerance ? Status::kOk : Status::kIterationLimit;
-}
-
 namespace detail {
-/// solve_position for a q (N, rad, updated in place) near x*: a joint that a
-/// step clamps at the position limits (shrunk by `margin`) is held there and
-/// the next steps are solved with the others, so that the error keeps its
-/// Newton-like decrease instead of losing the held joint's share every step.
-/// The joints `held` marks are held from the start. Returns as solve_position.
+/// The damped least-squares position IK of solve_position, for a finite q
+/// (N, rad, updated in place) and x* (3, m). With `hold_clamped`, a joint that
+/// a step clamps at the position limits (shrunk by `margin`) is held there and
+/// the next steps are solved with the others, so that near x* the error keeps
+/// its Newton-like decrease instead of losing that joint's share every step;
+/// the joints `held` marks are held from the start. Returns as solve_position.
 template <class Robot>
-Status return_to_position(const Model<Robot>& model, const Eigen::Vector3d& target,
-                          int iterations, double tolerance, double margin,
-                          std::array<bool, Robot::kDof> held,
-                          typename Robot::JointVector& q) noexcept {
+Status position_ik(const Model<Robot>& model, const Eigen::Vector3d& target, int iterations,
+                   double tolerance, double margin, std::array<bool, Robot::kDof> held,
+                   bool hold_clamped, typename Robot::JointVector& q) noexcept {
   constexpr int N = Robot::kDof;
   using Vec = typename Robot::JointVector;
   Vec lo, hi;
@@ -717,7 +686,7 @@ Status return_to_position(const Model<Robot>& model, const Eigen::Vector3d& targ
     const Eigen::Vector3d step =
         error.norm() > 0.05 ? Eigen::Vector3d(0.05 * error.normalized()) : error;
     q += pinv * step;
-    for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < N && hold_clamped; ++i) {
       if (q(i) <= lo(i) || q(i) >= hi(i)) held[static_cast<std::size_t>(i)] = true;
     }
     q = q.cwiseMax(lo).cwiseMin(hi);
@@ -726,6 +695,17 @@ Status return_to_position(const Model<Robot>& model, const Eigen::Vector3d& targ
   return (target - x).norm() < tolerance ? Status::kOk : Status::kIterationLimit;
 }
 }  // namespace detail
+
+/// Damped least-squares position IK from q (N, rad, updated in place) to x* (3,
+/// m), each step clamped into the position limits shrunk by `margin` (rad);
+/// the tool moves at most 0.05 m per step toward x*. kOk when |FK(q) - x*| <
+/// tolerance (m) within `iterations`, kIterationLimit otherwise.
+template <class Robot>
+Status solve_position(const Model<Robot>& model, const Eigen::Vector3d& target, int iterations,
+                      double tolerance, double margin, typename Robot::JointVector& q) noexcept {
+  if (!q.allFinite() || !target.allFinite()) return Status::kNonFiniteInput;
+  return detail::position_ik(model, target, iterations, tolerance, margin, {}, false, q);
+}
 
 /// A flat striker's face to hold square to the hit direction.
 struct SquareFace {
@@ -895,11 +875,11 @@ namespace detail {
 /// the self-motion manifold at x* (3, m), from q (N, rad) with FK(q) = x*:
 /// each step is the gradient projected into the null space of J_v (joints held
 /// at a limit are locked), cut to the per-joint trust region, followed by
-/// position IK back to x* (return_to_position, the locked joints held); with
-/// options.face_axis, the null space of J_v and the face rows and
-/// solve_square_pose back, for the hit direction `direction` (3, non-zero);
-/// it is taken only when the objective rises (the step
-/// size then grows by 1.5) and halves otherwise. q is replaced by the final
+/// position IK back to x* (position_ik, holding the locked joints and the ones
+/// a step clamps); with options.face_axis, the null space of J_v and the face
+/// rows and solve_square_pose back, for the hit direction `direction` (3,
+/// non-zero); it is taken only when the objective rises (the step size then
+/// grows by 1.5) and halves otherwise. q is replaced by the final
 /// configuration. kOk when it stops on the gradient tolerance or a vanishing
 /// step, kIterationLimit when the cap stops it (q still improved).
 template <class Robot, class Objective>
@@ -969,8 +949,8 @@ Status ascend_self_motion(const Model<Robot>& model, const Eigen::Vector3d& targ
     const Status back =
         square ? solve_square_pose(model, target, face, 50, options.position_tolerance,
                                    options.face_tolerance, options.limit_margin, candidate)
-               : return_to_position(model, target, 50, options.position_tolerance,
-                                    options.limit_margin, locked, candidate);
+               : position_ik(model, target, 50, options.position_tolerance,
+                             options.limit_margin, locked, true, candidate);
     if (back == Status::kOk &&
         succeeded(objective(candidate, candidate_value, candidate_gradient)) &&
         candidate_value > value) {
