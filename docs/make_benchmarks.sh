@@ -88,7 +88,7 @@ raw() { awk -v start="$2" 'index($0, start) == 1 { exit } { print }' "$1"; }
   echo "plan_feasibility (100 seeds) at the 16 hit points of Fig. 8c on both robots: wall time and"
   echo "the largest flux, the flux ascent on the analytic gradient beside forward differences."
   echo
-  tail -n +2 "$scratch/planner.txt"
+  tail -n +3 "$scratch/planner.txt"
   echo
   echo "## Instructions per call (\`test/bench/instruction_counts.sh\`, callgrind)"
   echo
