@@ -15,8 +15,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <string>
-#include <type_traits>
 #include <vector>
 
 #include "hitflux/feasibility.hpp"
