@@ -70,7 +70,7 @@ endfunction()
 hitflux_add_test(test_model test_derivatives.cpp test_model_status.cpp test_inertia_metrics.cpp
                  test_effective_mass.cpp test_flux_ds.cpp test_box_qp.cpp test_redundancy.cpp
                  test_inertia_qp.cpp test_hitting_controller.cpp test_face_alignment.cpp
-                 test_motion_limits.cpp)
+                 test_motion_limits.cpp test_sin_cos.cpp)
 target_link_libraries(test_model PRIVATE hitflux_iiwa7 hitflux_iiwa14_pybullet hitflux_testarm6)
 
 # Multiversioned generated code against a baseline-only copy of it, bitwise. Only where the

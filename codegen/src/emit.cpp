@@ -115,9 +115,17 @@ bool has_second_operand(Op op) { return op == Op::kAdd || op == Op::kSub || op =
 std::string operation_text(Op op, const std::string& a, const std::string& b) {
   switch (op) {
     case Op::kSin:
-      return "std::sin(" + a + ")";
-    case Op::kCos:
-      return "std::cos(" + a + ")";
+    case Op::kCos: {
+      // A joint angle's sine or cosine comes from the function's one
+      // hitflux::sin_cos of that joint vector (see with_sin_cos).
+      const std::size_t open = a.find('(');
+      if (open != std::string::npos && a.back() == ')' &&
+          a.find_first_not_of("0123456789", open + 1) == a.size() - 1) {
+        return "sin_cos_" + a.substr(0, open) + (op == Op::kSin ? ".sin[" : ".cos[") +
+               a.substr(open + 1, a.size() - open - 2) + "]";
+      }
+      return (op == Op::kSin ? "std::sin(" : "std::cos(") + a + ")";
+    }
     case Op::kNeg:
       return "-" + operand(a);
     case Op::kAdd:
@@ -511,6 +519,20 @@ std::vector<std::string> parameter_names(const std::string& params) {
   return names;
 }
 
+/// `body` preceded by one hitflux::sin_cos call for each joint-vector
+/// parameter whose sines or cosines it reads (sin_cos_q.sin[i] for q).
+std::string with_sin_cos(const std::string& body, const std::string& params) {
+  std::string preamble;
+  for (const std::string& p : parameter_names(params)) {
+    const std::string name = "sin_cos_" + p;
+    if (body.find(name + ".sin[") == std::string::npos &&
+        body.find(name + ".cos[") == std::string::npos)
+      continue;
+    preamble += "  const auto " + name + " = ::hitflux::sin_cos(" + p + ");\n";
+  }
+  return preamble + body;
+}
+
 /// Builds one generated function: `build` runs in a fresh graph and returns the
 /// outputs to print. With a `lane_group`, the function is printed twice in the
 /// namespace `versions` (on doubles for the baseline ISA, and on LaneVectors
@@ -525,7 +547,7 @@ FunctionText make_function(const std::string& doc, const std::string& name,
   GraphScope scope(graph);
   const std::vector<Output> outputs = build();
   std::size_t operations = 0;
-  const std::string body = emit_statements(graph, outputs, operations);
+  const std::string body = with_sin_cos(emit_statements(graph, outputs, operations), params);
   total_operations += operations;
   FunctionText f;
   f.declaration = doc + "  static void " + name + "(" + params + ") noexcept;\n";
@@ -536,7 +558,8 @@ FunctionText make_function(const std::string& doc, const std::string& name,
     return f;
   }
   LaneStatementCounts lanes;
-  const std::string lane_body = emit_lane_statements(graph, outputs, lane_group, lanes);
+  const std::string lane_body =
+      with_sin_cos(emit_lane_statements(graph, outputs, lane_group, lanes), params);
   std::string call;
   for (const std::string& p : parameter_names(params)) call += (call.empty() ? "" : ", ") + p;
   f.definition = "namespace versions {\n\n// " + std::to_string(operations) +

@@ -3,5 +3,5 @@
 namespace hitflux::codegen {
 /// Written into every generated file's banner; bump it whenever the emitted
 /// code changes for the same URDF.
-inline constexpr const char* kGeneratorVersion = "0.1.0";
+inline constexpr const char* kGeneratorVersion = "0.2.0";
 }  // namespace hitflux::codegen

@@ -1,7 +1,10 @@
 // What the generated robot models (generated/<robot>/<robot>.cpp) need beyond
-// Eigen: the LaneVector type of their lane versions and the function
-// multiversioning attributes they are defined with.
+// Eigen: hitflux::sin_cos for the joint angles' trigonometry, the LaneVector
+// type of their lane versions and the function multiversioning attributes they
+// are defined with.
 #pragma once
+
+#include "hitflux/sin_cos.hpp"
 
 // LaneVector: three doubles computed side by side (lane l = column l of a
 // joint-rate matrix), padded to four so that one AVX (ymm) register holds it.

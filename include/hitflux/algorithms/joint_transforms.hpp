@@ -6,8 +6,10 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "hitflux/chain_model.hpp"
+#include "hitflux/sin_cos.hpp"
 
 namespace hitflux::algorithms {
 
@@ -110,6 +112,16 @@ JointTrig<S, N> joint_trig(const ChainModel<N>& chain, const VecN<S, N>& q) {
   using std::cos;
   using std::sin;
   JointTrig<S, N> trig;
+  if constexpr (std::is_same_v<S, double>) {
+    // The generated models' trigonometry, so that both give the same bits.
+    const SinCos<N> sc = sin_cos(q);
+    for (int i = 0; i < N; ++i) {
+      const bool revolute = chain.joints[static_cast<std::size_t>(i)].type == JointType::kRevolute;
+      trig(i, 0) = revolute ? sc.cos[static_cast<std::size_t>(i)] : 1.0;
+      trig(i, 1) = revolute ? sc.sin[static_cast<std::size_t>(i)] : 0.0;
+    }
+    return trig;
+  }
   for (int i = 0; i < N; ++i) {
     const bool revolute = chain.joints[static_cast<std::size_t>(i)].type == JointType::kRevolute;
     trig(i, 0) = revolute ? S(cos(q(i))) : S(1);
