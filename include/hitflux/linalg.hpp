@@ -1,12 +1,15 @@
 // Small fixed-size dense kernels for symmetric positive definite systems. The
-// loops have compile-time bounds so the compiler unrolls them; nothing
-// allocates. LDL^T (no square roots) with stored reciprocal pivots keeps the
+// loops have compile-time bounds and are unrolled completely (HITFLUX_UNROLL),
+// so each kernel is straight-line code; nothing allocates. LDL^T (no square roots) with stored reciprocal pivots keeps the
 // dependency chain to one division per column (Eigen's general LLT measured
 // about 3x slower at N = 7 on this project's benchmark machine).
 #pragma once
 
 #include <Eigen/Core>
 #include <cmath>
+
+// Complete unrolling of a loop with compile-time bounds (GCC and Clang).
+#define HITFLUX_UNROLL _Pragma("GCC unroll 16")
 
 namespace hitflux::linalg {
 
@@ -25,22 +28,27 @@ double ldlt(const Eigen::Matrix<double, N, N>& A, LdltFactor<N>& f) noexcept {
   double min_pivot = INFINITY;
   double max_diag = 0.0;
   Eigen::Matrix<double, N, 1> d;
+  HITFLUX_UNROLL
   for (int j = 0; j < N; ++j) {
     // Row j of L D (L(j, k) * d(k)) is reused by every entry of column j.
     double ld[N > 0 ? N : 1];
     double dj = A(j, j);
+    HITFLUX_UNROLL
     for (int k = 0; k < j; ++k) {
       ld[k] = f.lower(j, k) * d(k);
       dj -= ld[k] * f.lower(j, k);
     }
-    max_diag = std::fmax(max_diag, A(j, j));
+    // As std::fmax and std::fmin would (a NaN diagonal is skipped; dj > 0 below), inline.
+    if (A(j, j) > max_diag) max_diag = A(j, j);
     if (!(dj > 0.0)) return -1.0;
-    min_pivot = std::fmin(min_pivot, dj);
+    if (dj < min_pivot) min_pivot = dj;
     d(j) = dj;
     const double inv = 1.0 / dj;
     f.inverse_pivots(j) = inv;
+    HITFLUX_UNROLL
     for (int i = j + 1; i < N; ++i) {
       double s = A(i, j);
+      HITFLUX_UNROLL
       for (int k = 0; k < j; ++k) s -= f.lower(i, k) * ld[k];
       f.lower(i, j) = s * inv;
     }
@@ -51,9 +59,12 @@ double ldlt(const Eigen::Matrix<double, N, N>& A, LdltFactor<N>& f) noexcept {
 /// B <- L^-1 B (B: N x C), L unit lower-triangular.
 template <int N, int C>
 void solve_unit_lower(const LdltFactor<N>& f, Eigen::Matrix<double, N, C>& B) noexcept {
+  HITFLUX_UNROLL
   for (int i = 1; i < N; ++i) {
+    HITFLUX_UNROLL
     for (int c = 0; c < C; ++c) {
       double s = B(i, c);
+      HITFLUX_UNROLL
       for (int k = 0; k < i; ++k) s -= f.lower(i, k) * B(k, c);
       B(i, c) = s;
     }
@@ -63,9 +74,12 @@ void solve_unit_lower(const LdltFactor<N>& f, Eigen::Matrix<double, N, C>& B) no
 /// B <- L^-T B (B: N x C).
 template <int N, int C>
 void solve_unit_upper(const LdltFactor<N>& f, Eigen::Matrix<double, N, C>& B) noexcept {
+  HITFLUX_UNROLL
   for (int i = N - 2; i >= 0; --i) {
+    HITFLUX_UNROLL
     for (int c = 0; c < C; ++c) {
       double s = B(i, c);
+      HITFLUX_UNROLL
       for (int k = i + 1; k < N; ++k) s -= f.lower(k, i) * B(k, c);
       B(i, c) = s;
     }
@@ -82,7 +96,8 @@ void solve(const LdltFactor<N>& f, Eigen::Matrix<double, N, C>& B) noexcept {
 
 /// Inverse of an SPD 3 x 3 matrix by cofactors. Returns det(A) / (trace(A)^3 / 27),
 /// which is 1 for a multiple of the identity and tends to 0 (or below) as A
-/// becomes singular; `inverse` is written only when that ratio is positive.
+/// becomes singular; `inverse` is written only when that ratio is positive, and
+/// a matrix that is not SPD or holds a NaN returns a value <= 0 (never NaN).
 inline double spd_inverse_3(const Eigen::Matrix3d& A, Eigen::Matrix3d& inverse) noexcept {
   const double c00 = A(1, 1) * A(2, 2) - A(1, 2) * A(1, 2);
   const double c01 = A(0, 2) * A(1, 2) - A(0, 1) * A(2, 2);
@@ -90,7 +105,7 @@ inline double spd_inverse_3(const Eigen::Matrix3d& A, Eigen::Matrix3d& inverse) 
   const double det = A(0, 0) * c00 + A(0, 1) * c01 + A(0, 2) * c02;
   const double trace = A(0, 0) + A(1, 1) + A(2, 2);
   const double ratio = det / (trace * trace * trace / 27.0);
-  if (!(ratio > 0.0) || !(A(0, 0) > 0.0) || !(c00 > 0.0)) return ratio > 0.0 ? -1.0 : ratio;
+  if (!(ratio > 0.0) || !(A(0, 0) > 0.0) || !(c00 > 0.0)) return ratio <= 0.0 ? ratio : -1.0;
   const double inv_det = 1.0 / det;
   const double c11 = A(0, 0) * A(2, 2) - A(0, 2) * A(0, 2);
   const double c12 = A(0, 1) * A(0, 2) - A(0, 0) * A(1, 2);
