@@ -31,7 +31,11 @@ bool damped_pseudo_inverse(const Eigen::Matrix<double, 3, N>& J, double threshol
                            double max_damping, Eigen::Matrix<double, N, 3>& pinv) noexcept {
   const Eigen::Matrix3d JJt = J * J.transpose();
   const double det = JJt.determinant();
-  const double s = det > 0.0 ? std::cbrt(std::sqrt(det)) : 0.0;
+  // Far above threshold^6 the damping is 0 whatever the rounding of s, and s
+  // (two library calls) is not needed.
+  const double threshold2 = threshold * threshold;
+  const bool undamped = det > 1.000001 * (threshold2 * threshold2 * threshold2);
+  const double s = undamped ? threshold : det > 0.0 ? std::cbrt(std::sqrt(det)) : 0.0;
   const double mu2 = damping_squared(s, threshold, max_damping);
   Eigen::Matrix3d inverse;
   if (linalg::spd_inverse_3(JJt + mu2 * Eigen::Matrix3d::Identity(), inverse) <= 0.0) return false;
