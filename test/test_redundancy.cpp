@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <cmath>
 #include <random>
@@ -339,6 +340,17 @@ TEST_CASE_TEMPLATE(
     if (within && det > 0.0 && std::cbrt(std::sqrt(det)) > 1e-2) {
       CHECK((Jv * qd - f).norm() < 1e-9);
       ++exact_cases;
+    }
+    if (det > 0.0 && std::cbrt(std::sqrt(det)) > 1e-2) {
+      // Against the Moore-Penrose inverse of the free columns from a complete
+      // orthogonal decomposition: pinv, and qd = held + J_w^+ (f - J held).
+      const Eigen::Matrix<double, 3, Eigen::Dynamic> Jw_dynamic = Jw;
+      const Eigen::Matrix<double, Eigen::Dynamic, 3> reference =
+          Jw_dynamic.completeOrthogonalDecomposition().pseudoInverse();
+      CHECK((pinv - reference).cwiseAbs().maxCoeff() < 1e-10 * (1.0 + reference.norm()));
+      const Vec held_rates = (Vec::Ones() - free_joints).cwiseProduct(qd);
+      const Vec expected = held_rates + reference * (f - Jv * held_rates);
+      CHECK((qd - expected).cwiseAbs().maxCoeff() < 1e-10 * (1.0 + expected.norm()));
     }
   }
   MESSAGE(saturated_cases << " of 300 needed held joints; " << exact_cases

@@ -616,29 +616,35 @@ class HittingController {
         default:
           break;
       }
-      // Null space of the free joints' Jacobian, held joints excluded.
+      // The terms below act in the null space of the free joints' Jacobian
+      // J_w, held joints excluded: P v = (I - J_w^+ J_w) W v, W the free
+      // joints; with the face task, in the null space of both tasks.
       const Eigen::Matrix<double, 3, N> Jw = Jv * free_joints.asDiagonal();
-      Eigen::Matrix<double, N, N> null_projector =
-          null_space_projector<N>(Jw, pinv) * free_joints.asDiagonal();
+      Eigen::Matrix<double, N, N> both_null;
       if (config_.face_axis) {
         // The face normal onto h by priority in the position task's null
-        // space; the terms below act in the null space of both. Like them it
-        // yields to the bounds before the position task does.
+        // space. Like the terms below it yields to the bounds before the
+        // position task does.
         JointVector turn;
         if (saturated_second_task<N>(Jv, free_joints, alignment.jacobian, alignment.desired_rate,
                                      qd, lo, hi, config_.singular_threshold,
-                                     config_.max_damping, turn, null_projector) < 0.0) {
+                                     config_.max_damping, turn, both_null) < 0.0) {
           return Status::kSingularConfiguration;
         }
         qd += turn;
       }
-      JointVector null_motion = null_projector * secondary;
+      const auto project = [&](const JointVector& v) -> JointVector {
+        if (config_.face_axis) return both_null * v;
+        const JointVector w = free_joints.cwiseProduct(v);
+        return w - pinv * (Jw * w);
+      };
+      JointVector null_motion = project(secondary);
       if (config_.limit_motion && config_.mode == ControlMode::kSpecificInertia) {
         // Eq. 21's descent makes lambda relax at the rate beta2 g^T P g (g its
         // gradient, P the projector). Faster than the joints can reverse under
         // their acceleration limits it overshoots and cycles: the rate is held
         // to 1 / kInertiaResponseTime.
-        const JointVector projected_gradient = null_projector * lambda_gradient;
+        const JointVector projected_gradient = project(lambda_gradient);
         const double rate = config_.beta2 * lambda_gradient.dot(projected_gradient);
         if (rate * kInertiaResponseTime > 1.0) {
           null_motion += (1.0 - 1.0 / (rate * kInertiaResponseTime)) * config_.beta2 *
@@ -652,7 +658,7 @@ class HittingController {
         // cycles, its peaks held for kAscentResponseTime). Faster than the
         // joints can reverse under their acceleration limits it overshoots and
         // cycles: the rate is held to 1 / kAscentResponseTime.
-        const JointVector projected_gradient = null_projector * lambda_gradient;
+        const JointVector projected_gradient = project(lambda_gradient);
         const JointVector moved = state.q - ascent_.q;
         const double moved_squared = moved.squaredNorm();
         if (ascent_.started && moved_squared > 1e-16) {

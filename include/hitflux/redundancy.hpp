@@ -21,15 +21,13 @@ inline double damping_squared(double s, double threshold, double max_damping) no
   return max_damping * max_damping * (1.0 - r * r);
 }
 
-/// Damped least-squares pseudo-inverse of a translational Jacobian J (3 x N):
-/// J^+ = J^T (J J^T + mu^2 I)^-1 with mu^2 = max_damping^2 (1 - (s / threshold)^2)
-/// when the manipulability proxy s = sqrt(det(J J^T))^(1/3) falls below
-/// `threshold` (m/rad), else mu = 0 (the exact Moore-Penrose inverse of eq. 13).
-/// Returns false (pinv untouched) when J J^T + mu^2 I is not invertible.
-template <int N>
-bool damped_pseudo_inverse(const Eigen::Matrix<double, 3, N>& J, double threshold,
-                           double max_damping, Eigen::Matrix<double, N, 3>& pinv) noexcept {
-  const Eigen::Matrix3d JJt = J * J.transpose();
+/// The damped inverse (G + mu^2 I)^-1 of the Gram matrix G = J J^T (3 x 3) of a
+/// translational Jacobian J, with mu^2 = max_damping^2 (1 - (s / threshold)^2)
+/// when the manipulability proxy s = sqrt(det(G))^(1/3) falls below `threshold`
+/// (m/rad), else mu = 0. Returns false (`inverse` untouched) when G + mu^2 I is
+/// not invertible.
+inline bool damped_gram_inverse(const Eigen::Matrix3d& JJt, double threshold, double max_damping,
+                                Eigen::Matrix3d& inverse) noexcept {
   const double det = JJt.determinant();
   // Far above threshold^6 the damping is 0 whatever the rounding of s, and s
   // (two library calls) is not needed.
@@ -37,8 +35,18 @@ bool damped_pseudo_inverse(const Eigen::Matrix<double, 3, N>& J, double threshol
   const bool undamped = det > 1.000001 * (threshold2 * threshold2 * threshold2);
   const double s = undamped ? threshold : det > 0.0 ? std::cbrt(std::sqrt(det)) : 0.0;
   const double mu2 = damping_squared(s, threshold, max_damping);
-  Eigen::Matrix3d inverse;
-  if (linalg::spd_inverse_3(JJt + mu2 * Eigen::Matrix3d::Identity(), inverse) <= 0.0) return false;
+  return linalg::spd_inverse_3(JJt + mu2 * Eigen::Matrix3d::Identity(), inverse) > 0.0;
+}
+
+/// Damped least-squares pseudo-inverse of a translational Jacobian J (3 x N):
+/// J^+ = J^T (J J^T + mu^2 I)^-1, damped as damped_gram_inverse (mu = 0: the
+/// exact Moore-Penrose inverse of eq. 13). Returns false (pinv untouched) when
+/// J J^T + mu^2 I is not invertible.
+template <int N>
+bool damped_pseudo_inverse(const Eigen::Matrix<double, 3, N>& J, double threshold,
+                           double max_damping, Eigen::Matrix<double, N, 3>& pinv) noexcept {
+  Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
+  if (!damped_gram_inverse(J * J.transpose(), threshold, max_damping, inverse)) return false;
   pinv.noalias() = J.transpose() * inverse;
   return true;
 }
@@ -93,9 +101,9 @@ bool locked_null_space_gradient(const Eigen::Matrix<double, 3, N>& Jv,
 /// task is realised exactly when the free joints can (qd may still leave the
 /// bounds when they cannot: the caller scales or clips).
 ///
-/// Fixed work: all N passes (pseudo-inverse, solution, bound scan) run on
+/// Fixed work: all N passes (damped inverse, solution, bound scan) run on
 /// every call, and those after the solution is found change nothing, so the
-/// number of pseudo-inverses does not depend on how many joints saturate (a
+/// number of damped inverses does not depend on how many joints saturate (a
 /// real-time cycle costs its worst case every time).
 template <int N>
 int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::Vector3d& f,
@@ -106,15 +114,37 @@ int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::V
                             Eigen::Matrix<double, N, 1>& free_joints) noexcept {
   free_joints.setOnes();
   Eigen::Matrix<double, N, 1> held = Eigen::Matrix<double, N, 1>::Zero();
-  Eigen::Matrix<double, N, 3> next = Eigen::Matrix<double, N, 3>::Zero();
+  // Each pass needs only (J_w J_w^T + mu^2 I)^-1 (J_w: J with the held
+  // joints' columns zeroed); J_w^+ itself is formed once, for the pass kept.
+  Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d kept_inverse = Eigen::Matrix3d::Zero();
   int held_count = 0;
   int last_held = -1;
   int result = 0;
   bool done = false;
+  // J_w J_w^T and the task velocity left to the free joints, f - J held: the
+  // full ones, then each joint held leaves them (a rank-one downdate).
+  double g00 = 0.0, g01 = 0.0, g02 = 0.0, g11 = 0.0, g12 = 0.0, g22 = 0.0;
+  for (int j = 0; j < N; ++j) {
+    const double a = J(0, j), b = J(1, j), c = J(2, j);
+    g00 += a * a;
+    g01 += a * b;
+    g02 += a * c;
+    g11 += b * b;
+    g12 += b * c;
+    g22 += c * c;
+  }
+  double r0 = f(0), r1 = f(1), r2 = f(2);
   for (int pass = 0; pass < N; ++pass) {
-    const Eigen::Matrix<double, 3, N> Jw = J * free_joints.asDiagonal();
-    const bool inverted = damped_pseudo_inverse<N>(Jw, threshold, max_damping, next);
-    const Eigen::Matrix<double, N, 1> candidate = held + next * (f - J * held);
+    Eigen::Matrix3d gram;
+    gram << g00, g01, g02, g01, g11, g12, g02, g12, g22;
+    const bool inverted = damped_gram_inverse(gram, threshold, max_damping, inverse);
+    const Eigen::Vector3d multiplier = inverse * Eigen::Vector3d(r0, r1, r2);
+    Eigen::Matrix<double, N, 1> candidate;
+    for (int j = 0; j < N; ++j) {
+      candidate(j) = held(j) + free_joints(j) * (J(0, j) * multiplier(0) + J(1, j) * multiplier(1) +
+                                                 J(2, j) * multiplier(2));
+    }
     int worst = -1;
     double worst_excess = 1.0;
     for (int i = 0; i < N; ++i) {
@@ -143,7 +173,7 @@ int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::V
       result = held_count - 1;
       continue;
     }
-    pinv = next;
+    kept_inverse = inverse;
     qd = candidate;
     if (worst < 0 || held_count == N - 1) {
       done = true;
@@ -154,7 +184,19 @@ int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::V
     free_joints(worst) = 0.0;
     last_held = worst;
     ++held_count;
+    const double a = J(0, worst), b = J(1, worst), c = J(2, worst);
+    g00 -= a * a;
+    g01 -= a * b;
+    g02 -= a * c;
+    g11 -= b * b;
+    g12 -= b * c;
+    g22 -= c * c;
+    r0 -= a * held(worst);
+    r1 -= b * held(worst);
+    r2 -= c * held(worst);
   }
+  // free_joints is the kept pass's: a release restores the mask before it.
+  pinv.noalias() = (J * free_joints.asDiagonal()).transpose() * kept_inverse;
   return result;
 }
 
