@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 #include "hitflux/hitting_controller.hpp"
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
   if (argc != 3) {
     std::fprintf(stderr,
                  "usage: %s QUANTITY CALLS\n  QUANTITY: none jacobian_mass mass lambda lambda6 "
-                 "gradient gradient6 gradient_fd directional stein step_ik step_qp step_qp_cold "
+                 "gradient gradient6 gradient_fd directional mass_gradient stein step_ik step_qp step_qp_cold "
                  "step_ik_loop step_qp_loop\n",
                  argv[0]);
     return 2;
@@ -74,54 +75,103 @@ int main(int argc, char** argv) {
       }
     }
   }
+  // The quantity is looked up once, so that the loop's own cost per call is a
+  // few instructions (a string comparison per call would count as the model's).
+  enum class Quantity {
+    kNone, kJacobianMass, kMass, kLambda, kLambda6, kGradient, kGradient6, kGradientFd,
+    kDirectional, kMassGradient, kStein, kLoop, kStep
+  };
+  Quantity which = Quantity::kNone;
+  if (loop) {
+    which = Quantity::kLoop;
+  } else if (step) {
+    which = Quantity::kStep;
+  } else {
+    const std::pair<const char*, Quantity> names[] = {
+        {"none", Quantity::kNone},           {"jacobian_mass", Quantity::kJacobianMass},
+        {"mass", Quantity::kMass},           {"lambda", Quantity::kLambda},
+        {"lambda6", Quantity::kLambda6},     {"gradient", Quantity::kGradient},
+        {"gradient6", Quantity::kGradient6}, {"gradient_fd", Quantity::kGradientFd},
+        {"directional", Quantity::kDirectional}, {"mass_gradient", Quantity::kMassGradient},
+        {"stein", Quantity::kStein}};
+    bool known = false;
+    for (const auto& [name, q] : names) {
+      if (quantity == name) {
+        which = q;
+        known = true;
+      }
+    }
+    if (!known) {
+      std::fprintf(stderr, "unknown quantity '%s'\n", quantity.c_str());
+      return 2;
+    }
+  }
   Robot::JointVector stein_gradient;
   for (long i = 0; i < calls; ++i) {
     const auto& q = qs[static_cast<std::size_t>(i % 1000)];
-    if (quantity == "jacobian_mass") {
-      Robot::jacobian_and_mass_matrix(q, data.jacobian, data.mass);
-      sink += data.mass(0, 1);
-    } else if (quantity == "mass") {
-      Robot::mass_matrix(q, data.mass);
-      sink += data.mass(0, 1);
-    } else if (quantity == "lambda") {
-      failures += hitflux::failed(hitflux::compute_translational_task_inertia(model, data, q));
-      sink += data.translational_inertia(0, 1);
-    } else if (quantity == "lambda6") {
-      failures += hitflux::failed(hitflux::compute_task_inertia(model, data, q));
-      sink += data.task_inertia(0, 1);
-    } else if (quantity == "gradient") {
-      failures +=
-          hitflux::failed(hitflux::compute_translational_task_inertia_gradient(model, data, q));
-      sink += data.translational_inertia_gradient[1](0, 1);
-    } else if (quantity == "gradient6") {
-      failures += hitflux::failed(hitflux::compute_task_inertia_gradient(model, data, q));
-      sink += data.task_inertia_gradient[1](0, 1);
-    } else if (quantity == "gradient_fd") {
-      failures +=
-          hitflux::failed(hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
-      sink += fd[1](0, 1);
-    } else if (quantity == "directional") {
-      failures += hitflux::failed(hitflux::compute_directional_inertia_gradient(model, data, q, h));
-      sink += data.directional_inertia_gradient(1);
-    } else if (quantity == "stein") {
-      double divergence = 0.0;
-      failures += hitflux::failed(
-          hitflux::compute_stein_divergence_gradient(model, data, q, target, divergence, stein_gradient));
-      sink += stein_gradient(1);
-    } else if (loop) {
-      const std::size_t t = static_cast<std::size_t>(i % kLoopSteps);
-      if (t == 0) static_cast<void>(hitflux::test::restart_controller(controller));
-      if (t == contact_step) controller.notify_contact(contact_point);
-      failures += hitflux::failed(controller.step(loop_states[t], 1e-3, command));
-      sink += command.velocity(1);
-    } else if (step) {
-      state.q = q;
-      if (cold) static_cast<void>(hitflux::test::restart_controller(controller));
-      failures += hitflux::failed(controller.step(state, 1e-3, command));
-      sink += command.velocity(1);
-    } else if (quantity != "none") {
-      std::fprintf(stderr, "unknown quantity '%s'\n", quantity.c_str());
-      return 2;
+    switch (which) {
+      case Quantity::kNone:
+        break;
+      case Quantity::kJacobianMass:
+        Robot::jacobian_and_mass_matrix(q, data.jacobian, data.mass);
+        sink += data.mass(0, 1);
+        break;
+      case Quantity::kMass:
+        Robot::mass_matrix(q, data.mass);
+        sink += data.mass(0, 1);
+        break;
+      case Quantity::kLambda:
+        failures += hitflux::failed(hitflux::compute_translational_task_inertia(model, data, q));
+        sink += data.translational_inertia(0, 1);
+        break;
+      case Quantity::kLambda6:
+        failures += hitflux::failed(hitflux::compute_task_inertia(model, data, q));
+        sink += data.task_inertia(0, 1);
+        break;
+      case Quantity::kGradient:
+        failures +=
+            hitflux::failed(hitflux::compute_translational_task_inertia_gradient(model, data, q));
+        sink += data.translational_inertia_gradient[1](0, 1);
+        break;
+      case Quantity::kGradient6:
+        failures += hitflux::failed(hitflux::compute_task_inertia_gradient(model, data, q));
+        sink += data.task_inertia_gradient[1](0, 1);
+        break;
+      case Quantity::kGradientFd:
+        failures += hitflux::failed(
+            hitflux::translational_task_inertia_gradient_fd(model, data, q, 1e-3, fd));
+        sink += fd[1](0, 1);
+        break;
+      case Quantity::kDirectional:
+        failures +=
+            hitflux::failed(hitflux::compute_directional_inertia_gradient(model, data, q, h));
+        sink += data.directional_inertia_gradient(1);
+        break;
+      case Quantity::kMassGradient:
+        failures += hitflux::failed(hitflux::compute_effective_mass_gradient(model, data, q, h));
+        sink += data.effective_mass_gradient(1);
+        break;
+      case Quantity::kStein: {
+        double divergence = 0.0;
+        failures += hitflux::failed(hitflux::compute_stein_divergence_gradient(
+            model, data, q, target, divergence, stein_gradient));
+        sink += stein_gradient(1);
+        break;
+      }
+      case Quantity::kLoop: {
+        const std::size_t t = static_cast<std::size_t>(i % kLoopSteps);
+        if (t == 0) static_cast<void>(hitflux::test::restart_controller(controller));
+        if (t == contact_step) controller.notify_contact(contact_point);
+        failures += hitflux::failed(controller.step(loop_states[t], 1e-3, command));
+        sink += command.velocity(1);
+        break;
+      }
+      case Quantity::kStep:
+        state.q = q;
+        if (cold) static_cast<void>(hitflux::test::restart_controller(controller));
+        failures += hitflux::failed(controller.step(state, 1e-3, command));
+        sink += command.velocity(1);
+        break;
     }
   }
   std::printf("%s: %ld calls, %d failed, checksum %.6g\n", quantity.c_str(), calls, failures, sink);

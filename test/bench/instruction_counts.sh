@@ -18,7 +18,8 @@ dumps="$(mktemp -d)"
 trap 'rm -rf "$dumps"' EXIT
 declare -A per_call
 printf "%-14s %14s\n" quantity "instr/call"
-for q in jacobian_mass mass lambda lambda6 gradient gradient6 gradient_fd directional stein step_ik \
+for q in jacobian_mass mass lambda lambda6 gradient gradient6 gradient_fd directional mass_gradient \
+  stein step_ik \
   step_qp step_qp_cold step_ik_loop step_qp_loop; do
   # The two runs of a quantity side by side (the counts do not depend on what else runs).
   count "$q" 2000 > "$dumps/$q.short" &
@@ -46,10 +47,10 @@ spread="$build/test/bench/hitflux-cycle-spread"
 # MODE+face: with the face task.
 runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
   baseline+limits ik+face increasing+face specific+face qp+face baseline+face"
-declare -A worst=([ik]=17001 [increasing]=17041 [specific]=17040
-  [qp]=22553 [baseline]=17017 [ik+limits]=21162 [increasing+limits]=23863
-  [specific+limits]=23774 [qp+limits]=24453 [baseline+limits]=23591 [ik+face]=37106
-  [increasing+face]=37260 [specific+face]=37256 [qp+face]=47421 [baseline+face]=37236)
+declare -A worst=([ik]=11182 [increasing]=11223 [specific]=11221 [qp]=20778 [baseline]=11198
+  [ik+limits]=15461 [increasing+limits]=17023 [specific+limits]=16896 [qp+limits]=22679
+  [baseline+limits]=16714 [ik+face]=28841 [increasing+face]=28996 [specific+face]=28991
+  [qp+face]=44478 [baseline+face]=28971)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |
