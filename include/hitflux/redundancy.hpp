@@ -239,7 +239,7 @@ bool second_task_in_null_space(const Eigen::Matrix<double, 2, N>& J2, const Eige
 /// `free_joints`(i) = 0 (saturated_task_velocity), scaled into the bounds with
 /// saturation in the null space (after Flacco, De Luca and Khatib's SNS, ICRA
 /// 2012): each pass solves the second task in the first task's null space
-/// (second_task_in_null_space) and scales it by the largest s <= 1 that keeps
+/// (as second_task_in_null_space) and scales it by the largest s <= 1 that keeps
 /// primary + s correction within [lo, hi] (N, rad/s); the joint that bounds s
 /// is then held at its primary rate and the task re-solved with the others
 /// (while at least four joints are free: three for the first task, one for its
@@ -252,7 +252,11 @@ bool second_task_in_null_space(const Eigen::Matrix<double, 2, N>& J2, const Eige
 /// the first task's own when no correction is kept). Returns that scale s in
 /// [0, 1] (0 also when fewer than four joints are free to begin with), or -1
 /// when the first task's pseudo-inverse fails (outputs then unspecified).
-/// Fixed work: all N passes run on every call.
+///
+/// Fixed work: all N passes run on every call. A pass works on 3 x 3 and
+/// 2 x N pieces only: J_w J_w^T and J2 W J^T (W the free joints, J_w = J W)
+/// are downdated by one rank-one term per joint held, and J2 N1 = J2 W -
+/// (J2 J_w^+) J_w; the N x N projector is formed once, for the pass kept.
 template <int N>
 double saturated_second_task(const Eigen::Matrix<double, 3, N>& J,
                              const Eigen::Matrix<double, N, 1>& free_joints,
@@ -262,39 +266,13 @@ double saturated_second_task(const Eigen::Matrix<double, 3, N>& J,
                              const Eigen::Matrix<double, N, 1>& hi, double threshold,
                              double max_damping, Eigen::Matrix<double, N, 1>& correction,
                              Eigen::Matrix<double, N, N>& both_null) noexcept {
-  Eigen::Matrix<double, N, 1> free = free_joints;
-  double best_scale = -1.0;
-  double best_error = (v2 - J2 * primary).squaredNorm();  // no correction
-  for (int pass = 0; pass < N; ++pass) {
-    const Eigen::Matrix<double, 3, N> Jw = J * free.asDiagonal();
-    Eigen::Matrix<double, N, 3> pinv;
-    Eigen::Matrix<double, N, 1> candidate = Eigen::Matrix<double, N, 1>::Zero();
-    Eigen::Matrix<double, N, N> candidate_null = Eigen::Matrix<double, N, N>::Zero();
-    const bool inverted = damped_pseudo_inverse<N>(Jw, threshold, max_damping, pinv);
-    if (pass == 0 && !inverted) return -1.0;
-    bool solved = false;
-    if (inverted) {
-      const Eigen::Matrix<double, N, N> first_null =
-          null_space_projector<N>(Jw, pinv) * free.asDiagonal();
-      if (pass == 0) {
-        // Without a correction: the first task's own null space.
-        best_scale = 0.0;
-        correction.setZero();
-        both_null = first_null;
-      }
-      // The first task needs 3 free joints; the second its null space, at least one more.
-      if (free.sum() >= 4.0) {
-        solved = second_task_in_null_space<N>(J2, v2, first_null, primary, threshold,
-                                              max_damping, candidate, candidate_null);
-        // A pass whose reduced Jacobian is too ill-conditioned to keep the first task is not used.
-        solved = solved && (J * candidate).norm() <= 1e-9 * (1.0 + candidate.norm());
-      }
-    }
-    // The largest scale within the bounds and the joint that sets it.
+  using Vec = Eigen::Matrix<double, N, 1>;
+  // The largest s <= 1 with primary + s candidate within the bounds; `binding` the joint at it.
+  const auto fit_into_bounds = [&](const Vec& candidate, int& binding) {
     double scale = 1.0;
-    int binding = -1;
+    binding = -1;
     for (int i = 0; i < N; ++i) {
-      if (!solved || candidate(i) == 0.0) continue;
+      if (candidate(i) == 0.0) continue;
       const double room = candidate(i) > 0.0 ? hi(i) - primary(i) : lo(i) - primary(i);
       const double fit = std::fmax(room / candidate(i), 0.0);
       if (fit < scale) {
@@ -302,18 +280,90 @@ double saturated_second_task(const Eigen::Matrix<double, 3, N>& J,
         binding = i;
       }
     }
-    if (solved) {
-      const double error = (v2 - J2 * (primary + scale * candidate)).squaredNorm();
-      if (error < best_error) {
-        best_error = error;
-        best_scale = scale;
-        correction = scale * candidate;
-        both_null = candidate_null;
+    return scale;
+  };
+  // A pass's solution is used only if it keeps the first task.
+  const auto keeps_first_task = [&](const Vec& candidate) {
+    return (J * candidate).norm() <= 1e-9 * (1.0 + candidate.norm());
+  };
+  const Eigen::Vector2d residual = v2 - J2 * primary;  // the second task left by the first
+  const double no_correction_error = residual.squaredNorm();
+  Vec free = free_joints;
+  Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();  // J_w J_w^T
+  Eigen::Matrix<double, 2, 3> coupling;            // J2 W J^T
+  coupling.setZero();
+  for (int j = 0; j < N; ++j) {
+    gram.noalias() += free(j) * J.col(j) * J.col(j).transpose();
+    coupling.noalias() += free(j) * J2.col(j) * J.col(j).transpose();
+  }
+  // The pass kept: its free joints, J2 N1, the damped inverse of J2 N1 N1^T J2^T, its correction.
+  Vec kept_free = free;
+  Eigen::Matrix<double, 2, N> kept_projected;
+  kept_projected.setZero();
+  Eigen::Matrix2d kept_inverse = Eigen::Matrix2d::Zero();
+  Vec kept_correction = Vec::Zero();
+  double kept_scale = 0.0;
+  bool kept = false;
+  double best_error = no_correction_error;
+  Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
+  for (int pass = 0; pass < N; ++pass) {
+    const bool inverted = damped_gram_inverse(gram, threshold, max_damping, inverse);
+    if (pass == 0 && !inverted) return -1.0;
+    bool solved = false;
+    Vec candidate = Vec::Zero();
+    Eigen::Matrix<double, 2, N> projected;
+    projected.setZero();
+    Eigen::Matrix2d inverse2 = Eigen::Matrix2d::Zero();
+    if (inverted && free.sum() >= 4.0) {
+      // J2 N1 = J2 W - (J2 J_w^+) J_w, with J2 J_w^+ = J2 W J^T (J_w J_w^T + mu^2 I)^-1.
+      const Eigen::Matrix<double, 2, 3> through = coupling * inverse;
+      for (int j = 0; j < N; ++j) projected.col(j) = free(j) * (J2.col(j) - through * J.col(j));
+      const Eigen::Matrix2d JJt = projected * projected.transpose();
+      const double det = JJt.determinant();
+      const double s = det > 0.0 ? std::sqrt(std::sqrt(det)) : 0.0;
+      const double mu2 = damping_squared(s, threshold, max_damping);
+      const Eigen::Matrix2d damped = JJt + mu2 * Eigen::Matrix2d::Identity();
+      const double damped_det = damped.determinant();
+      if (damped_det > 0.0 && std::isfinite(damped_det)) {
+        inverse2 << damped(1, 1), -damped(0, 1), -damped(1, 0), damped(0, 0);
+        inverse2 /= damped_det;
+        candidate.noalias() = projected.transpose() * (inverse2 * residual);
+        solved = keeps_first_task(candidate);
       }
     }
-    if (binding >= 0) free(binding) = 0.0;
+    int binding = -1;
+    const double scale = solved ? fit_into_bounds(candidate, binding) : 1.0;
+    if (solved) {
+      const double error = (residual - scale * (J2 * candidate)).squaredNorm();
+      if (error < best_error) {
+        best_error = error;
+        kept = true;
+        kept_free = free;
+        kept_projected = projected;
+        kept_inverse = inverse2;
+        kept_correction = scale * candidate;
+        kept_scale = scale;
+      }
+    }
+    if (binding >= 0) {
+      free(binding) = 0.0;
+      gram.noalias() -= J.col(binding) * J.col(binding).transpose();
+      coupling.noalias() -= J2.col(binding) * J.col(binding).transpose();
+    }
   }
-  return best_scale;
+  // The projectors of the pass kept (or, without one, of the caller's free
+  // joints), N x N, formed once: N1 (as null_space_projector) and N12 = N1 -
+  // (J2 N1)^+ (J2 N1).
+  const Vec& mask = kept ? kept_free : free_joints;
+  const Eigen::Matrix<double, 3, N> Jw = J * mask.asDiagonal();
+  Eigen::Matrix<double, N, 3> pinv;
+  if (!damped_pseudo_inverse<N>(Jw, threshold, max_damping, pinv)) return -1.0;
+  both_null.noalias() = null_space_projector<N>(Jw, pinv) * mask.asDiagonal();
+  // The same work whether a pass is kept or not.
+  const Eigen::Matrix<double, N, 2> pinv2 = kept_projected.transpose() * kept_inverse;
+  both_null.noalias() -= pinv2 * kept_projected;
+  correction = kept_correction;
+  return kept_scale;
 }
 
 /// Two tasks by priority at the velocity level: the primary J1 qd = v1 (3 rows,

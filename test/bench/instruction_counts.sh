@@ -47,10 +47,10 @@ spread="$build/test/bench/hitflux-cycle-spread"
 # MODE+face: with the face task.
 runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
   baseline+limits ik+face increasing+face specific+face qp+face baseline+face"
-declare -A worst=([ik]=11182 [increasing]=11223 [specific]=11221 [qp]=20778 [baseline]=11198
-  [ik+limits]=15461 [increasing+limits]=17023 [specific+limits]=16896 [qp+limits]=22679
-  [baseline+limits]=16714 [ik+face]=28841 [increasing+face]=28996 [specific+face]=28991
-  [qp+face]=44478 [baseline+face]=28971)
+declare -A worst=([ik]=11114 [increasing]=11155 [specific]=11153 [qp]=20404 [baseline]=11130
+  [ik+limits]=15385 [increasing+limits]=16950 [specific+limits]=16822 [qp+limits]=22294
+  [baseline+limits]=16640 [ik+face]=20454 [increasing+face]=20611 [specific+face]=20606
+  [qp+face]=35731 [baseline+face]=20586)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |
