@@ -2,9 +2,9 @@
 // long double sinl and cosl (an independent, more precise reference).
 #include <doctest/doctest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <random>
 
@@ -20,7 +20,9 @@ double ulp_error(double value, long double reference) {
   return static_cast<double>(std::fabs(static_cast<long double>(value) - reference) / ulp);
 }
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
 
 /// The largest error in ulp over `count` random joint vectors with angles in [-range, range].
 template <int N>

@@ -110,8 +110,10 @@ template <typename T, typename U>
 template <int N>
 struct SinCos {
   static constexpr int kGroups = (N + sin_cos_detail::kLanes - 1) / sin_cos_detail::kLanes;
-  std::array<double, kGroups * sin_cos_detail::kLanes> sin;
-  std::array<double, kGroups * sin_cos_detail::kLanes> cos;
+  static constexpr std::size_t kPadded =
+      static_cast<std::size_t>(kGroups) * static_cast<std::size_t>(sin_cos_detail::kLanes);
+  std::array<double, kPadded> sin;
+  std::array<double, kPadded> cos;
 };
 
 /// sin(q_i) and cos(q_i) for every i (q: N, rad). NaN and infinite angles give
@@ -124,11 +126,11 @@ template <int N>
   using sin_cos_detail::LaneBits;
   using sin_cos_detail::Lanes;
   SinCos<N> out;
-  std::array<double, SinCos<N>::kGroups * kLanes> angles{};
+  std::array<double, SinCos<N>::kPadded> angles{};
   for (int i = 0; i < N; ++i) angles[static_cast<std::size_t>(i)] = q(i);
   bool beyond_range = false;
   for (int g = 0; g < SinCos<N>::kGroups; ++g) {
-    const auto at = static_cast<std::size_t>(g * kLanes);
+    const std::size_t at = static_cast<std::size_t>(g) * static_cast<std::size_t>(kLanes);
     Lanes x;
     std::memcpy(&x, &angles[at], sizeof(x));
     beyond_range |= sin_cos_detail::beyond_range(x);
