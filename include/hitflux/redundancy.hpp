@@ -200,6 +200,25 @@ int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::V
   return result;
 }
 
+/// The damped inverse (A A^T + mu^2 I)^-1 of a 2-row Jacobian A (2 x N), mu as
+/// in damped_gram_inverse with the proxy sqrt(det(A A^T))^(1/2) against
+/// `threshold` (rad/rad). Returns false (`inverse` untouched) when the damped
+/// matrix is not invertible.
+template <int N>
+bool damped_gram_inverse_2(const Eigen::Matrix<double, 2, N>& A, double threshold,
+                           double max_damping, Eigen::Matrix2d& inverse) noexcept {
+  const Eigen::Matrix2d AAt = A * A.transpose();
+  const double det = AAt.determinant();
+  const double s = det > 0.0 ? std::sqrt(std::sqrt(det)) : 0.0;
+  const double mu2 = damping_squared(s, threshold, max_damping);
+  const Eigen::Matrix2d damped = AAt + mu2 * Eigen::Matrix2d::Identity();
+  const double damped_det = damped.determinant();
+  if (!(damped_det > 0.0) || !std::isfinite(damped_det)) return false;
+  inverse << damped(1, 1), -damped(0, 1), -damped(1, 0), damped(0, 0);
+  inverse /= damped_det;
+  return true;
+}
+
 /// A 2-row task J2 qd = v2 (e.g. the face alignment of face_alignment.hpp) by
 /// priority in the null space of a first task (Siciliano and Slotine, ICAR
 /// 1991): `first_null` (N x N) is the first task's null-space projector N1
@@ -218,16 +237,8 @@ bool second_task_in_null_space(const Eigen::Matrix<double, 2, N>& J2, const Eige
                                double max_damping, Eigen::Matrix<double, N, 1>& correction,
                                Eigen::Matrix<double, N, N>& both_null) noexcept {
   const Eigen::Matrix<double, 2, N> J2_projected = J2 * first_null;
-  const Eigen::Matrix2d JJt = J2_projected * J2_projected.transpose();
-  const double det = JJt.determinant();
-  const double s = det > 0.0 ? std::sqrt(std::sqrt(det)) : 0.0;
-  const double mu2 = damping_squared(s, threshold, max_damping);
-  const Eigen::Matrix2d damped = JJt + mu2 * Eigen::Matrix2d::Identity();
-  const double damped_det = damped.determinant();
-  if (!(damped_det > 0.0) || !std::isfinite(damped_det)) return false;
   Eigen::Matrix2d inverse;
-  inverse << damped(1, 1), -damped(0, 1), -damped(1, 0), damped(0, 0);
-  inverse /= damped_det;
+  if (!damped_gram_inverse_2<N>(J2_projected, threshold, max_damping, inverse)) return false;
   const Eigen::Matrix<double, N, 2> pinv2 = J2_projected.transpose() * inverse;
   correction.noalias() = pinv2 * (v2 - J2 * primary);
   both_null.noalias() = first_null - pinv2 * J2_projected;
@@ -318,15 +329,7 @@ double saturated_second_task(const Eigen::Matrix<double, 3, N>& J,
       // J2 N1 = J2 W - (J2 J_w^+) J_w, with J2 J_w^+ = J2 W J^T (J_w J_w^T + mu^2 I)^-1.
       const Eigen::Matrix<double, 2, 3> through = coupling * inverse;
       for (int j = 0; j < N; ++j) projected.col(j) = free(j) * (J2.col(j) - through * J.col(j));
-      const Eigen::Matrix2d JJt = projected * projected.transpose();
-      const double det = JJt.determinant();
-      const double s = det > 0.0 ? std::sqrt(std::sqrt(det)) : 0.0;
-      const double mu2 = damping_squared(s, threshold, max_damping);
-      const Eigen::Matrix2d damped = JJt + mu2 * Eigen::Matrix2d::Identity();
-      const double damped_det = damped.determinant();
-      if (damped_det > 0.0 && std::isfinite(damped_det)) {
-        inverse2 << damped(1, 1), -damped(0, 1), -damped(1, 0), damped(0, 0);
-        inverse2 /= damped_det;
+      if (damped_gram_inverse_2<N>(projected, threshold, max_damping, inverse2)) {
         candidate.noalias() = projected.transpose() * (inverse2 * residual);
         solved = keeps_first_task(candidate);
       }

@@ -49,8 +49,8 @@ runs="ik increasing specific qp baseline ik+limits increasing+limits specific+li
   baseline+limits ik+face increasing+face specific+face qp+face baseline+face"
 declare -A worst=([ik]=11114 [increasing]=11155 [specific]=11153 [qp]=20404 [baseline]=11130
   [ik+limits]=15385 [increasing+limits]=16950 [specific+limits]=16822 [qp+limits]=22294
-  [baseline+limits]=16640 [ik+face]=20454 [increasing+face]=20611 [specific+face]=20606
-  [qp+face]=35731 [baseline+face]=20586)
+  [baseline+limits]=16640 [ik+face]=20424 [increasing+face]=20581 [specific+face]=20576
+  [qp+face]=35723 [baseline+face]=20556)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |
