@@ -1,8 +1,9 @@
 // Small fixed-size dense kernels for symmetric positive definite systems. The
 // loops have compile-time bounds and are unrolled completely (HITFLUX_UNROLL),
-// so each kernel is straight-line code; nothing allocates. LDL^T (no square roots) with stored reciprocal pivots keeps the
-// dependency chain to one division per column (Eigen's general LLT measured
-// about 3x slower at N = 7 on this project's benchmark machine).
+// so each kernel is straight-line code; nothing allocates. LDL^T (no square
+// roots) with stored reciprocal pivots keeps the dependency chain to one
+// division per column (Eigen's general LLT measured about 3x slower at N = 7 on
+// this project's benchmark machine).
 #pragma once
 
 #include <Eigen/Core>
@@ -38,7 +39,8 @@ double ldlt(const Eigen::Matrix<double, N, N>& A, LdltFactor<N>& f) noexcept {
       ld[k] = f.lower(j, k) * d(k);
       dj -= ld[k] * f.lower(j, k);
     }
-    // As std::fmax and std::fmin would (a NaN diagonal is skipped; dj > 0 below), inline.
+    // Comparisons where std::fmax and std::fmin would each be a library call: a
+    // NaN diagonal is skipped as fmax skips it, and dj > 0 holds for the minimum.
     if (A(j, j) > max_diag) max_diag = A(j, j);
     if (!(dj > 0.0)) return -1.0;
     if (dj < min_pivot) min_pivot = dj;

@@ -18,8 +18,8 @@ int main(int argc, char** argv) {
   if (argc != 3) {
     std::fprintf(stderr,
                  "usage: %s QUANTITY CALLS\n  QUANTITY: none jacobian_mass mass lambda lambda6 "
-                 "gradient gradient6 gradient_fd directional mass_gradient stein step_ik step_qp step_qp_cold "
-                 "step_ik_loop step_qp_loop\n",
+                 "gradient gradient6 gradient_fd directional mass_gradient stein step_ik step_qp "
+                 "step_qp_cold step_ik_loop step_qp_loop\n",
                  argv[0]);
     return 2;
   }
