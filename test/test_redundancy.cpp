@@ -191,12 +191,12 @@ TEST_CASE("the saturated second task with three free joints leaves the first tas
   CHECK((both_null - first_null).cwiseAbs().maxCoeff() == 0.0);
 }
 
-TEST_CASE("a Jacobian holding a NaN fails the pseudo-inverse and leaves it untouched") {
+TEST_CASE("a Jacobian holding a NaN fails the pseudo-inverse, which is then zero") {
   Eigen::Matrix<double, 3, 7> Jv = Eigen::Matrix<double, 3, 7>::Identity();
   Jv(1, 4) = std::nan("");
   Eigen::Matrix<double, 7, 3> pinv = Eigen::Matrix<double, 7, 3>::Constant(2.5);
   CHECK_FALSE(hitflux::damped_pseudo_inverse<7>(Jv, 0.05, 0.05, pinv));
-  CHECK(pinv == Eigen::Matrix<double, 7, 3>::Constant(2.5));
+  CHECK(pinv == Eigen::Matrix<double, 7, 3>::Zero());
   Eigen::Matrix3d inverse = Eigen::Matrix3d::Constant(2.5);
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
   A(2, 2) = std::nan("");

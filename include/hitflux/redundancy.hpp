@@ -40,15 +40,20 @@ inline bool damped_gram_inverse(const Eigen::Matrix3d& JJt, double threshold, do
 
 /// Damped least-squares pseudo-inverse of a translational Jacobian J (3 x N):
 /// J^+ = J^T (J J^T + mu^2 I)^-1, damped as damped_gram_inverse (mu = 0: the
-/// exact Moore-Penrose inverse of eq. 13). Returns false (pinv untouched) when
+/// exact Moore-Penrose inverse of eq. 13). Returns false (pinv then zero) when
 /// J J^T + mu^2 I is not invertible.
 template <int N>
 bool damped_pseudo_inverse(const Eigen::Matrix<double, 3, N>& J, double threshold,
                            double max_damping, Eigen::Matrix<double, N, 3>& pinv) noexcept {
   Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
-  if (!damped_gram_inverse(J * J.transpose(), threshold, max_damping, inverse)) return false;
-  pinv.noalias() = J.transpose() * inverse;
-  return true;
+  const bool inverted = damped_gram_inverse(J * J.transpose(), threshold, max_damping, inverse);
+  // Written on both paths, so that no caller's compiler sees a pinv it cannot prove written.
+  if (inverted) {
+    pinv.noalias() = J.transpose() * inverse;
+  } else {
+    pinv.setZero();
+  }
+  return inverted;
 }
 
 /// Null-space projector N = I - J^+ J (N x N) for a pseudo-inverse J^+ of J:

@@ -47,10 +47,10 @@ spread="$build/test/bench/hitflux-cycle-spread"
 # MODE+face: with the face task.
 runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
   baseline+limits ik+face increasing+face specific+face qp+face baseline+face"
-declare -A worst=([ik]=11114 [increasing]=11155 [specific]=11153 [qp]=20404 [baseline]=11130
-  [ik+limits]=15385 [increasing+limits]=16950 [specific+limits]=16822 [qp+limits]=22294
-  [baseline+limits]=16640 [ik+face]=20424 [increasing+face]=20581 [specific+face]=20576
-  [qp+face]=35723 [baseline+face]=20556)
+declare -A worst=([ik]=11182 [increasing]=11223 [specific]=11221 [qp]=20474 [baseline]=11198
+  [ik+limits]=15461 [increasing+limits]=17023 [specific+limits]=16896 [qp+limits]=22375
+  [baseline+limits]=16714 [ik+face]=20492 [increasing+face]=20647 [specific+face]=20642
+  [qp+face]=35782 [baseline+face]=20622)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |
