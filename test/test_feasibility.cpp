@@ -236,6 +236,31 @@ TEST_CASE("with a flat striker every sampled configuration is at x* with the fac
   CHECK(free.max_effective_mass >= square.max_effective_mass * 0.99);
 }
 
+TEST_CASE("with the face square along h the elbow ends the run-up: iiwa7 at (0.425, +-0.2, 0.6)") {
+  // Experiment 3's flat striker meets the boxes at (0.5, +-0.2, 0.6) with the tool at x = 0.425 m
+  // and runs up along h = +x before that. Square along h, the wrist centre follows from the tool
+  // position alone, and 0.05 m further back the elbow (joint 4) would have to bend past its
+  // limit (in the closed-loop hit it stops there, and the face turns): no seed finds a square
+  // configuration there, while at the contact most do.
+  const hitflux::Model<Iiwa7> model;
+  const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
+  hitflux::FeasibilityOptions options;
+  options.seeds = 40;
+  options.face_axis = Eigen::Vector3d::UnitZ();
+  for (const double y : {-0.2, 0.2}) {
+    hitflux::FeasibilityResult<7> contact, run_up;
+    REQUIRE(hitflux::plan_feasibility(model, Eigen::Vector3d(0.425, y, 0.6), h, 0.4, options,
+                                      contact) == hitflux::Status::kOk);
+    const hitflux::Status s =
+        hitflux::plan_feasibility(model, Eigen::Vector3d(0.375, y, 0.6), h, 0.4, options, run_up);
+    MESSAGE("y = " << y << ": " << contact.reached << " of 40 seeds square at the contact, "
+                   << run_up.reached << " 0.05 m before it");
+    CHECK(contact.reached > 0);
+    CHECK(run_up.reached == 0);
+    CHECK(s != hitflux::Status::kOk);
+  }
+}
+
 TEST_CASE("a flat striker's face axis is refused when zero, not finite, or with min-norm speeds") {
   const hitflux::Model<Iiwa7> model;
   hitflux::FeasibilityResult<7> result;

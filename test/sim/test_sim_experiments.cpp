@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -244,6 +245,37 @@ TEST_CASE("experiment 3 (same flux, subset): mean within 1 % of 0.6 m/s, sd <= 0
       CHECK(sd <= 0.01);
     }
   }
+  // The flat striker, from its CSV: a box is hit square, or the row says where the face cannot
+  // be square (at the contact, on the run-up before it, or at the start).
+  const auto flat = read_csv(report.directory / "same_flux_flat_striker.csv");
+  REQUIRE(flat.size() == 8);  // 4 boxes x 2 robots
+  int hit = 0, blocked = 0;
+  for (const Row& r : flat) {
+    CAPTURE(r.at("robot"));
+    CAPTURE(r.at("box_y_m"));
+    CAPTURE(r.at("box_z_m"));
+    if (r.at("infeasible_reason") != "\"\"") {  // cut at its first comma by read_csv
+      CHECK(r.at("contact") == "0");
+      ++blocked;
+      continue;
+    }
+    ++hit;
+    CHECK(number(r, "contact_offset_mm") <= 2.0);
+    CHECK(r.at("contact_events") == "1");
+    CHECK(number(r, "box_spin_radps") <= 0.5);
+    CHECK(std::fabs(number(r, "box_speed_ratio") - 1.0) <= 0.01);
+    CHECK(std::fabs(number(r, "flux_error_pct")) <= 1.0);
+  }
+  CHECK(hit >= 2);
+  std::ifstream in(report.directory / "same_flux_flat_striker.csv");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  int named = 0;
+  for (const std::string where : {" contact: ", " run-up: "}) {
+    for (std::size_t at = text.find(where); at != std::string::npos; at = text.find(where, at + 1)) {
+      ++named;
+    }
+  }
+  CHECK(named == blocked);
 }
 
 TEST_CASE("experiment 3 (subset) with limit_motion: no command beyond a limit before contact, flux kept") {

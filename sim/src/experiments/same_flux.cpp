@@ -77,6 +77,21 @@ void route_approach(Scenario& s) {
   });
 }
 
+/// m: the run-up before the contact on which a flat striker's face must be square.
+constexpr double kFlatRunUp = 0.05;
+
+/// m/s: the flat-striker section's desired flux. iiwa14_pybullet's square face reaches 0.56 to
+/// 0.64 m/s at these boxes at 90 % of its velocity limits (docs/planning.md), so 0.6 m/s there
+/// leaves the face task no joint speed: it runs 0.45 m/s, the flux experiment 4 also uses on it.
+double flat_striker_flux(const std::string& robot) { return robot == "iiwa14_pybullet" ? 0.45 : 0.6; }
+
+/// The flat-striker table's cell for a box without a square hit: where the face cannot be square.
+std::string square_gap(const std::string& reason) {
+  if (reason.find(" contact: ") != std::string::npos) return "no square contact";
+  if (reason.find(" run-up: ") != std::string::npos) return "no square run-up";
+  return "no square start";
+}
+
 }  // namespace
 
 ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
@@ -289,18 +304,28 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
 
   // The flat striker: the iiwa's 0.06 x 0.06 x 0.05 m block, its +z face kept square to h,
   // one start per box with the face already square, 0.1 m behind the contact and 0.1 m
-  // beside the hitting line, away from the base (square faces need room for the elbow).
+  // beside the hitting line, away from the base (square faces need room for the elbow). A box
+  // counts as reachable square only with square configurations at the contact and on the
+  // line's run-up kFlatRunUp before it: the tool joins the line and reaches its hitting speed
+  // there (0.1 to 0.25 s on the line at 0.3 to 0.6 m/s), and with the face square along h the
+  // wrist centre, hence the elbow angle (joint 4), is fixed by the tool's position alone, so a
+  // run-up that would need joint 4 past its limit cannot be straightened by the redundancy.
   PreparedScenarios prepared;
   for (const std::string& robot : options.robots) {
     for (const double by : box_y) {
       for (const double bz : box_z) {
         Scenario s = scenario_with_box(robot, {0.5, by, bz}, 0.4);
-        s.controller.desired_flux = desired_flux;
+        s.controller.desired_flux = flat_striker_flux(robot);
         s.controller.direction = Eigen::Vector3d::UnitX();
         use_flat_striker(s);
         s.source = robot + " box (" + cell(by, 3) + ", " + cell(bz, 3) + ") flat striker";
         const Eigen::Vector3d start(kSameFluxFlatContactX - 0.1, by + std::copysign(0.1, by), bz);
         prepared.add(s, [&](Scenario& t) {
+          for (const double back : {0.0, kFlatRunUp}) {
+            Scenario probe = t;
+            probe.source = t.source + (back > 0.0 ? " run-up" : " contact");
+            place_tool_square(probe, Eigen::Vector3d(kSameFluxFlatContactX - back, by, bz));
+          }
           place_tool_square(t, start);
           check_scenario(t);
         });
@@ -339,13 +364,13 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
                                    "\"" + flat_infeasible[i] + "\""});
           flat_md.rows.push_back({options.robots[r],
                                   "(" + fixed(box.y(), 2) + ", " + fixed(box.z(), 2) + ")",
-                                  "no square start", "", "", "", "", ""});
+                                  square_gap(flat_infeasible[i]), "", "", "", "", ""});
           continue;
         }
         ++started;
         const HitSummary& h = flat_runs[run++].summary;
         const double ratio = h.simulated_box_speed / h.predicted_box_speed;
-        const double error = (h.achieved_flux - desired_flux) / desired_flux;
+        const double error = (h.achieved_flux - h.desired_flux) / h.desired_flux;
         const bool ok = h.contact && h.contact_offset <= 0.002 && h.contact_events == 1 &&
                         h.box_spin <= 0.5 && std::fabs(ratio - 1.0) <= 0.01 &&
                         std::fabs(error) <= 0.01;
@@ -364,11 +389,12 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       }
       report.targets.push_back(
           {options.robots[r],
-           "flat striker: every box with a square start hit within 2 mm of its centre line, one "
-           "contact, spin <= 0.5 rad/s, box speed and flux within 1 %",
+           "flat striker at " + fixed(flat_striker_flux(options.robots[r]), 2) +
+               " m/s: every box with a square contact, run-up and start hit within 2 mm of its "
+               "centre line, one contact, spin <= 0.5 rad/s, box speed and flux within 1 %",
            std::to_string(met) + " of " + std::to_string(started) + " (" +
                std::to_string(per_robot - started) + " of " + std::to_string(per_robot) +
-               " boxes without a square start)",
+               " boxes without)",
            met == started});
     }
   }
@@ -400,8 +426,13 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       "\nFlat striker (same_flux_flat_striker.csv): the 0.06 x 0.06 x 0.05 m block, its +z face "
       "kept square to h by the controller's orientation task (face_axis), one start per box "
       "with the face already square, 0.1 m behind the contact point and 0.1 m beside the "
-      "hitting line away from the base; 'no square start' where no configuration puts the tool "
-      "there with the face square 0.05 rad inside the joint limits.\n\n" +
+      "hitting line away from the base; desired flux 0.6 m/s on iiwa7 and 0.45 m/s on "
+      "iiwa14_pybullet, whose square face reaches only 0.56 to 0.64 m/s here at 90 % of its "
+      "velocity limits. 'no square contact', 'no square run-up' (0.05 m before the contact on "
+      "the hitting line, where the tool reaches its hitting speed) and 'no square start' where no "
+      "configuration puts the tool there with the face square 0.05 rad inside the joint limits: "
+      "with the face square along h the wrist centre, and so the elbow angle, follows from the "
+      "tool's position alone, and the elbow (joint 4) is at its limit.\n\n" +
       markdown(flat_md);
   finish_report(report);
   return report;

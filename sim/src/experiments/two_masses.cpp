@@ -283,11 +283,16 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
 
   // (c) Same flux with the flat striker (use_flat_striker), its face kept square to h, from
   // the hit planner's ready configuration with the face square.
-  const std::vector<double> flat_fluxes =
-      options.quick ? std::vector<double>{0.3} : std::vector<double>{0.3, 0.5};
+  // The second flux is 0.5 m/s, or on iiwa14_pybullet 0.4 m/s: its square face reaches at most
+  // 0.4526 m/s on the 2.0 kg box at 90 % of the velocity limits (the hit planner's bound), and
+  // at that edge the position task takes the joint speed the face needs.
+  const auto flat_fluxes = [&](const std::string& robot) {
+    if (options.quick) return std::vector<double>{0.3};
+    return std::vector<double>{0.3, robot == "iiwa14_pybullet" ? 0.4 : 0.5};
+  };
   PreparedScenarios prepared;
   for (const std::string& robot : options.robots) {
-    for (const double flux : flat_fluxes) {
+    for (const double flux : flat_fluxes(robot)) {
       for (const double mass : kMasses) {
         Scenario s = flux_hit(robot, mass, flux);
         use_flat_striker(s);
@@ -320,15 +325,16 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
     for (const std::string& robot : options.robots) {
       double worst_ratio = 0.0;
       bool all = true, compared_all = true;
-      for (std::size_t k = 0; k < flat_fluxes.size(); ++k) {
+      const std::vector<double> fluxes = flat_fluxes(robot);
+      for (std::size_t k = 0; k < fluxes.size(); ++k) {
         double speeds_of[2] = {std::nan(""), std::nan("")};
         for (std::size_t m = 0; m < 2; ++m, ++i) {
           if (!flat_infeasible[i].empty()) {
             all = false;
-            flat_csv.rows.push_back({robot, cell(flat_fluxes[k]), cell(kMasses[m]), "nan", "nan",
+            flat_csv.rows.push_back({robot, cell(fluxes[k]), cell(kMasses[m]), "nan", "nan",
                                      "nan", "nan", "0", "nan", "nan", "nan", "nan",
                                      "\"" + flat_infeasible[i] + "\""});
-            flat_md.rows.push_back({robot, fixed(flat_fluxes[k], 2), mass_label(kMasses[m]),
+            flat_md.rows.push_back({robot, fixed(fluxes[k], 2), mass_label(kMasses[m]),
                                     "no square start", "", "", "", "", "", ""});
             continue;
           }
@@ -339,13 +345,13 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
                 std::fabs(h.achieved_flux / h.desired_flux - 1.0) <= 0.05;
           const double deg = 180.0 / std::numbers::pi;
           flat_csv.rows.push_back(
-              {robot, cell(flat_fluxes[k]), cell(kMasses[m]), cell(h.achieved_flux),
+              {robot, cell(fluxes[k]), cell(kMasses[m]), cell(h.achieved_flux),
                cell(h.simulated_box_speed), cell(ratio), cell(1e3 * h.contact_offset),
                std::to_string(h.contact_events), cell(h.box_spin),
                cell(deg * h.face_misalignment_at_contact), cell(h.line_reached_time),
                cell(h.contact_time), "\"\""});
           flat_md.rows.push_back(
-              {robot, fixed(flat_fluxes[k], 2), mass_label(kMasses[m]), fixed(h.achieved_flux, 3),
+              {robot, fixed(fluxes[k], 2), mass_label(kMasses[m]), fixed(h.achieved_flux, 3),
                fixed(h.simulated_box_speed, 3), fixed(ratio, 4),
                h.contact ? fixed(1e3 * h.contact_offset, 2) : "no contact",
                std::to_string(h.contact_events), fixed(h.box_spin, 3),
@@ -451,7 +457,9 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       "The iiwa's 0.06 x 0.06 x 0.05 m hitting block, its +z face kept square to h by the "
       "controller's orientation task (face_axis), from the hit planner's ready configuration "
       "with the face square (plan_placement with the striker's face: 0.2 m behind the contact, "
-      "0.05 m beside the line); 'box / eq. 6' is the simulated over the predicted box speed, "
+      "0.05 m beside the line), at 0.3 and 0.5 m/s (0.4 m/s on iiwa14_pybullet, whose square "
+      "face reaches at most 0.4526 m/s on the 2.0 kg box at 90 % of its velocity limits); "
+      "'box / eq. 6' is the simulated over the predicted box speed, "
       "'offset' the contact's distance from the box's centre line.\n\n" +
       markdown(flat_md);
   finish_report(report);
