@@ -474,21 +474,26 @@ class HittingController {
     if (state_ != LifecycleState::kActive) return Status::kNotActive;
     if (!(dt > 0.0) || !std::isfinite(dt)) return Status::kInvalidTimeStep;
     if (!state.q.allFinite() || !state.qd.allFinite()) return Status::kNonFiniteInput;
-    // The inertia QP needs Lambda_t only (its Stein gradient replaces the
-    // directional one); the other modes need the gradient of the impact inertia.
+    // Only the eq. 18 ascent and the eq. 21 descent need the gradient of the
+    // impact inertia; the inertia QP (its Stein gradient replaces the
+    // directional one), IK and the baseline need Lambda_t and m_h only.
     const bool effective = config_.impact_inertia == ImpactInertia::kEffectiveMass;
-    const Status s = config_.mode == ControlMode::kInertiaQp
-                         ? compute_translational_task_inertia(model_, data_, state.q)
-                         : (effective ? compute_effective_mass_gradient(model_, data_, state.q,
-                                                                        config_.direction)
-                                      : compute_directional_inertia_gradient(model_, data_, state.q,
-                                                                             config_.direction));
+    const bool shapes_inertia = config_.mode == ControlMode::kIncreasingInertia ||
+                                config_.mode == ControlMode::kSpecificInertia;
+    const bool stores_m_h = effective && config_.mode != ControlMode::kInertiaQp;
+    Status s = Status::kOk;
+    if (shapes_inertia) {
+      s = effective ? compute_effective_mass_gradient(model_, data_, state.q, config_.direction)
+                    : compute_directional_inertia_gradient(model_, data_, state.q,
+                                                           config_.direction);
+    } else {
+      s = stores_m_h ? compute_effective_mass(model_, data_, state.q, config_.direction)
+                     : compute_translational_task_inertia(model_, data_, state.q);
+    }
     if (failed(s)) return s;
     const double lambda_h = directional_inertia(data_.translational_inertia, config_.direction);
-    // compute_effective_mass_gradient has already stored m_h.
-    const double m_h = effective && config_.mode != ControlMode::kInertiaQp
-                           ? data_.effective_mass
-                           : effective_mass(data_, config_.direction);
+    // compute_effective_mass (with or without its gradient) has already stored m_h.
+    const double m_h = stores_m_h ? data_.effective_mass : effective_mass(data_, config_.direction);
     if (!(m_h > 0.0)) return Status::kSingularConfiguration;
     const double lambda = effective ? m_h : lambda_h;
     const JointVector& lambda_gradient =
