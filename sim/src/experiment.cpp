@@ -6,6 +6,7 @@
 #include <iterator>
 #include <map>
 #include <numbers>
+#include <random>
 
 #include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/replay.hpp"
@@ -178,6 +179,26 @@ void place_tool(Scenario& s, const Eigen::Vector3d& x) {
     }
     s.controller.initial_q.assign(q->data(), q->data() + Robot::kDof);
   });
+}
+
+Scenario repeated_hit(Scenario s, int repetition) {
+  if (repetition < 0) {
+    throw std::invalid_argument(s.source + ": repetition must be >= 0, got " +
+                                std::to_string(repetition));
+  }
+  s.seed = static_cast<unsigned long>(repetition) + 1;
+  s.perturbation.joint_position_noise = kRepetitionPositionNoise;
+  s.perturbation.joint_velocity_noise = kRepetitionVelocityNoise;
+  s.perturbation.actuation_delay = kRepetitionDelay;
+  std::mt19937_64 draws(0x5eed0000ULL + static_cast<unsigned long long>(repetition));
+  const auto spread = [&](double fraction) {  // uniform in [1 - fraction, 1 + fraction)
+    return 1.0 + fraction * (2.0 * static_cast<double>(draws() >> 11) * 0x1.0p-53 - 1.0);
+  };
+  BoxSpec& box = s.boxes.at(static_cast<std::size_t>(s.controller.target_box));
+  box.mass *= spread(kRepetitionMassSpread);
+  box.friction *= spread(kRepetitionFrictionSpread);
+  s.source += " repetition " + std::to_string(repetition);
+  return s;
 }
 
 void place_tool_square(Scenario& s, const Eigen::Vector3d& x) {

@@ -267,6 +267,28 @@ Scenario parse_scenario_fields(std::string_view text, const std::string& source)
     r.finish();
   }
 
+  if (const toml::table* t = top.subtable("perturbation")) {
+    TableReader r(*t, "perturbation", source);
+    Perturbation& p = s.perturbation;
+    p.joint_position_noise = r.number("joint_position_noise", p.joint_position_noise);
+    if (!(p.joint_position_noise >= 0.0)) {
+      fail(source, r.field("joint_position_noise") + " must be >= 0 rad, got " +
+                       number_text(p.joint_position_noise));
+    }
+    p.joint_velocity_noise = r.number("joint_velocity_noise", p.joint_velocity_noise);
+    if (!(p.joint_velocity_noise >= 0.0)) {
+      fail(source, r.field("joint_velocity_noise") + " must be >= 0 rad/s, got " +
+                       number_text(p.joint_velocity_noise));
+    }
+    const long delay = r.integer("actuation_delay", p.actuation_delay);
+    if (delay < 0 || delay > 100) {
+      fail(source, r.field("actuation_delay") + " must be in [0, 100] control periods, got " +
+                       std::to_string(delay));
+    }
+    p.actuation_delay = static_cast<int>(delay);
+    r.finish();
+  }
+
   if (const toml::table* t = top.subtable("striker")) {
     TableReader r(*t, "striker", source);
     const std::string shape = r.text("shape", "block");

@@ -349,6 +349,30 @@ TEST_CASE("experiment 4 (two masses, short): same flux, same box speed; same spe
     }
   }
   CHECK(ratios >= 2);
+  // Repetitions, from their CSV: each repeated hit's box drawn within the spreads, the
+  // repetitions of a hit different from each other, and the RMSE of the flux recomputed.
+  const auto repeated = read_csv(report.directory / "two_masses_repetitions.csv");
+  REQUIRE(repeated.size() == 2 * 2 * 3);  // robots x masses x 3 repetitions at 0.3 m/s
+  double squared = 0.0;
+  int reached = 0;
+  std::map<std::string, std::vector<double>> flux_of;
+  for (const Row& r : repeated) {
+    const double nominal = number(r, "box_mass_kg"), mass = number(r, "true_box_mass_kg");
+    CHECK(std::fabs(mass / nominal - 1.0) <= hitflux::sim::kRepetitionMassSpread);
+    CHECK(std::fabs(number(r, "friction") / 0.3 - 1.0) <= hitflux::sim::kRepetitionFrictionSpread);
+    flux_of[r.at("robot") + r.at("box_mass_kg")].push_back(number(r, "achieved_flux_mps"));
+    if (r.at("reached") != "1") continue;
+    const double e = number(r, "achieved_flux_mps") - number(r, "desired_flux_mps");
+    squared += e * e;
+    ++reached;
+  }
+  for (const auto& entry : flux_of) {
+    CAPTURE(entry.first);
+    CHECK(entry.second[0] != entry.second[1]);
+  }
+  REQUIRE(reached >= 10);
+  MESSAGE("repeated hits: RMSE " << std::sqrt(squared / reached) << " m/s over " << reached);
+  CHECK(std::sqrt(squared / reached) <= 0.008);
 }
 
 TEST_CASE("experiment 8 (inertia QP, short): the QP ends nearer Lambda* than IK") {

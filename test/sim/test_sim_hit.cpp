@@ -137,6 +137,67 @@ TEST_CASE("a hit with each DS form: exact speed reaches the flux, eq. 8 as print
   CHECK(constant.achieved_flux > paper.achieved_flux);
 }
 
+TEST_CASE("a perturbed link: Gaussian joint readings of the set deviation, commands a set delay late") {
+  hitflux::sim::Scenario s = default_scenario();
+  s.perturbation.joint_position_noise = 2e-4;
+  s.perturbation.joint_velocity_noise = 3e-2;
+  s.perturbation.actuation_delay = 3;
+  hitflux::sim::PerturbedLink<Iiwa7> link(s);
+  hitflux::RobotState<Iiwa7> truth;
+  truth.q = Iiwa7::JointVector::LinSpaced(-0.5, 0.7);
+  truth.qd = Iiwa7::JointVector::Constant(0.25);
+  constexpr int kDraws = 20000;
+  double sum_q = 0.0, sum_q2 = 0.0, sum_qd = 0.0, sum_qd2 = 0.0, beyond_3sd = 0.0;
+  for (int k = 0; k < kDraws; ++k) {
+    const hitflux::RobotState<Iiwa7> read = link.measured(truth);
+    for (int i = 0; i < 7; ++i) {
+      const double eq = read.q(i) - truth.q(i), eqd = read.qd(i) - truth.qd(i);
+      sum_q += eq;
+      sum_q2 += eq * eq;
+      sum_qd += eqd;
+      sum_qd2 += eqd * eqd;
+      beyond_3sd += std::fabs(eq) > 3.0 * 2e-4 ? 1.0 : 0.0;
+    }
+  }
+  const double n = 7.0 * kDraws;
+  // Mean within 4 standard errors of zero, sd within 2 %, and the normal tail beyond 3 sd (0.27 %).
+  CHECK(std::fabs(sum_q / n) < 4.0 * 2e-4 / std::sqrt(n));
+  CHECK(std::fabs(sum_qd / n) < 4.0 * 3e-2 / std::sqrt(n));
+  CHECK(std::sqrt(sum_q2 / n) == doctest::Approx(2e-4).epsilon(0.02));
+  CHECK(std::sqrt(sum_qd2 / n) == doctest::Approx(3e-2).epsilon(0.02));
+  CHECK(beyond_3sd / n == doctest::Approx(0.0027).epsilon(0.25));
+  for (int k = 0; k < 10; ++k) {
+    const Iiwa7::JointVector sent = Iiwa7::JointVector::Constant(k + 1.0);
+    const Iiwa7::JointVector out = link.actuated(sent);
+    CAPTURE(k);
+    CHECK(out == (k < 3 ? Iiwa7::JointVector::Zero() : Iiwa7::JointVector::Constant(k - 2.0)));
+  }
+  // No perturbation: the readings and commands pass unchanged.
+  hitflux::sim::PerturbedLink<Iiwa7> plain(default_scenario());
+  CHECK(plain.measured(truth).q == truth.q);
+  CHECK(plain.actuated(truth.qd) == truth.qd);
+}
+
+TEST_CASE("a hit with noise and a cycle of delay is repeatable and still reaches its flux") {
+  hitflux::sim::Scenario s = default_scenario();
+  s.perturbation.joint_position_noise = 1e-4;
+  s.perturbation.joint_velocity_noise = 5e-3;
+  s.perturbation.actuation_delay = 1;
+  const hitflux::sim::HitRun a = hitflux::sim::run_hit<Iiwa7>(s);
+  const hitflux::sim::HitRun b = hitflux::sim::run_hit<Iiwa7>(s);
+  s.seed += 1;
+  const hitflux::sim::HitRun c = hitflux::sim::run_hit<Iiwa7>(s);
+  const hitflux::sim::HitRun plain = hitflux::sim::run_hit<Iiwa7>(default_scenario());
+  REQUIRE(a.summary.contact);
+  REQUIRE(c.summary.contact);
+  CHECK(std::memcmp(&a.summary.achieved_flux, &b.summary.achieved_flux, sizeof(double)) == 0);
+  CHECK(a.summary.achieved_flux != c.summary.achieved_flux);
+  CHECK(a.summary.achieved_flux != plain.summary.achieved_flux);
+  CHECK(std::fabs(a.summary.achieved_flux / a.summary.desired_flux - 1.0) < 0.01);
+  CHECK(std::fabs(c.summary.achieved_flux / c.summary.desired_flux - 1.0) < 0.01);
+  log_summary("noise and one cycle of delay", a.summary);
+}
+
 TEST_CASE("two runs of a scenario give byte-identical trajectories") {
   const hitflux::sim::Scenario s = default_scenario();
   const std::filesystem::path dir =

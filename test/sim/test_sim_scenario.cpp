@@ -244,3 +244,28 @@ TEST_CASE("a flat striker's face axis: read for a block, refused for a sphere or
   expect_rejected(edited("radius = 0.025", "radius = 0.025\nface_axis = [0.0, 0.0, 1.0]"),
                   "striker.face_axis", "a sphere has no face");
 }
+
+TEST_CASE("a perturbation: read from its section, each bad value refused with the field") {
+  CHECK(!parse_scenario(kValid, "valid.toml").perturbation.any());
+  const auto with = [](const std::string& lines) {
+    return edited("[striker]", "[perturbation]\n" + lines + "\n[striker]");
+  };
+  const hitflux::sim::Perturbation p =
+      parse_scenario(with("joint_position_noise = 1e-4\njoint_velocity_noise = 0.005\n"
+                          "actuation_delay = 2"),
+                     "p.toml")
+          .perturbation;
+  CHECK(p.joint_position_noise == 1e-4);
+  CHECK(p.joint_velocity_noise == 0.005);
+  CHECK(p.actuation_delay == 2);
+  CHECK(p.any());
+  expect_rejected(with("joint_position_noise = -1e-4"), "perturbation.joint_position_noise",
+                  "must be >= 0 rad, got -0.0001");
+  expect_rejected(with("joint_velocity_noise = nan"), "perturbation.joint_velocity_noise",
+                  "finite");
+  expect_rejected(with("actuation_delay = 101"), "perturbation.actuation_delay",
+                  "must be in [0, 100] control periods, got 101");
+  expect_rejected(with("actuation_delay = 0.5"), "perturbation.actuation_delay",
+                  "must be an integer");
+  expect_rejected(with("latency = 1"), "perturbation.latency", "unknown key");
+}

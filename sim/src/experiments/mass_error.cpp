@@ -221,6 +221,66 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
            all_contact && worst_achieved <= 0.01});
     }
   }
+  // Repetitions: every hit above repeated with measurement noise, a cycle of actuation delay and
+  // the box's mass and friction spread (repeated_hit); the true mass moves dm with it, and each
+  // hit is held against eq. 39 with its own dm and m_h.
+  const int repetitions = options.quick ? 2 : 10;
+  std::vector<Scenario> repeated;
+  for (const Scenario& s : scenarios) {
+    for (int k = 0; k < repetitions; ++k) {
+      Scenario t = repeated_hit(s, k);
+      check_scenario(t);
+      repeated.push_back(t);
+    }
+  }
+  const std::vector<HitRun> repeated_runs = run_scenarios(repeated, options);
+  tally_joint_motion(report, repeated, repeated_runs);
+  Table repeat_csv{{"robot", "nominal_mass_kg", "true_mass_kg", "assumed_mass_kg", "repetition",
+                    "desired_flux_mps", "box_speed_mps", "relative_error", "theory_relative_error",
+                    "difference", "distance_m"},
+                   {}};
+  Table repeat_md{{"robot", "m_o (kg)", "m_k / m_o", "measured mean +- sd",
+                   "difference from eq. 39 mean +- sd", "worst |difference|",
+                   "distance mean +- sd (m)"},
+                  {}};
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    std::vector<double> measured, difference, distance;
+    const Scenario& nominal = scenarios[i];
+    for (int k = 0; k < repetitions; ++k) {
+      const std::size_t j = i * static_cast<std::size_t>(repetitions) + static_cast<std::size_t>(k);
+      const HitSummary& hs = repeated_runs[j].summary;
+      const double m = hs.simulated_box_speed / ((1.0 + hs.restitution) * hs.desired_flux) - 1.0;
+      const double theory =
+          (hs.assumed_mass - hs.object_mass) / (hs.normal_effective_mass + hs.object_mass);
+      repeat_csv.rows.push_back({nominal.robot, cell(nominal.target_box().mass),
+                                 cell(hs.object_mass), cell(hs.assumed_mass), std::to_string(k),
+                                 cell(hs.desired_flux), cell(hs.simulated_box_speed), cell(m),
+                                 cell(theory), cell(m - theory), cell(hs.box_travel)});
+      if (!hs.contact) continue;
+      measured.push_back(m);
+      difference.push_back(m - theory);
+      distance.push_back(hs.box_travel);
+    }
+    const auto mean_sd = [](const std::vector<double>& v) {
+      if (v.empty()) return std::string("no contact");
+      double mean = 0.0, ss = 0.0;
+      for (const double x : v) mean += x;
+      mean /= static_cast<double>(v.size());
+      for (const double x : v) ss += (x - mean) * (x - mean);
+      const double sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+      return fixed(mean, 4) + " +- " + fixed(sd, 4);
+    };
+    double worst = 0.0;
+    for (const double d : difference) worst = std::fmax(worst, std::fabs(d));
+    repeat_md.rows.push_back(
+        {nominal.robot, fixed(nominal.target_box().mass, 1),
+         fixed(nominal.controller.object_mass / nominal.target_box().mass, 1), mean_sd(measured),
+         mean_sd(difference), fixed(worst, 4), mean_sd(distance)});
+  }
+  const std::filesystem::path repeat_path = report.directory / "mass_error_repetitions.csv";
+  write_csv(repeat_csv, repeat_path);
+  report.files.push_back(repeat_path);
+
   const std::filesystem::path csv_path = report.directory / "mass_error.csv";
   write_csv(csv, csv_path);
   report.files.push_back(csv_path);
@@ -279,7 +339,19 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
       "\nThe residual difference is the controller's own flux regulation error (up to ~1 % "
       "where iiwa7 meets the box with m_h of 6-9 kg): the CSV's relative_error_at_achieved_flux "
       "(v_box against (1 + e) times the flux the controller reached with m_k) and "
-      "error_vs_right_mass_run remove it.\n";
+      "error_vs_right_mass_run remove it.\n\n## Repetitions\n\nEach hit above " +
+      std::to_string(repetitions) +
+      " times: the controller reads q and qd with Gaussian noise (sd " +
+      cell(kRepetitionPositionNoise) + " rad and " + cell(kRepetitionVelocityNoise) +
+      " rad/s), each command is actuated " + std::to_string(kRepetitionDelay) +
+      " control period late, and the box's mass and friction are drawn within +-" +
+      fixed(100 * kRepetitionMassSpread, 0) + " % and +-" +
+      fixed(100 * kRepetitionFrictionSpread, 0) +
+      " % of the nominal ones while the controller is told m_k as above, so dm moves with the "
+      "drawn mass; 'difference' is each hit's measured relative speed error minus eq. 39 with "
+      "its own dm and m_h (mass_error_repetitions.csv lists every hit). The paper reports one "
+      "run per mass error (Tables VI and VII).\n\n" +
+      markdown(repeat_md);
   finish_report(report);
   return report;
 }

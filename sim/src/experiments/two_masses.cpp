@@ -376,6 +376,91 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   write_csv(flat_csv, flat_path);
   report.files.push_back(flat_path);
 
+  // (d) Repetitions (Fig. 12, Table IX's RMSE): the same-flux hits at Fig. 12's fluxes, each
+  // repeated with measurement noise, a cycle of actuation delay and the box's mass and friction
+  // spread (repeated_hit).
+  const std::vector<double> repeat_fluxes =
+      options.quick ? std::vector<double>{0.3} : std::vector<double>{0.3, 0.6};
+  const int repetitions = options.quick ? 3 : 10;
+  std::vector<Scenario> repeated;
+  for (const std::string& robot : options.robots) {
+    for (const double mass : kMasses) {
+      for (const double flux : repeat_fluxes) {
+        Scenario s = flux_hit(robot, mass, flux);
+        place_tool(s, start_of(robot));
+        for (int k = 0; k < repetitions; ++k) {
+          Scenario t = repeated_hit(s, k);
+          check_scenario(t);
+          repeated.push_back(t);
+        }
+      }
+    }
+  }
+  const std::vector<HitRun> repeated_runs = run_scenarios(repeated, options);
+  tally_joint_motion(report, repeated, repeated_runs);
+  Table repeat_csv{{"robot", "box_mass_kg", "desired_flux_mps", "repetition", "true_box_mass_kg",
+                    "friction", "achieved_flux_mps", "reached", "simulated_box_speed_mps",
+                    "displacement_m", "contact_events"},
+                   {}};
+  Table repeat_md{{"robot", "phi* (m/s)", "mass", "reached", "phi mean +- sd (m/s)",
+                   "d mean +- sd (m)", "d sd / mean"},
+                  {}};
+  {
+    const auto mean_sd = [](const std::vector<double>& v, double& mean, double& sd) {
+      mean = 0.0;
+      for (const double x : v) mean += x;
+      mean /= static_cast<double>(v.size());
+      double ss = 0.0;
+      for (const double x : v) ss += (x - mean) * (x - mean);
+      sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+    };
+    std::size_t i = 0;
+    for (const std::string& robot : options.robots) {
+      double squared_error = 0.0;
+      int counted = 0;
+      for (const double mass : kMasses) {
+        for (const double flux : repeat_fluxes) {
+          std::vector<double> phi, d;
+          for (int k = 0; k < repetitions; ++k, ++i) {
+            const HitSummary& h = repeated_runs[i].summary;
+            const BoxSpec& box = repeated[i].target_box();
+            const bool hit = h.contact && std::fabs(h.achieved_flux / h.desired_flux - 1.0) <= 0.05;
+            repeat_csv.rows.push_back({robot, cell(mass), cell(flux), std::to_string(k),
+                                       cell(box.mass), cell(box.friction), cell(h.achieved_flux),
+                                       hit ? "1" : "0", cell(h.simulated_box_speed),
+                                       cell(h.box_travel), cell(h.contact_events)});
+            if (!hit) continue;
+            phi.push_back(h.achieved_flux);
+            d.push_back(h.box_travel);
+            squared_error += (h.achieved_flux - flux) * (h.achieved_flux - flux);
+            ++counted;
+          }
+          double phi_mean = std::nan(""), phi_sd = std::nan(""), d_mean = std::nan(""),
+                 d_sd = std::nan("");
+          if (!phi.empty()) {
+            mean_sd(phi, phi_mean, phi_sd);
+            mean_sd(d, d_mean, d_sd);
+          }
+          repeat_md.rows.push_back(
+              {robot, fixed(flux, 1), mass_label(mass),
+               std::to_string(phi.size()) + " of " + std::to_string(repetitions),
+               fixed(phi_mean, 4) + " +- " + fixed(phi_sd, 4),
+               fixed(d_mean, 4) + " +- " + fixed(d_sd, 4), fixed(d_sd / d_mean, 3)});
+        }
+      }
+      const double rmse = counted > 0 ? std::sqrt(squared_error / counted) : std::nan("");
+      report.targets.push_back(
+          {robot,
+           "repetitions: RMSE of the achieved flux over the reached repeated hits within the "
+           "paper's 0.008 m/s (Table IX, 110 hits on the real iiwa 7)",
+           fixed(rmse, 4) + " m/s over " + std::to_string(counted) + " hits",
+           counted > 0 && rmse <= 0.008});
+    }
+  }
+  const std::filesystem::path repeat_path = report.directory / "two_masses_repetitions.csv";
+  write_csv(repeat_csv, repeat_path);
+  report.files.push_back(repeat_path);
+
   const std::filesystem::path flux_path = report.directory / "two_masses_flux.csv";
   const std::filesystem::path speed_path = report.directory / "two_masses_speed.csv";
   write_csv(flux_csv, flux_path);
@@ -461,7 +546,21 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       "face reaches at most 0.4526 m/s on the 2.0 kg box at 90 % of its velocity limits); "
       "'box / eq. 6' is the simulated over the predicted box speed, "
       "'offset' the contact's distance from the box's centre line.\n\n" +
-      markdown(flat_md);
+      markdown(flat_md) +
+      "\n## Repetitions (Fig. 12; Table IX's RMSE)\n\n"
+      "Each same-flux hit at 0.3 and 0.6 m/s (Fig. 12's fluxes) " +
+      std::to_string(repetitions) +
+      " times: the controller reads q and qd with Gaussian noise (sd " +
+      cell(kRepetitionPositionNoise) + " rad and " + cell(kRepetitionVelocityNoise) +
+      " rad/s), each command is actuated " + std::to_string(kRepetitionDelay) +
+      " control period late, and the box's mass and friction are drawn within +-" +
+      fixed(100 * kRepetitionMassSpread, 0) + " % and +-" +
+      fixed(100 * kRepetitionFrictionSpread, 0) +
+      " % of 0.4 or 2.0 kg and 0.3 (the controller assumes the nominal mass); "
+      "two_masses_repetitions.csv lists every hit. 'reached': within 5 % of phi*. The paper's "
+      "Fig. 12 shows the spread of the real boxes' final positions at 0.3 and 0.6 m/s without "
+      "printing it; its Table IX gives an RMSE of the achieved flux of 0.008 m/s over 110 hits.\n\n" +
+      markdown(repeat_md);
   finish_report(report);
   return report;
 }

@@ -202,6 +202,21 @@ std::optional<typename Robot::JointVector> position_ik(const typename Robot::Joi
 /// naming the point when there is none.
 void place_tool(Scenario& s, const Eigen::Vector3d& x);
 
+/// Repeated hits (experiments 4 and 6; the spread of the paper's Fig. 12): repetition k (>= 0)
+/// of a hit reads its joints with Gaussian noise of kRepetitionPositionNoise and
+/// kRepetitionVelocityNoise, actuates each command kRepetitionDelay periods late, and meets a
+/// target box whose mass and friction are drawn uniformly within kRepetitionMassSpread and
+/// kRepetitionFrictionSpread of the nominal ones, while the controller assumes the nominal mass.
+/// The draws come from k alone (the same repetition is the same run on every robot and build);
+/// the source gets " repetition k".
+inline constexpr double kRepetitionPositionNoise = 1e-4;  ///< rad: a few encoder counts
+/// rad/s: a filtered difference of such positions at 1 kHz (FRI sends no measured velocity)
+inline constexpr double kRepetitionVelocityNoise = 5e-3;
+inline constexpr int kRepetitionDelay = 1;                ///< control periods
+inline constexpr double kRepetitionMassSpread = 0.05;     ///< relative, +-
+inline constexpr double kRepetitionFrictionSpread = 0.1;  ///< relative, +-
+Scenario repeated_hit(Scenario s, int repetition);
+
 /// As place_tool, with the face `s.striker.face_axis` (which must be set) along
 /// s.controller.direction as well: from the configuration place_tool finds, the
 /// controller's own orientation task (inverse-kinematics mode, a kinematic

@@ -11,6 +11,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -625,7 +626,64 @@ void configure_controller(HittingController<Robot>& controller, const Scenario& 
   if (!r.succeeded()) throw std::invalid_argument(s.source + ": controller: " + r.message());
 }
 
-/// Runs scenario `s` (whose robot must be Robot). Progress lines go to
+/// The controller's side of a scenario's Perturbation: the joint state it reads, with Gaussian
+/// noise (Box-Muller on a 64-bit Mersenne twister seeded from the scenario's seed, so a run
+/// is the same on every standard library), and the command the arm receives, actuation_delay
+/// periods late.
+template <class Robot>
+class PerturbedLink {
+ public:
+  using JointVector = typename Robot::JointVector;
+
+  explicit PerturbedLink(const Scenario& s)
+      : perturbation_(s.perturbation),
+        random_(s.seed ^ 0x9e3779b97f4a7c15ULL),
+        pending_(static_cast<std::size_t>(s.perturbation.actuation_delay), JointVector::Zero()) {}
+
+  RobotState<Robot> measured(const RobotState<Robot>& truth) {
+    if (!(perturbation_.joint_position_noise > 0.0 || perturbation_.joint_velocity_noise > 0.0)) {
+      return truth;
+    }
+    RobotState<Robot> out = truth;
+    for (int i = 0; i < Robot::kDof; ++i) {
+      out.q(i) += perturbation_.joint_position_noise * gaussian();
+      out.qd(i) += perturbation_.joint_velocity_noise * gaussian();
+    }
+    return out;
+  }
+
+  /// The command to actuate this period, `command` queued for a later one.
+  JointVector actuated(const JointVector& command) {
+    if (pending_.empty()) return command;
+    const JointVector out = pending_[next_];
+    pending_[next_] = command;
+    next_ = (next_ + 1) % pending_.size();
+    return out;
+  }
+
+ private:
+  double uniform() { return static_cast<double>(random_() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double gaussian() {
+    if (have_spare_) {
+      have_spare_ = false;
+      return spare_;
+    }
+    const double radius = std::sqrt(-2.0 * std::log(1.0 - uniform()));
+    const double angle = 2.0 * std::numbers::pi * uniform();
+    spare_ = radius * std::sin(angle);
+    have_spare_ = true;
+    return radius * std::cos(angle);
+  }
+
+  Perturbation perturbation_;
+  std::mt19937_64 random_;
+  std::vector<JointVector> pending_;
+  std::size_t next_ = 0;
+  double spare_ = 0.0;
+  bool have_spare_ = false;
+};
+
+/// Runs scenario `s` (whose robot must be Robot), its perturbation included. Progress lines go to
 /// `progress` when it is not null. Throws std::invalid_argument when the
 /// controller rejects the scenario's parameters, std::runtime_error on an ODE
 /// error.
@@ -659,16 +717,24 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
     }
   };
   // With limit_motion the approach's commands pass through the same tracking filter as the
-  // controller's, started from the measured joint velocity.
+  // controller's.
   JointMotionLimiter<Robot::kDof> approach_limiter;
+  PerturbedLink<Robot> link(s);
   if (waypoints > 0) next_waypoint();
-  if (waypoints == 0) static_cast<void>(controller.activate());
+  // The arm starts at rest: the shaping filters start from that (no command sent yet), not from
+  // the joint velocities the controllers read, which carry the perturbation's noise.
+  const typename Robot::JointVector at_rest = Robot::JointVector::Zero();
+  if (waypoints == 0) {
+    static_cast<void>(controller.activate());
+    if (s.controller.limit_motion) static_cast<void>(controller.start_motion_from(at_rest, at_rest));
+  }
   double t = 0.0;
   try {
     for (int k = 0; k < steps; ++k) {
       t = k * dt;
       world.launch_boxes(t);
-      const RobotState<Robot> state = world.state();
+      const RobotState<Robot> truth = world.state();
+      const RobotState<Robot> state = link.measured(truth);  // what the controllers read
       if (approach) {
         // With limit_motion the last waypoint also waits for the filter's acceleration to be
         // within one jerk step of zero, so that the hit starts from a settled approach.
@@ -691,15 +757,15 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
           typename Robot::JointVector qd = Robot::JointVector::Zero();
           world.count_status(approach->command(model, state.q, qd));
           if (s.controller.limit_motion) {
-            if (!approach_limiter.started()) approach_limiter.start(state.qd);
+            if (!approach_limiter.started()) approach_limiter.start(at_rest);
             typename Robot::JointVector shaped;
             static_cast<void>(approach_limiter.track(qd, model.acceleration_limits(),
                                                      model.jerk_limits(), dt, shaped));
             approach_limiter.commit(shaped, dt);
             qd = shaped;
           }
-          static_cast<void>(world.observe(t, state, 0.0, false));
-          world.actuate(qd, [](const Eigen::Vector3d&) {});
+          static_cast<void>(world.observe(t, truth, 0.0, false));
+          world.actuate(link.actuated(qd), [](const Eigen::Vector3d&) {});
           if (!world.end_step(k)) break;
           continue;
         }
@@ -707,10 +773,10 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
       const Status status = controller.step(state, dt, command);
       world.count_status(status);
       const bool saturated = command.saturated_joints > 0 || status == Status::kCommandLimited;
-      if (const auto released = world.observe(t, state, command.hitting_speed, saturated)) {
+      if (const auto released = world.observe(t, truth, command.hitting_speed, saturated)) {
         controller.notify_contact(*released);
       }
-      world.actuate(command.velocity, [&](const Eigen::Vector3d& point) {
+      world.actuate(link.actuated(command.velocity), [&](const Eigen::Vector3d& point) {
         if (!release) controller.notify_contact(point);
       });
       if (!world.end_step(k)) break;

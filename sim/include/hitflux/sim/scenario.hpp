@@ -71,6 +71,19 @@ struct ControllerSpec {
   std::vector<double> ready_q;
 };
 
+/// Disturbances between the simulated arm and the controller, for repeated hits (run_hit; the
+/// robot-link path leaves them out): Gaussian noise, drawn from the scenario's seed, on every
+/// joint position and velocity the controller reads, and a delay between a command and the
+/// period it is actuated in (zero velocity before the first command arrives).
+struct Perturbation {
+  double joint_position_noise = 0.0;  ///< rad, standard deviation (>= 0)
+  double joint_velocity_noise = 0.0;  ///< rad/s, standard deviation (>= 0)
+  int actuation_delay = 0;            ///< control periods, in [0, 100]
+  bool any() const {
+    return joint_position_noise > 0.0 || joint_velocity_noise > 0.0 || actuation_delay > 0;
+  }
+};
+
 struct Scenario {
   std::string source;  ///< file name, for messages
   std::string robot = "iiwa7";
@@ -86,6 +99,7 @@ struct Scenario {
   TableSpec table;
   std::vector<BoxSpec> boxes;
   ControllerSpec controller;
+  Perturbation perturbation;
 
   double control_period() const { return 1.0 / control_rate; }
   double physics_step() const { return control_period() / physics_substeps; }
