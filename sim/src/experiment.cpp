@@ -181,6 +181,14 @@ void place_tool(Scenario& s, const Eigen::Vector3d& x) {
   });
 }
 
+void use_paper_as_printed(Scenario& s) {
+  s.controller.impact_inertia = ImpactInertia::kDirectionalInertia;
+  s.controller.ds_form = HittingDsForm::kPaper;
+  s.controller.sigma = kPaperSigma;
+  s.controller.qp_task_priority = false;
+  s.source += " paper as printed";
+}
+
 Scenario repeated_hit(Scenario s, int repetition) {
   if (repetition < 0) {
     throw std::invalid_argument(s.source + ": repetition must be >= 0, got " +

@@ -373,6 +373,21 @@ TEST_CASE("experiment 4 (two masses, short): same flux, same box speed; same spe
   REQUIRE(reached >= 10);
   MESSAGE("repeated hits: RMSE " << std::sqrt(squared / reached) << " m/s over " << reached);
   CHECK(std::sqrt(squared / reached) <= 0.008);
+  // The paper as printed beside hitflux, from its CSV: eq. 7 with lambda_h recomputed from the
+  // tool speed, and eq. 6 with lambda_h >= m_h an upper bound of the box speed (e = 0.5).
+  const auto printed = read_csv(report.directory / "two_masses_paper.csv");
+  REQUIRE(printed.size() == 2 * 2 * 2);  // robots x masses x fluxes 0.3, 0.5
+  for (const Row& r : printed) {
+    CAPTURE(r.at("robot"));
+    CAPTURE(r.at("box_mass_kg"));
+    CAPTURE(r.at("desired_flux_mps"));
+    const double m = number(r, "box_mass_kg"), lambda_h = number(r, "lambda_h_kg");
+    CHECK(number(r, "achieved_flux_lambda_h_mps") ==
+          doctest::Approx(number(r, "tool_speed_mps") / (1.0 + m / lambda_h)).epsilon(1e-4));
+    CHECK(lambda_h >= number(r, "effective_mass_kg"));
+    CHECK(number(r, "simulated_box_speed_mps") <=
+          1.02 * 1.5 * number(r, "achieved_flux_lambda_h_mps"));
+  }
 }
 
 TEST_CASE("experiment 8 (inertia QP, short): the QP ends nearer Lambda* than IK") {

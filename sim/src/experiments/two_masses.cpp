@@ -15,7 +15,9 @@ namespace hitflux::sim {
 
 namespace {
 
-constexpr double kMasses[2] = {0.4, 2.0};  // kg, objects 2 and 1 of Table III
+constexpr double kMasses[2] = {0.4, 2.0};  // kg, the text's objects 2 and 1
+// m: their sizes in Table III (which numbers them 3 and 4), for the paper-as-printed variant.
+const Eigen::Vector3d kPaperBoxSize[2] = {{0.26, 0.25, 0.23}, {0.26, 0.26, 0.27}};
 
 // Table IX: desired flux, achieved flux and the distances (m) of the 0.4 kg and
 // 2.0 kg boxes on the real iiwa 7 (NaN: not reached).
@@ -461,6 +463,104 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   write_csv(repeat_csv, repeat_path);
   report.files.push_back(repeat_path);
 
+  // (e) The paper as printed: the same-flux hits with lambda_h, eq. 8 as printed (the tool
+  // starts on the hitting line, where it gives v* exactly) and Table III's box sizes.
+  std::vector<Scenario> printed;
+  for (const std::string& robot : options.robots) {
+    for (std::size_t m = 0; m < 2; ++m) {
+      for (const double flux : fluxes) {
+        Scenario s = scenario_with_box(robot, box_centre_of(robot), kMasses[m], kPaperBoxSize[m]);
+        s.controller.desired_flux = flux;
+        s.controller.direction = Eigen::Vector3d::UnitX();
+        s.source = robot + " " + mass_label(kMasses[m]) + " flux " + cell(flux);
+        use_paper_as_printed(s);
+        place_tool(s, start_of(robot));
+        check_scenario(s);
+        printed.push_back(s);
+      }
+    }
+  }
+  const std::vector<HitRun> printed_runs = run_scenarios(printed, options);
+  tally_joint_motion(report, printed, printed_runs);
+  Table printed_csv{{"robot", "box_mass_kg", "desired_flux_mps", "achieved_flux_lambda_h_mps",
+                     "lambda_h_kg", "effective_mass_kg", "tool_speed_mps",
+                     "simulated_box_speed_mps", "displacement_m", "hitflux_achieved_flux_mps",
+                     "hitflux_displacement_m", "paper_achieved_flux_mps", "paper_displacement_m",
+                     "contact_events"},
+                    {}};
+  Table compare_md{{"robot", "phi* (m/s)", "as printed: phi 0.4 / 2.0 kg (m/s)",
+                    "as printed: d 0.4 / 2.0 kg (m)", "hitflux: phi 0.4 / 2.0 kg (m/s)",
+                    "hitflux: d 0.4 / 2.0 kg (m)", "paper (Table IX): phi; d 0.4 / 2.0 (m)",
+                    "what differs and why"},
+                   {}};
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    const std::string& robot = options.robots[r];
+    for (std::size_t k = 0; k < fluxes.size(); ++k) {
+      const int p = paper_index(fluxes[k]);
+      const HitSummary* as_printed[2];
+      const HitSummary* ours[2];
+      for (std::size_t m = 0; m < 2; ++m) {
+        as_printed[m] = &printed_runs[(r * 2 + m) * fluxes.size() + k].summary;
+        ours[m] = &runs[r * per_robot + m * fluxes.size() + k].summary;
+        const HitSummary& h = *as_printed[m];
+        printed_csv.rows.push_back(
+            {robot, cell(kMasses[m]), cell(fluxes[k]), cell(h.achieved_flux),
+             cell(h.directional_inertia), cell(h.normal_effective_mass),
+             cell(h.tool_speed_along_h), cell(h.simulated_box_speed), cell(h.box_travel),
+             cell(ours[m]->achieved_flux), cell(ours[m]->box_travel),
+             cell(p < 0 ? std::nan("") : kPaperAchieved[p]),
+             cell(p < 0 ? std::nan("") : (m == 0 ? kPaperDistance04 : kPaperDistance20)[p]),
+             std::to_string(h.contact_events)});
+      }
+      // The box speed a hit's lambda_h flux predicts (eq. 6 with lambda_h) against the one it got.
+      const auto overstated = [](const HitSummary& h) {
+        return h.contact && h.simulated_box_speed > 0.0
+                   ? (1.0 + h.restitution) * h.achieved_flux / h.simulated_box_speed - 1.0
+                   : std::nan("");
+      };
+      const auto pair = [](double a, double b, int decimals) {
+        return fixed(a, decimals) + " / " + fixed(b, decimals);
+      };
+      // Eq. 8 as printed slows the hit once the tool's tracking lag takes it off the line.
+      std::size_t slower = 0;
+      for (std::size_t m = 1; m < 2; ++m) {
+        if (as_printed[m]->tool_speed_along_h / as_printed[m]->required_speed <
+            as_printed[slower]->tool_speed_along_h / as_printed[slower]->required_speed) {
+          slower = m;
+        }
+      }
+      const HitSummary& slow = *as_printed[slower];
+      const bool ours_reached = std::fabs(ours[0]->achieved_flux / fluxes[k] - 1.0) <= 0.05 &&
+                                std::fabs(ours[1]->achieved_flux / fluxes[k] - 1.0) <= 0.05;
+      std::string why =
+          slow.tool_speed_along_h < 0.95 * slow.required_speed
+              ? "eq. 8 as printed keeps the tool below v* (" + fixed(slow.tool_speed_along_h, 2) +
+                    " of " + fixed(slow.required_speed, 2) + " m/s, " + mass_label(kMasses[slower]) +
+                    "): once its tracking lag takes the tool off the line, alpha = "
+                    "exp(-d / sigma^2) < 1 shrinks it"
+              : "lambda_h (" + fixed(as_printed[0]->directional_inertia, 1) +
+                    " kg) above m_h (" + fixed(as_printed[0]->normal_effective_mass, 1) +
+                    " kg): eq. 6 with the printed flux overstates the box speed by " +
+                    fixed(100 * std::fmax(overstated(*as_printed[0]), overstated(*as_printed[1])),
+                          0) +
+                    " %";
+      if (!ours_reached) why += "; hitflux's hits here are held by the joint velocity limits";
+      compare_md.rows.push_back(
+          {robot, fixed(fluxes[k], 1),
+           pair(as_printed[0]->achieved_flux, as_printed[1]->achieved_flux, 3),
+           pair(as_printed[0]->box_travel, as_printed[1]->box_travel, 3),
+           pair(ours[0]->achieved_flux, ours[1]->achieved_flux, 3),
+           pair(ours[0]->box_travel, ours[1]->box_travel, 3),
+           p < 0 ? std::string("-")
+                 : fixed(kPaperAchieved[p], 2) + "; " +
+                       pair(kPaperDistance04[p], kPaperDistance20[p], 3),
+           why});
+    }
+  }
+  const std::filesystem::path printed_path = report.directory / "two_masses_paper.csv";
+  write_csv(printed_csv, printed_path);
+  report.files.push_back(printed_path);
+
   const std::filesystem::path flux_path = report.directory / "two_masses_flux.csv";
   const std::filesystem::path speed_path = report.directory / "two_masses_speed.csv";
   write_csv(flux_csv, flux_path);
@@ -509,7 +609,7 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   }
 
   report.markdown =
-      "Boxes 0.1 m cubes of 0.4 kg and 2.0 kg (objects 2 and 1 of Table III), e = 0.5, mu = 0.3, "
+      "Boxes 0.1 m cubes of 0.4 kg and 2.0 kg (the text's objects 2 and 1), e = 0.5, mu = 0.3, "
       "on a table, hit along +x from a tool start 0.7 m behind them: box centre (0.55, 0.3, 0.3) "
       "m for iiwa7 (where its null-space motion finds m_h of 4-10 kg), (0.5, 0.3, 0.3) m for "
       "iiwa14_pybullet (m_h ~ 1 kg wherever we tried); torque mode. The flux is regulated with the "
@@ -547,6 +647,15 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       "'box / eq. 6' is the simulated over the predicted box speed, "
       "'offset' the contact's distance from the box's centre line.\n\n" +
       markdown(flat_md) +
+      "\n## The paper as printed beside hitflux (Table IX)\n\n"
+      "The same-flux hits run twice: 'as printed' with the paper's formulas (lambda_h in eqs. "
+      "7, 18 and 22, eq. 8 as printed with sigma = 0.1; the tool starts on the hitting line, "
+      "where eq. 8 gives v* exactly) and Table III's box sizes for these masses (0.26 x 0.25 x "
+      "0.23 m and 0.26 x 0.26 x 0.27 m; Table III numbers them 3 and 4, the text 2 and 1), "
+      "'hitflux' as above (m_h, 0.1 m cubes); phi is each variant's own eq. 7 (lambda_h or "
+      "m_h). The paper's figures are the real iiwa 7's (its friction and restitution unknown); "
+      "two_masses_paper.csv has every hit.\n\n" +
+      markdown(compare_md) +
       "\n## Repetitions (Fig. 12; Table IX's RMSE)\n\n"
       "Each same-flux hit at 0.3 and 0.6 m/s (Fig. 12's fluxes) " +
       std::to_string(repetitions) +

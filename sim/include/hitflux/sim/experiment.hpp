@@ -202,6 +202,13 @@ std::optional<typename Robot::JointVector> position_ik(const typename Robot::Joi
 /// naming the point when there is none.
 void place_tool(Scenario& s, const Eigen::Vector3d& x);
 
+/// The paper's formulas as printed, for an experiment's `paper` variant: lambda_h = h^T Lambda h
+/// as the impact inertia of eqs. 7, 18 and 22, eq. 8 as printed with the authors' sigma
+/// (kPaperSigma), and eq. 24 as a weighted QP without the task priority. The source gets
+/// " paper as printed".
+inline constexpr double kPaperSigma = 0.1;  ///< sqrt(m), the authors' code
+void use_paper_as_printed(Scenario& s);
+
 /// Repeated hits (experiments 4 and 6; the spread of the paper's Fig. 12): repetition k (>= 0)
 /// of a hit reads its joints with Gaussian noise of kRepetitionPositionNoise and
 /// kRepetitionVelocityNoise, actuates each command kRepetitionDelay periods late, and meets a
