@@ -390,6 +390,31 @@ TEST_CASE("experiment 4 (two masses, short): same flux, same box speed; same spe
   }
 }
 
+TEST_CASE("experiment 6 (short), the paper as printed: against the right-mass run eq. 39 holds "
+          "with the controller's lambda_h") {
+  const auto options = quick_options("mass-error");
+  const auto report = hitflux::sim::run_mass_error(options);
+  const auto rows = read_csv(report.directory / "mass_error_paper.csv");
+  REQUIRE(rows.size() == 2 * 2 * 4);  // robots x masses x the four wrong masses
+  int checked = 0;
+  for (const Row& r : rows) {
+    CAPTURE(r.at("robot"));
+    CAPTURE(r.at("true_mass_kg"));
+    CAPTURE(r.at("assumed_mass_kg"));
+    const double m_o = number(r, "true_mass_kg"), m_k = number(r, "assumed_mass_kg");
+    const double lambda_h = number(r, "lambda_h_kg");
+    CHECK(number(r, "theory_lambda_h_relative_error") ==
+          doctest::Approx((m_k - m_o) / (lambda_h + m_o)).epsilon(1e-4));
+    if (r.at("robot") != "iiwa7") continue;
+    // The arm's m_h cancels in the ratio of two hits, the commanded (1 + m_k / lambda_h) does not.
+    CHECK(std::fabs(number(r, "error_vs_right_mass_run") - (m_k - m_o) / (lambda_h + m_o)) <= 0.01);
+    ++checked;
+  }
+  CHECK(checked == 8);
+  const auto repeated = read_csv(report.directory / "mass_error_repetitions.csv");
+  CHECK(repeated.size() == 2 * 2 * 5 * 2);  // robots x masses x factors x 2 repetitions
+}
+
 TEST_CASE("experiment 8 (inertia QP, short): the QP ends nearer Lambda* than IK") {
   const auto options = quick_options("inertia-qp");
   const auto report = hitflux::sim::run_inertia_qp_path(options);

@@ -40,6 +40,8 @@ constexpr Case kCases[2] = {
      {-0.057, -0.023, 0.01, 0.08}},
 };
 constexpr double kFactors[5] = {0.8, 0.9, 1.0, 1.1, 1.2};  // m_k / m_o
+// m: the boxes' sizes in Table III (0.4 kg and 2.0 kg), for the paper-as-printed variant.
+const Eigen::Vector3d kPaperBoxSize[2] = {{0.26, 0.25, 0.23}, {0.26, 0.26, 0.27}};
 
 }  // namespace
 
@@ -281,6 +283,87 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
   write_csv(repeat_csv, repeat_path);
   report.files.push_back(repeat_path);
 
+  // The paper as printed: every hit above with lambda_h, eq. 8 as printed (sigma = 0.1) and
+  // Table III's box sizes, at the same fluxes, so that the two variants meet the same boxes.
+  std::vector<Scenario> printed;
+  for (const Scenario& nominal : scenarios) {
+    const std::size_t c = nominal.target_box().mass == kCases[0].mass ? 0 : 1;
+    Scenario s = scenario_with_box(nominal.robot, box_centre_of(nominal.robot), kCases[c].mass,
+                                   kPaperBoxSize[c]);
+    s.controller.desired_flux = nominal.controller.desired_flux;
+    s.controller.direction = h;
+    s.controller.object_mass = nominal.controller.object_mass;
+    s.source = nominal.source;
+    use_paper_as_printed(s);
+    place_tool(s, box_centre_of(nominal.robot) - 0.7 * h);
+    check_scenario(s);
+    printed.push_back(s);
+  }
+  const std::vector<HitRun> printed_runs = run_scenarios(printed, options);
+  tally_joint_motion(report, printed, printed_runs);
+  Table printed_csv{{"robot", "true_mass_kg", "assumed_mass_kg", "desired_flux_mps",
+                     "lambda_h_kg", "effective_mass_kg", "box_speed_mps", "relative_error",
+                     "error_vs_right_mass_run", "theory_lambda_h_relative_error",
+                     "theory_effective_mass_relative_error", "hitflux_error_vs_right_mass_run",
+                     "paper_theory", "paper_experiment"},
+                    {}};
+  Table compare_md{{"robot", "m_o (kg)", "m_k / m_o", "as printed: vs m_k = m_o run; eq. 39 (lambda_h)",
+                    "hitflux: vs m_k = m_o run; eq. 39 (m_h)", "paper: theory / experiment",
+                    "what differs and why"},
+                   {}};
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    for (std::size_t c = 0; c < 2; ++c) {
+      const Case& cs = kCases[c];
+      const std::size_t b = (r * 2 + c) * nf;
+      const HitSummary& printed_right = printed_runs[b + 2].summary;
+      const HitSummary& ours_right = runs[b + 2].summary;
+      for (std::size_t k = 0; k < nf; ++k) {
+        if (k == 2) continue;  // the right mass: the reference of both
+        const HitSummary& a = printed_runs[b + k].summary;
+        const HitSummary& o = runs[b + k].summary;
+        const double dm = a.assumed_mass - a.object_mass;
+        const double a_vs_right = a.simulated_box_speed / printed_right.simulated_box_speed - 1.0;
+        const double o_vs_right = o.simulated_box_speed / ours_right.simulated_box_speed - 1.0;
+        const double theory_lh = dm / (a.directional_inertia + a.object_mass);
+        const double theory_mh = dm / (a.normal_effective_mass + a.object_mass);  // for the CSV
+        const double o_theory = (o.assumed_mass - o.object_mass) / (o.normal_effective_mass + o.object_mass);
+        const int p = k < 2 ? static_cast<int>(k) : static_cast<int>(k) - 1;
+        printed_csv.rows.push_back(
+            {options.robots[r], cell(a.object_mass), cell(a.assumed_mass), cell(a.desired_flux),
+             cell(a.directional_inertia), cell(a.normal_effective_mass),
+             cell(a.simulated_box_speed),
+             cell(a.simulated_box_speed / ((1.0 + a.restitution) * a.desired_flux) - 1.0),
+             cell(a_vs_right), cell(theory_lh), cell(theory_mh), cell(o_vs_right),
+             cell(cs.paper_theory[p]), cell(cs.paper_experiment[p])});
+        // Against the right-mass run the arm's own m_h cancels: eq. 39 holds with the inertia
+        // the controller commands with (lambda_h as printed), as long as the tool reaches the
+        // speed it commands in both runs.
+        const double miss = a_vs_right - theory_lh;
+        const std::string why =
+            std::fabs(miss) <= 0.01
+                ? "the arm's mass cancels against the right-mass run, so eq. 39 holds with the "
+                  "controller's lambda_h (" +
+                      fixed(a.directional_inertia, 2) + " kg; m_h " +
+                      fixed(a.normal_effective_mass, 2) + " kg) within " + fixed(std::fabs(miss), 4)
+                : "eq. 39 with lambda_h misses by " + fixed(miss, 4) +
+                      ": this run and the right-mass one meet the box differently (m_h " +
+                      fixed(a.normal_effective_mass, 2) + " against " +
+                      fixed(printed_right.normal_effective_mass, 2) + " kg, the tool at " +
+                      fixed(a.tool_speed_along_h / a.required_speed, 3) + " against " +
+                      fixed(printed_right.tool_speed_along_h / printed_right.required_speed, 3) +
+                      " of its commanded speed)";
+        compare_md.rows.push_back(
+            {options.robots[r], fixed(cs.mass, 1), fixed(kFactors[k], 1),
+             fixed(a_vs_right, 4) + "; " + fixed(theory_lh, 4),
+             fixed(o_vs_right, 4) + "; " + fixed(o_theory, 4),
+             fixed(cs.paper_theory[p], 3) + " / " + fixed(cs.paper_experiment[p], 3), why});
+      }
+    }
+  }
+  const std::filesystem::path printed_path = report.directory / "mass_error_paper.csv";
+  write_csv(printed_csv, printed_path);
+  report.files.push_back(printed_path);
+
   const std::filesystem::path csv_path = report.directory / "mass_error.csv";
   write_csv(csv, csv_path);
   report.files.push_back(csv_path);
@@ -339,7 +422,13 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
       "\nThe residual difference is the controller's own flux regulation error (up to ~1 % "
       "where iiwa7 meets the box with m_h of 6-9 kg): the CSV's relative_error_at_achieved_flux "
       "(v_box against (1 + e) times the flux the controller reached with m_k) and "
-      "error_vs_right_mass_run remove it.\n\n## Repetitions\n\nEach hit above " +
+      "error_vs_right_mass_run remove it.\n\n## The paper as printed beside hitflux (Tables VI "
+      "and VII)\n\nEvery hit above again with the paper's formulas (lambda_h in eqs. 7, 18 and "
+      "22, eq. 8 as printed with sigma = 0.1) and Table III's box sizes for these masses, at the "
+      "same fluxes. The relative errors are against the run told the right mass (the paper's "
+      "tables compare the same way), so that eq. 8's own shortfall of the flux (experiment 4) "
+      "cancels; eq. 39 with each variant's impact inertia beside them (mass_error_paper.csv).\n\n" +
+      markdown(compare_md) + "\n## Repetitions\n\nEach hit above " +
       std::to_string(repetitions) +
       " times: the controller reads q and qd with Gaussian noise (sd " +
       cell(kRepetitionPositionNoise) + " rad and " + cell(kRepetitionVelocityNoise) +
