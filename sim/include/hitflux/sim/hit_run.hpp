@@ -655,7 +655,7 @@ class PerturbedLink {
   /// The command to actuate this period, `command` queued for a later one.
   JointVector actuated(const JointVector& command) {
     if (pending_.empty()) return command;
-    const JointVector out = pending_[next_];
+    JointVector out = pending_[next_];
     pending_[next_] = command;
     next_ = (next_ + 1) % pending_.size();
     return out;
