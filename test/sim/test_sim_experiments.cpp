@@ -271,7 +271,8 @@ TEST_CASE("experiment 3 (same flux, subset): mean within 1 % of 0.6 m/s, sd <= 0
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   int named = 0;
   for (const std::string where : {" contact: ", " run-up: "}) {
-    for (std::size_t at = text.find(where); at != std::string::npos; at = text.find(where, at + 1)) {
+    for (std::size_t at = text.find(where); at != std::string::npos;
+         at = text.find(where, at + 1)) {
       ++named;
     }
   }
@@ -390,8 +391,9 @@ TEST_CASE("experiment 4 (two masses, short): same flux, same box speed; same spe
   }
 }
 
-TEST_CASE("experiment 6 (short), the paper as printed: against the right-mass run eq. 39 holds "
-          "with the controller's lambda_h") {
+TEST_CASE(
+    "experiment 6 (short), the paper as printed: against the right-mass run eq. 39 holds "
+    "with the controller's lambda_h") {
   const auto options = quick_options("mass-error");
   const auto report = hitflux::sim::run_mass_error(options);
   const auto rows = read_csv(report.directory / "mass_error_paper.csv");

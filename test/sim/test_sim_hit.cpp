@@ -137,7 +137,8 @@ TEST_CASE("a hit with each DS form: exact speed reaches the flux, eq. 8 as print
   CHECK(constant.achieved_flux > paper.achieved_flux);
 }
 
-TEST_CASE("a perturbed link: Gaussian joint readings of the set deviation, commands a set delay late") {
+TEST_CASE(
+    "a perturbed link: Gaussian joint readings of the set deviation, commands a set delay late") {
   hitflux::sim::Scenario s = default_scenario();
   s.perturbation.joint_position_noise = 2e-4;
   s.perturbation.joint_velocity_noise = 3e-2;

@@ -241,10 +241,10 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
                     "desired_flux_mps", "box_speed_mps", "relative_error", "theory_relative_error",
                     "difference", "distance_m"},
                    {}};
-  Table repeat_md{{"robot", "m_o (kg)", "m_k / m_o", "measured mean +- sd",
-                   "difference from eq. 39 mean +- sd", "worst |difference|",
-                   "distance mean +- sd (m)"},
-                  {}};
+  Table repeat_md{
+      {"robot", "m_o (kg)", "m_k / m_o", "measured mean +- sd", "difference from eq. 39 mean +- sd",
+       "worst |difference|", "distance mean +- sd (m)"},
+      {}};
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     std::vector<double> measured, difference, distance;
     const Scenario& nominal = scenarios[i];
@@ -274,10 +274,10 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
     };
     double worst = 0.0;
     for (const double d : difference) worst = std::fmax(worst, std::fabs(d));
-    repeat_md.rows.push_back(
-        {nominal.robot, fixed(nominal.target_box().mass, 1),
-         fixed(nominal.controller.object_mass / nominal.target_box().mass, 1), mean_sd(measured),
-         mean_sd(difference), fixed(worst, 4), mean_sd(distance)});
+    repeat_md.rows.push_back({nominal.robot, fixed(nominal.target_box().mass, 1),
+                              fixed(nominal.controller.object_mass / nominal.target_box().mass, 1),
+                              mean_sd(measured), mean_sd(difference), fixed(worst, 4),
+                              mean_sd(distance)});
   }
   const std::filesystem::path repeat_path = report.directory / "mass_error_repetitions.csv";
   write_csv(repeat_csv, repeat_path);
@@ -301,16 +301,17 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
   }
   const std::vector<HitRun> printed_runs = run_scenarios(printed, options);
   tally_joint_motion(report, printed, printed_runs);
-  Table printed_csv{{"robot", "true_mass_kg", "assumed_mass_kg", "desired_flux_mps",
-                     "lambda_h_kg", "effective_mass_kg", "box_speed_mps", "relative_error",
-                     "error_vs_right_mass_run", "theory_lambda_h_relative_error",
-                     "theory_effective_mass_relative_error", "hitflux_error_vs_right_mass_run",
-                     "paper_theory", "paper_experiment"},
-                    {}};
-  Table compare_md{{"robot", "m_o (kg)", "m_k / m_o", "as printed: vs m_k = m_o run; eq. 39 (lambda_h)",
-                    "hitflux: vs m_k = m_o run; eq. 39 (m_h)", "paper: theory / experiment",
-                    "what differs and why"},
-                   {}};
+  Table printed_csv{
+      {"robot", "true_mass_kg", "assumed_mass_kg", "desired_flux_mps", "lambda_h_kg",
+       "effective_mass_kg", "box_speed_mps", "relative_error", "error_vs_right_mass_run",
+       "theory_lambda_h_relative_error", "theory_effective_mass_relative_error",
+       "hitflux_error_vs_right_mass_run", "paper_theory", "paper_experiment"},
+      {}};
+  Table compare_md{
+      {"robot", "m_o (kg)", "m_k / m_o", "as printed: vs m_k = m_o run; eq. 39 (lambda_h)",
+       "hitflux: vs m_k = m_o run; eq. 39 (m_h)", "paper: theory / experiment",
+       "what differs and why"},
+      {}};
   for (std::size_t r = 0; r < options.robots.size(); ++r) {
     for (std::size_t c = 0; c < 2; ++c) {
       const Case& cs = kCases[c];
@@ -326,7 +327,8 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
         const double o_vs_right = o.simulated_box_speed / ours_right.simulated_box_speed - 1.0;
         const double theory_lh = dm / (a.directional_inertia + a.object_mass);
         const double theory_mh = dm / (a.normal_effective_mass + a.object_mass);  // for the CSV
-        const double o_theory = (o.assumed_mass - o.object_mass) / (o.normal_effective_mass + o.object_mass);
+        const double o_theory =
+            (o.assumed_mass - o.object_mass) / (o.normal_effective_mass + o.object_mass);
         const int p = k < 2 ? static_cast<int>(k) : static_cast<int>(k) - 1;
         printed_csv.rows.push_back(
             {options.robots[r], cell(a.object_mass), cell(a.assumed_mass), cell(a.desired_flux),
@@ -428,8 +430,7 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
       "same fluxes. The relative errors are against the run told the right mass (the paper's "
       "tables compare the same way), so that eq. 8's own shortfall of the flux (experiment 4) "
       "cancels; eq. 39 with each variant's impact inertia beside them (mass_error_paper.csv).\n\n" +
-      markdown(compare_md) + "\n## Repetitions\n\nEach hit above " +
-      std::to_string(repetitions) +
+      markdown(compare_md) + "\n## Repetitions\n\nEach hit above " + std::to_string(repetitions) +
       " times: the controller reads q and qd with Gaussian noise (sd " +
       cell(kRepetitionPositionNoise) + " rad and " + cell(kRepetitionVelocityNoise) +
       " rad/s), each command is actuated " + std::to_string(kRepetitionDelay) +

@@ -82,8 +82,10 @@ constexpr double kFlatRunUp = 0.05;
 
 /// m/s: the flat-striker section's desired flux. iiwa14_pybullet's square face reaches 0.56 to
 /// 0.64 m/s at these boxes at 90 % of its velocity limits (docs/planning.md), so 0.6 m/s there
-/// leaves the face task no joint speed: it runs 0.45 m/s, the flux experiment 4 also uses on it.
-double flat_striker_flux(const std::string& robot) { return robot == "iiwa14_pybullet" ? 0.45 : 0.6; }
+/// leaves the face task no joint speed: it runs 0.45 m/s.
+double flat_striker_flux(const std::string& robot) {
+  return robot == "iiwa14_pybullet" ? 0.45 : 0.6;
+}
 
 /// The flat-striker table's cell for a box without a square hit: where the face cannot be square.
 std::string square_gap(const std::string& reason) {

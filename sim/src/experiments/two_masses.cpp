@@ -333,8 +333,8 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
         for (std::size_t m = 0; m < 2; ++m, ++i) {
           if (!flat_infeasible[i].empty()) {
             all = false;
-            flat_csv.rows.push_back({robot, cell(fluxes[k]), cell(kMasses[m]), "nan", "nan",
-                                     "nan", "nan", "0", "nan", "nan", "nan", "nan",
+            flat_csv.rows.push_back({robot, cell(fluxes[k]), cell(kMasses[m]), "nan", "nan", "nan",
+                                     "nan", "0", "nan", "nan", "nan", "nan",
                                      "\"" + flat_infeasible[i] + "\""});
             flat_md.rows.push_back({robot, fixed(fluxes[k], 2), mass_label(kMasses[m]),
                                     "no square start", "", "", "", "", "", ""});
@@ -346,18 +346,17 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
           all = all && h.contact && h.contact_events == 1 && h.contact_offset <= 0.002 &&
                 std::fabs(h.achieved_flux / h.desired_flux - 1.0) <= 0.05;
           const double deg = 180.0 / std::numbers::pi;
-          flat_csv.rows.push_back(
-              {robot, cell(fluxes[k]), cell(kMasses[m]), cell(h.achieved_flux),
-               cell(h.simulated_box_speed), cell(ratio), cell(1e3 * h.contact_offset),
-               std::to_string(h.contact_events), cell(h.box_spin),
-               cell(deg * h.face_misalignment_at_contact), cell(h.line_reached_time),
-               cell(h.contact_time), "\"\""});
-          flat_md.rows.push_back(
-              {robot, fixed(fluxes[k], 2), mass_label(kMasses[m]), fixed(h.achieved_flux, 3),
-               fixed(h.simulated_box_speed, 3), fixed(ratio, 4),
-               h.contact ? fixed(1e3 * h.contact_offset, 2) : "no contact",
-               std::to_string(h.contact_events), fixed(h.box_spin, 3),
-               fixed(deg * h.face_misalignment_at_contact, 3)});
+          flat_csv.rows.push_back({robot, cell(fluxes[k]), cell(kMasses[m]), cell(h.achieved_flux),
+                                   cell(h.simulated_box_speed), cell(ratio),
+                                   cell(1e3 * h.contact_offset), std::to_string(h.contact_events),
+                                   cell(h.box_spin), cell(deg * h.face_misalignment_at_contact),
+                                   cell(h.line_reached_time), cell(h.contact_time), "\"\""});
+          flat_md.rows.push_back({robot, fixed(fluxes[k], 2), mass_label(kMasses[m]),
+                                  fixed(h.achieved_flux, 3), fixed(h.simulated_box_speed, 3),
+                                  fixed(ratio, 4),
+                                  h.contact ? fixed(1e3 * h.contact_offset, 2) : "no contact",
+                                  std::to_string(h.contact_events), fixed(h.box_spin, 3),
+                                  fixed(deg * h.face_misalignment_at_contact, 3)});
         }
         if (std::isnan(speeds_of[0]) || std::isnan(speeds_of[1])) {
           compared_all = false;
@@ -482,12 +481,12 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   }
   const std::vector<HitRun> printed_runs = run_scenarios(printed, options);
   tally_joint_motion(report, printed, printed_runs);
-  Table printed_csv{{"robot", "box_mass_kg", "desired_flux_mps", "achieved_flux_lambda_h_mps",
-                     "lambda_h_kg", "effective_mass_kg", "tool_speed_mps",
-                     "simulated_box_speed_mps", "displacement_m", "hitflux_achieved_flux_mps",
-                     "hitflux_displacement_m", "paper_achieved_flux_mps", "paper_displacement_m",
-                     "contact_events"},
-                    {}};
+  Table printed_csv{
+      {"robot", "box_mass_kg", "desired_flux_mps", "achieved_flux_lambda_h_mps", "lambda_h_kg",
+       "effective_mass_kg", "tool_speed_mps", "simulated_box_speed_mps", "displacement_m",
+       "hitflux_achieved_flux_mps", "hitflux_displacement_m", "paper_achieved_flux_mps",
+       "paper_displacement_m", "contact_events"},
+      {}};
   Table compare_md{{"robot", "phi* (m/s)", "as printed: phi 0.4 / 2.0 kg (m/s)",
                     "as printed: d 0.4 / 2.0 kg (m)", "hitflux: phi 0.4 / 2.0 kg (m/s)",
                     "hitflux: d 0.4 / 2.0 kg (m)", "paper (Table IX): phi; d 0.4 / 2.0 (m)",
@@ -505,10 +504,9 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
         const HitSummary& h = *as_printed[m];
         printed_csv.rows.push_back(
             {robot, cell(kMasses[m]), cell(fluxes[k]), cell(h.achieved_flux),
-             cell(h.directional_inertia), cell(h.normal_effective_mass),
-             cell(h.tool_speed_along_h), cell(h.simulated_box_speed), cell(h.box_travel),
-             cell(ours[m]->achieved_flux), cell(ours[m]->box_travel),
-             cell(p < 0 ? std::nan("") : kPaperAchieved[p]),
+             cell(h.directional_inertia), cell(h.normal_effective_mass), cell(h.tool_speed_along_h),
+             cell(h.simulated_box_speed), cell(h.box_travel), cell(ours[m]->achieved_flux),
+             cell(ours[m]->box_travel), cell(p < 0 ? std::nan("") : kPaperAchieved[p]),
              cell(p < 0 ? std::nan("") : (m == 0 ? kPaperDistance04 : kPaperDistance20)[p]),
              std::to_string(h.contact_events)});
       }
@@ -535,11 +533,12 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       std::string why =
           slow.tool_speed_along_h < 0.95 * slow.required_speed
               ? "eq. 8 as printed keeps the tool below v* (" + fixed(slow.tool_speed_along_h, 2) +
-                    " of " + fixed(slow.required_speed, 2) + " m/s, " + mass_label(kMasses[slower]) +
+                    " of " + fixed(slow.required_speed, 2) + " m/s, " +
+                    mass_label(kMasses[slower]) +
                     "): once its tracking lag takes the tool off the line, alpha = "
                     "exp(-d / sigma^2) < 1 shrinks it"
-              : "lambda_h (" + fixed(as_printed[0]->directional_inertia, 1) +
-                    " kg) above m_h (" + fixed(as_printed[0]->normal_effective_mass, 1) +
+              : "lambda_h (" + fixed(as_printed[0]->directional_inertia, 1) + " kg) above m_h (" +
+                    fixed(as_printed[0]->normal_effective_mass, 1) +
                     " kg): eq. 6 with the printed flux overstates the box speed by " +
                     fixed(100 * std::fmax(overstated(*as_printed[0]), overstated(*as_printed[1])),
                           0) +
@@ -668,7 +667,8 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       " % of 0.4 or 2.0 kg and 0.3 (the controller assumes the nominal mass); "
       "two_masses_repetitions.csv lists every hit. 'reached': within 5 % of phi*. The paper's "
       "Fig. 12 shows the spread of the real boxes' final positions at 0.3 and 0.6 m/s without "
-      "printing it; its Table IX gives an RMSE of the achieved flux of 0.008 m/s over 110 hits.\n\n" +
+      "printing it; its Table IX gives an RMSE of the achieved flux of 0.008 m/s over 110 "
+      "hits.\n\n" +
       markdown(repeat_md);
   finish_report(report);
   return report;

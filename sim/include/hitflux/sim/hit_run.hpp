@@ -726,7 +726,8 @@ HitRun run_hit(const Scenario& s, std::FILE* progress = nullptr) {
   const typename Robot::JointVector at_rest = Robot::JointVector::Zero();
   if (waypoints == 0) {
     static_cast<void>(controller.activate());
-    if (s.controller.limit_motion) static_cast<void>(controller.start_motion_from(at_rest, at_rest));
+    if (s.controller.limit_motion)
+      static_cast<void>(controller.start_motion_from(at_rest, at_rest));
   }
   double t = 0.0;
   try {
