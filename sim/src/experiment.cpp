@@ -7,6 +7,7 @@
 #include <map>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include "hitflux/sim/data_files.hpp"
 #include "hitflux/sim/replay.hpp"
@@ -207,6 +208,38 @@ Scenario repeated_hit(Scenario s, int repetition) {
   box.friction *= spread(kRepetitionFrictionSpread);
   s.source += " repetition " + std::to_string(repetition);
   return s;
+}
+
+std::vector<Scenario> repeated_hits(const std::vector<Scenario>& hits, int repetitions) {
+  std::vector<Scenario> out;
+  for (const Scenario& s : hits) {
+    for (int k = 0; k < repetitions; ++k) {
+      Scenario t = repeated_hit(s, k);
+      check_scenario(t);
+      out.push_back(std::move(t));
+    }
+  }
+  return out;
+}
+
+std::string repeated_hit_perturbations() {
+  return "the controller reads q and qd with Gaussian noise (sd " +
+         cell(kRepetitionPositionNoise) + " rad and " + cell(kRepetitionVelocityNoise) +
+         " rad/s), each command is actuated " + std::to_string(kRepetitionDelay) +
+         " control period late, and the box's mass and friction are drawn within +-" +
+         fixed(100 * kRepetitionMassSpread, 0) + " % and +-" +
+         fixed(100 * kRepetitionFrictionSpread, 0) + " % of the nominal ones";
+}
+
+MeanSd mean_sd(const std::vector<double>& values) {
+  if (values.empty()) return {std::nan(""), std::nan("")};
+  MeanSd out;
+  for (const double x : values) out.mean += x;
+  out.mean /= static_cast<double>(values.size());
+  double squares = 0.0;
+  for (const double x : values) squares += (x - out.mean) * (x - out.mean);
+  out.sd = values.size() > 1 ? std::sqrt(squares / static_cast<double>(values.size() - 1)) : 0.0;
+  return out;
 }
 
 void place_tool_square(Scenario& s, const Eigen::Vector3d& x) {

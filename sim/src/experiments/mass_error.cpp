@@ -227,14 +227,7 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
   // the box's mass and friction spread (repeated_hit); the true mass moves dm with it, and each
   // hit is held against eq. 39 with its own dm and m_h.
   const int repetitions = options.quick ? 2 : 10;
-  std::vector<Scenario> repeated;
-  for (const Scenario& s : scenarios) {
-    for (int k = 0; k < repetitions; ++k) {
-      Scenario t = repeated_hit(s, k);
-      check_scenario(t);
-      repeated.push_back(t);
-    }
-  }
+  const std::vector<Scenario> repeated = repeated_hits(scenarios, repetitions);
   const std::vector<HitRun> repeated_runs = run_scenarios(repeated, options);
   tally_joint_motion(report, repeated, repeated_runs);
   Table repeat_csv{{"robot", "nominal_mass_kg", "true_mass_kg", "assumed_mass_kg", "repetition",
@@ -263,21 +256,17 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
       difference.push_back(m - theory);
       distance.push_back(hs.box_travel);
     }
-    const auto mean_sd = [](const std::vector<double>& v) {
+    const auto mean_pm_sd = [](const std::vector<double>& v) {
       if (v.empty()) return std::string("no contact");
-      double mean = 0.0, ss = 0.0;
-      for (const double x : v) mean += x;
-      mean /= static_cast<double>(v.size());
-      for (const double x : v) ss += (x - mean) * (x - mean);
-      const double sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
-      return fixed(mean, 4) + " +- " + fixed(sd, 4);
+      const MeanSd m = mean_sd(v);
+      return fixed(m.mean, 4) + " +- " + fixed(m.sd, 4);
     };
     double worst = 0.0;
     for (const double d : difference) worst = std::fmax(worst, std::fabs(d));
     repeat_md.rows.push_back({nominal.robot, fixed(nominal.target_box().mass, 1),
                               fixed(nominal.controller.object_mass / nominal.target_box().mass, 1),
-                              mean_sd(measured), mean_sd(difference), fixed(worst, 4),
-                              mean_sd(distance)});
+                              mean_pm_sd(measured), mean_pm_sd(difference), fixed(worst, 4),
+                              mean_pm_sd(distance)});
   }
   const std::filesystem::path repeat_path = report.directory / "mass_error_repetitions.csv";
   write_csv(repeat_csv, repeat_path);
@@ -431,13 +420,8 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
       "tables compare the same way), so that eq. 8's own shortfall of the flux (experiment 4) "
       "cancels; eq. 39 with each variant's impact inertia beside them (mass_error_paper.csv).\n\n" +
       markdown(compare_md) + "\n## Repetitions\n\nEach hit above " + std::to_string(repetitions) +
-      " times: the controller reads q and qd with Gaussian noise (sd " +
-      cell(kRepetitionPositionNoise) + " rad and " + cell(kRepetitionVelocityNoise) +
-      " rad/s), each command is actuated " + std::to_string(kRepetitionDelay) +
-      " control period late, and the box's mass and friction are drawn within +-" +
-      fixed(100 * kRepetitionMassSpread, 0) + " % and +-" +
-      fixed(100 * kRepetitionFrictionSpread, 0) +
-      " % of the nominal ones while the controller is told m_k as above, so dm moves with the "
+      " times: " + repeated_hit_perturbations() +
+      ", while the controller is told m_k as above, so dm moves with the "
       "drawn mass; 'difference' is each hit's measured relative speed error minus eq. 39 with "
       "its own dm and m_h (mass_error_repetitions.csv lists every hit). The paper reports one "
       "run per mass error (Tables VI and VII).\n\n" +

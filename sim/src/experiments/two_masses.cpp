@@ -383,20 +383,17 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   const std::vector<double> repeat_fluxes =
       options.quick ? std::vector<double>{0.3} : std::vector<double>{0.3, 0.6};
   const int repetitions = options.quick ? 3 : 10;
-  std::vector<Scenario> repeated;
+  std::vector<Scenario> nominal;
   for (const std::string& robot : options.robots) {
     for (const double mass : kMasses) {
       for (const double flux : repeat_fluxes) {
         Scenario s = flux_hit(robot, mass, flux);
         place_tool(s, start_of(robot));
-        for (int k = 0; k < repetitions; ++k) {
-          Scenario t = repeated_hit(s, k);
-          check_scenario(t);
-          repeated.push_back(t);
-        }
+        nominal.push_back(s);
       }
     }
   }
+  const std::vector<Scenario> repeated = repeated_hits(nominal, repetitions);
   const std::vector<HitRun> repeated_runs = run_scenarios(repeated, options);
   tally_joint_motion(report, repeated, repeated_runs);
   Table repeat_csv{{"robot", "box_mass_kg", "desired_flux_mps", "repetition", "true_box_mass_kg",
@@ -407,14 +404,6 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
                    "d mean +- sd (m)", "d sd / mean"},
                   {}};
   {
-    const auto mean_sd = [](const std::vector<double>& v, double& mean, double& sd) {
-      mean = 0.0;
-      for (const double x : v) mean += x;
-      mean /= static_cast<double>(v.size());
-      double ss = 0.0;
-      for (const double x : v) ss += (x - mean) * (x - mean);
-      sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
-    };
     std::size_t i = 0;
     for (const std::string& robot : options.robots) {
       double squared_error = 0.0;
@@ -436,17 +425,13 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
             squared_error += (h.achieved_flux - flux) * (h.achieved_flux - flux);
             ++counted;
           }
-          double phi_mean = std::nan(""), phi_sd = std::nan(""), d_mean = std::nan(""),
-                 d_sd = std::nan("");
-          if (!phi.empty()) {
-            mean_sd(phi, phi_mean, phi_sd);
-            mean_sd(d, d_mean, d_sd);
-          }
+          const MeanSd phi_stats = mean_sd(phi), d_stats = mean_sd(d);
           repeat_md.rows.push_back(
               {robot, fixed(flux, 1), mass_label(mass),
                std::to_string(phi.size()) + " of " + std::to_string(repetitions),
-               fixed(phi_mean, 4) + " +- " + fixed(phi_sd, 4),
-               fixed(d_mean, 4) + " +- " + fixed(d_sd, 4), fixed(d_sd / d_mean, 3)});
+               fixed(phi_stats.mean, 4) + " +- " + fixed(phi_stats.sd, 4),
+               fixed(d_stats.mean, 4) + " +- " + fixed(d_stats.sd, 4),
+               fixed(d_stats.sd / d_stats.mean, 3)});
         }
       }
       const double rmse = counted > 0 ? std::sqrt(squared_error / counted) : std::nan("");
@@ -658,13 +643,8 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       "\n## Repetitions (Fig. 12; Table IX's RMSE)\n\n"
       "Each same-flux hit at 0.3 and 0.6 m/s (Fig. 12's fluxes) " +
       std::to_string(repetitions) +
-      " times: the controller reads q and qd with Gaussian noise (sd " +
-      cell(kRepetitionPositionNoise) + " rad and " + cell(kRepetitionVelocityNoise) +
-      " rad/s), each command is actuated " + std::to_string(kRepetitionDelay) +
-      " control period late, and the box's mass and friction are drawn within +-" +
-      fixed(100 * kRepetitionMassSpread, 0) + " % and +-" +
-      fixed(100 * kRepetitionFrictionSpread, 0) +
-      " % of 0.4 or 2.0 kg and 0.3 (the controller assumes the nominal mass); "
+      " times: " + repeated_hit_perturbations() +
+      " (the controller assumes the nominal mass); "
       "two_masses_repetitions.csv lists every hit. 'reached': within 5 % of phi*. The paper's "
       "Fig. 12 shows the spread of the real boxes' final positions at 0.3 and 0.6 m/s without "
       "printing it; its Table IX gives an RMSE of the achieved flux of 0.008 m/s over 110 "

@@ -223,6 +223,18 @@ inline constexpr int kRepetitionDelay = 1;                ///< control periods
 inline constexpr double kRepetitionMassSpread = 0.05;     ///< relative, +-
 inline constexpr double kRepetitionFrictionSpread = 0.1;  ///< relative, +-
 Scenario repeated_hit(Scenario s, int repetition);
+/// Repetitions 0 .. repetitions - 1 of each of `hits` (repeated_hit, checked), hit by hit.
+std::vector<Scenario> repeated_hits(const std::vector<Scenario>& hits, int repetitions);
+
+/// The perturbations of repeated_hit in words, for an experiment's summary: "the controller
+/// reads q and qd with Gaussian noise (...), ..., of the nominal ones".
+std::string repeated_hit_perturbations();
+
+/// Mean and sample standard deviation (0 for one value; NaN for none).
+struct MeanSd {
+  double mean = 0.0, sd = 0.0;
+};
+MeanSd mean_sd(const std::vector<double>& values);
 
 /// As place_tool, with the face `s.striker.face_axis` (which must be set) along
 /// s.controller.direction as well: from the configuration place_tool finds, the
