@@ -213,9 +213,9 @@ void use_paper_as_printed(Scenario& s);
 /// of a hit reads its joints with Gaussian noise of kRepetitionPositionNoise and
 /// kRepetitionVelocityNoise, actuates each command kRepetitionDelay periods late, and meets a
 /// target box whose mass and friction are drawn uniformly within kRepetitionMassSpread and
-/// kRepetitionFrictionSpread of the nominal ones, while the controller assumes the nominal mass.
-/// The draws come from k alone (the same repetition is the same run on every robot and build);
-/// the source gets " repetition k".
+/// kRepetitionFrictionSpread of the nominal ones, the controller's assumed mass left as it was.
+/// The draws come from k alone, so repetition k meets the same box on every robot and in every
+/// experiment; the source gets " repetition k".
 inline constexpr double kRepetitionPositionNoise = 1e-4;  ///< rad: a few encoder counts
 /// rad/s: a filtered difference of such positions at 1 kHz (FRI sends no measured velocity)
 inline constexpr double kRepetitionVelocityNoise = 5e-3;

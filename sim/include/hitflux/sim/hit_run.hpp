@@ -628,8 +628,8 @@ void configure_controller(HittingController<Robot>& controller, const Scenario& 
 
 /// The controller's side of a scenario's Perturbation: the joint state it reads, with Gaussian
 /// noise (Box-Muller on a 64-bit Mersenne twister seeded from the scenario's seed, so a run
-/// is the same on every standard library), and the command the arm receives, actuation_delay
-/// periods late.
+/// does not depend on a standard library's unspecified distributions), and the command the arm
+/// receives, actuation_delay periods late.
 template <class Robot>
 class PerturbedLink {
  public:
