@@ -63,8 +63,9 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
                                                 : Eigen::Vector3d(0.5, 0.3, 0.3);
   };
   const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
-  auto make = [&](const std::string& robot, const Case& c, double flux, double factor) {
-    Scenario s = scenario_with_box(robot, box_centre_of(robot), c.mass);
+  auto make = [&](const std::string& robot, const Case& c, double flux, double factor,
+                  const Eigen::Vector3d& size = Eigen::Vector3d::Constant(0.1)) {
+    Scenario s = scenario_with_box(robot, box_centre_of(robot), c.mass, size);
     s.controller.desired_flux = flux;
     s.controller.direction = h;
     s.controller.object_mass = factor * c.mass;
@@ -275,18 +276,15 @@ ExperimentReport run_mass_error(const ExperimentOptions& options) {
   // The paper as printed: every hit above with lambda_h, eq. 8 as printed (sigma = 0.1) and
   // Table III's box sizes, at the same fluxes, so that the two variants meet the same boxes.
   std::vector<Scenario> printed;
-  for (const Scenario& nominal : scenarios) {
-    const std::size_t c = nominal.target_box().mass == kCases[0].mass ? 0 : 1;
-    Scenario s = scenario_with_box(nominal.robot, box_centre_of(nominal.robot), kCases[c].mass,
-                                   kPaperBoxSize[c]);
-    s.controller.desired_flux = nominal.controller.desired_flux;
-    s.controller.direction = h;
-    s.controller.object_mass = nominal.controller.object_mass;
-    s.source = nominal.source;
-    use_paper_as_printed(s);
-    place_tool(s, box_centre_of(nominal.robot) - 0.7 * h);
-    check_scenario(s);
-    printed.push_back(s);
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    for (std::size_t c = 0; c < 2; ++c) {
+      for (const double f : kFactors) {
+        Scenario s = make(options.robots[r], kCases[c], flux_used[r * 2 + c], f, kPaperBoxSize[c]);
+        use_paper_as_printed(s);
+        check_scenario(s);
+        printed.push_back(s);
+      }
+    }
   }
   const std::vector<HitRun> printed_runs = run_scenarios(printed, options);
   tally_joint_motion(report, printed, printed_runs);

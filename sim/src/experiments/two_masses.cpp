@@ -69,8 +69,9 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   const std::size_t per_robot_speed = 2 * speeds.size();
   const std::size_t per_robot = per_robot_flux + per_robot_speed;
   // A hit of the robot's box of `mass` along +x at `flux`.
-  auto flux_hit = [&](const std::string& robot, double mass, double flux) {
-    Scenario s = scenario_with_box(robot, box_centre_of(robot), mass);
+  auto flux_hit = [&](const std::string& robot, double mass, double flux,
+                      const Eigen::Vector3d& size = Eigen::Vector3d::Constant(0.1)) {
+    Scenario s = scenario_with_box(robot, box_centre_of(robot), mass, size);
     s.controller.desired_flux = flux;
     s.controller.direction = Eigen::Vector3d::UnitX();
     s.source = robot + " " + mass_label(mass) + " flux " + cell(flux);
@@ -453,10 +454,7 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   for (const std::string& robot : options.robots) {
     for (std::size_t m = 0; m < 2; ++m) {
       for (const double flux : fluxes) {
-        Scenario s = scenario_with_box(robot, box_centre_of(robot), kMasses[m], kPaperBoxSize[m]);
-        s.controller.desired_flux = flux;
-        s.controller.direction = Eigen::Vector3d::UnitX();
-        s.source = robot + " " + mass_label(kMasses[m]) + " flux " + cell(flux);
+        Scenario s = flux_hit(robot, kMasses[m], flux, kPaperBoxSize[m]);
         use_paper_as_printed(s);
         place_tool(s, start_of(robot));
         check_scenario(s);
