@@ -90,7 +90,7 @@ TEST_CASE("experiment 2 (flux sweep, short): eq. 6 and the sliding distance hold
   REQUIRE(rows.size() == 4);  // 2 fluxes x 2 robots
   // Every hit's joint motion before contact is tallied and written to the summary.
   REQUIRE(report.joint_motion.size() == 2);
-  for (const auto& m : report.joint_motion) CHECK(m.hits == 2);
+  for (const auto& m : report.joint_motion) CHECK(m.hits == 4);  // hitflux's and as printed
   CHECK(report.markdown.find("## Joint motion before contact") != std::string::npos);
   for (const Row& r : rows) {
     CAPTURE(r.at("robot"));
@@ -102,6 +102,24 @@ TEST_CASE("experiment 2 (flux sweep, short): eq. 6 and the sliding distance hold
     CHECK(std::fabs(v / (1.5 * flux) - 1.0) < 0.02);
     CHECK(std::fabs(number(r, "displacement_m") / (v * v / (2 * 0.3 * kGravity)) - 1.0) < 0.05);
     CHECK(number(r, "contact_events") == 1);
+  }
+  // The paper as printed, from its CSV: eq. 7 with lambda_h recomputed from the tool speed
+  // (0.4 kg), lambda_h >= m_h, and so eq. 6 with the printed flux an upper bound of the box
+  // speed (e = 0.5); the hitflux columns are the rows above.
+  const auto printed = read_csv(report.directory / "flux_sweep_paper.csv");
+  REQUIRE(printed.size() == rows.size());
+  for (std::size_t i = 0; i < printed.size(); ++i) {
+    const Row& r = printed[i];
+    CAPTURE(r.at("robot"));
+    CAPTURE(r.at("desired_flux_mps"));
+    const double lambda_h = number(r, "lambda_h_kg");
+    CHECK(number(r, "achieved_flux_lambda_h_mps") ==
+          doctest::Approx(number(r, "tool_speed_mps") / (1.0 + 0.4 / lambda_h)).epsilon(1e-4));
+    CHECK(lambda_h >= number(r, "effective_mass_kg"));
+    CHECK(number(r, "simulated_box_speed_mps") <=
+          1.02 * 1.5 * number(r, "achieved_flux_lambda_h_mps"));
+    CHECK(r.at("hitflux_achieved_flux_mps") == rows[i].at("achieved_flux_mps"));
+    CHECK(r.at("paper_displacement_m") != "nan");
   }
 }
 
@@ -223,9 +241,32 @@ TEST_CASE("experiment 3 (same flux, subset): mean within 1 % of 0.6 m/s, sd <= 0
   const auto report = hitflux::sim::run_same_flux_many_places(options);
   check_plots(report);
   const auto rows = read_csv(report.directory / "same_flux.csv");
-  REQUIRE(rows.size() == 32);  // 4 boxes x 2 starts x 2 robots x 2 variants
+  // Planned: 4 boxes x 2 starts; as printed: 2 drawn boxes x 2 drawn starts; 2 robots.
+  REQUIRE(rows.size() == 24);
+  // As printed: the paper's sampling in its ranges, and eq. 7 with lambda_h recomputed from the
+  // tool speed of every trajectory that reached its box (0.4 kg).
+  int printed_hits = 0;
+  for (const Row& r : rows) {
+    if (r.at("variant") != "as_printed") continue;
+    CAPTURE(r.at("robot"));
+    CAPTURE(r.at("box_y_m"));
+    CAPTURE(r.at("start_y_m"));
+    const double box_y = std::fabs(number(r, "box_y_m")), box_z = number(r, "box_z_m");
+    CHECK((box_y >= 0.2 && box_y <= 0.4 && box_z >= 0.2 && box_z <= 0.6));
+    CHECK(std::fabs(number(r, "start_y_m")) <= 0.4);
+    CHECK((number(r, "start_z_m") >= 0.2 && number(r, "start_z_m") <= 0.6));
+    const double lambda_h = number(r, "lambda_h_kg");
+    if (!(lambda_h > 0.0) || r.at("infeasible_reason").find("stalled") != std::string::npos) {
+      continue;
+    }
+    CHECK(number(r, "achieved_flux_mps") ==
+          doctest::Approx(number(r, "tool_speed_mps") / (1.0 + 0.4 / lambda_h)).epsilon(1e-4));
+    CHECK(lambda_h >= number(r, "effective_mass_kg"));
+    ++printed_hits;
+  }
+  MESSAGE("as printed: " << printed_hits << " trajectories reached their box");
   for (const std::string robot : {"iiwa7", "iiwa14_pybullet"}) {
-    for (const std::string variant : {"ds", "planned"}) {
+    for (const std::string variant : {"planned"}) {
       std::vector<double> flux;
       for (const Row& r : rows) {
         if (r.at("robot") == robot && r.at("variant") == variant && r.at("feasible") == "1") {
@@ -235,7 +276,7 @@ TEST_CASE("experiment 3 (same flux, subset): mean within 1 % of 0.6 m/s, sd <= 0
       CAPTURE(robot);
       CAPTURE(variant);
       // Planned: every trajectory of the subset is feasible.
-      REQUIRE(flux.size() >= (variant == "planned" ? 8u : 4u));
+      REQUIRE(flux.size() >= 8u);
       const double mean = std::accumulate(flux.begin(), flux.end(), 0.0) / flux.size();
       double ss = 0.0;
       for (const double f : flux) ss += (f - mean) * (f - mean);
@@ -290,7 +331,7 @@ TEST_CASE("experiment 3 (subset) with limit_motion: no command beyond a limit be
     CAPTURE(m.robot);
     MESSAGE(m.robot << ": " << m.hits << " hits, " << m.hits_with_faults << " with a fault, effort "
                     << m.effort_ratio);
-    CHECK(m.hits >= 12);
+    CHECK(m.hits >= 10);
     CHECK(m.hits_with_faults == 0);
     CHECK(m.faults == 0);
     CHECK(m.effort_ratio <= 1.0);
@@ -433,6 +474,97 @@ TEST_CASE("experiment 8 (inertia QP, short): the QP ends nearer Lambda* than IK"
           number(rows[i], "final_stein_divergence"));
     CHECK(number(rows[i], "final_position_error_m") < 0.005);
   }
+}
+
+TEST_CASE("experiment 8 (short), the paper as printed: eq. 24 without the task priority") {
+  const auto options = quick_options("inertia-qp-paper");
+  const auto report = hitflux::sim::run_inertia_qp_path(options);
+  const auto ours = read_csv(report.directory / "inertia_qp.csv");
+  const auto printed = read_csv(report.directory / "inertia_qp_paper.csv");
+  REQUIRE(printed.size() == 2);  // 1 target x 2 robots
+  for (std::size_t i = 0; i < printed.size(); ++i) {
+    const Row& r = printed[i];
+    const Row& qp = ours[2 * i + 1];
+    CAPTURE(r.at("robot"));
+    REQUIRE(qp.at("controller") == "inertia_qp");
+    REQUIRE(qp.at("target") == r.at("target"));
+    // The same start, the same target; the columns beside are hitflux's QP and IK.
+    CHECK(number(r, "initial_stein_divergence") ==
+          doctest::Approx(number(qp, "initial_stein_divergence")));
+    CHECK(r.at("hitflux_final_stein_divergence") == qp.at("final_stein_divergence"));
+    CHECK(r.at("ik_final_stein_divergence") == ours[2 * i].at("final_stein_divergence"));
+    // Eq. 24 as printed still lowers the divergence along the path and reaches x*.
+    CHECK(number(r, "final_stein_divergence") < number(r, "initial_stein_divergence"));
+    CHECK(number(r, "final_position_error_m") < 0.03);
+  }
+}
+
+TEST_CASE(
+    "experiment 5 (short), the paper as printed beside hitflux: eq. 7 with lambda_h, the push at "
+    "the tool's speed") {
+  const auto options = quick_options("push-vs-hit");
+  const auto report = hitflux::sim::run_push_vs_hit(options);
+  check_plots(report);
+  const auto rows = read_csv(report.directory / "push_vs_hit_paper.csv");
+  REQUIRE(rows.size() == 2 * 2 * 2);  // robots x variants x {hit, push}
+  for (const Row& r : rows) {
+    CAPTURE(r.at("robot"));
+    CAPTURE(r.at("variant"));
+    CAPTURE(r.at("case"));
+    CHECK(number(r, "paper_flux_mps") == 0.85);
+    if (r.at("case") == "push") {
+      // The pushed box leaves with the tool.
+      CHECK(std::fabs(number(r, "box_speed_mps") / number(r, "tool_speed_mps") - 1.0) <= 0.03);
+      continue;
+    }
+    const double impact =
+        r.at("variant") == "hitflux" ? number(r, "effective_mass_kg") : number(r, "lambda_h_kg");
+    CHECK(number(r, "achieved_flux_mps") ==
+          doctest::Approx(number(r, "tool_speed_mps") / (1.0 + 0.4 / impact)).epsilon(1e-4));
+    CHECK(number(r, "lambda_h_kg") >= number(r, "effective_mass_kg"));
+    // The hit box leaves faster than the tool (eq. 6 with m_h: (1 + e) m_h / (m_h + m_o) > 1).
+    CHECK(number(r, "box_speed_mps") > number(r, "tool_speed_mps"));
+  }
+}
+
+TEST_CASE(
+    "experiment 7 (short), the paper as printed: the tool leaves along h as eq. 6 with m_h says") {
+  const auto options = quick_options("interception");
+  const auto report = hitflux::sim::run_interception(options);
+  const auto rows = read_csv(report.directory / "interception_paper.csv");
+  REQUIRE(rows.size() == 2);  // 1 x* x 1 speed x 2 robots
+  for (const Row& r : rows) {
+    CAPTURE(r.at("robot"));
+    // A 2.0 kg box at u meets the arm at rest with effective mass m_h (e = 0.5).
+    const double u = number(r, "arrival_speed_mps"), m_h = number(r, "effective_mass_kg");
+    const double closed = 1.5 * 2.0 * u / (2.0 + m_h);
+    CHECK(number(r, "post_impact_tool_speed_along_h_mps") == doctest::Approx(closed).epsilon(0.02));
+    CHECK(number(r, "post_impact_tool_speed_mps") >=
+          number(r, "post_impact_tool_speed_along_h_mps"));
+    CHECK(number(r, "lambda_h_kg") >= m_h);
+  }
+}
+
+TEST_CASE(
+    "experiment 1 (short): both inertia controllers on lambda_h and on m_h, lambda_h >= m_h") {
+  const auto options = quick_options("controller-comparison");
+  const auto report = hitflux::sim::run_controller_comparison(options);
+  const auto rows = read_csv(report.directory / "controller_comparison.csv");
+  REQUIRE(rows.size() == 2 * 5);
+  for (const Row& r : rows) {
+    CAPTURE(r.at("robot"));
+    CAPTURE(r.at("controller"));
+    // h^T Lambda h >= (h^T Lambda^-1 h)^-1 for any SPD Lambda (Cauchy-Schwarz).
+    CHECK(number(r, "final_lambda_h_kg") >= number(r, "final_effective_mass_kg"));
+    if (r.at("controller") == "specific_lambda_h_6kg") {
+      CHECK(number(r, "final_lambda_h_kg") == doctest::Approx(6.0).epsilon(0.02));
+    }
+    if (r.at("controller") == "specific_m_h_6kg") {
+      CHECK(number(r, "final_effective_mass_kg") == doctest::Approx(6.0).epsilon(0.02));
+    }
+  }
+  CHECK(report.markdown.find("## The paper as printed beside hitflux (Table I)") !=
+        std::string::npos);
 }
 
 TEST_CASE("experiment 8's Table II rows, recomputed from the CSV's configurations") {

@@ -27,7 +27,7 @@ constexpr Variant kVariants[] = {
     {"specific_lambda_h_6kg", ControlMode::kSpecificInertia, ImpactInertia::kDirectionalInertia,
      6.17},
     {"increasing_m_h", ControlMode::kIncreasingInertia, ImpactInertia::kEffectiveMass, NAN},
-    {"specific_m_h_2kg", ControlMode::kSpecificInertia, ImpactInertia::kEffectiveMass, NAN},
+    {"specific_m_h_6kg", ControlMode::kSpecificInertia, ImpactInertia::kEffectiveMass, NAN},
 };
 
 // Null-space gains: the pull to q_m (eq. 14) weak against the inertia
@@ -52,10 +52,7 @@ ExperimentReport run_controller_comparison(const ExperimentOptions& options) {
       s.controller.direction = Eigen::Vector3d::UnitX();
       s.controller.mode = v.mode;
       s.controller.impact_inertia = v.inertia;
-      s.controller.desired_inertia =
-          v.mode == ControlMode::kSpecificInertia && v.inertia == ImpactInertia::kEffectiveMass
-              ? 2.0
-              : 6.0;
+      s.controller.desired_inertia = 6.0;
       s.controller.ds_rate = 1.5;
       s.controller.beta1 = kBeta1;
       s.controller.beta2 = kBeta2;
@@ -116,9 +113,9 @@ ExperimentReport run_controller_comparison(const ExperimentOptions& options) {
         {robot, "increasing lambda_h above IK's",
          fixed(increasing.final_directional_inertia, 3) + " vs " + fixed(ik_lambda, 3) + " kg",
          increasing.final_directional_inertia > ik_lambda});
-    report.targets.push_back({robot, "specific m_h within 2 % of 2 kg",
+    report.targets.push_back({robot, "specific m_h within 2 % of 6 kg",
                               fixed(specific_m.final_effective_mass, 3) + " kg",
-                              std::fabs(specific_m.final_effective_mass - 2.0) <= 0.04});
+                              std::fabs(specific_m.final_effective_mass - 6.0) <= 0.12});
     for (std::size_t v = 0; v < n; ++v) {
       const HitSummary& h = runs[r * n + v].summary;
       report.targets.push_back({robot, std::string(kVariants[v].name) + " reaches x* within 5 mm",
@@ -126,6 +123,40 @@ ExperimentReport run_controller_comparison(const ExperimentOptions& options) {
                                 h.final_position_error <= 0.005});
     }
   }
+  // The paper as printed (the lambda_h rows) beside hitflux (IK, the m_h rows) and Table I.
+  Table compare_md{{"robot", "controller", "as printed: final lambda_h; m_h (kg)",
+                    "hitflux: final lambda_h; m_h (kg)", "paper (Table I): lambda_h (kg)",
+                    "what differs and why"},
+                   {}};
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    const auto pair = [](const HitSummary& h) {
+      return fixed(h.final_directional_inertia, 2) + "; " + fixed(h.final_effective_mass, 2);
+    };
+    const HitSummary& ik = runs[r * n].summary;
+    const HitSummary& increasing = runs[r * n + 1].summary;
+    const HitSummary& specific = runs[r * n + 2].summary;
+    const HitSummary& increasing_m = runs[r * n + 3].summary;
+    const HitSummary& specific_m = runs[r * n + 4].summary;
+    compare_md.rows.push_back(
+        {options.robots[r], "IK", pair(ik), pair(ik), fixed(kVariants[0].paper, 2),
+         "the same controller in both; the paper's start configuration is not given, and IK "
+         "ends near its start"});
+    compare_md.rows.push_back(
+        {options.robots[r], "increasing inertia", pair(increasing), pair(increasing_m),
+         fixed(kVariants[1].paper, 2),
+         "as printed the null space ascends lambda_h, to " +
+             fixed(increasing.final_directional_inertia, 2) + " kg with m_h " +
+             fixed(increasing.final_effective_mass, 2) +
+             " kg; hitflux ascends m_h, the mass a frictionless impact along h meets, to " +
+             fixed(increasing_m.final_effective_mass, 2) + " kg"});
+    compare_md.rows.push_back(
+        {options.robots[r], "specific inertia", pair(specific), pair(specific_m),
+         fixed(kVariants[2].paper, 2),
+         "both hold their quantity at 6 kg; as printed m_h, the mass the impact meets, is then " +
+             fixed(specific.final_effective_mass, 2) + " kg, and with m_h at 6 kg lambda_h is " +
+             fixed(specific_m.final_directional_inertia, 2) + " kg"});
+  }
+
   const std::filesystem::path series_path = report.directory / "controller_comparison_series.csv";
   const std::filesystem::path summary_path = report.directory / "controller_comparison.csv";
   write_csv(series, series_path);
@@ -157,10 +188,14 @@ ExperimentReport run_controller_comparison(const ExperimentOptions& options) {
       "box in the way). IK is eq. 13 with no null-space task; the inertia controllers add "
       "beta1 (q_m - q) and the inertia gradient (eqs. 18, 21) in the null space. The first three "
       "rows regulate the paper's lambda_h (Table I's quantity); the last two regulate hitflux's "
-      "effective mass m_h (2 kg as the specific value: 6 kg of m_h is out of reach at x*). The "
+      "effective mass m_h (6 kg as the specific value, as for lambda_h). The "
       "paper's start configuration is not given, so IK's final lambda_h differs from Table "
       "I's.\n\n" +
-      markdown(md);
+      markdown(md) +
+      "\n## The paper as printed beside hitflux (Table I)\n\n"
+      "As printed: the inertia controllers on lambda_h (Table I's quantity); hitflux: the same "
+      "controllers on m_h. IK has no null-space task and is the same in both.\n\n" +
+      markdown(compare_md);
   finish_report(report);
   return report;
 }

@@ -227,6 +227,70 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
   write_csv(csv, csv_path);
   report.files.push_back(csv_path);
 
+  // The paper as printed: lambda_h in eqs. 7, 18 and 22, eq. 8 as printed (the tool starts on the
+  // hitting line, where it gives v* exactly) and Table III's 0.4 kg box, beside hitflux and
+  // Table VIII.
+  std::vector<Scenario> printed;
+  for (const std::string& robot : options.robots) {
+    for (const double flux : fluxes) {
+      Scenario s = scenario_with_box(robot, box_centre, 0.4, kPaperBoxSize04);
+      s.controller.desired_flux = flux;
+      s.controller.direction = Eigen::Vector3d::UnitX();
+      s.source = robot + " flux " + cell(flux);
+      use_paper_as_printed(s);
+      place_tool(s, kStart);
+      check_scenario(s);
+      printed.push_back(s);
+    }
+  }
+  const std::vector<HitRun> printed_runs = run_scenarios(printed, options);
+  tally_joint_motion(report, printed, printed_runs);
+  Table printed_csv{{"robot", "desired_flux_mps", "achieved_flux_lambda_h_mps", "lambda_h_kg",
+                     "effective_mass_kg", "tool_speed_mps", "required_speed_mps",
+                     "simulated_box_speed_mps", "displacement_m", "hitflux_achieved_flux_mps",
+                     "hitflux_displacement_m", "paper_displacement_m", "contact_events"},
+                    {}};
+  Table compare_md{
+      {"robot", "phi* (m/s)", "as printed: phi (m/s); d (m)", "hitflux: phi (m/s); d (m)",
+       "paper (Table VIII): d (m)", "what differs and why"},
+      {}};
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    for (std::size_t k = 0; k < fluxes.size(); ++k) {
+      const HitSummary& p = printed_runs[r * fluxes.size() + k].summary;
+      const HitSummary& ours = runs[r * fluxes.size() + k].summary;
+      double paper = std::nan("");
+      for (std::size_t i = 0; i < std::size(kPaperFlux); ++i) {
+        if (std::fabs(kPaperFlux[i] - fluxes[k]) < 1e-9) paper = kPaperDisplacement[i];
+      }
+      printed_csv.rows.push_back(
+          {options.robots[r], cell(fluxes[k]), cell(p.achieved_flux), cell(p.directional_inertia),
+           cell(p.normal_effective_mass), cell(p.tool_speed_along_h), cell(p.required_speed),
+           cell(p.simulated_box_speed), cell(p.box_travel), cell(ours.achieved_flux),
+           cell(ours.box_travel), cell(paper), cell(p.contact_events)});
+      std::string why;
+      if (!p.contact) {
+        why = "no contact";
+      } else if (p.tool_speed_along_h < 0.95 * p.required_speed) {
+        why = "eq. 8 as printed keeps the tool below v* (" + fixed(p.tool_speed_along_h, 3) +
+              " of " + fixed(p.required_speed, 3) +
+              " m/s): once its tracking lag takes the tool off the line, alpha = exp(-d / "
+              "sigma^2) < 1 shrinks it";
+      } else {
+        why = "lambda_h (" + fixed(p.directional_inertia, 1) + " kg) above m_h (" +
+              fixed(p.normal_effective_mass, 1) + " kg): the box leaves at " +
+              fixed(p.simulated_box_speed, 3) +
+              " m/s, not (1 + e) phi = " + fixed(1.5 * p.achieved_flux, 3);
+      }
+      compare_md.rows.push_back({options.robots[r], fixed(fluxes[k], 1),
+                                 fixed(p.achieved_flux, 3) + "; " + fixed(p.box_travel, 3),
+                                 fixed(ours.achieved_flux, 3) + "; " + fixed(ours.box_travel, 3),
+                                 std::isnan(paper) ? std::string("-") : fixed(paper, 3), why});
+    }
+  }
+  const std::filesystem::path printed_path = report.directory / "flux_sweep_paper.csv";
+  write_csv(printed_csv, printed_path);
+  report.files.push_back(printed_path);
+
   // The friction laws fitted to the paper's Table VIII and to each robot's hits that moved the
   // box (against the flux the arm achieved).
   std::vector<std::pair<std::string, std::pair<std::vector<double>, std::vector<double>>>> sets;
@@ -307,7 +371,14 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
       "viscous, d = phi / b' - (mu' g / b'^2) ln(1 + b' phi / (mu' g)), which holds the other "
       "two as limits (b' -> 0, mu' -> 0). A constant rolling resistance has the Coulomb "
       "shape.\n\n" +
-      markdown(fits_md);
+      markdown(fits_md) +
+      "\n## The paper as printed beside hitflux (Table VIII)\n\n"
+      "The sweep runs again as printed: lambda_h in eqs. 7, 18 and 22, eq. 8 as printed (sigma "
+      "= 0.1; the tool starts on the hitting line), Table III's 0.4 kg box (0.26 x 0.25 x 0.23 "
+      "m) at the same centre (flux_sweep_paper.csv); phi is each variant's own eq. 7. Table "
+      "VIII's displacements are PyBullet's (its friction and restitution not stated), so no "
+      "row matches them; the fits above compare their shape.\n\n" +
+      markdown(compare_md);
   finish_report(report);
   return report;
 }

@@ -153,6 +153,87 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
                                 qp.summary.final_position_error <= 0.005});
     }
   }
+  // The paper as printed: eq. 24 without the task priority (the Stein term and the tracking term
+  // weighed against each other in one objective), beside hitflux's QP and the paper's figures.
+  std::vector<Scenario> printed;
+  for (std::size_t i = 1; i < scenarios.size(); i += 2) {
+    Scenario s = scenarios[i];
+    use_paper_as_printed(s);
+    check_scenario(s);
+    printed.push_back(s);
+  }
+  const std::vector<HitRun> printed_runs = run_scenarios(printed, options);
+  tally_joint_motion(report, printed, printed_runs);
+  Table printed_csv{{"robot", "target", "initial_stein_divergence", "final_stein_divergence",
+                     "final_position_error_m", "hitflux_final_stein_divergence",
+                     "hitflux_final_position_error_m", "ik_final_stein_divergence",
+                     "paper_ik_final_stein_divergence", "paper_qp_final_stein_divergence"},
+                    {}};
+  Table compare_md{
+      {"robot", "Lambda*", "as printed: g end; error (mm)", "hitflux: g end; error (mm)",
+       "IK: g end", "paper: IK / QP g end", "what differs and why"},
+      {}};
+  {
+    std::size_t i = 0;
+    for (std::size_t r = 0; r < options.robots.size(); ++r) {
+      for (const Target& target : targets[r]) {
+        const HitSummary& ik = runs[2 * i].summary;
+        const HitSummary& ours = runs[2 * i + 1].summary;
+        const HitSummary& as_printed = printed_runs[i].summary;
+        ++i;
+        // Fig. 16 (IX-C target) and Table II (VIII-C target, the QP only); none for the third.
+        double paper_ik = std::nan(""), paper_qp = std::nan("");
+        if (target.name == "paper_IX-C_nearest_spd") {
+          paper_ik = 1.40;
+          paper_qp = 1.13;
+        } else if (target.name == "paper_VIII-C_nearest_spd") {
+          paper_ik = kTableII[0].paper_g;
+          paper_qp = kTableII[1].paper_g;
+        }
+        printed_csv.rows.push_back(
+            {options.robots[r], target.name, cell(as_printed.initial_stein_divergence),
+             cell(as_printed.final_stein_divergence), cell(as_printed.final_position_error),
+             cell(ours.final_stein_divergence), cell(ours.final_position_error),
+             cell(ik.final_stein_divergence), cell(paper_ik), cell(paper_qp)});
+        const double printed_mm = 1e3 * as_printed.final_position_error;
+        const double ours_mm = 1e3 * ours.final_position_error;
+        std::string why;
+        if (printed_mm > ours_mm + 0.5) {
+          why =
+              "without the priority the Stein term pulls against the tracking term: the tool "
+              "ends " +
+              fixed(printed_mm, 1) + " mm from x* against " + fixed(ours_mm, 1) + " mm";
+        } else if (as_printed.final_stein_divergence < ours.final_stein_divergence) {
+          why =
+              "the task costs the Stein term nothing here, and the one objective spends the "
+              "task's freedom on it too: g " +
+              fixed(as_printed.final_stein_divergence, 3) + " against " +
+              fixed(ours.final_stein_divergence, 3) + " at " + fixed(printed_mm, 1) + " mm";
+        } else {
+          why =
+              "both reach x* and end at the same inertia within " +
+              fixed(std::fabs(as_printed.final_stein_divergence - ours.final_stein_divergence), 3);
+        }
+        if (!std::isnan(paper_qp)) {
+          why +=
+              "; the paper's start configuration and PyBullet arm differ, so its g is for "
+              "shape";
+        }
+        compare_md.rows.push_back(
+            {options.robots[r], target.name,
+             fixed(as_printed.final_stein_divergence, 3) + "; " + fixed(printed_mm, 2),
+             fixed(ours.final_stein_divergence, 3) + "; " + fixed(ours_mm, 2),
+             fixed(ik.final_stein_divergence, 3),
+             std::isnan(paper_qp) ? std::string("-")
+                                  : fixed(paper_ik, 2) + " / " + fixed(paper_qp, 2),
+             why});
+      }
+    }
+  }
+  const std::filesystem::path printed_path = report.directory / "inertia_qp_paper.csv";
+  write_csv(printed_csv, printed_path);
+  report.files.push_back(printed_path);
+
   // Table II at the paper's printed configurations on iiwa14_pybullet (the model of its PyBullet
   // arm), for the printed (not SPD) Lambda* with absolute determinants and for its nearest SPD
   // matrix.
@@ -243,7 +324,13 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
       " kg^3 < 0, so eq. 23 needs a convention): with the absolute values of the determinants "
       "(|log|det((Lambda* + Lambda) / 2)| - 1/2 log|det(Lambda* Lambda)||), and with Lambda* "
       "replaced by its nearest SPD matrix as in the runs above.\n\n" +
-      markdown(table_ii_md);
+      markdown(table_ii_md) +
+      "\n## The paper as printed beside hitflux\n\n"
+      "The QP runs again as printed: eq. 24 with the tracking term and the Stein term in one "
+      "objective, no task priority (inertia_qp_paper.csv). 'error' is the tool's distance from "
+      "x* at the end. The paper's figures: Fig. 16 for the IX-C target, Table II for the "
+      "VIII-C one (at its own final configurations).\n\n" +
+      markdown(compare_md);
   finish_report(report);
   return report;
 }

@@ -171,6 +171,105 @@ ExperimentReport run_interception(const ExperimentOptions& options) {
         {robot, "post-impact tool speed within 10 % of (1 + e) m_o u / (m_o + m_h)",
          "worst " + fixed(100 * worst_closed, 1) + " %", all_contact && worst_closed <= 0.10});
   }
+  // The paper as printed: the increasing-inertia controller ascending lambda_h (eq. 18 on the
+  // paper's quantity) at the same x* and u; the baseline does not depend on the impact inertia.
+  std::vector<Scenario> printed;
+  for (std::size_t i = 0; i < scenarios.size(); i += 2) {
+    Scenario s = scenarios[i];
+    use_paper_as_printed(s);
+    check_scenario(s);
+    printed.push_back(s);
+  }
+  std::vector<HitRun> printed_runs = run_scenarios(printed, options, true);
+  tally_joint_motion(report, printed, printed_runs);
+  // The largest tool speed along h in the same 0.2 s after contact: the part eq. 6 predicts.
+  std::vector<double> printed_speed_along_h(printed_runs.size(), 0.0);
+  for (std::size_t i = 0; i < printed_runs.size(); ++i) {
+    const HitSummary& hs = printed_runs[i].summary;
+    for (const HitSample& sample : printed_runs[i].samples) {
+      if (hs.contact && sample.time >= hs.contact_time && sample.time <= hs.contact_time + 0.2) {
+        printed_speed_along_h[i] =
+            std::fmax(printed_speed_along_h[i], std::fabs(sample.tool_velocity.dot(h)));
+      }
+    }
+    printed_runs[i].samples.clear();
+  }
+  Table printed_csv{{"robot", "intercept_x_m", "intercept_y_m", "arrival_speed_mps",
+                     "effective_mass_kg", "lambda_h_kg", "post_impact_tool_speed_mps",
+                     "post_impact_tool_speed_along_h_mps", "closed_form_tool_speed_mps",
+                     "hitflux_effective_mass_kg", "hitflux_post_impact_tool_speed_mps",
+                     "baseline_post_impact_tool_speed_mps", "contact_events"},
+                    {}};
+  Table compare_md{{"robot", "as printed: mean m_h; lambda_h (kg); v_ee+ (m/s)",
+                    "hitflux: mean m_h; lambda_h (kg); v_ee+ (m/s)", "baseline: v_ee+ (m/s)",
+                    "paper: increasing / baseline v_ee+ (m/s)", "what differs and why"},
+                   {}};
+  {
+    const std::size_t per_robot_printed = intercepts.size() * arrival.size();
+    for (std::size_t r = 0; r < options.robots.size(); ++r) {
+      double sum[3][3] = {};  // [as printed, hitflux, baseline][m_h, lambda_h, v_ee+]
+      double worst_closed = 0.0, worst_along_h = 0.0;  // as printed, against eq. 6 with m_h
+      for (std::size_t k = 0; k < per_robot_printed; ++k) {
+        const std::size_t p = r * per_robot_printed + k;
+        const HitSummary* hits[3] = {&printed_runs[p].summary, &runs[2 * p].summary,
+                                     &runs[2 * p + 1].summary};
+        for (int c = 0; c < 3; ++c) {
+          sum[c][0] += hits[c]->normal_effective_mass;
+          sum[c][1] += hits[c]->directional_inertia;
+          sum[c][2] += hits[c]->post_impact_tool_speed;
+        }
+        const HitSummary& h = *hits[0];
+        const double u = u_measured[2 * p];
+        const Eigen::Vector3d& x = printed[p].hit_point();
+        const double closed = (1.0 + h.restitution) * kMass * u / (kMass + h.normal_effective_mass);
+        worst_closed = std::fmax(worst_closed, h.post_impact_tool_speed / closed - 1.0);
+        worst_along_h =
+            std::fmax(worst_along_h, std::fabs(printed_speed_along_h[p] / closed - 1.0));
+        printed_csv.rows.push_back({options.robots[r], cell(x.x()), cell(x.y()), cell(u),
+                                    cell(h.normal_effective_mass), cell(h.directional_inertia),
+                                    cell(h.post_impact_tool_speed), cell(printed_speed_along_h[p]),
+                                    cell(closed), cell(hits[1]->normal_effective_mass),
+                                    cell(hits[1]->post_impact_tool_speed),
+                                    cell(hits[2]->post_impact_tool_speed), cell(h.contact_events)});
+      }
+      const double n = static_cast<double>(per_robot_printed);
+      const auto means_of = [&](int c) {
+        return fixed(sum[c][0] / n, 2) + "; " + fixed(sum[c][1] / n, 2) + "; " +
+               fixed(sum[c][2] / n, 4);
+      };
+      const double printed_m = sum[0][0] / n, ours_m = sum[1][0] / n;
+      std::string why;
+      if (worst_closed > 0.10) {
+        why =
+            "ascending lambda_h leaves h far from an eigenvector of Lambda (mean lambda_h / "
+            "m_h " +
+            fixed(sum[0][1] / sum[0][0], 2) +
+            "), so the box's impulse along h also moves the tool across h (Lambda^-1 h): "
+            "|v_ee+| is up to " +
+            fixed(100 * worst_closed, 0) + " % above eq. 6 with m_h, its part along h within " +
+            fixed(100 * worst_along_h, 1) + " %";
+      } else if (std::fabs(printed_m / ours_m - 1.0) <= 0.02) {
+        why = "ascending lambda_h or m_h ends at about the same configuration here (mean m_h " +
+              fixed(printed_m, 2) + " against " + fixed(ours_m, 2) +
+              " kg), so the tool leaves at about the same speed";
+      } else {
+        why = std::string(
+                  "the tool leaves at the speed the arm's m_h sets (the box meets the "
+                  "arm along h, eq. 6 with m_h), and ascending lambda_h ends at a ") +
+              (printed_m < ours_m ? "lower" : "higher") + " m_h: " + fixed(printed_m, 2) +
+              " against " + fixed(ours_m, 2) + " kg";
+      }
+      compare_md.rows.push_back({options.robots[r], means_of(0), means_of(1),
+                                 fixed(sum[2][2] / n, 4),
+                                 fixed(kPaperIncreasing, 3) + " / " + fixed(kPaperBaseline, 3),
+                                 why + "; the paper's box came from a human hand at an unstated "
+                                       "speed"});
+    }
+  }
+  const std::filesystem::path printed_path = report.directory / "interception_paper.csv";
+  write_csv(printed_csv, printed_path);
+  report.files.push_back(printed_path);
+
   const std::filesystem::path csv_path = report.directory / "interception.csv";
   write_csv(csv, csv_path);
   report.files.push_back(csv_path);
@@ -228,7 +327,12 @@ ExperimentReport run_interception(const ExperimentOptions& options) {
       "(m_h within 0.5 %), so the two controllers differ there by a fraction of a percent; at "
       "(0.6, 0.1) the increasing-inertia controller triples m_h and the tool leaves about 1.5 "
       "times slower. The CSV has the tool's distance from x* and its speed at the last step "
-      "before contact (the arm has settled), and the closed form with the paper's lambda_h.\n";
+      "before contact (the arm has settled), and the closed form with the paper's lambda_h.\n"
+      "\n## The paper as printed beside hitflux\n\n"
+      "The increasing-inertia interceptions run again as printed, the null space ascending the "
+      "paper's lambda_h instead of m_h (interception_paper.csv); means over the same x* and u "
+      "as above.\n\n" +
+      markdown(compare_md);
   finish_report(report);
   return report;
 }

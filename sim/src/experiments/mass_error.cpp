@@ -40,8 +40,8 @@ constexpr Case kCases[2] = {
      {-0.057, -0.023, 0.01, 0.08}},
 };
 constexpr double kFactors[5] = {0.8, 0.9, 1.0, 1.1, 1.2};  // m_k / m_o
-// m: the boxes' sizes in Table III (0.4 kg and 2.0 kg), for the paper-as-printed variant.
-const Eigen::Vector3d kPaperBoxSize[2] = {{0.26, 0.25, 0.23}, {0.26, 0.26, 0.27}};
+// m: Table III's sizes of the two boxes, for the paper-as-printed variant.
+const Eigen::Vector3d kPaperBoxSize[2] = {kPaperBoxSize04, kPaperBoxSize20};
 
 }  // namespace
 

@@ -29,6 +29,82 @@ double travel_after(const HitRun& run, double t) {
   return std::nan("");
 }
 
+/// One variant of the experiment: the flux search over `candidates` (the hits), then push and
+/// release with each robot's chosen hit.
+struct PushHitVariant {
+  std::vector<Scenario> hits;
+  std::vector<HitRun> hit_runs;
+  std::vector<std::size_t> chosen;  // per robot, index into hits
+  std::vector<bool> paper_flux_reached;
+  std::vector<Scenario> pushes;
+  std::vector<HitRun> push_runs;
+};
+
+PushHitVariant run_variant(ExperimentReport& report, const ExperimentOptions& options,
+                           const std::vector<double>& candidates, bool as_printed) {
+  const Eigen::Vector3d hit_box(0.5, 0.3, 0.3);
+  const Eigen::Vector3d start(-0.2, 0.3, 0.3);  // 0.7 m behind it, as in experiment 2
+  const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
+  const std::filesystem::path replays =
+      as_printed ? std::filesystem::path() : report.directory / "replays";
+  PushHitVariant v;
+
+  // Pass 1: the hits, to find the largest flux each arm reaches (within 2 %).
+  for (const std::string& robot : options.robots) {
+    for (const double flux : candidates) {
+      Scenario s = as_printed ? scenario_with_box(robot, hit_box, kMass, kPaperBoxSize04)
+                              : scenario_with_box(robot, hit_box, kMass);
+      s.controller.desired_flux = flux;
+      s.controller.direction = h;
+      s.source = robot + " hit flux " + cell(flux);
+      if (as_printed) use_paper_as_printed(s);
+      place_tool(s, start);
+      check_scenario(s);
+      v.hits.push_back(s);
+    }
+  }
+  if (options.progress) {
+    std::fprintf(options.progress, "  %s: %zu hits (flux search%s)\n", report.name.c_str(),
+                 v.hits.size(), as_printed ? ", the paper as printed" : "");
+  }
+  v.hit_runs = run_scenarios(v.hits, options, true, replays);
+  tally_joint_motion(report, v.hits, v.hit_runs);
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    std::size_t pick = r * candidates.size() + candidates.size() - 1;
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const HitSummary& hs = v.hit_runs[r * candidates.size() + k].summary;
+      if (hs.contact && std::fabs(hs.achieved_flux / hs.desired_flux - 1.0) <= 0.02) {
+        pick = r * candidates.size() + k;
+        break;
+      }
+    }
+    v.chosen.push_back(pick);
+    v.paper_flux_reached.push_back(pick == r * candidates.size());
+  }
+
+  // Pass 2: push and release with the chosen hit's controller, x* and start.
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    const Scenario& hit = v.hits[v.chosen[r]];
+    const HitSummary& hs = v.hit_runs[v.chosen[r]].summary;
+    Scenario s = hit;
+    s.source = options.robots[r] + " push flux " + cell(hit.controller.desired_flux) +
+               (as_printed ? " paper as printed" : "");
+    // The box's rear face 0.5 mm ahead of the striker at the start.
+    BoxSpec box = s.target_box();
+    box.position = start + (s.striker.radius + 0.5 * box.size.x() + 0.0005) * h;
+    s.boxes = {box};
+    s.table = table_under(box, 0.0, 2.0);
+    s.controller.target = hit.hit_point();
+    // The tool centre when the hit run touched the box.
+    s.controller.release_point = Eigen::Vector3d(hs.contact_point - s.striker.radius * h);
+    check_scenario(s);
+    v.pushes.push_back(s);
+  }
+  v.push_runs = run_scenarios(v.pushes, options, true, replays);
+  tally_joint_motion(report, v.pushes, v.push_runs);
+  return v;
+}
+
 }  // namespace
 
 ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
@@ -41,67 +117,15 @@ ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
   } else {
     candidates = {kPaperFlux, 0.8, 0.75, 0.7, 0.65, 0.6, 0.55, 0.5};
   }
-  const Eigen::Vector3d hit_box(0.5, 0.3, 0.3);
-  const Eigen::Vector3d kStart(-0.2, 0.3, 0.3);  // 0.7 m behind it, as in experiment 2
   const Eigen::Vector3d h = Eigen::Vector3d::UnitX();
   const double g = 9.81;
-
-  // Pass 1: the hits, to find the largest flux each arm reaches (within 2 %).
-  std::vector<Scenario> hits;
-  for (const std::string& robot : options.robots) {
-    for (const double flux : candidates) {
-      Scenario s = scenario_with_box(robot, hit_box, kMass);
-      s.controller.desired_flux = flux;
-      s.controller.direction = h;
-      s.source = robot + " hit flux " + cell(flux);
-      place_tool(s, kStart);
-      check_scenario(s);
-      hits.push_back(s);
-    }
-  }
-  if (options.progress) {
-    std::fprintf(options.progress, "  %s: %zu hits (flux search)\n", report.name.c_str(),
-                 hits.size());
-  }
-  const std::vector<HitRun> hit_runs =
-      run_scenarios(hits, options, true, report.directory / "replays");
-  tally_joint_motion(report, hits, hit_runs);
-  std::vector<std::size_t> chosen;  // per robot, index into hits
-  std::vector<bool> paper_flux_reached;
-  for (std::size_t r = 0; r < options.robots.size(); ++r) {
-    std::size_t pick = r * candidates.size() + candidates.size() - 1;
-    for (std::size_t k = 0; k < candidates.size(); ++k) {
-      const HitSummary& hs = hit_runs[r * candidates.size() + k].summary;
-      if (hs.contact && std::fabs(hs.achieved_flux / hs.desired_flux - 1.0) <= 0.02) {
-        pick = r * candidates.size() + k;
-        break;
-      }
-    }
-    chosen.push_back(pick);
-    paper_flux_reached.push_back(pick == r * candidates.size());
-  }
-
-  // Pass 2: push and release with the chosen hit's controller, x* and start.
-  std::vector<Scenario> pushes;
-  for (std::size_t r = 0; r < options.robots.size(); ++r) {
-    const Scenario& hit = hits[chosen[r]];
-    const HitSummary& hs = hit_runs[chosen[r]].summary;
-    Scenario s = hit;
-    s.source = options.robots[r] + " push flux " + cell(hit.controller.desired_flux);
-    // The box's rear face 0.5 mm ahead of the striker at the start.
-    BoxSpec box = s.target_box();
-    box.position = kStart + (s.striker.radius + 0.5 * box.size.x() + 0.0005) * h;
-    s.boxes = {box};
-    s.table = table_under(box, 0.0, 2.0);
-    s.controller.target = hit.hit_point();
-    // The tool centre when the hit run touched the box.
-    s.controller.release_point = Eigen::Vector3d(hs.contact_point - s.striker.radius * h);
-    check_scenario(s);
-    pushes.push_back(s);
-  }
-  const std::vector<HitRun> push_runs =
-      run_scenarios(pushes, options, true, report.directory / "replays");
-  tally_joint_motion(report, pushes, push_runs);
+  const PushHitVariant ours = run_variant(report, options, candidates, false);
+  const std::vector<Scenario>& hits = ours.hits;
+  const std::vector<HitRun>& hit_runs = ours.hit_runs;
+  const std::vector<std::size_t>& chosen = ours.chosen;
+  const std::vector<bool>& paper_flux_reached = ours.paper_flux_reached;
+  const std::vector<Scenario>& pushes = ours.pushes;
+  const std::vector<HitRun>& push_runs = ours.push_runs;
 
   Table csv{{"robot", "case", "desired_flux_mps", "achieved_flux_mps", "effective_mass_kg",
              "lambda_h_kg", "tool_speed_mps", "box_speed_mps", "closed_form_box_speed_mps",
@@ -188,6 +212,85 @@ ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
                               fixed(100 * push_travel_error, 2) + " %",
                               push.released && std::fabs(push_travel_error) <= 0.05});
   }
+  // The paper as printed (lambda_h in eqs. 7, 18 and 22, eq. 8 as printed, Table III's 0.4 kg
+  // box), its own flux search from Table IV's 0.85 m/s, beside hitflux and Table IV.
+  const PushHitVariant printed = run_variant(report, options, candidates, true);
+  Table printed_csv{{"robot", "variant", "case", "desired_flux_mps", "achieved_flux_mps",
+                     "effective_mass_kg", "lambda_h_kg", "tool_speed_mps", "box_speed_mps",
+                     "distance_m", "paper_flux_mps", "paper_speed_mps", "paper_distance_m"},
+                    {}};
+  Table compare_md{{"robot", "case", "as printed: phi* / phi; tool (m/s); d (m)",
+                    "hitflux: phi* / phi; tool (m/s); d (m)",
+                    "paper (Table IV): phi; tool (m/s); d (m)", "what differs and why"},
+                   {}};
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    const std::string& robot = options.robots[r];
+    const PushHitVariant* variants[2] = {&printed, &ours};
+    struct Case {
+      double flux, achieved, tool, distance, effective_mass, lambda_h, box, required;
+    } cases[2][2];  // [as printed, hitflux][hit, push]
+    for (int v = 0; v < 2; ++v) {
+      const HitSummary& hit = variants[v]->hit_runs[variants[v]->chosen[r]].summary;
+      const HitSummary& push = variants[v]->push_runs[r].summary;
+      cases[v][0] = {hit.desired_flux,        hit.achieved_flux,         hit.tool_speed_along_h,
+                     hit.box_travel,          hit.normal_effective_mass, hit.directional_inertia,
+                     hit.simulated_box_speed, hit.required_speed};
+      cases[v][1] = {hit.desired_flux,
+                     std::nan(""),
+                     push.release_tool_speed,
+                     travel_after(variants[v]->push_runs[r], push.release_time),
+                     std::nan(""),
+                     std::nan(""),
+                     push.release_box_speed,
+                     std::nan("")};
+      for (int c = 0; c < 2; ++c) {
+        const Case& k = cases[v][c];
+        printed_csv.rows.push_back({robot, v == 0 ? "paper_as_printed" : "hitflux",
+                                    c == 0 ? "hit" : "push", cell(k.flux), cell(k.achieved),
+                                    cell(k.effective_mass), cell(k.lambda_h), cell(k.tool),
+                                    cell(k.box), cell(k.distance), cell(kPaperFlux),
+                                    cell(kPaperSpeed), cell(c == 0 ? kPaperHit : kPaperPush)});
+      }
+    }
+    const auto triple = [](const Case& k) {
+      return fixed(k.flux, 2) + " / " + (std::isnan(k.achieved) ? "-" : fixed(k.achieved, 3)) +
+             "; " + fixed(k.tool, 3) + "; " + fixed(k.distance, 3);
+    };
+    const Case& p_hit = cases[0][0];
+    const Case& o_hit = cases[1][0];
+    std::string hit_why;
+    if (std::fabs(p_hit.achieved / p_hit.flux - 1.0) > 0.02) {
+      hit_why = "eq. 8 as printed keeps the tool below v*, " + fixed(p_hit.tool, 3) + " of " +
+                fixed(p_hit.required, 3) + " m/s at phi* = " + fixed(p_hit.flux, 2) +
+                " (no flux from " + fixed(kPaperFlux, 2) +
+                " down was reached within 2 %): once its tracking lag takes the tool off the "
+                "line, alpha = exp(-d / sigma^2) < 1 shrinks it";
+    } else if (p_hit.flux > o_hit.flux + 1e-9) {
+      hit_why = "lambda_h (" + fixed(p_hit.lambda_h, 1) + " kg) above m_h (" +
+                fixed(p_hit.effective_mass, 1) +
+                " kg) makes eq. 7 ask a slower tool for a flux: " + fixed(p_hit.flux, 2) +
+                " m/s is reached at " + fixed(p_hit.tool, 3) + " m/s, and the box leaves at " +
+                fixed(p_hit.box, 3) + " m/s, not (1 + e) phi = " + fixed(1.5 * p_hit.flux, 3);
+    } else {
+      hit_why = "the same flux is reached; with lambda_h (" + fixed(p_hit.lambda_h, 1) +
+                " kg) in eq. 7 the tool is slower and the box leaves at " + fixed(p_hit.box, 3) +
+                " m/s against " + fixed(cases[1][0].box, 3);
+    }
+    compare_md.rows.push_back(
+        {robot, "hit", triple(cases[0][0]), triple(cases[1][0]),
+         fixed(kPaperFlux, 2) + "; " + fixed(kPaperSpeed, 2) + "; " + fixed(kPaperHit, 2),
+         hit_why + "; the paper's distances are the real table's"});
+    compare_md.rows.push_back(
+        {robot, "push and release", triple(cases[0][1]), triple(cases[1][1]),
+         fixed(kPaperFlux, 2) + "; " + fixed(kPaperSpeed, 2) + "; " + fixed(kPaperPush, 2),
+         "the pushed box leaves at the tool's speed at release (" + fixed(cases[0][1].box, 3) +
+             " and " + fixed(cases[1][1].box, 3) +
+             " m/s), so each variant's push follows its own hit's motion"});
+  }
+  const std::filesystem::path printed_path = report.directory / "push_vs_hit_paper.csv";
+  write_csv(printed_csv, printed_path);
+  report.files.push_back(printed_path);
+
   const std::filesystem::path csv_path = report.directory / "push_vs_hit.csv";
   write_csv(csv, csv_path);
   report.files.push_back(csv_path);
@@ -265,7 +368,13 @@ ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
       "tool speed at release differs from the hit's, the trace shows where: the hit run's "
       "commanded speed phi (1 + m_o / m_h) rises in the last part of the approach as m_h "
       "falls, and the arm pushing the box follows it differently (see push_vs_hit_speeds.png; "
-      "the closed forms use each run's own speeds).\n";
+      "the closed forms use each run's own speeds).\n"
+      "\n## The paper as printed beside hitflux (Table IV)\n\n"
+      "The experiment runs again as printed: lambda_h in eqs. 7, 18 and 22, eq. 8 as printed "
+      "(sigma = 0.1; the tool starts on the hitting line), Table III's 0.4 kg box (0.26 x 0.25 x "
+      "0.23 m), its own flux search from Table IV's 0.85 m/s (push_vs_hit_paper.csv). 'tool' is "
+      "the tool's speed along h at contact (hit) or at release (push).\n\n" +
+      markdown(compare_md);
   finish_report(report);
   return report;
 }

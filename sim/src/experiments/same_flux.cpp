@@ -6,16 +6,20 @@
 // joint limits bind at impact; the paper's footnote 5 leaves this
 // feasibility question to sampling the self-motion manifold.
 //
-// Two variants of every trajectory: "ds", the paper's (the hitting DS from the start), and
-// "planned": the hit planned at the contact point (hit_plan.hpp: the impact
-// configuration with the largest flux the controller can command, the ready configuration 0.2 m
-// behind the contact, sigma from eq. 34), reached from the start by a joint-space approach, then
-// the hitting DS with the impact configuration as its eq. 18 posture. A planned trajectory is
-// infeasible when its hit point cannot deliver 0.6 m/s (the plan says by how much).
+// Two variants: "as_printed", the paper's (its random sampling of boxes and starts, every
+// trajectory counted, the hitting DS from the start with the paper's formulas as printed), and
+// "planned", hitflux's, on a grid of the same ranges: the hit planned at the contact point
+// (hit_plan.hpp: the impact configuration with the largest flux the controller can command, the
+// ready configuration 0.2 m behind the contact, sigma from eq. 34), reached from the start by a
+// joint-space approach, then the hitting DS with the impact configuration as its eq. 18 posture. A
+// planned trajectory is infeasible when its hit point cannot deliver 0.6 m/s (the plan says by how
+// much).
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <numeric>
+#include <random>
 
 #include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/placement.hpp"
@@ -27,7 +31,7 @@ namespace {
 struct Trajectory {
   Eigen::Vector3d box = Eigen::Vector3d::Zero();
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
-  bool planned = false;    ///< variant: false "ds" (the paper's), true "planned"
+  bool planned = false;    ///< variant: false "as_printed" (the paper's), true "planned"
   std::string infeasible;  ///< why, or empty
 };
 
@@ -77,6 +81,9 @@ void route_approach(Scenario& s) {
   });
 }
 
+/// The as-printed variant's sampling seed (fixed: the runs and their CSV repeat).
+constexpr unsigned long long kSameFluxSeed = 0x8cULL;
+
 /// m: the run-up before the contact on which a flat striker's face must be square.
 constexpr double kFlatRunUp = 0.05;
 
@@ -100,10 +107,10 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   ExperimentReport report = begin_report(options, "same-flux");
   const double desired_flux = 0.6;
 
-  // Box centres: y in {-0.4, -0.2, 0.2, 0.4} x z in {0.2, ..., 0.6} at x = 0.5.
-  // Starts: y in {-0.4, -0.3, 0.3, 0.4} x z in {0.2, 0.4, 0.6} at x = -0.2;
-  // behind the base, points with |y| < 0.3 at z <= 0.4 are out of reach of
-  // both arms (position IK from four seeds finds none 0.1 rad inside the limits).
+  // Planned, a grid: box centres y in {-0.4, -0.2, 0.2, 0.4} x z in {0.2, ..., 0.6} at x = 0.5;
+  // starts y in {-0.4, -0.3, 0.3, 0.4} x z in {0.2, 0.4, 0.6} at x = -0.2. Behind the base,
+  // points with |y| < 0.3 at z <= 0.4 are out of reach of both arms (position IK from four
+  // seeds finds none 0.1 rad inside the limits).
   std::vector<double> box_y(kSameFluxBoxY.begin(), kSameFluxBoxY.end());
   std::vector<double> box_z(kSameFluxBoxZ.begin(), kSameFluxBoxZ.end());
   std::vector<double> start_y{-0.4, -0.3, 0.3, 0.4}, start_z{0.2, 0.4, 0.6};
@@ -114,16 +121,40 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
     start_z = {0.4};
   }
   std::vector<Trajectory> plan;
+  // As printed, the paper's sampling: 16 box centres uniform in y in [-0.4, -0.2] u [0.2, 0.4],
+  // z in [0.2, 0.6] at x = 0.5, and 12 starts uniform in y in [-0.4, 0.4], z in [0.2, 0.6] at
+  // x = -0.2, from a fixed seed; every pair is a trajectory.
+  {
+    std::mt19937_64 draws(kSameFluxSeed);
+    const auto uniform = [&](double lo, double hi) {
+      return lo + (hi - lo) * static_cast<double>(draws() >> 11) * 0x1.0p-53;
+    };
+    const std::size_t boxes = options.quick ? 2 : 16, starts = options.quick ? 2 : 12;
+    std::vector<Eigen::Vector3d> box_at, start_at;
+    for (std::size_t i = 0; i < boxes; ++i) {
+      const double u = uniform(0.0, 0.4);  // [0, 0.2) to [-0.4, -0.2), [0.2, 0.4) to itself
+      box_at.emplace_back(kSameFluxBoxX, u < 0.2 ? u - 0.4 : u, uniform(0.2, 0.6));
+    }
+    for (std::size_t i = 0; i < starts; ++i) {
+      start_at.emplace_back(-0.2, uniform(-0.4, 0.4), uniform(0.2, 0.6));
+    }
+    for (const Eigen::Vector3d& box : box_at) {
+      for (const Eigen::Vector3d& start : start_at) plan.push_back({box, start, false, {}});
+    }
+  }
   for (const double by : box_y) {
     for (const double bz : box_z) {
       for (const double sy : start_y) {
         for (const double sz : start_z) {
-          plan.push_back({{kSameFluxBoxX, by, bz}, {-0.2, sy, sz}, false, {}});
           plan.push_back({{kSameFluxBoxX, by, bz}, {-0.2, sy, sz}, true, {}});
         }
       }
     }
   }
+  const auto trajectories_of = [&](bool planned) {
+    return static_cast<std::size_t>(std::count_if(
+        plan.begin(), plan.end(), [&](const Trajectory& t) { return t.planned == planned; }));
+  };
 
   std::vector<Scenario> scenarios;
   std::vector<std::size_t> scenario_of;  // per (robot, trajectory): index or npos
@@ -135,15 +166,10 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       Scenario s = scenario_with_box(robot, t.box, 0.4);
       s.controller.desired_flux = desired_flux;
       s.controller.direction = Eigen::Vector3d::UnitX();
-      // A wide DS weighting (eq. 8: sigma = 0.2 sqrt(m); the base scenario
-      // has 0.05) lets the tool advance along h while it converges onto the
-      // line, so that it joins the line in front of the base instead of behind
-      // it, where the line passes through the region the arm cannot reach
-      // (measured: 162 / 125 feasible trajectories, against 143 / 98 at 0.05).
-      s.controller.sigma = 0.2;
       s.source = robot + " box (" + cell(t.box.y(), 3) + ", " + cell(t.box.z(), 3) + ") start (" +
                  cell(t.start.y(), 3) + ", " + cell(t.start.z(), 3) + ")" +
                  (t.planned ? " planned" : "");
+      if (!t.planned) use_paper_as_printed(s);
       try {
         place_tool(s, t.start);
         check_scenario(s);
@@ -196,12 +222,14 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   Table md{{"robot", "variant", "feasible", "mean flux (m/s)", "sd (m/s)", "worst (m/s)",
             "within 1 % / 5 %", "all 192: mean, sd, < 0.5 m/s", "paper (PyBullet)"},
            {}};
+  std::vector<std::string> compare_as_printed(options.robots.size()),
+      compare_hitflux(options.robots.size()), compare_why(options.robots.size());
   for (const bool planned_variant : {false, true}) {
     std::size_t k = 0;
     for (std::size_t r = 0; r < options.robots.size(); ++r) {
       const std::string& robot = options.robots[r];
-      std::vector<double> feasible_flux, all_flux;
-      int within_1 = 0, within_5 = 0, below_half = 0;
+      std::vector<double> feasible_flux, all_flux, speed_fraction;
+      int within_1 = 0, within_5 = 0, below_half = 0, no_start = 0, no_contact = 0, held = 0;
       for (Trajectory& t : plans[r]) {
         const std::size_t index = scenario_of[k++];
         if (t.planned != planned_variant) continue;
@@ -223,9 +251,18 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
           } else if (std::fabs(error) > 0.01 && h.saturated_at_impact) {
             t.infeasible = "joint limits bind at impact (the flux needs " +
                            fixed(h.required_speed, 3) + " m/s along h)";
+            ++held;
           }
-          all_flux.push_back(h.achieved_flux);
-          if (h.achieved_flux < 0.5) ++below_half;
+          // Every trajectory that ran counts; one that never reaches the box delivers no flux.
+          const double delivered = h.contact ? h.achieved_flux : 0.0;
+          all_flux.push_back(delivered);
+          if (delivered < 0.5) ++below_half;
+          if (!h.contact) ++no_contact;
+          if (h.contact && h.required_speed > 0.0) {
+            speed_fraction.push_back(h.tool_speed_along_h / h.required_speed);
+          }
+        } else {
+          ++no_start;
         }
         const double error = (h.achieved_flux - desired_flux) / desired_flux;
         if (t.infeasible.empty()) {
@@ -233,7 +270,7 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
           if (std::fabs(error) <= 0.01) ++within_1;
           if (std::fabs(error) <= 0.05) ++within_5;
         }
-        csv.rows.push_back({robot, t.planned ? "planned" : "ds", cell(t.box.y(), 4),
+        csv.rows.push_back({robot, t.planned ? "planned" : "as_printed", cell(t.box.y(), 4),
                             cell(t.box.z(), 4), cell(t.start.y(), 4), cell(t.start.z(), 4),
                             cell(h.achieved_flux), cell(100 * error), cell(h.normal_effective_mass),
                             cell(h.directional_inertia), cell(h.tool_speed_along_h),
@@ -254,15 +291,38 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       double mean, sd, worst, all_mean, all_sd, all_worst;
       stats(feasible_flux, mean, sd, worst);
       stats(all_flux, all_mean, all_sd, all_worst);
-      const std::size_t total = plan.size() / 2;
-      const std::string variant = planned_variant ? "planned" : "ds";
+      const std::size_t total = trajectories_of(planned_variant);
+      const std::string variant = planned_variant ? "planned" : "as_printed";
       md.rows.push_back(
           {robot, variant, std::to_string(feasible_flux.size()) + " / " + std::to_string(total),
            fixed(mean, 4), fixed(sd, 4), fixed(worst, 4),
            std::to_string(within_1) + " / " + std::to_string(within_5),
            fixed(all_mean, 4) + ", " + fixed(all_sd, 4) + ", " + std::to_string(below_half),
            "0.579 +/- 0.038, 10 of 192 below 0.5"});
-      if (!planned_variant) continue;  // the targets are the planned variant's
+      const MeanSd fraction = mean_sd(speed_fraction);
+      std::string& why = compare_why[r];
+      const auto cause = [&](int count, const std::string& what) {
+        if (count > 0) why += (why.empty() ? "" : "; ") + std::to_string(count) + " " + what;
+      };
+      if (!planned_variant) {
+        compare_as_printed[r] = std::to_string(all_flux.size()) + " of " + std::to_string(total) +
+                                "; " + fixed(all_mean, 3) + " +/- " + fixed(all_sd, 3) + "; " +
+                                std::to_string(below_half);
+        cause(no_start, "starts out of reach behind the base");
+        cause(no_contact,
+              "stall before the box, the DS path through the region around the base "
+              "the arm cannot reach");
+        cause(held, "held by the joint limits at impact");
+        if (!speed_fraction.empty()) {
+          why += (why.empty() ? "" : "; ") + std::string("eq. 8 as printed, off the line, ") +
+                 "brings the tool to " + fixed(fraction.mean, 2) +
+                 " of v* on average (alpha = exp(-d / sigma^2) < 1)";
+        }
+        continue;
+      }
+      compare_hitflux[r] = std::to_string(feasible_flux.size()) + " of " + std::to_string(total) +
+                           "; " + fixed(mean, 4) + " +/- " + fixed(sd, 4);
+      // the targets are the planned variant's
       const std::size_t needed = options.quick ? total : 180;
       report.targets.push_back({robot,
                                 "planned: feasible trajectories >= " + std::to_string(needed) +
@@ -277,6 +337,15 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
           {robot, "planned: standard deviation <= 0.01 m/s", fixed(sd, 4) + " m/s", sd <= 0.01});
     }
   }
+  Table compare_md{
+      {"robot", "as printed: run; mean +/- sd of all (m/s); below 0.5 m/s",
+       "hitflux (planned): feasible; mean +/- sd (m/s)",
+       "paper (Fig. 8c): mean +/- sd of all (m/s); below 0.5 m/s", "what differs and why"},
+      {}};
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    compare_md.rows.push_back({options.robots[r], compare_as_printed[r], compare_hitflux[r],
+                               "192 of 192; 0.579 +/- 0.038; 10", compare_why[r]});
+  }
   const std::filesystem::path csv_path = report.directory / "same_flux.csv";
   write_csv(csv, csv_path);
   report.files.push_back(csv_path);
@@ -284,7 +353,7 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   // Fig. 8c: achieved flux at each box position (mean over the starts), and
   // every trajectory coloured by its error.
   for (const std::string& robot : options.robots) {
-    for (const std::string variant : {"ds", "planned"}) {
+    for (const std::string variant : {"as_printed", "planned"}) {
       const std::string data = "'" + csv_path.string() + "' skip 1";
       const std::string mine = "strcol(1) eq '" + robot + "' && strcol(2) eq '" + variant + "'";
       const std::string script =
@@ -405,26 +474,28 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   report.files.push_back(flat_path);
 
   report.markdown =
-      "Desired flux 0.6 m/s along +x on a 0.4 kg box (0.1 m cube, e = 0.5, mu = 0.3) at 16 "
-      "positions (x = 0.5 m; y in {-0.4, -0.2, 0.2, 0.4} m; z in {0.2, 0.33, 0.47, 0.6} m), from "
-      "12 "
-      "starts (x = -0.2 m; y in {-0.4, -0.3, 0.3, 0.4} m; z in {0.2, 0.4, 0.6} m): a grid, where "
-      "the "
-      "paper sampled at random; starts behind the base with |y| < 0.3 m and z <= 0.4 m are out of "
-      "either arm's reach. Increasing-inertia controller, torque mode, DS weighting sigma = 0.2 "
-      "sqrt(m). A "
-      "trajectory is infeasible "
-      "when it stalls with joints at their position limits before reaching the box (the "
-      "Cartesian DS path from a start on one side to a box on the other runs through the "
-      "region around the base the arm cannot reach), or when its flux is off by more than 1 % "
-      "while the joint limits were binding at impact (saturated command); every other "
-      "trajectory counts, misses included. Variant 'planned' plans each box's hit "
-      "(the impact configuration with the largest flux the controller can command at 90 % of "
-      "the velocity limits, a ready configuration 0.2 m behind the contact, sigma from eq. 34), "
-      "moves from the start to the ready configuration in joint space, then hits with the "
-      "impact configuration as the eq. 18 posture; the targets are checked on it. The CSV lists "
-      "each trajectory with its reason.\n\n" +
-      markdown(md) +
+      "Desired flux 0.6 m/s along +x on a 0.4 kg box (0.1 m cube, e = 0.5, mu = 0.3), "
+      "increasing-inertia controller, torque mode. Variant 'as_printed' is the paper's: 16 box "
+      "centres drawn uniformly in its ranges (x = 0.5 m; y in [-0.4, -0.2] u [0.2, 0.4] m; z in "
+      "[0.2, 0.6] m) and 12 starts (x = -0.2 m; y in [-0.4, 0.4] m; z in [0.2, 0.6] m) from a "
+      "fixed seed, every pair a trajectory, the hitting DS from the start with the paper's "
+      "formulas as printed (lambda_h in eqs. 7, 18 and 22, eq. 8 as printed with sigma = 0.1). "
+      "Variant 'planned' is hitflux's, on a grid of the same ranges: 16 boxes (y in {-0.4, "
+      "-0.2, 0.2, 0.4} m; z in {0.2, 0.33, 0.47, 0.6} m) and 12 starts (y in {-0.4, -0.3, 0.3, "
+      "0.4} m; z in {0.2, 0.4, 0.6} m), since starts behind the base with |y| < 0.3 m and z <= "
+      "0.4 m are out of either arm's reach; it plans each box's hit (the impact configuration "
+      "with the largest flux the controller can command at 90 % of the velocity limits, a "
+      "ready configuration 0.2 m behind the contact, sigma from eq. 34), moves from the start "
+      "to the ready configuration in joint space, then hits with the impact configuration as "
+      "the eq. 18 posture; the targets are checked on it. A trajectory is infeasible when it "
+      "stalls with joints at their position limits before reaching the box (the Cartesian DS "
+      "path from a start on one side to a box on the other runs through the region around the "
+      "base the arm cannot reach), or when its flux is off by more than 1 % while the joint "
+      "limits were binding at impact (saturated command). 'all' counts every trajectory that "
+      "ran, one that never reaches the box as 0 m/s. The CSV lists each trajectory with its "
+      "reason.\n\n" +
+      markdown(md) + "\nThe paper as printed beside hitflux and the paper (Fig. 8c):\n\n" +
+      markdown(compare_md) +
       "\nFlat striker (same_flux_flat_striker.csv): the 0.06 x 0.06 x 0.05 m block, its +z face "
       "kept square to h by the controller's orientation task (face_axis), one start per box "
       "with the face already square, 0.1 m behind the contact point and 0.1 m beside the "

@@ -16,8 +16,8 @@ namespace hitflux::sim {
 namespace {
 
 constexpr double kMasses[2] = {0.4, 2.0};  // kg, the text's objects 2 and 1
-// m: their sizes in Table III (which numbers them 3 and 4), for the paper-as-printed variant.
-const Eigen::Vector3d kPaperBoxSize[2] = {{0.26, 0.25, 0.23}, {0.26, 0.26, 0.27}};
+// m: Table III's sizes of the two boxes, for the paper-as-printed variant.
+const Eigen::Vector3d kPaperBoxSize[2] = {kPaperBoxSize04, kPaperBoxSize20};
 
 // Table IX: desired flux, achieved flux and the distances (m) of the 0.4 kg and
 // 2.0 kg boxes on the real iiwa 7 (NaN: not reached).

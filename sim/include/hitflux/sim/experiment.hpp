@@ -209,6 +209,11 @@ void place_tool(Scenario& s, const Eigen::Vector3d& x);
 inline constexpr double kPaperSigma = 0.1;  ///< sqrt(m), the authors' code
 void use_paper_as_printed(Scenario& s);
 
+/// m: Table III's sizes of the paper's 0.4 kg and 2.0 kg boxes (its objects 3 and 4; the text
+/// calls them 2 and 1), for the paper-as-printed variants.
+inline const Eigen::Vector3d kPaperBoxSize04{0.26, 0.25, 0.23};
+inline const Eigen::Vector3d kPaperBoxSize20{0.26, 0.26, 0.27};
+
 /// Repeated hits (experiments 4 and 6; the spread of the paper's Fig. 12): repetition k (>= 0)
 /// of a hit reads its joints with Gaussian noise of kRepetitionPositionNoise and
 /// kRepetitionVelocityNoise, actuates each command kRepetitionDelay periods late, and meets a
