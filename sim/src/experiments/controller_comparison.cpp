@@ -139,8 +139,8 @@ ExperimentReport run_controller_comparison(const ExperimentOptions& options) {
     const HitSummary& specific_m = runs[r * n + 4].summary;
     compare_md.rows.push_back(
         {options.robots[r], "IK", pair(ik), pair(ik), fixed(kVariants[0].paper, 2),
-         "the same controller in both; the paper's start configuration is not given, and IK "
-         "ends near its start"});
+         std::string("the same controller in both; the paper's start configuration is not ") +
+             "given, and IK ends near its start"});
     compare_md.rows.push_back(
         {options.robots[r], "increasing inertia", pair(increasing), pair(increasing_m),
          fixed(kVariants[1].paper, 2),
