@@ -367,6 +367,7 @@ int experiment_command(int argc, char** argv) {
                     m.robot.c_str(), m.hits_with_faults, m.hits, m.faults, m.peak_acceleration,
                     m.acceleration_joint + 1, m.acceleration_limit, m.peak_jerk, m.jerk_joint + 1,
                     m.jerk_limit, m.effort_ratio);
+        if (!m.first_fault.empty()) std::printf("    first fault: %s\n", m.first_fault.c_str());
       }
       for (const auto& p : report.problems) std::printf("  problem: %s\n", p.c_str());
       std::printf("  %zu files in %s (%.1f s wall)\n", report.files.size(),

@@ -190,6 +190,19 @@ void use_paper_as_printed(Scenario& s) {
   s.source += " paper as printed";
 }
 
+std::vector<Scenario> as_printed_copies(const std::vector<Scenario>& scenarios, std::size_t first,
+                                        std::size_t stride) {
+  if (stride == 0) throw std::invalid_argument("as_printed_copies: stride must be >= 1, got 0");
+  std::vector<Scenario> out;
+  for (std::size_t i = first; i < scenarios.size(); i += stride) {
+    Scenario s = scenarios[i];
+    use_paper_as_printed(s);
+    check_scenario(s);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 Scenario repeated_hit(Scenario s, int repetition) {
   if (repetition < 0) {
     throw std::invalid_argument(s.source + ": repetition must be >= 0, got " +
@@ -400,7 +413,9 @@ void tally_joint_motion(ExperimentReport& report, const std::vector<Scenario>& s
     JointMotionTally& t = *it;
     ++t.hits;
     t.faults += h.motion_faults;
-    if (h.motion_faults > 0) ++t.hits_with_faults;
+    if (h.motion_faults > 0 && t.hits_with_faults++ == 0) {
+      t.first_fault = scenarios[k].source + ": " + h.first_motion_fault;
+    }
     for (std::size_t i = 0; i < h.acceleration_limits.size(); ++i) {
       // The largest value / bound so far, with the value, the bound and the joint.
       const auto keep = [i](double value, double bound, double& ratio, double& peak,
@@ -445,6 +460,9 @@ void finish_report(ExperimentReport& report) {
           "acceleration and jerk limits as a position-controlled arm checks it; the effort ratio "
           "is the torque loop's largest demand over the effort limit.\n\n" +
           markdown(t);
+    for (const JointMotionTally& m : report.joint_motion) {
+      if (!m.first_fault.empty()) md += "\nFirst fault, " + m.robot + ": " + m.first_fault + "\n";
+    }
   }
   if (!report.targets.empty()) {
     Table t{{"robot", "target", "measured", "met"}, {}};

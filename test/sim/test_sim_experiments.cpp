@@ -621,6 +621,7 @@ TEST_CASE("the joint-motion tally counts faults per robot and keeps the largest 
   scenarios[0].robot = "iiwa7";
   scenarios[1].robot = "iiwa14_pybullet";
   scenarios[2].robot = "iiwa7";
+  for (std::size_t k = 0; k < 3; ++k) scenarios[k].source = "hit " + std::to_string(k);
   for (hitflux::sim::HitRun& r : runs) {
     r.summary.acceleration_limits = {10.0, 20.0};
     r.summary.jerk_limits = {500.0, 1000.0};
@@ -629,9 +630,11 @@ TEST_CASE("the joint-motion tally counts faults per robot and keeps the largest 
   }
   runs[0].summary.peak_command_acceleration = {12.0, 30.0};  // joint 2: 1.5 a_max
   runs[0].summary.motion_faults = 7;
+  runs[0].summary.first_motion_fault = "t = 0.001 s: joint 2 acceleration 30 > limit 20";
   runs[0].summary.max_effort_ratio_before_contact = 0.4;
   runs[2].summary.peak_command_jerk = {900.0, 100.0};  // joint 1: 1.8 j_max
   runs[2].summary.motion_faults = 2;
+  runs[2].summary.first_motion_fault = "t = 0.5 s: joint 1 jerk 900 > limit 500";
   runs[2].summary.max_effort_ratio_before_contact = 1.3;
   runs[1].summary.max_effort_ratio_before_contact = 2.0;
   hitflux::sim::tally_joint_motion(report, scenarios, runs);
@@ -647,17 +650,22 @@ TEST_CASE("the joint-motion tally counts faults per robot and keeps the largest 
   CHECK(a.jerk_ratio == doctest::Approx(1.8));
   CHECK(a.jerk_joint == 0);
   CHECK(a.effort_ratio == 1.3);
+  // The first hit with a fault, in order, is named with its first fault.
+  CHECK(a.first_fault == "hit 0: t = 0.001 s: joint 2 acceleration 30 > limit 20");
   const hitflux::sim::JointMotionTally& b = report.joint_motion[1];
   CHECK(b.robot == "iiwa14_pybullet");
   CHECK(b.hits == 1);
   CHECK(b.hits_with_faults == 0);
   CHECK(b.acceleration_ratio == doctest::Approx(0.5));
   CHECK(b.effort_ratio == 2.0);
+  CHECK(b.first_fault.empty());
   // A second batch adds to the same robots' rows.
   hitflux::sim::tally_joint_motion(report, {scenarios[1]}, {runs[0]});
   REQUIRE(report.joint_motion.size() == 2);
   CHECK(report.joint_motion[1].hits == 2);
   CHECK(report.joint_motion[1].faults == 7);
+  CHECK(report.joint_motion[1].first_fault ==
+        "hit 1: t = 0.001 s: joint 2 acceleration 30 > limit 20");
   CHECK_THROWS_AS(hitflux::sim::tally_joint_motion(report, scenarios, {runs[0]}),
                   std::logic_error);
 }

@@ -155,13 +155,7 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
   }
   // The paper as printed: eq. 24 without the task priority (the Stein term and the tracking term
   // weighed against each other in one objective), beside hitflux's QP and the paper's figures.
-  std::vector<Scenario> printed;
-  for (std::size_t i = 1; i < scenarios.size(); i += 2) {
-    Scenario s = scenarios[i];
-    use_paper_as_printed(s);
-    check_scenario(s);
-    printed.push_back(s);
-  }
+  const std::vector<Scenario> printed = as_printed_copies(scenarios, 1, 2);
   const std::vector<HitRun> printed_runs = run_scenarios(printed, options);
   tally_joint_motion(report, printed, printed_runs);
   Table printed_csv{{"robot", "target", "initial_stein_divergence", "final_stein_divergence",

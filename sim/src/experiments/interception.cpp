@@ -173,13 +173,7 @@ ExperimentReport run_interception(const ExperimentOptions& options) {
   }
   // The paper as printed: the increasing-inertia controller ascending lambda_h (eq. 18 on the
   // paper's quantity) at the same x* and u; the baseline does not depend on the impact inertia.
-  std::vector<Scenario> printed;
-  for (std::size_t i = 0; i < scenarios.size(); i += 2) {
-    Scenario s = scenarios[i];
-    use_paper_as_printed(s);
-    check_scenario(s);
-    printed.push_back(s);
-  }
+  const std::vector<Scenario> printed = as_printed_copies(scenarios, 0, 2);
   std::vector<HitRun> printed_runs = run_scenarios(printed, options, true);
   tally_joint_motion(report, printed, printed_runs);
   // The largest tool speed along h in the same 0.2 s after contact: the part eq. 6 predicts.

@@ -65,6 +65,9 @@ struct JointMotionTally {
   double jerk_ratio = 0.0, peak_jerk = 0.0, jerk_limit = 0.0;
   int jerk_joint = -1;
   double effort_ratio = 0.0;  ///< largest max_effort_ratio_before_contact
+  /// The first hit with a fault, in the experiment's order: its scenario's source and its first
+  /// command step beyond a limit (HitSummary::first_motion_fault); empty without one.
+  std::string first_fault;
 };
 
 struct ExperimentReport {
@@ -208,6 +211,12 @@ void place_tool(Scenario& s, const Eigen::Vector3d& x);
 /// " paper as printed".
 inline constexpr double kPaperSigma = 0.1;  ///< sqrt(m), the authors' code
 void use_paper_as_printed(Scenario& s);
+
+/// The paper-as-printed copies (use_paper_as_printed) of scenarios[first], scenarios[first +
+/// stride], ...: the runs of an experiment that have a printed counterpart. Each is checked
+/// (check_scenario).
+std::vector<Scenario> as_printed_copies(const std::vector<Scenario>& scenarios, std::size_t first,
+                                        std::size_t stride);
 
 /// m: Table III's sizes of the paper's 0.4 kg and 2.0 kg boxes (its objects 3 and 4; the text
 /// calls them 2 and 1), for the paper-as-printed variants.
