@@ -220,7 +220,7 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
        "saturated_at_impact", "contact_offset_mm", "feasible", "infeasible_reason"},
       {}};
   Table md{{"robot", "variant", "feasible", "mean flux (m/s)", "sd (m/s)", "worst (m/s)",
-            "within 1 % / 5 %", "all 192: mean, sd, < 0.5 m/s", "paper (PyBullet)"},
+            "within 1 % / 5 %", "all run: mean, sd, < 0.5 m/s", "paper (PyBullet)"},
            {}};
   std::vector<std::string> compare_as_printed(options.robots.size()),
       compare_hitflux(options.robots.size()), compare_why(options.robots.size());
