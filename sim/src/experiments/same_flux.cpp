@@ -84,6 +84,12 @@ void route_approach(Scenario& s) {
 /// The as-printed variant's sampling seed (fixed: the runs and their CSV repeat).
 constexpr unsigned long long kSameFluxSeed = 0x8cULL;
 
+/// m: how far beside the hitting line a flat-striker start is, away from the base (square faces
+/// need room for the elbow). The DS converges onto the line at k = 6/s, so 0.05 m leaves about
+/// 1 mm at contact after the 0.6 s or so of approach; from 0.1 m the iiwa7's contact at (-0.4,
+/// 0.33) was 2.64 mm off the box's centre line.
+constexpr double kFlatStartBeside = 0.05;
+
 /// m: the run-up before the contact on which a flat striker's face must be square.
 constexpr double kFlatRunUp = 0.05;
 
@@ -374,8 +380,8 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
   }
 
   // The flat striker: the iiwa's 0.06 x 0.06 x 0.05 m block, its +z face kept square to h,
-  // one start per box with the face already square, 0.1 m behind the contact and 0.1 m
-  // beside the hitting line, away from the base (square faces need room for the elbow). A box
+  // one start per box with the face already square, 0.1 m behind the contact and
+  // kFlatStartBeside beside the hitting line, away from the base. A box
   // counts as reachable square only with square configurations at the contact and on the
   // line's run-up kFlatRunUp before it: the tool joins the line and reaches its hitting speed
   // there (0.1 to 0.25 s on the line at 0.3 to 0.6 m/s), and with the face square along h the
@@ -390,7 +396,8 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
         s.controller.direction = Eigen::Vector3d::UnitX();
         use_flat_striker(s);
         s.source = robot + " box (" + cell(by, 3) + ", " + cell(bz, 3) + ") flat striker";
-        const Eigen::Vector3d start(kSameFluxFlatContactX - 0.1, by + std::copysign(0.1, by), bz);
+        const Eigen::Vector3d start(kSameFluxFlatContactX - 0.1,
+                                    by + std::copysign(kFlatStartBeside, by), bz);
         prepared.add(s, [&](Scenario& t) {
           for (const double back : {0.0, kFlatRunUp}) {
             Scenario probe = t;
@@ -498,7 +505,7 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
       markdown(compare_md) +
       "\nFlat striker (same_flux_flat_striker.csv): the 0.06 x 0.06 x 0.05 m block, its +z face "
       "kept square to h by the controller's orientation task (face_axis), one start per box "
-      "with the face already square, 0.1 m behind the contact point and 0.1 m beside the "
+      "with the face already square, 0.1 m behind the contact point and 0.05 m beside the "
       "hitting line away from the base; desired flux 0.6 m/s on iiwa7 and 0.45 m/s on "
       "iiwa14_pybullet, whose square face reaches only 0.56 to 0.64 m/s here at 90 % of its "
       "velocity limits. 'no square contact', 'no square run-up' (0.05 m before the contact on "
