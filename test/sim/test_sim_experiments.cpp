@@ -430,6 +430,23 @@ TEST_CASE("experiment 4 (two masses, short): same flux, same box speed; same spe
     CHECK(number(r, "simulated_box_speed_mps") <=
           1.02 * 1.5 * number(r, "achieved_flux_lambda_h_mps"));
   }
+  // Table V's speed as printed: both boxes (Table III's sizes, the same depth) are met by the
+  // same motion, so their speeds are in eq. 6's ratio with the arm's m_h.
+  const auto speed = read_csv(report.directory / "two_masses_speed_paper.csv");
+  REQUIRE(speed.size() == 2 * 2);  // robots x masses
+  for (std::size_t i = 0; i < speed.size(); i += 2) {
+    const Row& light = speed[i];
+    const Row& heavy = speed[i + 1];
+    CAPTURE(light.at("robot"));
+    REQUIRE(number(light, "box_mass_kg") == 0.4);
+    REQUIRE(number(heavy, "box_mass_kg") == 2.0);
+    CHECK(number(light, "baseline_speed_mps") == 1.2);
+    CHECK(number(light, "tool_speed_mps") ==
+          doctest::Approx(number(heavy, "tool_speed_mps")).epsilon(1e-6));
+    const double m_h = number(light, "effective_mass_kg");
+    CHECK(number(light, "simulated_box_speed_mps") / number(heavy, "simulated_box_speed_mps") ==
+          doctest::Approx((1.0 + 2.0 / m_h) / (1.0 + 0.4 / m_h)).epsilon(0.05));
+  }
 }
 
 TEST_CASE(

@@ -284,6 +284,77 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
          "worst " + fixed(100 * worst, 2) + " %", all_contact && worst <= 0.05});
   }
 
+  // (b') Same speed as printed: Table V's 1.2 m/s with the baseline's DS as printed (eq. 8,
+  // sigma = 0.1) on Table III's boxes, beside hitflux's fastest baseline runs above.
+  std::vector<Scenario> printed_speed;
+  for (const std::string& robot : options.robots) {
+    for (std::size_t m = 0; m < 2; ++m) {
+      Scenario s = scenario_with_box(robot, box_centre_of(robot), kMasses[m], kPaperBoxSize[m]);
+      s.controller.mode = ControlMode::kHighSpeedBaseline;
+      s.controller.baseline_speed = kPaperTableVSpeed;
+      s.controller.direction = Eigen::Vector3d::UnitX();
+      s.source =
+          robot + " " + mass_label(kMasses[m]) + " baseline " + cell(kPaperTableVSpeed) + " m/s";
+      use_paper_as_printed(s);
+      place_tool(s, start_of(robot));
+      check_scenario(s);
+      printed_speed.push_back(s);
+    }
+  }
+  const std::vector<HitRun> printed_speed_runs = run_scenarios(printed_speed, options);
+  tally_joint_motion(report, printed_speed, printed_speed_runs);
+  Table printed_speed_csv{{"robot", "box_mass_kg", "baseline_speed_mps", "tool_speed_mps",
+                           "effective_mass_kg", "simulated_box_speed_mps", "displacement_m",
+                           "hitflux_baseline_speed_mps", "hitflux_tool_speed_mps",
+                           "hitflux_displacement_m", "paper_displacement_m", "contact_events"},
+                          {}};
+  Table printed_speed_md{{"robot", "as printed: v_ee* ; v_ee 0.4 / 2.0 (m/s); d 0.4 / 2.0 (m)",
+                          "hitflux: v_ee*; v_ee 0.4 / 2.0 (m/s); d 0.4 / 2.0 (m)",
+                          "paper (Table V): v_ee; d 0.4 / 2.0 (m)", "what differs and why"},
+                         {}};
+  for (std::size_t r = 0; r < options.robots.size(); ++r) {
+    const std::size_t fastest = r * per_robot + per_robot_flux + 2 * (speeds.size() - 1);
+    const HitSummary* printed_hits[2] = {&printed_speed_runs[2 * r].summary,
+                                         &printed_speed_runs[2 * r + 1].summary};
+    const HitSummary* ours[2] = {&runs[fastest].summary, &runs[fastest + 1].summary};
+    for (std::size_t m = 0; m < 2; ++m) {
+      const HitSummary& h = *printed_hits[m];
+      printed_speed_csv.rows.push_back(
+          {options.robots[r], cell(kMasses[m]), cell(kPaperTableVSpeed), cell(h.tool_speed_along_h),
+           cell(h.normal_effective_mass), cell(h.simulated_box_speed), cell(h.box_travel),
+           cell(speeds.back()), cell(ours[m]->tool_speed_along_h), cell(ours[m]->box_travel),
+           cell(kPaperTableV[m]), cell(h.contact_events)});
+    }
+    const auto triple = [](double target, const HitSummary& light, const HitSummary& heavy) {
+      return fixed(target, 2) + "; " + fixed(light.tool_speed_along_h, 3) + " / " +
+             fixed(heavy.tool_speed_along_h, 3) + "; " + fixed(light.box_travel, 3) + " / " +
+             fixed(heavy.box_travel, 3);
+    };
+    const double slower =
+        std::fmin(printed_hits[0]->tool_speed_along_h, printed_hits[1]->tool_speed_along_h);
+    const bool bound = printed_hits[0]->saturated_at_impact || printed_hits[1]->saturated_at_impact;
+    std::string why = "both reach the speed";
+    if (slower < 0.95 * kPaperTableVSpeed) {
+      why = "the tool meets the box at " + fixed(slower, 3) + " m/s, not " +
+            fixed(kPaperTableVSpeed, 1) +
+            (bound ? ": the joint velocity limits bind at impact"
+                   : ": eq. 8 as printed slows it off the line (no joint limit binds)");
+    }
+    why += "; the distances' ratio is " +
+           fixed(printed_hits[0]->box_travel / printed_hits[1]->box_travel, 2) +
+           " against the paper's " + fixed(kPaperTableV[0] / kPaperTableV[1], 2) +
+           " (its friction and restitution unknown)";
+    printed_speed_md.rows.push_back(
+        {options.robots[r], triple(kPaperTableVSpeed, *printed_hits[0], *printed_hits[1]),
+         triple(speeds.back(), *ours[0], *ours[1]),
+         fixed(kPaperTableVSpeed, 1) + "; " + fixed(kPaperTableV[0], 2) + " / " +
+             fixed(kPaperTableV[1], 2),
+         why});
+  }
+  const std::filesystem::path printed_speed_path = report.directory / "two_masses_speed_paper.csv";
+  write_csv(printed_speed_csv, printed_speed_path);
+  report.files.push_back(printed_speed_path);
+
   // (c) Same flux with the flat striker (use_flat_striker), its face kept square to h, from
   // the hit planner's ready configuration with the face square.
   // The second flux is 0.5 m/s, or on iiwa14_pybullet 0.4 m/s: its square face reaches at most
@@ -619,7 +690,10 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       fixed(kPaperTableVSpeed, 1) +
       " m/s): 0.65 m (0.4 kg) and 0.32 m (2.0 kg), a distance "
       "ratio of 2.03.\n\n" +
-      markdown(speed_md) +
+      markdown(speed_md) + "\nAs printed, at Table V's " + fixed(kPaperTableVSpeed, 1) +
+      " m/s (the baseline's DS as printed, Table III's boxes; two_masses_speed_paper.csv), "
+      "beside hitflux's fastest baseline above:\n\n" +
+      markdown(printed_speed_md) +
       "\n## Same flux with the flat striker\n\n"
       "The iiwa's 0.06 x 0.06 x 0.05 m hitting block, its +z face kept square to h by the "
       "controller's orientation task (face_axis), from the hit planner's ready configuration "
@@ -640,8 +714,7 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       markdown(compare_md) +
       "\n## Repetitions (Fig. 12; Table IX's RMSE)\n\n"
       "Each same-flux hit at 0.3 and 0.6 m/s (Fig. 12's fluxes) " +
-      std::to_string(repetitions) +
-      " times: " + repeated_hit_perturbations() +
+      std::to_string(repetitions) + " times: " + repeated_hit_perturbations() +
       " (the controller assumes the nominal mass); "
       "two_masses_repetitions.csv lists every hit. 'reached': within 5 % of phi*. The paper's "
       "Fig. 12 shows the spread of the real boxes' final positions at 0.3 and 0.6 m/s without "
