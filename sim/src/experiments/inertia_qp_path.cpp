@@ -208,10 +208,10 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
               "both reach x* and end at the same inertia within " +
               fixed(std::fabs(as_printed.final_stein_divergence - ours.final_stein_divergence), 3);
         }
-        if (!std::isnan(paper_qp)) {
-          why +=
-              "; the paper's start configuration and PyBullet arm differ, so its g is for "
-              "shape";
+        if (target.name == "paper_IX-C_nearest_spd") {
+          why += "; the paper's g is the real iiwa 7's from its own start, for shape";
+        } else if (!std::isnan(paper_qp)) {
+          why += "; the paper's g is iiwa14's in PyBullet at its own final configurations";
         }
         compare_md.rows.push_back(
             {options.robots[r], target.name,
@@ -309,8 +309,8 @@ ExperimentReport run_inertia_qp_path(const ExperimentOptions& options) {
       "in the null space of the task). The paper's Lambda* are not SPD as printed; each is "
       "replaced by its nearest SPD matrix (eigenvalues >= 0.05 kg), and a third target is the "
       "inertia the arm has at the goal in another configuration (reachable by construction). "
-      "Paper (iiwa14 PyBullet, IX-C target): IK 1.28 -> 1.40, QP 1.28 -> 1.13 (Fig. 16); Table "
-      "II: IK 4.04, QP 3.75 (VIII-C target).\n\n" +
+      "Paper: Fig. 16 (the real iiwa 7, IX-C target), IK 1.28 -> 1.40, QP 1.28 -> 1.13; Table "
+      "II (iiwa14 in PyBullet, VIII-C target), IK 4.04, QP 3.75.\n\n" +
       targets_text + "\n" + markdown(md) +
       "\nTable II at the configurations the paper prints, on iiwa14_pybullet, against the "
       "Section VIII-C Lambda* (det = " +
