@@ -190,6 +190,13 @@ void use_paper_as_printed(Scenario& s) {
   s.source += " paper as printed";
 }
 
+Scenario as_printed_from(Scenario s, const Eigen::Vector3d& tool_start) {
+  use_paper_as_printed(s);
+  place_tool(s, tool_start);
+  check_scenario(s);
+  return s;
+}
+
 std::vector<Scenario> as_printed_copies(const std::vector<Scenario>& scenarios, std::size_t first,
                                         std::size_t stride) {
   if (stride == 0) throw std::invalid_argument("as_printed_copies: stride must be >= 1, got 0");

@@ -237,10 +237,7 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
       s.controller.desired_flux = flux;
       s.controller.direction = Eigen::Vector3d::UnitX();
       s.source = robot + " flux " + cell(flux);
-      use_paper_as_printed(s);
-      place_tool(s, kStart);
-      check_scenario(s);
-      printed.push_back(s);
+      printed.push_back(as_printed_from(s, kStart));
     }
   }
   const std::vector<HitRun> printed_runs = run_scenarios(printed, options);

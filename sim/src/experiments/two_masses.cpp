@@ -77,6 +77,17 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
     s.source = robot + " " + mass_label(mass) + " flux " + cell(flux);
     return s;
   };
+  // A high-speed baseline hit (eq. 25) of the robot's box of `mass` along +x at tool speed
+  // `speed`, the arm at rest at the start.
+  auto baseline_hit = [&](const std::string& robot, double mass, double speed,
+                          const Eigen::Vector3d& size = Eigen::Vector3d::Constant(0.1)) {
+    Scenario s = scenario_with_box(robot, box_centre_of(robot), mass, size);
+    s.controller.mode = ControlMode::kHighSpeedBaseline;
+    s.controller.baseline_speed = speed;
+    s.controller.direction = Eigen::Vector3d::UnitX();
+    s.source = robot + " " + mass_label(mass) + " baseline " + cell(speed) + " m/s";
+    return s;
+  };
   // Per robot: [mass][flux] flux runs, then [speed][mass] baseline runs.
   std::vector<Scenario> scenarios;
   for (const std::string& robot : options.robots) {
@@ -90,11 +101,7 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
     }
     for (const double speed : speeds) {
       for (const double mass : kMasses) {
-        Scenario s = scenario_with_box(robot, box_centre_of(robot), mass);
-        s.controller.mode = ControlMode::kHighSpeedBaseline;
-        s.controller.baseline_speed = speed;
-        s.controller.direction = Eigen::Vector3d::UnitX();
-        s.source = robot + " " + mass_label(mass) + " baseline " + cell(speed) + " m/s";
+        Scenario s = baseline_hit(robot, mass, speed);
         place_tool(s, start_of(robot));
         check_scenario(s);
         scenarios.push_back(s);
@@ -289,16 +296,8 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   std::vector<Scenario> printed_speed;
   for (const std::string& robot : options.robots) {
     for (std::size_t m = 0; m < 2; ++m) {
-      Scenario s = scenario_with_box(robot, box_centre_of(robot), kMasses[m], kPaperBoxSize[m]);
-      s.controller.mode = ControlMode::kHighSpeedBaseline;
-      s.controller.baseline_speed = kPaperTableVSpeed;
-      s.controller.direction = Eigen::Vector3d::UnitX();
-      s.source =
-          robot + " " + mass_label(kMasses[m]) + " baseline " + cell(kPaperTableVSpeed) + " m/s";
-      use_paper_as_printed(s);
-      place_tool(s, start_of(robot));
-      check_scenario(s);
-      printed_speed.push_back(s);
+      printed_speed.push_back(as_printed_from(
+          baseline_hit(robot, kMasses[m], kPaperTableVSpeed, kPaperBoxSize[m]), start_of(robot)));
     }
   }
   const std::vector<HitRun> printed_speed_runs = run_scenarios(printed_speed, options);
@@ -525,11 +524,8 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   for (const std::string& robot : options.robots) {
     for (std::size_t m = 0; m < 2; ++m) {
       for (const double flux : fluxes) {
-        Scenario s = flux_hit(robot, kMasses[m], flux, kPaperBoxSize[m]);
-        use_paper_as_printed(s);
-        place_tool(s, start_of(robot));
-        check_scenario(s);
-        printed.push_back(s);
+        printed.push_back(
+            as_printed_from(flux_hit(robot, kMasses[m], flux, kPaperBoxSize[m]), start_of(robot)));
       }
     }
   }

@@ -212,6 +212,10 @@ void place_tool(Scenario& s, const Eigen::Vector3d& x);
 inline constexpr double kPaperSigma = 0.1;  ///< sqrt(m), the authors' code
 void use_paper_as_printed(Scenario& s);
 
+/// The paper-as-printed copy (use_paper_as_printed) of `s` with its tool at `tool_start`
+/// (place_tool), checked (check_scenario).
+Scenario as_printed_from(Scenario s, const Eigen::Vector3d& tool_start);
+
 /// The paper-as-printed copies (use_paper_as_printed) of scenarios[first], scenarios[first +
 /// stride], ...: the runs of an experiment that have a printed counterpart. Each is checked
 /// (check_scenario).
