@@ -119,6 +119,101 @@ TEST_CASE("the tracking filter keeps random targets within the acceleration and 
   CHECK(violations == 0);
 }
 
+TEST_CASE("the tracking filter stops within the braking bound's distance") {
+  // The speed the bound lets through while the command accelerates at a towards the limit
+  // (bound(s) = s); from there the filter, told to stop, ramps its acceleration down at j_max
+  // and brakes within a_max. It ends within d plus a third of the controller's braking margin
+  // (the half of a_max kept for the ramp falls short where the ramp is most of the stop), and
+  // it is no crawl: at least 40 % of d for d >= 10 mrad.
+  const double dt = 1e-3;
+  using One = Eigen::Matrix<double, 1, 1>;
+  const double margin = hitflux::HittingController<Robot>::kBrakingMargin;
+  int cases = 0;
+  double excess = -INFINITY;  // rad past d
+  for (const double a_max : {12.7, 17.1, 31.4}) {
+    const double j_max = a_max / 0.02;  // the shipped robots' rule
+    for (const double d : {1e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.3, 1.0}) {
+      for (const double a : {0.0, 5.0, 0.5 * a_max, a_max}) {
+        CAPTURE(a_max);
+        CAPTURE(d);
+        CAPTURE(a);
+        double lo = 0.0, hi = 10.0;
+        for (int k = 0; k < 60; ++k) {
+          const double s = 0.5 * (lo + hi);
+          (hitflux::braking_speed_bound(d, s, a, a_max, j_max) >= s ? lo : hi) = s;
+        }
+        if (lo < 1e-3) continue;  // already too late to brake: the bound asks for rest
+        hitflux::JointMotionLimiter<1> filter;
+        filter.start(One::Constant(lo), One::Constant(a));
+        double travel = 0.0;
+        for (int k = 0; k < 100000; ++k) {
+          One out;
+          static_cast<void>(
+              filter.track(One::Zero(), One::Constant(a_max), One::Constant(j_max), dt, out));
+          filter.commit(out, dt);
+          travel += out(0) * dt;
+          if (out(0) <= 0.0) break;
+        }
+        CHECK(travel <= d + margin / 3.0);
+        if (d >= 0.01) CHECK(travel >= 0.4 * d);
+        excess = std::fmax(excess, travel - d);
+        ++cases;
+      }
+    }
+  }
+  MESSAGE(cases << " stops, at most " << excess * 1e3 << " mrad past d");
+  CHECK(cases >= 60);
+  // Without an acceleration towards the limit it is sqrt(a_max d).
+  CHECK(hitflux::braking_speed_bound(0.1, 1.0, -3.0, 10.0, 500.0) == doctest::Approx(1.0));
+  CHECK(hitflux::braking_speed_bound(-1e-3, 1.0, 0.0, 10.0, 500.0) == 0.0);
+}
+
+TEST_CASE("a lagging joint driven into its position limit at full speed stops before it") {
+  // The controller's rule on one joint of the iiwa7 (joint 6: 31.4 rad/s^2, 1,570 rad/s^3):
+  // the filter asked for v_max towards the limit, bounded by braking_speed_bound from its own
+  // state, the joint following the command through a first-order lag of up to 20 ms (the
+  // simulated torque loop) and the margin growing with its speed, as with tracking_lag.
+  const hitflux::Model<Robot> model;
+  const int joint = 5;
+  const double a_max = model.acceleration_limits()(joint), j_max = model.jerk_limits()(joint);
+  const double limit = model.upper_limits()(joint), dt = 1e-3, lag = 0.02;
+  using One = Eigen::Matrix<double, 1, 1>;
+  const One a_bound = One::Constant(a_max), j_bound = One::Constant(j_max);
+  double deepest = -INFINITY;
+  int steps = 0;
+  for (double start = limit - 0.05; start > limit - 1.5; start -= 0.01) {
+    for (const double tau : {0.0, 0.01, 0.02}) {
+      hitflux::JointMotionLimiter<1> filter;
+      filter.start(One::Zero());
+      double q = start, speed = 0.0;
+      One previous = One::Zero(), previous_acceleration = One::Zero();
+      for (int k = 0; k < 3000; ++k) {
+        const double margin = hitflux::HittingController<Robot>::kBrakingMargin + lag * speed;
+        const double bound = hitflux::braking_speed_bound(limit - margin - q, filter.velocity()(0),
+                                                          filter.acceleration()(0), a_max, j_max);
+        const double hard = (limit - q) / dt;
+        One target = One::Constant(std::fmin(model.velocity_limits()(joint), bound));
+        One out;
+        static_cast<void>(filter.track(target, a_bound, j_bound, dt, out));
+        out(0) = std::fmin(out(0), hard);
+        if (hitflux::check_joint_motion<1>(previous, previous_acceleration, out, a_bound, j_bound,
+                                           dt)) {
+          ++steps;
+        }
+        filter.commit(out, dt);
+        previous_acceleration = (out - previous) / dt;
+        previous = out;
+        speed = tau > 0.0 ? speed + (out(0) - speed) * dt / tau : out(0);
+        q += speed * dt;
+        deepest = std::fmax(deepest, q - limit);
+      }
+    }
+  }
+  MESSAGE("closest approach " << -deepest * 1e3 << " mrad before the limit");
+  CHECK(deepest < 0.0);
+  CHECK(steps == 0);
+}
+
 TEST_CASE("check_joint_motion names the joint and the bound") {
   const hitflux::Model<Robot> model;
   const double dt = 1e-3;
@@ -192,7 +287,7 @@ TEST_CASE("controller commands stay within the acceleration and jerk limits and 
     if (mode == hitflux::ControlMode::kSpecificInertia) {
       // Here the descent towards lambda* takes the arm where the task's own
       // joint accelerations exceed the limits in the last 30 ms: the tool
-      // leaves the line and arrives slow (0.559 of 0.6 m/s). A known shortfall
+      // leaves the line and arrives slow (0.551 of 0.6 m/s). A known shortfall
       // of the shaping (docs/controller.md), bounded here so that it cannot grow.
       CHECK(flux == doctest::Approx(c.desired_flux).epsilon(0.08));
     } else {

@@ -554,20 +554,23 @@ class HittingController {
       }
       hard_lo = lo;
       hard_hi = hi;
+      if (!limiter_.started()) limiter_.start(state.qd);
       // A joint approaches a position limit only as fast as half its
-      // acceleration limit stops it a margin before it: |qd| <= sqrt(a_max d),
-      // d the distance left to that point (the other half of a_max covers the
-      // jerk ramp). The margin is kBrakingMargin plus tracking_lag of the
-      // joint's measured speed (a torque-controlled arm keeps moving while its
-      // loop catches up with the braking command).
+      // acceleration limit stops it a margin before it (the other half covers
+      // the jerk ramp), counted from the tracking filter's state once an
+      // acceleration towards the limit has fallen to zero. The margin is
+      // kBrakingMargin plus tracking_lag of the joint's measured speed (a
+      // torque-controlled arm keeps moving while its loop catches up with the
+      // braking command).
+      const JointVector& v = limiter_.velocity();
+      const JointVector& a = limiter_.acceleration();
       for (int i = 0; i < N; ++i) {
         const double margin = kBrakingMargin + config_.tracking_lag * std::fabs(state.qd(i));
         const double up = model_.upper_limits()(i) - margin - state.q(i);
         const double down = state.q(i) - model_.lower_limits()(i) - margin;
-        hi(i) = std::fmin(hi(i), std::sqrt(a_max(i) * std::fmax(up, 0.0)));
-        lo(i) = std::fmax(lo(i), -std::sqrt(a_max(i) * std::fmax(down, 0.0)));
+        hi(i) = std::fmin(hi(i), braking_speed_bound(up, v(i), a(i), a_max(i), j_max(i)));
+        lo(i) = std::fmax(lo(i), -braking_speed_bound(down, -v(i), -a(i), a_max(i), j_max(i)));
       }
-      if (!limiter_.started()) limiter_.start(state.qd);
     }
     const Eigen::Matrix<double, 3, N> Jv = data_.jacobian.template topRows<3>();
     int saturated = 0;

@@ -58,6 +58,22 @@ MotionLimitViolation check_joint_motion(const Eigen::Matrix<double, N, 1>& previ
   return v;
 }
 
+/// Largest command speed towards a position limit `distance` (rad) away for a
+/// command now at `speed` and `acceleration` (both towards the limit): its
+/// acceleration first has to fall to zero at `jerk_limit`, which takes a / j
+/// and adds a^2 / (2 j) of speed and v a / j + a^3 / (3 j^2) of travel; from
+/// there sqrt(a_max d) of the distance left, a stop at half
+/// `acceleration_limit` (the other half covers the jerk ramp of the
+/// deceleration). Never below 0.
+inline double braking_speed_bound(double distance, double speed, double acceleration,
+                                  double acceleration_limit, double jerk_limit) noexcept {
+  const double a = std::fmax(acceleration, 0.0);
+  const double settle = std::isfinite(jerk_limit) ? a / jerk_limit : 0.0;
+  const double travel = std::fmax(speed, 0.0) * settle + a * settle * settle / 3.0;
+  return std::fmax(
+      std::sqrt(acceleration_limit * std::fmax(distance - travel, 0.0)) - 0.5 * a * settle, 0.0);
+}
+
 /// Per-joint tracking filter on a commanded joint velocity: each cycle it
 /// moves the output towards the target with an acceleration that changes by at
 /// most j_max dt and stays within a_max, and starts braking early enough to

@@ -10,12 +10,13 @@
 #include <numbers>
 #include <sstream>
 
+#include "hitflux/model.hpp"
+#include "hitflux/robots/iiwa7.hpp"
 #include "hitflux/sim/experiment.hpp"
 #include "hitflux/sim/hit_run.hpp"
 #include "hitflux/sim/placement.hpp"
 #include "hitflux/sim/report.hpp"
 #include "hitflux/sim/scenario.hpp"
-#include "hitflux/robots/iiwa7.hpp"
 
 using Iiwa7 = hitflux::robots::iiwa7::Robot;
 
@@ -90,6 +91,40 @@ TEST_CASE("with limit_motion the default hit keeps the joint limits and the effo
   }
   CHECK(r.achieved_flux == doctest::Approx(r.desired_flux).epsilon(0.01));
   CHECK(r.simulated_box_speed == doctest::Approx(r.predicted_box_speed).epsilon(0.02));
+}
+
+TEST_CASE("with limit_motion a joint running into its position limit stops before it") {
+  // One of experiment 3's paper-as-printed trajectories (its random draws): the elbow is held at
+  // its limit and joint 6 swings into its upper limit at 0.5 rad/s while still speeding up. A
+  // braking bound that ignores the jerk-limited turn of the acceleration lets the torque loop
+  // carry it past the limit, and the command then steps.
+  const Eigen::Vector3d box(0.5, 0.2341142066580913, 0.38312907142222791);
+  const Eigen::Vector3d start(-0.2, -0.1374623983088834, 0.57472906118425637);
+  hitflux::sim::Scenario s = hitflux::sim::scenario_with_box("iiwa7", box, 0.4);
+  s.controller.desired_flux = 0.6;
+  s.controller.direction = Eigen::Vector3d::UnitX();
+  hitflux::sim::use_paper_as_printed(s);
+  hitflux::sim::place_tool(s, start);
+  s.controller.limit_motion = true;
+  const hitflux::sim::HitRun run = hitflux::sim::run_hit<Iiwa7>(s);
+  const hitflux::sim::HitSummary& r = run.summary;
+  REQUIRE(r.contact);
+  const hitflux::Model<Iiwa7> model;
+  double closest = INFINITY;  // rad from joint 6's upper limit, before contact
+  for (const hitflux::sim::HitSample& p : run.samples) {
+    if (p.after_contact) break;
+    closest = std::fmin(closest, model.upper_limits()(5) - p.q[5]);
+  }
+  MESSAGE("joint 6 comes within " << closest * 1e3 << " mrad of its upper limit; motion faults "
+                                  << r.motion_faults);
+  CHECK(closest > 0.0);
+  CHECK(closest < 0.02);  // it does run into the limit
+  CHECK(r.motion_faults == 0);
+  for (std::size_t i = 0; i < r.jerk_limits.size(); ++i) {
+    CAPTURE(i + 1);
+    CHECK(r.peak_command_acceleration[i] <= r.acceleration_limits[i] * (1.0 + 1e-9));
+    CHECK(r.peak_command_jerk[i] <= r.jerk_limits[i] * (1.0 + 1e-9));
+  }
 }
 
 TEST_CASE("with the paper's lambda_h as impact inertia, eq. 6 over-predicts the box speed") {

@@ -191,7 +191,7 @@ HittingControllerConfig<Robot> controller_config(const Scenario& s) {
   config.qp_weights.task_priority = c.qp_task_priority;
   config.limit_motion = c.limit_motion;
   // The simulated torque loop lags a braking command by about 20 ms (measured: a joint braking
-  // from 0.9 rad/s ran 5 mm past the braking point); a position-controlled arm follows it.
+  // from 0.9 rad/s ran 5 mrad past the braking point); a position-controlled arm follows it.
   config.tracking_lag = s.actuation == Actuation::kTorque ? 0.02 : 0.0;
   config.beta1 = c.beta1;
   config.beta2 = c.beta2;
