@@ -251,6 +251,13 @@ std::string repeated_hit_perturbations() {
          fixed(100 * kRepetitionFrictionSpread, 0) + " % of the nominal ones";
 }
 
+std::string eq8_shortfall(double tool_speed, double required_speed, const std::string& context) {
+  return "eq. 8 as printed keeps the tool below v* (" + fixed(tool_speed, 3) + " of " +
+         fixed(required_speed, 3) + " m/s" + (context.empty() ? "" : ", " + context) +
+         "): once its tracking lag takes the tool off the line, alpha = exp(-d / sigma^2) < 1 "
+         "shrinks it";
+}
+
 MeanSd mean_sd(const std::vector<double>& values) {
   if (values.empty()) return {std::nan(""), std::nan("")};
   MeanSd out;

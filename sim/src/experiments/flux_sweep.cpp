@@ -268,10 +268,7 @@ ExperimentReport run_flux_sweep(const ExperimentOptions& options) {
       if (!p.contact) {
         why = "no contact";
       } else if (p.tool_speed_along_h < 0.95 * p.required_speed) {
-        why = "eq. 8 as printed keeps the tool below v* (" + fixed(p.tool_speed_along_h, 3) +
-              " of " + fixed(p.required_speed, 3) +
-              " m/s): once its tracking lag takes the tool off the line, alpha = exp(-d / "
-              "sigma^2) < 1 shrinks it";
+        why = eq8_shortfall(p.tool_speed_along_h, p.required_speed, "");
       } else {
         why = "lambda_h (" + fixed(p.directional_inertia, 1) + " kg) above m_h (" +
               fixed(p.normal_effective_mass, 1) + " kg): the box leaves at " +

@@ -260,11 +260,9 @@ ExperimentReport run_push_vs_hit(const ExperimentOptions& options) {
     const Case& o_hit = cases[1][0];
     std::string hit_why;
     if (std::fabs(p_hit.achieved / p_hit.flux - 1.0) > 0.02) {
-      hit_why = "eq. 8 as printed keeps the tool below v*, " + fixed(p_hit.tool, 3) + " of " +
-                fixed(p_hit.required, 3) + " m/s at phi* = " + fixed(p_hit.flux, 2) +
-                " (no flux from " + fixed(kPaperFlux, 2) +
-                " down was reached within 2 %): once its tracking lag takes the tool off the "
-                "line, alpha = exp(-d / sigma^2) < 1 shrinks it";
+      hit_why = eq8_shortfall(p_hit.tool, p_hit.required,
+                              "at phi* = " + fixed(p_hit.flux, 2) + "; no flux from " +
+                                  fixed(kPaperFlux, 2) + " down was reached within 2 %");
     } else if (p_hit.flux > o_hit.flux + 1e-9) {
       hit_why = "lambda_h (" + fixed(p_hit.lambda_h, 1) + " kg) above m_h (" +
                 fixed(p_hit.effective_mass, 1) +

@@ -18,7 +18,6 @@
 #include <cmath>
 #include <map>
 #include <numbers>
-#include <numeric>
 #include <random>
 
 #include "hitflux/sim/experiment.hpp"
@@ -284,19 +283,13 @@ ExperimentReport run_same_flux_many_places(const ExperimentOptions& options) {
                             cell(1e3 * h.contact_offset), t.infeasible.empty() ? "1" : "0",
                             "\"" + t.infeasible + "\""});
       }
-      const auto stats = [](const std::vector<double>& v, double& mean, double& sd, double& worst) {
-        mean = v.empty() ? std::nan("") : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
-        double ss = 0.0;
-        worst = mean;
-        for (const double x : v) {
-          ss += (x - mean) * (x - mean);
-          if (std::fabs(x - 0.6) > std::fabs(worst - 0.6)) worst = x;
-        }
-        sd = v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0.0;
-      };
-      double mean, sd, worst, all_mean, all_sd, all_worst;
-      stats(feasible_flux, mean, sd, worst);
-      stats(all_flux, all_mean, all_sd, all_worst);
+      const MeanSd feasible_stats = mean_sd(feasible_flux), all_stats = mean_sd(all_flux);
+      const double mean = feasible_stats.mean, sd = feasible_stats.sd;
+      const double all_mean = all_stats.mean, all_sd = all_stats.sd;
+      double worst = mean;  // the feasible flux farthest from phi*
+      for (const double x : feasible_flux) {
+        if (std::fabs(x - 0.6) > std::fabs(worst - 0.6)) worst = x;
+      }
       const std::size_t total = trajectories_of(planned_variant);
       const std::string variant = planned_variant ? "planned" : "as_printed";
       md.rows.push_back(

@@ -582,11 +582,8 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
                                 std::fabs(ours[1]->achieved_flux / fluxes[k] - 1.0) <= 0.05;
       std::string why =
           slow.tool_speed_along_h < 0.95 * slow.required_speed
-              ? "eq. 8 as printed keeps the tool below v* (" + fixed(slow.tool_speed_along_h, 2) +
-                    " of " + fixed(slow.required_speed, 2) + " m/s, " +
-                    mass_label(kMasses[slower]) +
-                    "): once its tracking lag takes the tool off the line, alpha = "
-                    "exp(-d / sigma^2) < 1 shrinks it"
+              ? eq8_shortfall(slow.tool_speed_along_h, slow.required_speed,
+                              mass_label(kMasses[slower]))
               : "lambda_h (" + fixed(as_printed[0]->directional_inertia, 1) + " kg) above m_h (" +
                     fixed(as_printed[0]->normal_effective_mass, 1) +
                     " kg): eq. 6 with the printed flux overstates the box speed by " +

@@ -248,6 +248,10 @@ std::vector<Scenario> repeated_hits(const std::vector<Scenario>& hits, int repet
 /// reads q and qd with Gaussian noise (...), ..., of the nominal ones".
 std::string repeated_hit_perturbations();
 
+/// Why eq. 8 as printed falls short of its flux: the tool at `tool_speed` of
+/// v* = `required_speed` (m/s), `context` (e.g. the box) after them.
+std::string eq8_shortfall(double tool_speed, double required_speed, const std::string& context);
+
 /// Mean and sample standard deviation (0 for one value; NaN for none).
 struct MeanSd {
   double mean = 0.0, sd = 0.0;
