@@ -68,6 +68,13 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   const std::size_t per_robot_flux = 2 * fluxes.size();
   const std::size_t per_robot_speed = 2 * speeds.size();
   const std::size_t per_robot = per_robot_flux + per_robot_speed;
+  // The run of robot r's box m at fluxes[k], and of its box m at baseline speeds[k].
+  auto flux_run = [&](std::size_t r, std::size_t m, std::size_t k) {
+    return r * per_robot + m * fluxes.size() + k;
+  };
+  auto baseline_run = [&](std::size_t r, std::size_t k, std::size_t m) {
+    return r * per_robot + per_robot_flux + 2 * k + m;
+  };
   // A hit of the robot's box of `mass` along +x at `flux`.
   auto flux_hit = [&](const std::string& robot, double mass, double flux,
                       const Eigen::Vector3d& size = Eigen::Vector3d::Constant(0.1)) {
@@ -155,10 +162,7 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
   std::string unreachable;
   for (std::size_t r = 0; r < options.robots.size(); ++r) {
     const std::string& robot = options.robots[r];
-    const std::size_t base = r * per_robot;
-    auto at = [&](std::size_t m, std::size_t k) -> std::size_t {
-      return base + m * fluxes.size() + k;
-    };
+    auto at = [&](std::size_t m, std::size_t k) { return flux_run(r, m, k); };
     auto reached = [&](std::size_t i) {
       const HitSummary& h = runs[i].summary;
       return h.contact && std::fabs(h.achieved_flux / h.desired_flux - 1.0) <= 0.05;
@@ -249,9 +253,8 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
     double worst = 0.0;
     bool all_contact = !speeds.empty();
     for (std::size_t k = 0; k < speeds.size(); ++k) {
-      const std::size_t i0 = r * per_robot + per_robot_flux + 2 * k;
       for (std::size_t m = 0; m < 2; ++m) {
-        const std::size_t i = i0 + m;
+        const std::size_t i = baseline_run(r, k, m);
         const HitSummary& h = runs[i].summary;
         // (1 + e) v_ee / (1 + m_o / m_h) (eq. 6 with eq. 7).
         const double closed = h.predicted_box_speed_normal;
@@ -262,8 +265,8 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
              cell(h.simulated_box_speed), cell(closed), cell(h.box_travel),
              cell(travel_of(scenarios[i], closed)), cell(kPaperTableV[m]), cell(h.contact_events)});
       }
-      const HitSummary& a = runs[i0].summary;
-      const HitSummary& b = runs[i0 + 1].summary;
+      const HitSummary& a = runs[baseline_run(r, k, 0)].summary;
+      const HitSummary& b = runs[baseline_run(r, k, 1)].summary;
       all_contact = all_contact && a.contact && b.contact;
       const double ratio = a.simulated_box_speed / b.simulated_box_speed;
       // The motion before contact does not depend on the mass, so both runs
@@ -312,10 +315,11 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
                           "paper (Table V): v_ee; d 0.4 / 2.0 (m)", "what differs and why"},
                          {}};
   for (std::size_t r = 0; r < options.robots.size(); ++r) {
-    const std::size_t fastest = r * per_robot + per_robot_flux + 2 * (speeds.size() - 1);
+    const std::size_t fastest = speeds.size() - 1;
     const HitSummary* printed_hits[2] = {&printed_speed_runs[2 * r].summary,
                                          &printed_speed_runs[2 * r + 1].summary};
-    const HitSummary* ours[2] = {&runs[fastest].summary, &runs[fastest + 1].summary};
+    const HitSummary* ours[2] = {&runs[baseline_run(r, fastest, 0)].summary,
+                                 &runs[baseline_run(r, fastest, 1)].summary};
     for (std::size_t m = 0; m < 2; ++m) {
       const HitSummary& h = *printed_hits[m];
       printed_speed_csv.rows.push_back(
@@ -550,7 +554,7 @@ ExperimentReport run_two_masses(const ExperimentOptions& options) {
       const HitSummary* ours[2];
       for (std::size_t m = 0; m < 2; ++m) {
         as_printed[m] = &printed_runs[(r * 2 + m) * fluxes.size() + k].summary;
-        ours[m] = &runs[r * per_robot + m * fluxes.size() + k].summary;
+        ours[m] = &runs[flux_run(r, m, k)].summary;
         const HitSummary& h = *as_printed[m];
         printed_csv.rows.push_back(
             {robot, cell(kMasses[m]), cell(fluxes[k]), cell(h.achieved_flux),
