@@ -181,7 +181,7 @@ TEST_CASE_TEMPLATE("contracted gradients equal contractions of dM/dq and dJ/dq",
   constexpr int N = Robot::kDof;
   const auto qs = configurations<Robot>(14, 200);
   const auto ws = configurations<Robot>(15, 200);
-  double worst_energy = 0, worst_mobility = 0;
+  double worst_energy = 0, worst_mobility = 0, worst_from_trig = 0;
   for (std::size_t t = 0; t < qs.size(); ++t) {
     const auto& q = qs[t];
     const auto& w = ws[t];
@@ -190,9 +190,16 @@ TEST_CASE_TEMPLATE("contracted gradients equal contractions of dM/dq and dJ/dq",
     std::array<typename Robot::Jacobian, N> dJ;
     Robot::mass_matrix_derivatives(q, dM);
     Robot::jacobian_derivatives(q, dJ);
-    typename Robot::JointVector energy, mobility;
+    typename Robot::JointVector energy, mobility, from_trig;
     Robot::kinetic_energy_gradient(q, w, energy);
     Robot::mobility_gradient(q, u, w, mobility);
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    typename Robot::Jacobian J;
+    typename Robot::MassMatrix M;
+    Eigen::Matrix<double, N, 2> trig;
+    Robot::pose_jacobian_mass_matrix_and_trig(q, R, x, J, M, trig);
+    Robot::mobility_gradient_from_trig(q, trig, J, u, w, from_trig);
     for (int k = 0; k < N; ++k) {
       const auto ks = static_cast<std::size_t>(k);
       const double e = 0.5 * w.dot(dM[ks] * w);
@@ -200,10 +207,12 @@ TEST_CASE_TEMPLATE("contracted gradients equal contractions of dM/dq and dJ/dq",
       const double scale = 1.0 + w.squaredNorm() * mass<Robot>(q).norm();
       worst_energy = std::max(worst_energy, std::abs(energy(k) - e) / scale);
       worst_mobility = std::max(worst_mobility, std::abs(mobility(k) - m) / scale);
+      worst_from_trig = std::max(worst_from_trig, std::abs(from_trig(k) - m) / scale);
     }
   }
   CHECK(worst_energy < 1e-12);
   CHECK(worst_mobility < 1e-12);
+  CHECK(worst_from_trig < 1e-12);
 }
 
 TEST_CASE_TEMPLATE("O(N) mobility derivative terms equal W^T dM/dq_k W and dJ_v/dq_k W", Robot,

@@ -204,6 +204,85 @@ TEST_CASE("a Jacobian holding a NaN fails the pseudo-inverse, which is then zero
   CHECK(inverse == Eigen::Matrix3d::Constant(2.5));
 }
 
+TEST_CASE("the cube root is within a few ulp of std::cbrt across the normal doubles") {
+  std::mt19937_64 rng(20261225);
+  std::uniform_real_distribution<double> mantissa(1.0, 2.0);
+  double worst_ulps = 0.0;
+  for (int exponent = -1021; exponent <= 1023; ++exponent) {
+    for (int k = 0; k < 200; ++k) {
+      const double x = std::ldexp(mantissa(rng), exponent);
+      const double expected = std::cbrt(x);
+      const double ulp = std::nextafter(expected, INFINITY) - expected;
+      worst_ulps = std::max(worst_ulps, std::abs(hitflux::linalg::cube_root(x) - expected) / ulp);
+    }
+  }
+  MESSAGE("cube root against std::cbrt: worst " << worst_ulps << " ulp");
+  CHECK(worst_ulps <= 8.0);
+  CHECK(hitflux::linalg::cube_root(27.0) == 3.0);
+  CHECK(hitflux::linalg::cube_root(0.001) == doctest::Approx(0.1).epsilon(1e-15));
+}
+
+TEST_CASE("min_of, max_of and clamp give what std::fmin and std::fmax give, a NaN included") {
+  const double nan = std::nan("");
+  const double values[] = {-2.5, -0.0, 0.0, 1e-300, 0.75, 3.0, INFINITY, -INFINITY, nan};
+  for (const double x : values) {
+    for (const double b : {-1.0, 0.0, 0.5, 2.0}) {
+      CAPTURE(x);
+      CAPTURE(b);
+      // Value-equal (a zero's sign may differ, as std::fmin's may).
+      CHECK(hitflux::linalg::min_of(x, b) == std::fmin(x, b));
+      CHECK(hitflux::linalg::max_of(x, b) == std::fmax(x, b));
+      for (const double hi : {2.0, 4.0}) {
+        if (b > hi) continue;
+        CHECK(hitflux::linalg::clamp(x, b, hi) == std::fmin(std::fmax(x, b), hi));
+      }
+    }
+  }
+}
+
+TEST_CASE("the damped Gram inverse inverts G + mu^2 I, mu from the manipulability proxy") {
+  // Gram matrices J J^T of random 3 x 7 Jacobians scaled from well conditioned
+  // to singular, so that both the undamped and the damped branch run; the
+  // reference takes mu from its definition with the C library's cube root and
+  // inverts with Eigen.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double threshold = 0.05, max_damping = 0.04;
+  int damped = 0, undamped = 0;
+  double worst = 0.0;
+  for (int t = 0; t < 2000; ++t) {
+    Eigen::Matrix<double, 3, 7> J;
+    for (int i = 0; i < J.size(); ++i) J(i) = normal(rng);
+    // Shrink one direction of the task space towards rank 2.
+    const double shrink = std::pow(10.0, -6.0 * static_cast<double>(t % 100) / 99.0);
+    J.row(2) = shrink * J.row(2) + (1.0 - shrink) * J.row(1);
+    J *= 0.3;
+    // Symmetric to the last bit (the product's two triangles may round apart).
+    const Eigen::Matrix3d JJt = J * J.transpose();
+    const Eigen::Matrix3d G = 0.5 * (JJt + JJt.transpose());
+    const double s = std::cbrt(std::sqrt(std::max(G.determinant(), 0.0)));
+    const double r = s / threshold;
+    const double mu2 = s < threshold ? max_damping * max_damping * (1.0 - r * r) : 0.0;
+    const Eigen::Matrix3d D = G + mu2 * Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d eigenvalues =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(D).eigenvalues();
+    Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
+    REQUIRE(hitflux::damped_gram_inverse(G, threshold, max_damping, inverse));
+    // Compared where D has a condition number below 1e5: closer to rank 2 two
+    // floating-point inversions part by the rounding of the cofactors, while
+    // a damping off by any factor parts them by O(1).
+    if (eigenvalues(2) > 1e5 * eigenvalues(0)) continue;
+    (mu2 > 0.0 ? damped : undamped) += 1;
+    const Eigen::Matrix3d expected = D.inverse();
+    worst = std::max(worst, (inverse - expected).norm() / expected.norm());
+  }
+  MESSAGE("damped Gram inverse, condition number below 1e5: "
+          << damped << " damped, " << undamped << " undamped, worst relative difference " << worst);
+  CHECK(worst < 1e-9);
+  CHECK(damped > 200);
+  CHECK(undamped > 200);
+}
+
 TEST_CASE("damping bounds the joint rates at a singularity") {
   using Robot = Iiwa7;
   // Stretched straight up: J_v has rank 1.

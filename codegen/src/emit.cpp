@@ -929,6 +929,29 @@ GeneratedFiles emit_impl(const ChainDescription& d, const EmitOptions& options) 
       total_operations));
 
   functions.push_back(make_function(
+      "  /// mobility_gradient (the gradient over q of 2 u^T J_v w - w^T M w) given the\n"
+      "  /// tool Jacobian and trig at q (N) from jacobian_mass_matrix_and_trig: O(N),\n"
+      "  /// from the closed forms of algorithms/mobility_derivatives.hpp; no forward\n"
+      "  /// kinematics.\n",
+      "mobility_gradient_from_trig",
+      "[[maybe_unused]] const JointVector& q, const Eigen::Matrix<double, " + n +
+          ", 2>& trig, const Jacobian& jacobian, const Eigen::Vector3d& u, const JointVector& w, "
+          "JointVector& gradient",
+      [&] {
+        JointTransforms<Sym, N> T;
+        alg::joint_transforms(chain, inputs<N>("q"), matrix_inputs<N, 2>("trig"), T);
+        SymVector<N> gradient;
+        alg::mobility_gradient<Sym, N>(chain, T, matrix_inputs<6, N>("jacobian"), inputs<3>("u"),
+                                       inputs<N>("w"), gradient);
+        std::vector<Output> out;
+        for (int k = 0; k < N; ++k) {
+          out.push_back({"gradient(" + std::to_string(k) + ")", gradient(k).id()});
+        }
+        return out;
+      },
+      total_operations));
+
+  functions.push_back(make_function(
       "  /// gradient(k) = tr(P dA/dq_k) for the translational mobility A = J_v M^-1 J_v^T,\n"
       "  /// a symmetric P (3 x 3; its upper triangle is read) and X = M^-1 J_v^T (N x 3),\n"
       "  /// given the tool Jacobian and trig at q (N) from jacobian_mass_matrix_and_trig.\n"

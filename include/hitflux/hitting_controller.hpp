@@ -549,8 +549,8 @@ class HittingController {
       // only not to go further: the whole way back within one cycle is a
       // velocity step no acceleration limit allows.
       for (int i = 0; i < N; ++i) {
-        if (state.q(i) < model_.lower_limits()(i)) lo(i) = std::fmin(lo(i), 0.0);
-        if (state.q(i) > model_.upper_limits()(i)) hi(i) = std::fmax(hi(i), 0.0);
+        if (state.q(i) < model_.lower_limits()(i)) lo(i) = linalg::min_of(lo(i), 0.0);
+        if (state.q(i) > model_.upper_limits()(i)) hi(i) = linalg::max_of(hi(i), 0.0);
       }
       hard_lo = lo;
       hard_hi = hi;
@@ -568,8 +568,8 @@ class HittingController {
         const double margin = kBrakingMargin + config_.tracking_lag * std::fabs(state.qd(i));
         const double up = model_.upper_limits()(i) - margin - state.q(i);
         const double down = state.q(i) - model_.lower_limits()(i) - margin;
-        hi(i) = std::fmin(hi(i), braking_speed_bound(up, v(i), a(i), a_max(i), j_max(i)));
-        lo(i) = std::fmax(lo(i), -braking_speed_bound(down, -v(i), -a(i), a_max(i), j_max(i)));
+        hi(i) = linalg::min_of(braking_speed_bound(up, v(i), a(i), a_max(i), j_max(i)), hi(i));
+        lo(i) = linalg::max_of(-braking_speed_bound(down, -v(i), -a(i), a_max(i), j_max(i)), lo(i));
       }
     }
     const Eigen::Matrix<double, 3, N> Jv = data_.jacobian.template topRows<3>();
@@ -627,7 +627,6 @@ class HittingController {
       // The terms below act in the null space of the free joints' Jacobian
       // J_w, held joints excluded: P v = (I - J_w^+ J_w) W v, W the free
       // joints; with the face task, in the null space of both tasks.
-      const Eigen::Matrix<double, 3, N> Jw = Jv * free_joints.asDiagonal();
       Eigen::Matrix<double, N, N> both_null;
       if (config_.face_axis) {
         // The face normal onto h by priority in the position task's null
@@ -643,8 +642,9 @@ class HittingController {
       }
       const auto project = [&](const JointVector& v) -> JointVector {
         if (config_.face_axis) return both_null * v;
+        // W v is zero on the held joints, so J_w W v = J_v W v.
         const JointVector w = free_joints.cwiseProduct(v);
-        return w - pinv * (Jw * w);
+        return w - pinv * (Jv * w);
       };
       JointVector null_motion = project(secondary);
       if (config_.limit_motion && config_.mode == ControlMode::kSpecificInertia) {
@@ -709,12 +709,12 @@ class HittingController {
     double scale = 1.0;
     for (int i = 0; i < N; ++i) {
       const double limit = model_.velocity_limits()(i);
-      if (std::fabs(qd(i)) > limit) scale = std::fmin(scale, limit / std::fabs(qd(i)));
+      if (std::fabs(qd(i)) > limit) scale = linalg::min_of(limit / std::fabs(qd(i)), scale);
     }
     qd *= scale;
     bool clipped = scale < 1.0;
     for (int i = 0; i < N; ++i) {
-      const double limited = lo(i) > hi(i) ? 0.0 : std::fmin(std::fmax(qd(i), lo(i)), hi(i));
+      const double limited = lo(i) > hi(i) ? 0.0 : linalg::clamp(qd(i), lo(i), hi(i));
       clipped = clipped || limited != qd(i);
       qd(i) = limited;
     }
@@ -727,9 +727,8 @@ class HittingController {
       JointVector shaped;
       motion_limited = limiter_.track(qd, a_max, j_max, dt, shaped);
       for (int i = 0; i < N; ++i) {
-        const double limited = hard_lo(i) > hard_hi(i)
-                                   ? 0.0
-                                   : std::fmin(std::fmax(shaped(i), hard_lo(i)), hard_hi(i));
+        const double limited =
+            hard_lo(i) > hard_hi(i) ? 0.0 : linalg::clamp(shaped(i), hard_lo(i), hard_hi(i));
         clipped = clipped || limited != shaped(i);
         shaped(i) = limited;
       }
@@ -843,8 +842,8 @@ class HittingController {
     for (int i = 0; i < N; ++i) {
       if (!(task(i) >= lo(i) && task(i) <= hi(i))) return 0.0;
       const double n = null_motion(i);
-      if (n > 0.0) s = std::fmin(s, (hi(i) - task(i)) / n);
-      if (n < 0.0) s = std::fmin(s, (lo(i) - task(i)) / n);
+      if (n > 0.0) s = linalg::min_of((hi(i) - task(i)) / n, s);
+      if (n < 0.0) s = linalg::min_of((lo(i) - task(i)) / n, s);
     }
     return s;
   }

@@ -7,7 +7,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 // Complete unrolling of a loop with compile-time bounds (GCC and Clang).
 #define HITFLUX_UNROLL _Pragma("GCC unroll 16")
@@ -115,6 +117,30 @@ inline double spd_inverse_3(const Eigen::Matrix3d& A, Eigen::Matrix3d& inverse) 
   inverse << c00 * inv_det, c01 * inv_det, c02 * inv_det, c01 * inv_det, c11 * inv_det,
       c12 * inv_det, c02 * inv_det, c12 * inv_det, c22 * inv_det;
   return ratio;
+}
+
+/// The smaller and the larger of a and b, as std::fmin and std::fmax give them
+/// when b is a number (a NaN a gives b), without their library calls.
+inline double min_of(double a, double b) noexcept { return a < b ? a : b; }
+inline double max_of(double a, double b) noexcept { return a > b ? a : b; }
+
+/// x clamped to [lo, hi] (lo <= hi, numbers) as std::fmin(std::fmax(x, lo),
+/// hi) gives it: a NaN x gives lo.
+inline double clamp(double x, double lo, double hi) noexcept { return min_of(max_of(x, lo), hi); }
+
+/// The cube root of a positive normal double, within an ulp or two of
+/// std::cbrt at a fixed cost and without a library call: a first guess from
+/// the exponent bits divided by three (about 3 % off), then three Halley steps
+/// y <- y (y^3 + 2 x) / (2 y^3 + x), each of which cubes the relative error.
+inline double cube_root(double x) noexcept {
+  constexpr std::uint64_t kExponentBias = 0x2a9f7893782da1ceULL;  // (1023 - 1023 / 3) << 52, tuned
+  double y = std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) / 3 + kExponentBias);
+  HITFLUX_UNROLL
+  for (int step = 0; step < 3; ++step) {
+    const double y3 = y * y * y;
+    y *= (y3 + 2.0 * x) / (2.0 * y3 + x);
+  }
+  return y;
 }
 
 /// Inverse of an SPD matrix from its LDL^T factor.

@@ -204,8 +204,9 @@ Status compute_directional_inertia(const Model<Robot>& model, Data<Robot>& data,
 
 /// Analytic gradient d lambda_h / dq (N, kg/rad) of the directional inertia
 /// along h (3, non-zero) at q (N): with u = Lambda_t h and w = M^-1 J_t^T u,
-/// d lambda_h / dq_k = -(2 u^T dJ_t,k w - w^T dM_k w), one reverse-mode pass of
-/// the generated mobility_gradient. Result in data.directional_inertia_gradient
+/// d lambda_h / dq_k = -(2 u^T dJ_t,k w - w^T dM_k w), one O(N) pass of the
+/// generated mobility_gradient_from_trig on the Jacobian and trig of this
+/// evaluation. Result in data.directional_inertia_gradient
 /// (and data.directional_inertia, data.translational_inertia).
 template <class Robot>
 Status compute_directional_inertia_gradient(const Model<Robot>& model, Data<Robot>& data,
@@ -217,19 +218,46 @@ Status compute_directional_inertia_gradient(const Model<Robot>& model, Data<Robo
   const Eigen::Vector3d u = data.translational_inertia * unit;
   const typename Data<Robot>::JointVector w = data.translational_mobility_solve * u;
   typename Data<Robot>::JointVector g;
-  Robot::mobility_gradient(q, u, w, g);
+  Robot::mobility_gradient_from_trig(q, data.joint_trig, data.jacobian, u, w, g);
   data.directional_inertia_gradient = -g;
   return s;
 }
+
+namespace detail {
+/// m_h = (h^T J_t X_t h)^-1 (kg) for a unit direction h (3), from the J and
+/// X_t = M^-1 J_t^T that data holds (after compute_translational_task_inertia),
+/// with `solve` = X_t h (N); 0 when h^T J_t X_t h is not positive.
+template <class Robot>
+double effective_mass_and_solve(const Data<Robot>& data, const Eigen::Vector3d& unit_direction,
+                                typename Data<Robot>::JointVector& solve) noexcept {
+  solve.noalias() = data.translational_mobility_solve * unit_direction;
+  const double mobility = unit_direction.dot(data.jacobian.template topRows<3>() * solve);
+  return mobility > 0.0 ? 1.0 / mobility : 0.0;
+}
+
+/// compute_effective_mass, with the unit direction and X_t h it used.
+template <class Robot>
+Status compute_effective_mass(const Model<Robot>& model, Data<Robot>& data,
+                              const typename Data<Robot>::JointVector& q, const Eigen::Vector3d& h,
+                              Eigen::Vector3d& unit,
+                              typename Data<Robot>::JointVector& solve) noexcept {
+  if (const Status d = unit_direction(h, unit); failed(d)) return d;
+  const Status s = compute_translational_task_inertia(model, data, q);
+  if (failed(s)) return s;
+  const double m_h = effective_mass_and_solve(data, unit, solve);
+  if (!(m_h > 0.0)) return Status::kSingularConfiguration;
+  data.effective_mass = m_h;
+  return s;
+}
+}  // namespace detail
 
 /// m_h = (h^T J_t X_t h)^-1 (kg) for a unit direction h (3), from the J and
 /// X_t = M^-1 J_t^T that data holds (after compute_translational_task_inertia);
 /// 0 when h^T J_t X_t h is not positive.
 template <class Robot>
 double effective_mass(const Data<Robot>& data, const Eigen::Vector3d& unit_direction) noexcept {
-  const double mobility = unit_direction.dot(data.jacobian.template topRows<3>() *
-                                             (data.translational_mobility_solve * unit_direction));
-  return mobility > 0.0 ? 1.0 / mobility : 0.0;
+  typename Data<Robot>::JointVector solve;
+  return detail::effective_mass_and_solve(data, unit_direction, solve);
 }
 
 /// Effective mass m_h = (h^T Lambda_t^-1 h)^-1 = (h^T J_t M^-1 J_t^T h)^-1 (kg)
@@ -243,31 +271,26 @@ template <class Robot>
 Status compute_effective_mass(const Model<Robot>& model, Data<Robot>& data,
                               const typename Data<Robot>::JointVector& q,
                               const Eigen::Vector3d& h) noexcept {
-  Eigen::Vector3d unit = Eigen::Vector3d::Zero();
-  if (const Status d = detail::unit_direction(h, unit); failed(d)) return d;
-  const Status s = compute_translational_task_inertia(model, data, q);
-  if (failed(s)) return s;
-  const double m_h = effective_mass(data, unit);
-  if (!(m_h > 0.0)) return Status::kSingularConfiguration;
-  data.effective_mass = m_h;
-  return s;
+  Eigen::Vector3d unit;
+  typename Data<Robot>::JointVector solve;
+  return detail::compute_effective_mass(model, data, q, h, unit, solve);
 }
 
 /// Analytic gradient d m_h / dq (N, kg/rad) of the effective mass along h (3,
 /// non-zero) at q (N): with w = M^-1 J_t^T h, h^T dA_k h = 2 h^T dJ_t,k w -
-/// w^T dM_k w (one pass of the generated mobility_gradient) and
+/// w^T dM_k w (one pass of the generated mobility_gradient_from_trig) and
 /// d m_h / dq_k = -m_h^2 h^T dA_k h. Result in data.effective_mass_gradient (and
 /// data.effective_mass, data.translational_inertia).
 template <class Robot>
 Status compute_effective_mass_gradient(const Model<Robot>& model, Data<Robot>& data,
                                        const typename Data<Robot>::JointVector& q,
                                        const Eigen::Vector3d& h) noexcept {
-  const Status s = compute_effective_mass(model, data, q, h);
+  Eigen::Vector3d unit;
+  typename Data<Robot>::JointVector w;
+  const Status s = detail::compute_effective_mass(model, data, q, h, unit, w);
   if (failed(s)) return s;
-  const Eigen::Vector3d unit = h.normalized();
-  const typename Data<Robot>::JointVector w = data.translational_mobility_solve * unit;
   typename Data<Robot>::JointVector g;
-  Robot::mobility_gradient(q, unit, w, g);
+  Robot::mobility_gradient_from_trig(q, data.joint_trig, data.jacobian, unit, w, g);
   data.effective_mass_gradient = -(data.effective_mass * data.effective_mass) * g;
   return s;
 }

@@ -16,6 +16,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "hitflux/linalg.hpp"
+
 namespace hitflux {
 
 /// Relative slack of check_joint_motion: a step that meets a bound up to
@@ -67,11 +69,12 @@ MotionLimitViolation check_joint_motion(const Eigen::Matrix<double, N, 1>& previ
 /// deceleration). Never below 0.
 inline double braking_speed_bound(double distance, double speed, double acceleration,
                                   double acceleration_limit, double jerk_limit) noexcept {
-  const double a = std::fmax(acceleration, 0.0);
+  const double a = linalg::max_of(acceleration, 0.0);
   const double settle = std::isfinite(jerk_limit) ? a / jerk_limit : 0.0;
-  const double travel = std::fmax(speed, 0.0) * settle + a * settle * settle / 3.0;
-  return std::fmax(
-      std::sqrt(acceleration_limit * std::fmax(distance - travel, 0.0)) - 0.5 * a * settle, 0.0);
+  const double travel = linalg::max_of(speed, 0.0) * settle + a * settle * settle / 3.0;
+  return linalg::max_of(
+      std::sqrt(acceleration_limit * linalg::max_of(distance - travel, 0.0)) - 0.5 * a * settle,
+      0.0);
 }
 
 /// Per-joint tracking filter on a commanded joint velocity: each cycle it
@@ -106,8 +109,8 @@ class JointMotionLimiter {
                                   Vector& upper) noexcept {
     for (int i = 0; i < N; ++i) {
       const double step = jerk_limit(i) * dt;
-      lower(i) = std::fmax(-acceleration_limit(i), acceleration(i) - step);
-      upper(i) = std::fmin(acceleration_limit(i), acceleration(i) + step);
+      lower(i) = linalg::max_of(acceleration(i) - step, -acceleration_limit(i));
+      upper(i) = linalg::min_of(acceleration(i) + step, acceleration_limit(i));
     }
   }
 
@@ -128,11 +131,11 @@ class JointMotionLimiter {
           std::isfinite(j_max)
               ? j_max * (std::sqrt(2.25 * dt * dt + 2.0 * e / j_max) - 1.5 * dt)
               : e / dt;
-      const double magnitude = std::fmin(std::fmin(a_max, e / dt), braking);
+      const double magnitude = linalg::min_of(linalg::min_of(e / dt, a_max), braking);
       const double wanted = error >= 0.0 ? magnitude : -magnitude;
       const double step = j_max * dt;
-      double a = std::fmin(std::fmax(wanted, acceleration_(i) - step), acceleration_(i) + step);
-      a = std::fmin(std::fmax(a, -a_max), a_max);
+      double a = linalg::clamp(wanted, acceleration_(i) - step, acceleration_(i) + step);
+      a = linalg::clamp(a, -a_max, a_max);
       // Reaching the target exactly this cycle: take it as is (no rounding residue).
       const double next = a == error / dt ? target(i) : velocity_(i) + a * dt;
       limited = limited || next != target(i);

@@ -21,21 +21,63 @@ inline double damping_squared(double s, double threshold, double max_damping) no
   return max_damping * max_damping * (1.0 - r * r);
 }
 
+/// The six entries of a symmetric 3 x 3 matrix, as scalars (a pass of the
+/// saturation loop keeps them in registers).
+struct Symmetric3 {
+  double xx, xy, xz, yy, yz, zz;
+
+  Eigen::Matrix3d matrix() const noexcept {
+    Eigen::Matrix3d m;
+    m << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return m;
+  }
+};
+
 /// The damped inverse (G + mu^2 I)^-1 of the Gram matrix G = J J^T (3 x 3) of a
 /// translational Jacobian J, with mu^2 = max_damping^2 (1 - (s / threshold)^2)
 /// when the manipulability proxy s = sqrt(det(G))^(1/3) falls below `threshold`
 /// (m/rad), else mu = 0. Returns false (`inverse` untouched) when G + mu^2 I is
 /// not invertible.
-inline bool damped_gram_inverse(const Eigen::Matrix3d& JJt, double threshold, double max_damping,
-                                Eigen::Matrix3d& inverse) noexcept {
-  const double det = JJt.determinant();
+inline bool damped_gram_inverse(const Symmetric3& G, double threshold, double max_damping,
+                                Symmetric3& inverse) noexcept {
+  const double det = G.xx * (G.yy * G.zz - G.yz * G.yz) - G.xy * (G.xy * G.zz - G.yz * G.xz) +
+                     G.xz * (G.xy * G.yz - G.yy * G.xz);
   // Far above threshold^6 the damping is 0 whatever the rounding of s, and s
-  // (two library calls) is not needed.
+  // is not needed. Below 1e-290, s < 1e-48 leaves mu^2 = max_damping^2 exactly.
   const double threshold2 = threshold * threshold;
   const bool undamped = det > 1.000001 * (threshold2 * threshold2 * threshold2);
-  const double s = undamped ? threshold : det > 0.0 ? std::cbrt(std::sqrt(det)) : 0.0;
+  const double s = undamped ? threshold : det > 1e-290 ? linalg::cube_root(std::sqrt(det)) : 0.0;
   const double mu2 = damping_squared(s, threshold, max_damping);
-  return linalg::spd_inverse_3(JJt + mu2 * Eigen::Matrix3d::Identity(), inverse) > 0.0;
+  // The SPD inverse of D = G + mu^2 I from its cofactors (linalg::spd_inverse_3).
+  const double dxx = G.xx + mu2, dyy = G.yy + mu2, dzz = G.zz + mu2;
+  const double cxx = dyy * dzz - G.yz * G.yz;
+  const double cxy = G.xz * G.yz - G.xy * dzz;
+  const double cxz = G.xy * G.yz - G.xz * dyy;
+  const double damped_det = dxx * cxx + G.xy * cxy + G.xz * cxz;
+  const double trace = dxx + dyy + dzz;
+  const double ratio = damped_det / (trace * trace * trace / 27.0);
+  if (!(ratio > 0.0) || !(dxx > 0.0) || !(cxx > 0.0)) return false;
+  const double inv_det = 1.0 / damped_det;
+  inverse.xx = cxx * inv_det;
+  inverse.xy = cxy * inv_det;
+  inverse.xz = cxz * inv_det;
+  inverse.yy = (dxx * dzz - G.xz * G.xz) * inv_det;
+  inverse.yz = (G.xy * G.xz - dxx * G.yz) * inv_det;
+  inverse.zz = (dxx * dyy - G.xy * G.xy) * inv_det;
+  return true;
+}
+
+/// damped_gram_inverse of a 3 x 3 Gram matrix (its upper triangle read).
+inline bool damped_gram_inverse(const Eigen::Matrix3d& JJt, double threshold, double max_damping,
+                                Eigen::Matrix3d& inverse) noexcept {
+  Symmetric3 result;
+  if (!damped_gram_inverse(
+          Symmetric3{JJt(0, 0), JJt(0, 1), JJt(0, 2), JJt(1, 1), JJt(1, 2), JJt(2, 2)}, threshold,
+          max_damping, result)) {
+    return false;
+  }
+  inverse = result.matrix();
+  return true;
 }
 
 /// Damped least-squares pseudo-inverse of a translational Jacobian J (3 x N):
@@ -117,51 +159,53 @@ int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::V
                             double max_damping, Eigen::Matrix<double, N, 1>& qd,
                             Eigen::Matrix<double, N, 3>& pinv,
                             Eigen::Matrix<double, N, 1>& free_joints) noexcept {
-  free_joints.setOnes();
+  // The held joints' rates (0 for a free joint) and the free joints (1, else
+  // 0) of the current pass and of the pass kept.
   Eigen::Matrix<double, N, 1> held = Eigen::Matrix<double, N, 1>::Zero();
+  Eigen::Matrix<double, N, 1> kept_held = held;
+  free_joints.setOnes();
   // Each pass needs only (J_w J_w^T + mu^2 I)^-1 (J_w: J with the held
-  // joints' columns zeroed); J_w^+ itself is formed once, for the pass kept.
-  Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d kept_inverse = Eigen::Matrix3d::Zero();
+  // joints' columns zeroed) and the multiplier it gives; J_w^+ and qd are
+  // formed once, for the pass kept.
+  Symmetric3 inverse{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  Symmetric3 kept_inverse = inverse;
+  Eigen::Vector3d kept_multiplier = Eigen::Vector3d::Zero();
   int held_count = 0;
   int last_held = -1;
   int result = 0;
   bool done = false;
   // J_w J_w^T and the task velocity left to the free joints, f - J held: the
   // full ones, then each joint held leaves them (a rank-one downdate).
-  double g00 = 0.0, g01 = 0.0, g02 = 0.0, g11 = 0.0, g12 = 0.0, g22 = 0.0;
+  Symmetric3 gram{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   for (int j = 0; j < N; ++j) {
     const double a = J(0, j), b = J(1, j), c = J(2, j);
-    g00 += a * a;
-    g01 += a * b;
-    g02 += a * c;
-    g11 += b * b;
-    g12 += b * c;
-    g22 += c * c;
+    gram.xx += a * a;
+    gram.xy += a * b;
+    gram.xz += a * c;
+    gram.yy += b * b;
+    gram.yz += b * c;
+    gram.zz += c * c;
   }
   double r0 = f(0), r1 = f(1), r2 = f(2);
   for (int pass = 0; pass < N; ++pass) {
-    Eigen::Matrix3d gram;
-    gram << g00, g01, g02, g01, g11, g12, g02, g12, g22;
     const bool inverted = damped_gram_inverse(gram, threshold, max_damping, inverse);
-    const Eigen::Vector3d multiplier = inverse * Eigen::Vector3d(r0, r1, r2);
-    Eigen::Matrix<double, N, 1> candidate;
-    for (int j = 0; j < N; ++j) {
-      candidate(j) = held(j) + free_joints(j) * (J(0, j) * multiplier(0) + J(1, j) * multiplier(1) +
-                                                 J(2, j) * multiplier(2));
-    }
+    const Eigen::Vector3d multiplier = inverse.matrix() * Eigen::Vector3d(r0, r1, r2);
+    // The free joint that leaves its bounds by the largest factor (infinite
+    // for a zero bound).
     int worst = -1;
     double worst_excess = 1.0;
+    double worst_rate = 0.0;
     for (int i = 0; i < N; ++i) {
       if (free_joints(i) == 0.0) continue;
-      const double bound =
-          candidate(i) > hi(i) ? hi(i) : (candidate(i) < lo(i) ? lo(i) : candidate(i));
-      if (bound == candidate(i)) continue;
-      // How many times the bound the joint asks for (infinite for a zero bound).
-      const double excess = bound == 0.0 ? INFINITY : candidate(i) / bound;
+      const double rate =
+          J(0, i) * multiplier(0) + J(1, i) * multiplier(1) + J(2, i) * multiplier(2);
+      const double bound = rate > hi(i) ? hi(i) : (rate < lo(i) ? lo(i) : rate);
+      if (bound == rate) continue;
+      const double excess = bound == 0.0 ? INFINITY : rate / bound;
       if (worst < 0 || excess > worst_excess) {
         worst = i;
         worst_excess = excess;
+        worst_rate = rate;
       }
     }
     if (done) continue;
@@ -171,37 +215,43 @@ int saturated_task_velocity(const Eigen::Matrix<double, 3, N>& J, const Eigen::V
         result = -1;
         continue;
       }
-      // The joints left cannot be inverted: release the last one held and
-      // keep that solution (outside the bounds: the caller scales or clips).
+      // The joints left cannot be inverted: release the last one held, that
+      // is, keep the previous pass (outside the bounds: the caller scales or
+      // clips).
       free_joints(last_held) = 1.0;
-      held(last_held) = 0.0;
       result = held_count - 1;
       continue;
     }
     kept_inverse = inverse;
-    qd = candidate;
+    kept_multiplier = multiplier;
+    kept_held = held;
     if (worst < 0 || held_count == N - 1) {
       done = true;
       result = held_count;
       continue;
     }
-    held(worst) = candidate(worst) > hi(worst) ? hi(worst) : lo(worst);
+    held(worst) = worst_rate > hi(worst) ? hi(worst) : lo(worst);
     free_joints(worst) = 0.0;
     last_held = worst;
     ++held_count;
     const double a = J(0, worst), b = J(1, worst), c = J(2, worst);
-    g00 -= a * a;
-    g01 -= a * b;
-    g02 -= a * c;
-    g11 -= b * b;
-    g12 -= b * c;
-    g22 -= c * c;
+    gram.xx -= a * a;
+    gram.xy -= a * b;
+    gram.xz -= a * c;
+    gram.yy -= b * b;
+    gram.yz -= b * c;
+    gram.zz -= c * c;
     r0 -= a * held(worst);
     r1 -= b * held(worst);
     r2 -= c * held(worst);
   }
   // free_joints is the kept pass's: a release restores the mask before it.
-  pinv.noalias() = (J * free_joints.asDiagonal()).transpose() * kept_inverse;
+  for (int i = 0; i < N; ++i) {
+    qd(i) = kept_held(i) +
+            free_joints(i) * (J(0, i) * kept_multiplier(0) + J(1, i) * kept_multiplier(1) +
+                              J(2, i) * kept_multiplier(2));
+  }
+  pinv.noalias() = (J * free_joints.asDiagonal()).transpose() * kept_inverse.matrix();
   return result;
 }
 
@@ -290,7 +340,7 @@ double saturated_second_task(const Eigen::Matrix<double, 3, N>& J,
     for (int i = 0; i < N; ++i) {
       if (candidate(i) == 0.0) continue;
       const double room = candidate(i) > 0.0 ? hi(i) - primary(i) : lo(i) - primary(i);
-      const double fit = std::fmax(room / candidate(i), 0.0);
+      const double fit = linalg::max_of(room / candidate(i), 0.0);
       if (fit < scale) {
         scale = fit;
         binding = i;

@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "hitflux/box_qp.hpp"
 #include "hitflux/hitting_controller.hpp"
@@ -147,11 +148,23 @@ void directional_gradient(benchmark::State& state) {
     benchmark::DoNotOptimize(f.data.directional_inertia_gradient.data());
   });
 }
+// The pass that compute_directional_inertia_gradient makes beyond Lambda_t, on
+// the Jacobian and trig of each configuration (evaluated before the timing).
 void mobility_gradient_only(benchmark::State& state) {
   const Eigen::Vector3d u(2.0, -1.0, 0.5);
+  const auto& configurations = qs();
+  std::vector<Robot::Jacobian> jacobians(configurations.size());
+  std::vector<Eigen::Matrix<double, Robot::kDof, 2>> trig(configurations.size());
+  for (std::size_t i = 0; i < configurations.size(); ++i) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    Robot::MassMatrix M;
+    Robot::pose_jacobian_mass_matrix_and_trig(configurations[i], R, p, jacobians[i], M, trig[i]);
+  }
   Robot::JointVector g;
   loop(state, [&](const Robot::JointVector& q) {
-    Robot::mobility_gradient(q, u, q, g);
+    const auto i = static_cast<std::size_t>(&q - configurations.data());
+    Robot::mobility_gradient_from_trig(q, trig[i], jacobians[i], u, q, g);
     benchmark::DoNotOptimize(g.data());
   });
 }
@@ -307,7 +320,8 @@ int main(int argc, char** argv) {
   std::printf("%-38s %10.3f\n", "dLambda_t/dq FD (Alg. 1), generated", us("inertia_gradient_fd"));
   std::printf("%-38s %10.3f\n", "dlambda_h/dq (from q, incl. Lambda_t)",
               us("directional_gradient"));
-  std::printf("%-38s %10.3f\n", "  of which mobility_gradient", us("mobility_gradient_only"));
+  std::printf("%-38s %10.3f\n", "  of which mobility_gradient_from_trig",
+              us("mobility_gradient_only"));
   std::printf("%-38s %10.3f\n", "  dlambda_h/dq beyond Lambda_t",
               us("directional_gradient") - us("translational_inertia"));
   std::printf("%-38s %10.3f\n", "Stein divergence + dg/dq (from q)",

@@ -47,10 +47,10 @@ spread="$build/test/bench/hitflux-cycle-spread"
 # MODE+face: with the face task.
 runs="ik increasing specific qp baseline ik+limits increasing+limits specific+limits qp+limits
   baseline+limits ik+face increasing+face specific+face qp+face baseline+face"
-declare -A worst=([ik]=8404 [increasing]=11184 [specific]=11182 [qp]=20730 [baseline]=8436
-  [ik+limits]=13444 [increasing+limits]=17854 [specific+limits]=17727 [qp+limits]=23479
-  [baseline+limits]=15221 [ik+face]=18646 [increasing+face]=20585 [specific+face]=20583
-  [qp+face]=36079 [baseline+face]=18774)
+declare -A worst=([ik]=7711 [increasing]=8954 [specific]=8952 [qp]=20353 [baseline]=7729
+  [ik+limits]=10659 [increasing+limits]=13092 [specific+limits]=12964 [qp+limits]=21939
+  [baseline+limits]=11580 [ik+face]=17079 [increasing+face]=18354 [specific+face]=18355
+  [qp+face]=34619 [baseline+face]=17129)
 margin_percent=10
 # Two runs at a time (the counts do not depend on what else runs).
 printf '%s\n' $runs |

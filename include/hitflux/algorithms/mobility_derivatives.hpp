@@ -208,6 +208,22 @@ void translational_inertia_gradient(const ChainModel<N>& chain, const JointTrans
       });
 }
 
+/// gradient(k) = 2 u^T dJ_v,k w - w^T dM_k w for a Cartesian vector u (3) and
+/// joint rates w (N): the gradient over q of 2 u^T J_v w - w^T M w at fixed u
+/// and w (with w = M^-1 J_v^T u, that of u^T A u), from one column of the
+/// factors above.
+template <typename S, int N>
+void mobility_gradient(const ChainModel<N>& chain, const JointTransforms<S, N>& X,
+                       const Eigen::Matrix<S, 6, N>& J, const Vec3<S>& u,
+                       const Eigen::Matrix<S, N, 1>& w, Eigen::Matrix<S, N, 1>& gradient) {
+  visit_mobility_derivative_factors<S, N, 1>(chain, X, J, w,
+                                             [&](int k, const JointDerivativeFactors<S, 1>& f) {
+                                               const S jacobian_term = u.dot(f.jacobian.col(0));
+                                               const S half = f.half(0, 0);
+                                               gradient(k) = S(2) * jacobian_term - (half + half);
+                                             });
+}
+
 /// gradient(k) = tr(P dA_k) = 2 tr(P dJ_v,k X) - tr(P X^T dM_k X) for a
 /// symmetric P (3 x 3) and X = M^-1 J_v^T (N x 3): the contraction of dA/dq_k
 /// with one symmetric matrix that a scalar function of Lambda_t needs (for the

@@ -122,7 +122,7 @@ struct Robot {
   static constexpr std::string_view kName = "iiwa14_pybullet";
   static constexpr std::string_view kUrdfSha256 = "a709bb864cc62086736bcb9d22b3036e004a1d2937b7540711d7389a5ae0fe17";
   static constexpr std::string_view kGeneratorVersion = "0.2.0";
-  static constexpr std::size_t kGeneratedOperations = 13339;
+  static constexpr std::size_t kGeneratedOperations = 13956;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "iiwa14_pybullet.urdf";
   static constexpr std::string_view kBaseLink = "iiwa14_link_0";
@@ -201,6 +201,12 @@ struct Robot {
   /// jacobian_mass_matrix_and_trig, also returning the tool pose (rotation 3 x 3,
   /// position 3, m) that the same forward kinematics computes.
   static void pose_jacobian_mass_matrix_and_trig(const JointVector& q, Eigen::Matrix3d& rotation, Eigen::Vector3d& position, Jacobian& jacobian, MassMatrix& mass, Eigen::Matrix<double, 7, 2>& trig) noexcept;
+
+  /// mobility_gradient (the gradient over q of 2 u^T J_v w - w^T M w) given the
+  /// tool Jacobian and trig at q (N) from jacobian_mass_matrix_and_trig: O(N),
+  /// from the closed forms of algorithms/mobility_derivatives.hpp; no forward
+  /// kinematics.
+  static void mobility_gradient_from_trig([[maybe_unused]] const JointVector& q, const Eigen::Matrix<double, 7, 2>& trig, const Jacobian& jacobian, const Eigen::Vector3d& u, const JointVector& w, JointVector& gradient) noexcept;
 
   /// gradient(k) = tr(P dA/dq_k) for the translational mobility A = J_v M^-1 J_v^T,
   /// a symmetric P (3 x 3; its upper triangle is read) and X = M^-1 J_v^T (N x 3),

@@ -109,7 +109,7 @@ struct Robot {
   static constexpr std::string_view kName = "testarm6";
   static constexpr std::string_view kUrdfSha256 = "2829c58620625b76ec27a3bc3c289adfcb3b196b2e292bf1602c711c06473f34";
   static constexpr std::string_view kGeneratorVersion = "0.2.0";
-  static constexpr std::size_t kGeneratedOperations = 15421;
+  static constexpr std::size_t kGeneratedOperations = 16031;
   /// The chain and tool offset this model was generated for (URDF names, m, rad).
   static constexpr std::string_view kUrdfFile = "testarm6.urdf";
   static constexpr std::string_view kBaseLink = "ta6_base";
@@ -188,6 +188,12 @@ struct Robot {
   /// jacobian_mass_matrix_and_trig, also returning the tool pose (rotation 3 x 3,
   /// position 3, m) that the same forward kinematics computes.
   static void pose_jacobian_mass_matrix_and_trig(const JointVector& q, Eigen::Matrix3d& rotation, Eigen::Vector3d& position, Jacobian& jacobian, MassMatrix& mass, Eigen::Matrix<double, 6, 2>& trig) noexcept;
+
+  /// mobility_gradient (the gradient over q of 2 u^T J_v w - w^T M w) given the
+  /// tool Jacobian and trig at q (N) from jacobian_mass_matrix_and_trig: O(N),
+  /// from the closed forms of algorithms/mobility_derivatives.hpp; no forward
+  /// kinematics.
+  static void mobility_gradient_from_trig([[maybe_unused]] const JointVector& q, const Eigen::Matrix<double, 6, 2>& trig, const Jacobian& jacobian, const Eigen::Vector3d& u, const JointVector& w, JointVector& gradient) noexcept;
 
   /// gradient(k) = tr(P dA/dq_k) for the translational mobility A = J_v M^-1 J_v^T,
   /// a symmetric P (3 x 3; its upper triangle is read) and X = M^-1 J_v^T (N x 3),
