@@ -44,6 +44,21 @@ typename Robot::Jacobian jacobian(const typename Robot::JointVector& q) {
   return J;
 }
 
+/// The Jacobian and the joints' cos/sin of one pose_jacobian_mass_matrix_and_trig
+/// evaluation at q, which the O(N) gradients take as input.
+template <class Robot>
+struct JacobianAndTrig {
+  typename Robot::Jacobian jacobian;
+  Eigen::Matrix<double, Robot::kDof, 2> trig;
+
+  explicit JacobianAndTrig(const typename Robot::JointVector& q) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d x;
+    typename Robot::MassMatrix M;
+    Robot::pose_jacobian_mass_matrix_and_trig(q, R, x, jacobian, M, trig);
+  }
+};
+
 template <class A, class B, class C>
 double derivative_error(const A& analytic, const B& fd, const C& value) {
   return (analytic - fd).norm() / std::max(fd.norm(), 1e-2 * value.norm());
@@ -193,13 +208,8 @@ TEST_CASE_TEMPLATE("contracted gradients equal contractions of dM/dq and dJ/dq",
     typename Robot::JointVector energy, mobility, from_trig;
     Robot::kinetic_energy_gradient(q, w, energy);
     Robot::mobility_gradient(q, u, w, mobility);
-    Eigen::Matrix3d R;
-    Eigen::Vector3d x;
-    typename Robot::Jacobian J;
-    typename Robot::MassMatrix M;
-    Eigen::Matrix<double, N, 2> trig;
-    Robot::pose_jacobian_mass_matrix_and_trig(q, R, x, J, M, trig);
-    Robot::mobility_gradient_from_trig(q, trig, J, u, w, from_trig);
+    const JacobianAndTrig<Robot> at(q);
+    Robot::mobility_gradient_from_trig(q, at.trig, at.jacobian, u, w, from_trig);
     for (int k = 0; k < N; ++k) {
       const auto ks = static_cast<std::size_t>(k);
       const double e = 0.5 * w.dot(dM[ks] * w);
@@ -260,14 +270,9 @@ TEST_CASE_TEMPLATE("O(N) mobility trace gradient equals tr(P dA/dq_k) from dM/dq
     std::array<typename Robot::Jacobian, N> dJ;
     Robot::mass_matrix_derivatives(q, dM);
     Robot::jacobian_derivatives(q, dJ);
-    Eigen::Matrix3d R;
-    Eigen::Vector3d x;
-    typename Robot::Jacobian J;
-    typename Robot::MassMatrix M;
-    Eigen::Matrix<double, N, 2> trig;
-    Robot::pose_jacobian_mass_matrix_and_trig(q, R, x, J, M, trig);
+    const JacobianAndTrig<Robot> at(q);
     typename Robot::JointVector trace;
-    Robot::mobility_trace_gradient(q, trig, J, X, P, trace);
+    Robot::mobility_trace_gradient(q, at.trig, at.jacobian, X, P, trace);
     for (std::size_t k = 0; k < static_cast<std::size_t>(N); ++k) {
       const Eigen::Matrix3d dj = dJ[k].template topRows<3>() * X;
       const Eigen::Matrix3d dA = dj + dj.transpose() - X.transpose() * dM[k] * X;
